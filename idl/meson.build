@@ -1,0 +1,15 @@
+# idlc turns pamhil.idl into the C types and their serialization descriptors.
+pamhil_idl_gen = custom_target('pamhil_idl',
+  input : 'pamhil.idl',
+  output : ['pamhil.c', 'pamhil.h'],
+  command : [idlc, '-Wno-implicit-extensibility', '-o', '@OUTDIR@', '@INPUT@'])
+
+pamhil_idl_lib = static_library('pamhil_idl', pamhil_idl_gen,
+  dependencies : cyclonedds_dep,
+  c_args : ['-Wno-unused-parameter', '-Wno-missing-field-initializers'])
+
+pamhil_idl_dep = declare_dependency(
+  link_with : pamhil_idl_lib,
+  sources : pamhil_idl_gen[1],   # the header, so dependents wait for it
+  include_directories : include_directories('.'),
+  dependencies : cyclonedds_dep)

@@ -1,0 +1,170 @@
+/* pam_safety.h - public API of libpamsafety: the monitors and the latched
+ * safety state machine of pamhil. Pure functions of (state, inputs, config):
+ * no I/O, no threads, no DDS or CAN, no allocation. The server calls
+ * pam_safety_step() once per period in the RT thread, before the plant step,
+ * and applies the override it returns. docs/safety.md explains each monitor.
+ */
+#ifndef PAM_SAFETY_H
+#define PAM_SAFETY_H
+
+#include <stdbool.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+enum pam_safety_state {
+	PAM_SAFETY_NORMAL = 0,
+	PAM_SAFETY_TRIPPED = 1,
+};
+
+/* Same numbers as CAUSE_* in idl/pamhil.idl. */
+enum pam_trip_cause {
+	PAM_CAUSE_NONE = 0,
+	PAM_CAUSE_OVERSPEED = 1,
+	PAM_CAUSE_LOAD_SEPARATION = 2,
+	PAM_CAUSE_WATCHDOG = 3,
+	PAM_CAUSE_PRESSURE_LIMIT = 4,
+	PAM_CAUSE_STROKE_LIMIT = 5,
+	PAM_CAUSE_POSITION_LIMIT = 6,
+	PAM_CAUSE_CAN_HEARTBEAT = 7,
+	PAM_CAUSE_CAN_BUS_OFF = 8,
+	PAM_CAUSE_CAN_ERROR_PASSIVE = 9,
+	PAM_CAUSE_CAN_STALE_PDO = 10,
+	PAM_CAUSE_RESIDUAL = 11,
+	PAM_CAUSE_COUNT = 12,
+};
+
+/* Same bits as ACTION_* in idl/pamhil.idl. */
+enum pam_safety_action {
+	PAM_ACTION_DAMPER = 1,         /* engage the hydraulic damper */
+	PAM_ACTION_VALVE_HOLD = 2,     /* valve to HOLD (both ports closed) */
+	PAM_ACTION_VALVE_SAFE = 4,     /* valve to the configured safe command */
+	PAM_ACTION_BLOCK_COMMANDS = 8, /* ignore controller commands until reset */
+};
+
+/* "overspeed", "load_separation", "watchdog", ... ("none" for NONE). */
+const char *pam_trip_cause_name(enum pam_trip_cause c);
+/* Parse a name back; PAM_CAUSE_COUNT if unknown. */
+enum pam_trip_cause pam_trip_cause_from_name(const char *name);
+const char *pam_safety_state_name(enum pam_safety_state s);
+
+/* What the monitors know of the machine (for the force balance of eq. 5). */
+struct pam_safety_model {
+	double K;                 /* lever */
+	double moving_kg;         /* m_M */
+	double nominal_load_kg;   /* the load the operator declared */
+	double h_N_s_per_m;       /* viscous damping on x' */
+	double inertia_factor;    /* mu of the motion equation (1, K or K^2) */
+	double g_m_s2;
+	double x_max_m;           /* contraction limit (upper stop) */
+};
+
+struct pam_safety_config {
+	double period_s;
+	struct pam_safety_model model;
+
+	bool overspeed_enabled;
+	double v_max_m_s;             /* |X_M'| bound */
+	uint32_t overspeed_debounce;  /* periods above the bound before a trip */
+
+	bool separation_enabled;
+	double separation_drop_kg;    /* load estimate drop that means "lost" */
+	double separation_accel_m_s2; /* unexplained arm acceleration that means "lost" */
+	uint32_t separation_debounce;
+
+	bool watchdog_enabled;
+	double watchdog_timeout_s;    /* no valid ValveCommand for this long */
+
+	bool limits_enabled;
+	double p_max_Pa;              /* absolute */
+	double stroke_margin_m;       /* trip when x > x_max - margin while moving up fast */
+	double stroke_speed_m_s;      /* ... faster than this (muscle x') */
+	double arm_min_m, arm_max_m;  /* X_M range */
+
+	bool residual_enabled;        /* rig mode: measured vs digital twin */
+	double residual_max_m;
+	uint32_t residual_debounce;
+
+	uint32_t actions[PAM_CAUSE_COUNT]; /* PAM_ACTION_* bits per cause */
+	int safe_valve_mode;               /* pam_valve_mode for PAM_ACTION_VALVE_SAFE */
+	double safe_valve_u;
+};
+
+/* Per-period inputs: what was measured at the end of the last period. */
+struct pam_safety_inputs {
+	uint64_t period;
+	double t_s;
+	double x_m, v_m_s;           /* muscle contraction and rate (measured) */
+	double a_m_s2;               /* muscle acceleration, if accel_valid */
+	bool accel_valid;            /* else the monitor differentiates v itself */
+	double p_Pa;                 /* absolute bladder pressure (measured) */
+	double muscle_force_N;       /* T(x, p) from the static model */
+	double damper_force_N;       /* P_D applied during the last period */
+	double operator_force_N;     /* Q at the arm, up positive */
+	double command_age_s;        /* since the last valid ValveCommand; < 0: none yet */
+	bool deadline_missed;        /* DDS DEADLINE on ValveCommand */
+	bool can_heartbeat_lost, can_bus_off, can_error_passive, can_pdo_stale;
+	double residual_x_m;         /* rig mode: measured - twin */
+};
+
+struct pam_safety_event {
+	uint64_t period;
+	double t_s;
+	enum pam_safety_state from, to;
+	enum pam_trip_cause cause;
+	uint32_t actions;
+	double arm_position_m, arm_velocity_m_s, arm_accel_m_s2;
+	double p_Pa;
+	double load_estimate_kg;
+	double value; /* the monitored value that crossed its bound */
+	double bound;
+};
+
+struct pam_safety_output {
+	enum pam_safety_state state;
+	enum pam_trip_cause cause;    /* the first cause of the latched trip */
+	uint32_t active_causes;       /* bit (1 << cause) of every cause present now */
+	uint32_t actions;             /* PAM_ACTION_* in force */
+	bool engage_damper;
+	bool override_valve;          /* use valve_mode / valve_u instead of the controller's */
+	int valve_mode;
+	double valve_u;
+	bool block_commands;
+	bool transition;              /* event is valid: publish a SafetyEvent */
+	struct pam_safety_event event;
+	double load_estimate_kg;
+};
+
+/* The monitors' memory (filters, debounce counters, latch). Plain data. */
+struct pam_safety {
+	enum pam_safety_state state;
+	enum pam_trip_cause cause;
+	uint32_t actions;
+	uint32_t overspeed_count, separation_count, residual_count;
+	double load_baseline_kg;
+	double prev_v_m_s;
+	bool have_prev;
+	bool watchdog_armed;
+	uint64_t trips;
+};
+
+/* Defaults for a rate: the values docs/safety.md justifies. */
+void pam_safety_config_default(struct pam_safety_config *cfg, double period_s);
+/* Range-check; 0, or -1 with the field and bound in msg. */
+int pam_safety_config_validate(const struct pam_safety_config *cfg, char *msg, size_t msglen);
+void pam_safety_init(struct pam_safety *s, const struct pam_safety_config *cfg);
+/* Run every monitor once; fills out (always) and returns 1 on a transition. */
+int pam_safety_step(struct pam_safety *s, const struct pam_safety_config *cfg,
+		    const struct pam_safety_inputs *in, struct pam_safety_output *out);
+/* Explicit reset: back to NORMAL if no cause is present any more (returns 1,
+ * with the transition in out), else 0 and out->active_causes says why not. */
+int pam_safety_reset(struct pam_safety *s, const struct pam_safety_config *cfg,
+		     const struct pam_safety_inputs *in, struct pam_safety_output *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* PAM_SAFETY_H */

@@ -1,0 +1,1 @@
+# server/can (to be filled in)

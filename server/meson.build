@@ -1,0 +1,4 @@
+# server/: pamhild (the RT server) and its command-line tools.
+subdir('pamsim')
+subdir('can')
+subdir('pamctl')

@@ -1,0 +1,1 @@
+# server/pamctl (to be filled in)

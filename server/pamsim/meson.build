@@ -1,0 +1,1 @@
+# server/pamsim (to be filled in)

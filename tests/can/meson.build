@@ -1,0 +1,1 @@
+# tests/can (to be filled in)

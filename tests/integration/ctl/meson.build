@@ -1,0 +1,1 @@
+# tests/integration/ctl (to be filled in)

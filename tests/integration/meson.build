@@ -1,0 +1,2 @@
+# integration tests: pamhild and clients over DDS on loopback
+subdir('ctl')

@@ -1,0 +1,15 @@
+# tests/: unit (plant, safety, server pieces), integration (over DDS on
+# loopback), can (qemu + vcan), soak, fuzz; bench/ holds benchmarks (not tests).
+test_env = environment()
+test_env.set('CYCLONEDDS_URI', cyclone_uri)
+test_env.set('PAMHIL_BUILD_ROOT', meson.project_build_root())
+test_env.set('PAMHIL_SOURCE_ROOT', meson.project_source_root())
+
+subdir('unit/plant')
+subdir('unit/safety')
+subdir('unit/server')
+subdir('integration')
+subdir('can')
+subdir('soak')
+subdir('fuzz')
+subdir('bench')

@@ -1,0 +1,1 @@
+# tests/soak (to be filled in)

@@ -1,0 +1,1 @@
+# tests/unit/plant (to be filled in)

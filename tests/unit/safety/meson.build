@@ -1,0 +1,1 @@
+# tests/unit/safety (to be filled in)
