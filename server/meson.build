@@ -1,4 +1,5 @@
 # server/: pamhild (the RT server) and its command-line tools.
+subdir('common')
 subdir('pamsim')
 subdir('can')
 subdir('pamctl')
