@@ -8,6 +8,7 @@
 #define PAM_SAFETY_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 
@@ -43,6 +44,16 @@ enum pam_safety_action {
 	PAM_ACTION_VALVE_HOLD = 2,     /* valve to HOLD (both ports closed) */
 	PAM_ACTION_VALVE_SAFE = 4,     /* valve to the configured safe command */
 	PAM_ACTION_BLOCK_COMMANDS = 8, /* ignore controller commands until reset */
+};
+
+/* Valve modes of safe_valve_mode / valve_mode: the numbers of enum
+ * pam_valve_mode in plant/pam_plant.h (libpamsafety does not depend on the
+ * plant; tests/unit/safety checks that the numbers agree). */
+enum pam_safety_valve {
+	PAM_SAFETY_VALVE_EXHAUST = 0,
+	PAM_SAFETY_VALVE_HOLD = 1,
+	PAM_SAFETY_VALVE_FILL = 2,
+	PAM_SAFETY_VALVE_PROPORTIONAL = 3,
 };
 
 /* "overspeed", "load_separation", "watchdog", ... ("none" for NONE). */
@@ -91,6 +102,14 @@ struct pam_safety_config {
 	uint32_t actions[PAM_CAUSE_COUNT]; /* PAM_ACTION_* bits per cause */
 	int safe_valve_mode;               /* pam_valve_mode for PAM_ACTION_VALVE_SAFE */
 	double safe_valve_u;
+
+	/* --- added by the safety work (docs/safety.md) --- */
+	double p_atm_Pa;                   /* p_A, converts p_max_MPa_gauge */
+	double separation_baseline_tau_s;  /* time constant of the tracked load baseline */
+	double separation_stop_margin_m;   /* no force balance within this of x = 0 / x_max */
+	double separation_rest_speed_m_s;  /* |X_M'| below this is "at rest" ... */
+	double separation_rest_time_s;     /* ... for this long: the separation cause is gone */
+	bool can_enabled;                  /* CAN flags (rig mode) trip */
 };
 
 /* Per-period inputs: what was measured at the end of the last period. */
@@ -121,6 +140,7 @@ struct pam_safety_event {
 	double load_estimate_kg;
 	double value; /* the monitored value that crossed its bound */
 	double bound;
+	uint32_t active_causes; /* added: bit (1 << cause) of every cause present */
 };
 
 struct pam_safety_output {
@@ -136,6 +156,10 @@ struct pam_safety_output {
 	bool transition;              /* event is valid: publish a SafetyEvent */
 	struct pam_safety_event event;
 	double load_estimate_kg;
+	/* --- added --- */
+	bool load_estimate_valid;     /* the force balance held this period */
+	double load_baseline_kg;      /* the tracked load the estimate is compared with */
+	uint32_t latched_causes;      /* every cause seen since the trip (bits) */
 };
 
 /* The monitors' memory (filters, debounce counters, latch). Plain data. */
@@ -149,6 +173,14 @@ struct pam_safety {
 	bool have_prev;
 	bool watchdog_armed;
 	uint64_t trips;
+	/* --- added --- */
+	uint32_t active_causes;       /* of the last step */
+	uint32_t latched_causes;      /* every cause seen since the trip */
+	uint32_t rest_count;          /* periods at rest after a separation */
+	bool separation_latched;      /* separation seen; present until at rest */
+	bool baseline_relearn;        /* take the next valid estimate as the baseline */
+	double prev_x_m, prev_force_N, prev_t_s;
+	double load_estimate_kg;      /* last valid estimate */
 };
 
 /* Defaults for a rate: the values docs/safety.md justifies. */
@@ -163,6 +195,30 @@ int pam_safety_step(struct pam_safety *s, const struct pam_safety_config *cfg,
  * with the transition in out), else 0 and out->active_causes says why not. */
 int pam_safety_reset(struct pam_safety *s, const struct pam_safety_config *cfg,
 		     const struct pam_safety_inputs *in, struct pam_safety_output *out);
+
+/* ---- added by the safety work ---- */
+
+/* Set one value from text, as the server's INI [safety] section gives it:
+ * "v_max_m_s" "3.0", "actions.load_separation" "damper,hold",
+ * "safe_valve" "hold" | "exhaust" | "fill" | "prop:U". On an unknown key or
+ * a bad value: -1, *cfg unchanged, msg names the key and its bound.
+ * Cross-field checks are pam_safety_config_validate()'s. */
+int pam_safety_config_set(struct pam_safety_config *cfg, const char *key,
+			  const char *value, char *msg, size_t msglen);
+/* The value of a key as pam_safety_config_set() would take it back. 0 or -1. */
+int pam_safety_config_get(const struct pam_safety_config *cfg, const char *key,
+			  char *buf, size_t buflen);
+/* Every key with its default at this rate, unit and bound, one per line,
+ * into buf (no I/O here). Returns the length the whole text needs, like
+ * snprintf (so a buffer of that + 1 holds it). */
+int pam_safety_config_describe(double period_s, char *buf, size_t buflen);
+/* "damper,hold,safe,block" or "none". Returns the length like snprintf. */
+int pam_safety_actions_format(uint32_t actions, char *buf, size_t buflen);
+/* Parse such a list; -1 on an unknown word. */
+int pam_safety_actions_parse(const char *text, uint32_t *actions);
+/* The operator declares a new load (picked up / put down at rest): the
+ * separation monitor's baseline becomes kg. */
+void pam_safety_declare_load(struct pam_safety *s, double kg);
 
 #ifdef __cplusplus
 }

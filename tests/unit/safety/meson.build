@@ -1,1 +1,20 @@
-# tests/unit/safety (to be filled in)
+# tests/unit/safety: libpamsafety's monitors on hand-made trajectories, its
+# configuration, and allocation-freedom. Suite "safety".
+safety_synthetic = files('synthetic.c')
+
+test('safety_monitors',
+  executable('test_safety_monitors', 'test_safety_monitors.c', safety_synthetic,
+    dependencies : [pamsafety_dep, cmocka_dep, m_dep]),
+  suite : 'safety', env : test_env)
+
+# only the plant's header (valve numbers), not its library
+pamplant_headers_dep = pamplant_dep.partial_dependency(includes : true, compile_args : true)
+test('safety_config',
+  executable('test_safety_config', 'test_safety_config.c',
+    dependencies : [pamsafety_dep, pamplant_headers_dep, cmocka_dep, m_dep]),
+  suite : 'safety', env : test_env)
+
+test('safety_alloc',
+  executable('test_safety_alloc', 'test_safety_alloc.c', safety_synthetic,
+    dependencies : [pamsafety_dep, m_dep]),
+  suite : 'safety', env : test_env)
