@@ -10,6 +10,18 @@
 
 #include "safety_internal.h"
 
+double safety_p_max_Pa(const struct pam_safety_config *cfg)
+{
+	return isnan(cfg->p_max_Pa) ? cfg->model.p_supply_Pa + SAFETY_P_MAX_ABOVE_SUPPLY_PA
+				    : cfg->p_max_Pa;
+}
+
+double safety_arm_max_m(const struct pam_safety_config *cfg)
+{
+	return isnan(cfg->arm_max_m) ? cfg->model.K * cfg->model.x_max_m + SAFETY_ARM_MAX_ABOVE_STOP_M
+				     : cfg->arm_max_m;
+}
+
 uint32_t safety_periods_for(double t_s, double period_s)
 {
 	double n = t_s / period_s;
@@ -51,13 +63,15 @@ uint32_t safety_conditions(const struct pam_safety_config *cfg,
 	}
 
 	if (cfg->limits_enabled) {
-		if (!(in->p_Pa <= cfg->p_max_Pa))
-			mark(&bits, value, bound, PAM_CAUSE_PRESSURE_LIMIT, in->p_Pa, cfg->p_max_Pa);
+		double p_max_Pa = safety_p_max_Pa(cfg);
+		if (!(in->p_Pa <= p_max_Pa))
+			mark(&bits, value, bound, PAM_CAUSE_PRESSURE_LIMIT, in->p_Pa, p_max_Pa);
 		double stroke_bound_m = cfg->model.x_max_m - cfg->stroke_margin_m;
 		if (!(in->x_m <= stroke_bound_m) && !(in->v_m_s <= cfg->stroke_speed_m_s))
 			mark(&bits, value, bound, PAM_CAUSE_STROKE_LIMIT, in->x_m, stroke_bound_m);
-		if (!(arm_x_m <= cfg->arm_max_m))
-			mark(&bits, value, bound, PAM_CAUSE_POSITION_LIMIT, arm_x_m, cfg->arm_max_m);
+		double arm_max_m = safety_arm_max_m(cfg);
+		if (!(arm_x_m <= arm_max_m))
+			mark(&bits, value, bound, PAM_CAUSE_POSITION_LIMIT, arm_x_m, arm_max_m);
 		else if (!(arm_x_m >= cfg->arm_min_m))
 			mark(&bits, value, bound, PAM_CAUSE_POSITION_LIMIT, arm_x_m, cfg->arm_min_m);
 	}

@@ -71,6 +71,7 @@ struct pam_safety_model {
 	double inertia_factor;    /* mu of the motion equation (1, K or K^2) */
 	double g_m_s2;
 	double x_max_m;           /* contraction limit (upper stop) */
+	double p_supply_Pa;       /* added: p_S absolute, for the "auto" p_max */
 };
 
 struct pam_safety_config {
@@ -90,10 +91,10 @@ struct pam_safety_config {
 	double watchdog_timeout_s;    /* no valid ValveCommand for this long */
 
 	bool limits_enabled;
-	double p_max_Pa;              /* absolute */
+	double p_max_Pa;              /* absolute; NaN = auto: p_S + 0.05 MPa */
 	double stroke_margin_m;       /* trip when x > x_max - margin while moving up fast */
 	double stroke_speed_m_s;      /* ... faster than this (muscle x') */
-	double arm_min_m, arm_max_m;  /* X_M range */
+	double arm_min_m, arm_max_m;  /* X_M range; arm_max NaN = auto: K x_max + 0.05 m */
 
 	bool residual_enabled;        /* rig mode: measured vs digital twin */
 	double residual_max_m;

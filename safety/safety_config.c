@@ -23,6 +23,7 @@
 #define DEFAULT_H_N_S_PER_M 1000.0
 #define DEFAULT_X_MAX_M (0.25 * 1.4) /* FESTO contraction limit 25 % of L0 */
 #define DEFAULT_P_ATM_PA 1.0e5
+#define DEFAULT_P_SUPPLY_PA 0.7e6 /* absolute (model-notes.md) */
 
 void pam_safety_config_default(struct pam_safety_config *cfg, double period_s)
 {
@@ -36,6 +37,7 @@ void pam_safety_config_default(struct pam_safety_config *cfg, double period_s)
 	cfg->model.inertia_factor = 1.0; /* the "paper" reading, mu = 1 */
 	cfg->model.g_m_s2 = 9.8;
 	cfg->model.x_max_m = DEFAULT_X_MAX_M;
+	cfg->model.p_supply_Pa = DEFAULT_P_SUPPLY_PA;
 	cfg->p_atm_Pa = DEFAULT_P_ATM_PA;
 
 	/* 3.0 m/s: 21 % above the fastest normal arm speed (2.475 m/s lifting),
@@ -59,11 +61,11 @@ void pam_safety_config_default(struct pam_safety_config *cfg, double period_s)
 	cfg->watchdog_timeout_s = fmax(0.05, 5.0 * period_s);
 
 	cfg->limits_enabled = true;
-	cfg->p_max_Pa = DEFAULT_P_ATM_PA + 0.65e6; /* supply 0.6 MPa gauge + 0.05 */
+	cfg->p_max_Pa = NAN; /* auto: p_S + 0.05 MPa (0.65 MPa gauge for Table 5) */
 	cfg->stroke_margin_m = 0.02;
 	cfg->stroke_speed_m_s = 0.1;
 	cfg->arm_min_m = -0.05;
-	cfg->arm_max_m = DEFAULT_K * DEFAULT_X_MAX_M + 0.05;
+	cfg->arm_max_m = NAN; /* auto: K x_max + 0.05 m (1.8 m for Table 5) */
 
 	cfg->can_enabled = true;
 	cfg->residual_enabled = true;
@@ -107,55 +109,57 @@ struct key_def {
 	bool min_open, max_open; /* (min, ... / ..., max) */
 	const char *unit;
 	const char *help;
+	bool auto_ok;            /* "auto" (NaN) derives the value from the model */
 };
 
 #define OFF(field) offsetof(struct pam_safety_config, field)
 
 static const struct key_def keys[] = {
 	{"overspeed_enabled", KEY_BOOL, OFF(overspeed_enabled), 0, 1, false, false, "",
-	 "arm over-speed monitor on"},
+	 "arm over-speed monitor on", false},
 	{"v_max_m_s", KEY_DOUBLE, OFF(v_max_m_s), 0, 50, true, false, "m/s",
-	 "bound on |X_M'| = K |x'|"},
+	 "bound on |X_M'| = K |x'|", false},
 	{"overspeed_debounce", KEY_UINT, OFF(overspeed_debounce), 1, 1e6, false, false, "periods",
-	 "consecutive periods over v_max before a trip"},
+	 "consecutive periods over v_max before a trip", false},
 	{"separation_enabled", KEY_BOOL, OFF(separation_enabled), 0, 1, false, false, "",
-	 "load-separation monitor on"},
+	 "load-separation monitor on", false},
 	{"separation_drop_kg", KEY_DOUBLE, OFF(separation_drop_kg), 0, 1000, true, false, "kg",
-	 "drop of the load estimate below its baseline that means lost"},
+	 "drop of the load estimate below its baseline that means lost", false},
 	{"separation_accel_m_s2", KEY_DOUBLE, OFF(separation_accel_m_s2), 0, 1e5, false, false,
-	 "m/s^2", "upward arm acceleration that means lost (0 = off)"},
+	 "m/s^2", "upward arm acceleration that means lost (0 = off)", false},
 	{"separation_debounce", KEY_UINT, OFF(separation_debounce), 1, 1e6, false, false, "periods",
-	 "consecutive periods before a trip"},
+	 "consecutive periods before a trip", false},
 	{"separation_baseline_tau_s", KEY_DOUBLE, OFF(separation_baseline_tau_s), 0, 1000, true,
-	 false, "s", "time constant of the tracked load baseline"},
+	 false, "s", "time constant of the tracked load baseline", false},
 	{"separation_stop_margin_m", KEY_DOUBLE, OFF(separation_stop_margin_m), 0, 0.1, false, false,
-	 "m", "no force balance within this of x = 0 and x_max"},
+	 "m", "no force balance within this of x = 0 and x_max", false},
 	{"separation_rest_speed_m_s", KEY_DOUBLE, OFF(separation_rest_speed_m_s), 0, 10, true, false,
-	 "m/s", "|X_M'| below this is at rest (separation cause gone)"},
+	 "m/s", "|X_M'| below this is at rest (separation cause gone)", false},
 	{"separation_rest_time_s", KEY_DOUBLE, OFF(separation_rest_time_s), 0, 60, false, false, "s",
-	 "... for this long"},
+	 "... for this long", false},
 	{"watchdog_enabled", KEY_BOOL, OFF(watchdog_enabled), 0, 1, false, false, "",
-	 "command watchdog on (armed by the first valid command)"},
+	 "command watchdog on (armed by the first valid command)", false},
 	{"watchdog_timeout_s", KEY_DOUBLE, OFF(watchdog_timeout_s), 0, 60, true, false, "s",
-	 "age of the last valid ValveCommand that trips"},
+	 "age of the last valid ValveCommand that trips", false},
 	{"limits_enabled", KEY_BOOL, OFF(limits_enabled), 0, 1, false, false, "",
-	 "pressure, stroke and arm-position limits on"},
+	 "pressure, stroke and arm-position limits on", false},
 	{"p_max_MPa_gauge", KEY_GAUGE_MPA, OFF(p_max_Pa), 0, 2, true, false, "MPa gauge",
-	 "bladder pressure bound"},
+	 "bladder pressure bound (auto: supply + 0.05 MPa)", true},
 	{"stroke_margin_m", KEY_DOUBLE, OFF(stroke_margin_m), 0, 1, false, false, "m",
-	 "trip when x > x_max - margin ..."},
+	 "trip when x > x_max - margin ...", false},
 	{"stroke_speed_m_s", KEY_DOUBLE, OFF(stroke_speed_m_s), 0, 10, false, false, "m/s",
-	 "... while x' is above this (muscle)"},
-	{"arm_min_m", KEY_DOUBLE, OFF(arm_min_m), -10, 10, false, false, "m", "lowest X_M"},
-	{"arm_max_m", KEY_DOUBLE, OFF(arm_max_m), -10, 10, false, false, "m", "highest X_M"},
+	 "... while x' is above this (muscle)", false},
+	{"arm_min_m", KEY_DOUBLE, OFF(arm_min_m), -10, 10, false, false, "m", "lowest X_M", false},
+	{"arm_max_m", KEY_DOUBLE, OFF(arm_max_m), -10, 10, false, false, "m",
+	 "highest X_M (auto: K x_max + 0.05 m)", true},
 	{"can_enabled", KEY_BOOL, OFF(can_enabled), 0, 1, false, false, "",
-	 "CAN heartbeat / bus-off / error-passive / stale-PDO trip (rig mode)"},
+	 "CAN heartbeat / bus-off / error-passive / stale-PDO trip (rig mode)", false},
 	{"residual_enabled", KEY_BOOL, OFF(residual_enabled), 0, 1, false, false, "",
-	 "rig residual (measured - twin) monitor on"},
+	 "rig residual (measured - twin) monitor on", false},
 	{"residual_max_m", KEY_DOUBLE, OFF(residual_max_m), 0, 1, true, false, "m",
-	 "bound on |x measured - x twin|"},
+	 "bound on |x measured - x twin|", false},
 	{"residual_debounce", KEY_UINT, OFF(residual_debounce), 1, 1e6, false, false, "periods",
-	 "consecutive periods over residual_max"},
+	 "consecutive periods over residual_max", false},
 };
 #define KEY_COUNT (sizeof keys / sizeof keys[0])
 #define ACTIONS_PREFIX "actions."
@@ -172,8 +176,9 @@ static int format_bound(const struct key_def *k, char *buf, size_t len)
 {
 	if (k->type == KEY_BOOL)
 		return snprintf(buf, len, "true|false");
-	return snprintf(buf, len, "%c%.10g, %.10g%c%s%s", k->min_open ? '(' : '[', k->min, k->max,
-			k->max_open ? ')' : ']', k->unit[0] ? " " : "", k->unit);
+	return snprintf(buf, len, "%s%c%.10g, %.10g%c%s%s", k->auto_ok ? "auto|" : "",
+			k->min_open ? '(' : '[', k->min, k->max, k->max_open ? ')' : ']',
+			k->unit[0] ? " " : "", k->unit);
 }
 
 static bool in_bound(const struct key_def *k, double v)
@@ -316,6 +321,11 @@ int pam_safety_config_set(struct pam_safety_config *cfg, const char *key, const 
 		return 0;
 	}
 	double v;
+	if (k->auto_ok && strcmp(value, "auto") == 0) {
+		v = NAN;
+		memcpy(field, &v, sizeof v);
+		return 0;
+	}
 	if (parse_double(value, &v) != 0 || !in_bound(k, v) ||
 	    (k->type == KEY_UINT && v != floor(v))) {
 		snprintf(msg, msglen, "safety.%s = \"%s\": must be %s%s in %s", key, value,
@@ -366,13 +376,15 @@ int pam_safety_config_get(const struct pam_safety_config *cfg, const char *key, 
 	case KEY_GAUGE_MPA: {
 		double pa;
 		memcpy(&pa, field, sizeof pa);
-		n = snprintf(buf, buflen, "%.10g", (pa - cfg->p_atm_Pa) / 1.0e6);
+		n = isnan(pa) ? snprintf(buf, buflen, "auto")
+			      : snprintf(buf, buflen, "%.10g", (pa - cfg->p_atm_Pa) / 1.0e6);
 		break;
 	}
 	case KEY_DOUBLE: {
 		double d;
 		memcpy(&d, field, sizeof d);
-		n = snprintf(buf, buflen, "%.10g", d);
+		n = isnan(d) && k->auto_ok ? snprintf(buf, buflen, "auto")
+					   : snprintf(buf, buflen, "%.10g", d);
 		break;
 	}
 	}
@@ -466,6 +478,8 @@ int pam_safety_config_validate(const struct pam_safety_config *cfg, char *msg, s
 			v = u;
 		} else {
 			memcpy(&v, field, sizeof v);
+			if (k->auto_ok && isnan(v))
+				continue;
 			if (k->type == KEY_GAUGE_MPA)
 				v = (v - cfg->p_atm_Pa) / 1.0e6;
 		}
@@ -473,9 +487,14 @@ int pam_safety_config_validate(const struct pam_safety_config *cfg, char *msg, s
 		CHECK(in_bound(k, v), "safety.%s = %g: must be in %s", k->name, v, bound);
 	}
 
-	CHECK(cfg->arm_min_m < cfg->arm_max_m,
+	CHECK(m->p_supply_Pa > cfg->p_atm_Pa && m->p_supply_Pa <= 2.1e6,
+	      "safety.model.p_supply_Pa = %g Pa: must be in (p_atm, 2.1e6] Pa", m->p_supply_Pa);
+	CHECK(cfg->arm_min_m < safety_arm_max_m(cfg),
 	      "safety.arm_min_m = %g m: must be below arm_max_m = %g m", cfg->arm_min_m,
-	      cfg->arm_max_m);
+	      safety_arm_max_m(cfg));
+	CHECK(safety_p_max_Pa(cfg) > cfg->p_atm_Pa,
+	      "safety.p_max_MPa_gauge = %g MPa: must be above 0 gauge",
+	      (safety_p_max_Pa(cfg) - cfg->p_atm_Pa) / 1e6);
 	CHECK(cfg->stroke_margin_m < m->x_max_m,
 	      "safety.stroke_margin_m = %g m: must be below the contraction limit x_max = %g m",
 	      cfg->stroke_margin_m, m->x_max_m);

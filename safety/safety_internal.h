@@ -31,6 +31,13 @@ uint32_t safety_conditions(const struct pam_safety_config *cfg,
 			   const struct pam_safety_inputs *in, bool watchdog_armed,
 			   double value[PAM_CAUSE_COUNT], double bound[PAM_CAUSE_COUNT]);
 
+/* "auto" bounds: derived from the model at check time, so a plant with
+ * another lever, muscle length or supply gets fitting limits. */
+#define SAFETY_P_MAX_ABOVE_SUPPLY_PA 0.05e6
+#define SAFETY_ARM_MAX_ABOVE_STOP_M 0.05
+double safety_p_max_Pa(const struct pam_safety_config *cfg);
+double safety_arm_max_m(const struct pam_safety_config *cfg);
+
 /* Number of periods that last t_s at this period (at least 1). */
 uint32_t safety_periods_for(double t_s, double period_s);
 

@@ -492,6 +492,26 @@ static void test_limits(void **state)
 	expect_trip(&r, &in, PAM_CAUSE_POSITION_LIMIT, PAM_ACTION_VALVE_HOLD);
 	assert_true(fabs(r.out.event.bound + 0.05) < 1e-12);
 
+	/* the auto bounds follow the machine: a 3 m muscle (x_max 0.75 m) and
+	 * a 0.7 MPa gauge supply */
+	rig_init(&r, 1000);
+	r.cfg.model.x_max_m = 0.75;
+	r.cfg.model.p_supply_Pa = 0.8e6;
+	at_rest_mid(&in, 0);
+	in.x_m = 0.6; /* X_M = 3.0 m */
+	in.p_Pa = 0.84e6;
+	assert_int_equal(rig_step(&r, &in), 0);
+	in.p_Pa = 0.86e6;
+	in.t_s += 1e-3;
+	expect_trip(&r, &in, PAM_CAUSE_PRESSURE_LIMIT, PAM_ACTION_VALVE_HOLD);
+	assert_true(fabs(r.out.event.bound - 0.85e6) < 1e-6);
+	rig_init(&r, 1000);
+	r.cfg.model.x_max_m = 0.75;
+	at_rest_mid(&in, 0);
+	in.x_m = 0.761; /* X_M 3.805 > 5 * 0.75 + 0.05 */
+	expect_trip(&r, &in, PAM_CAUSE_POSITION_LIMIT, PAM_ACTION_VALVE_HOLD);
+	assert_true(fabs(r.out.event.bound - 3.8) < 1e-12);
+
 	/* limits off: quiet */
 	char msg[200];
 	rig_init(&r, 1000);
