@@ -1,1 +1,6 @@
-# tests/unit/server (to be filled in)
+# unit tests of pamhild's pieces (suite "server")
+foreach t : ['spsc_ring', 'timing_hist', 'validate', 'config']
+  exe = executable('test_' + t, 'test_' + t + '.c',
+    dependencies : [pamhild_parts_dep, cmocka_dep, thread_dep, m_dep])
+  test(t, exe, suite : ['server', 'unit'], timeout : 60)
+endforeach

@@ -1,0 +1,389 @@
+/* comms.c - pamhild's comms thread: one DDS waitset over every reader.
+ * Each sample is validated (validate.c) and, if good, pushed into the ring
+ * of the RT thread; a bad one is counted by cause and logged (rate-limited)
+ * and never reaches the plant. Lockstep step requests wait here until the
+ * commands they name have arrived, so that the RT thread applies exactly
+ * those. The thread runs on the non-RT core with normal priority.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "comms.h"
+
+#define TAKE_MAX 32
+
+_Static_assert(HIL_FAULT_LOAD_SEPARATION == pamhil_FAULT_LOAD_SEPARATION &&
+	       HIL_FAULT_CLEAR == pamhil_FAULT_CLEAR && HIL_FAULT_KIND_COUNT == pamhil_FAULT_KIND_COUNT &&
+	       HIL_SENSOR_POSITION == pamhil_SENSOR_POSITION &&
+	       HIL_MODE_LOCKSTEP == pamhil_MODE_LOCKSTEP && HIL_MODE_RIG == pamhil_MODE_RIG,
+	       "hil_core and the IDL must number faults and modes alike");
+_Static_assert((int)PAM_VALVE_PROPORTIONAL == pamhil_VALVE_PROPORTIONAL &&
+	       (int)PAM_VALVE_HOLD == pamhil_VALVE_HOLD, "valve modes: plant and IDL alike");
+_Static_assert((int)PAM_CAUSE_COUNT == pamhil_CAUSE_COUNT, "trip causes: safety and IDL alike");
+
+static void count_reject(struct server *s, const struct validate_result *r)
+{
+	struct comms *c = s->comms;
+	if (r->cause < 0 || r->cause >= pamhil_REJECT_COUNT)
+		return;
+	uint64_t n = atomic_fetch_add(&s->rejected[r->cause], 1) + 1;
+	/* the first few of each cause, then every 1000th: a flood must not drown the log */
+	if (n <= 10 || n % 1000 == 0)
+		server_log(1, "rejected (%s, %llu so far): %s", validate_reject_name(r->cause),
+			   (unsigned long long)n, r->msg);
+	c->reject_logged[r->cause] = n;
+}
+
+static bool too_old(struct server *s, int64_t source_time_ns, const char *topic,
+		    struct validate_result *r)
+{
+	if (s->cfg.command_max_age_s <= 0.0)
+		return false;
+	double age = (double)(server_now_ns() - source_time_ns) * 1e-9;
+	if (age <= s->cfg.command_max_age_s)
+		return false;
+	r->cause = pamhil_REJECT_STALE;
+	snprintf(r->msg, sizeof r->msg, "%s.source_time_ns is %.3f s old: must be <= %.3f s", topic,
+		 age, s->cfg.command_max_age_s);
+	return true;
+}
+
+static void push_or_count(struct server *s, struct spsc_ring *ring, const void *elem, const char *what)
+{
+	if (!spsc_ring_push(ring, elem)) {
+		struct validate_result r = {.cause = pamhil_REJECT_MAILBOX_FULL};
+		snprintf(r.msg, sizeof r.msg, "%s: mailbox to the RT thread is full (%zu)", what,
+			 spsc_ring_capacity(ring));
+		count_reject(s, &r);
+	} else {
+		atomic_fetch_add(&s->accepted, 1);
+	}
+}
+
+static void on_valve(struct server *s, const pamhil_ValveCommand *v, const dds_sample_info_t *info)
+{
+	struct comms *c = s->comms;
+	struct validate_result r;
+	if (!validate_valve_command(v, &c->limits, &r) || too_old(s, v->source_time_ns, "ValveCommand", &r)) {
+		count_reject(s, &r);
+		return;
+	}
+	if (!seq_tracker_accept(&c->valve_seqs, info->publication_handle, v->seq)) {
+		r.cause = pamhil_REJECT_OUT_OF_ORDER;
+		snprintf(r.msg, sizeof r.msg, "ValveCommand.seq = %llu: not newer than this writer's last",
+			 (unsigned long long)v->seq);
+		count_reject(s, &r);
+		return;
+	}
+	struct hil_valve_cmd cmd = {.seq = v->seq, .source_time_ns = v->source_time_ns,
+				    .mode = v->mode, .u = v->u};
+	push_or_count(s, &s->valve_ring, &cmd, "ValveCommand");
+	c->valve_seq_pushed = v->seq;
+	atomic_store(&s->deadline_missed, false);
+}
+
+static void on_operator(struct server *s, const pamhil_OperatorInput *o, const dds_sample_info_t *info)
+{
+	struct comms *c = s->comms;
+	struct validate_result r;
+	if (!validate_operator_input(o, &c->limits, &r) || too_old(s, o->source_time_ns, "OperatorInput", &r)) {
+		count_reject(s, &r);
+		return;
+	}
+	if (!seq_tracker_accept(&c->operator_seqs, info->publication_handle, o->seq)) {
+		r.cause = pamhil_REJECT_OUT_OF_ORDER;
+		snprintf(r.msg, sizeof r.msg, "OperatorInput.seq = %llu: not newer than this writer's last",
+			 (unsigned long long)o->seq);
+		count_reject(s, &r);
+		return;
+	}
+	struct hil_operator_cmd cmd = {.seq = o->seq, .force_N = o->force_N};
+	push_or_count(s, &s->op_ring, &cmd, "OperatorInput");
+	c->operator_seq_pushed = o->seq;
+}
+
+static void on_disturbance(struct server *s, const pamhil_Disturbance *d)
+{
+	struct validate_result r;
+	if (!validate_disturbance(d, &s->comms->limits, &r)) {
+		count_reject(s, &r);
+		return;
+	}
+	if (s->cfg.mode == HIL_MODE_RIG && d->kind != pamhil_FAULT_CLEAR &&
+	    d->kind != pamhil_FAULT_SENSOR_BIAS && d->kind != pamhil_FAULT_SENSOR_STUCK) {
+		/* a real rig's load cannot be changed by a sample; the twin's could */
+		r.cause = pamhil_REJECT_FAULT_RANGE;
+		snprintf(r.msg, sizeof r.msg, "Disturbance.kind = %d: not possible in rig mode (only sensor faults)",
+			 (int)d->kind);
+		count_reject(s, &r);
+		return;
+	}
+	struct hil_fault f = {.seq = d->seq, .kind = d->kind, .at_time_s = d->at_time_s,
+			      .value = d->value, .channel = d->channel};
+	server_log(1, "fault injected: kind %d value %g channel %d at %s%g s", (int)d->kind, d->value,
+		   (int)d->channel, d->at_time_s < 0 ? "once (" : "", d->at_time_s < 0 ? -1.0 : d->at_time_s);
+	push_or_count(s, &s->fault_ring, &f, "Disturbance");
+}
+
+static void on_server_command(struct server *s, const pamhil_ServerCommand *cmd)
+{
+	struct validate_result r;
+	if (!validate_server_command(cmd, &s->comms->limits, &r)) {
+		count_reject(s, &r);
+		return;
+	}
+	int ctrl;
+	struct rec_request rq = {0};
+	switch (cmd->kind) {
+	case pamhil_SERVER_SAFETY_RESET:
+		ctrl = RT_CTRL_SAFETY_RESET;
+		push_or_count(s, &s->ctrl_ring, &ctrl, "ServerCommand");
+		server_log(1, "safety reset requested");
+		break;
+	case pamhil_SERVER_PLANT_RESET:
+		if (s->cfg.mode == HIL_MODE_RIG) {
+			r.cause = pamhil_REJECT_MODE_RANGE;
+			snprintf(r.msg, sizeof r.msg, "ServerCommand PLANT_RESET: a real rig cannot be reset");
+			count_reject(s, &r);
+			return;
+		}
+		ctrl = RT_CTRL_PLANT_RESET;
+		push_or_count(s, &s->ctrl_ring, &ctrl, "ServerCommand");
+		break;
+	case pamhil_SERVER_RECORD_START:
+	case pamhil_SERVER_RECORD_STOP:
+		rq.start = cmd->kind == pamhil_SERVER_RECORD_START;
+		snprintf(rq.path, sizeof rq.path, "%s", cmd->arg);
+		push_or_count(s, &s->rec_ring, &rq, "ServerCommand");
+		break;
+	}
+	if (s->cfg.mode == HIL_MODE_LOCKSTEP)
+		sem_post(&s->step_sem); /* let a waiting RT thread see it with the next step */
+}
+
+/* Lockstep: a step may go once the commands it names are here. */
+static void release_steps(struct server *s)
+{
+	struct comms *c = s->comms;
+	unsigned kept = 0;
+	int64_t now = server_now_ns();
+	for (unsigned i = 0; i < c->n_pending; i++) {
+		const pamhil_StepRequest *q = &c->pending[i].req;
+		bool ready = q->valve_seq <= c->valve_seq_pushed && q->operator_seq <= c->operator_seq_pushed;
+		bool expired = now - c->pending[i].since_ns > 2000000000LL;
+		if (ready || expired) {
+			struct rt_step_request rq = {.seq = q->seq, .periods = q->periods,
+						     .valve_seq = q->valve_seq ? q->valve_seq : 0,
+						     .operator_seq = q->operator_seq};
+			if (expired && !ready) {
+				struct validate_result r = {.cause = pamhil_REJECT_LOCKSTEP};
+				snprintf(r.msg, sizeof r.msg,
+					 "StepRequest %llu: commands valve_seq %llu / operator_seq %llu never arrived (2 s); stepping with what is here",
+					 (unsigned long long)q->seq, (unsigned long long)q->valve_seq,
+					 (unsigned long long)q->operator_seq);
+				count_reject(s, &r);
+				rq.valve_seq = 0;
+				rq.operator_seq = 0;
+			}
+			push_or_count(s, &s->step_ring, &rq, "StepRequest");
+			sem_post(&s->step_sem);
+		} else {
+			c->pending[kept++] = c->pending[i];
+		}
+	}
+	c->n_pending = kept;
+}
+
+static void on_step(struct server *s, const pamhil_StepRequest *q)
+{
+	struct comms *c = s->comms;
+	struct validate_result r;
+	if (!validate_step_request(q, &c->limits, &r)) {
+		count_reject(s, &r);
+		return;
+	}
+	if (c->n_pending >= COMMS_PENDING_STEPS) {
+		r.cause = pamhil_REJECT_MAILBOX_FULL;
+		snprintf(r.msg, sizeof r.msg, "StepRequest: %d requests already wait for their commands",
+			 COMMS_PENDING_STEPS);
+		count_reject(s, &r);
+		return;
+	}
+	c->pending[c->n_pending].req = *q;
+	c->pending[c->n_pending].since_ns = server_now_ns();
+	c->n_pending++;
+}
+
+typedef void (*sample_fn)(struct server *s, const void *sample, const dds_sample_info_t *info);
+
+static void drain(struct server *s, dds_entity_t rd, sample_fn fn)
+{
+	void *buf[TAKE_MAX] = {NULL};
+	dds_sample_info_t info[TAKE_MAX];
+	for (;;) {
+		int n = dds_take(rd, buf, info, TAKE_MAX, TAKE_MAX);
+		if (n <= 0)
+			break;
+		for (int i = 0; i < n; i++)
+			if (info[i].valid_data)
+				fn(s, buf[i], &info[i]);
+		dds_return_loan(rd, buf, n);
+		if (n < TAKE_MAX)
+			break;
+	}
+}
+
+static void fn_valve(struct server *s, const void *p, const dds_sample_info_t *i) { on_valve(s, p, i); }
+static void fn_operator(struct server *s, const void *p, const dds_sample_info_t *i) { on_operator(s, p, i); }
+static void fn_disturbance(struct server *s, const void *p, const dds_sample_info_t *i) { (void)i; on_disturbance(s, p); }
+static void fn_step(struct server *s, const void *p, const dds_sample_info_t *i) { (void)i; on_step(s, p); }
+static void fn_server_cmd(struct server *s, const void *p, const dds_sample_info_t *i) { (void)i; on_server_command(s, p); }
+
+static void check_valve_status(struct server *s)
+{
+	struct comms *c = s->comms;
+	uint32_t st = 0;
+	if (dds_take_status(c->rd_valve, &st, DDS_REQUESTED_DEADLINE_MISSED_STATUS |
+			    DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS | DDS_SUBSCRIPTION_MATCHED_STATUS) < 0)
+		return;
+	if (st & DDS_REQUESTED_DEADLINE_MISSED_STATUS) {
+		dds_requested_deadline_missed_status_t d;
+		if (dds_get_requested_deadline_missed_status(c->rd_valve, &d) == 0 && d.total_count_change > 0) {
+			atomic_store(&s->deadline_missed, true);
+			c->deadline_missed_total = d.total_count;
+		}
+	}
+	if (st & DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS) {
+		dds_requested_incompatible_qos_status_t q;
+		if (dds_get_requested_incompatible_qos_status(c->rd_valve, &q) == 0)
+			server_log(0, "a ValveCommand writer has incompatible QoS (policy id %u): it must offer a "
+				   "deadline <= the watchdog timeout (%.0f ms) and be reliable",
+				   q.last_policy_id, s->cfg.safety.watchdog_timeout_s * 1e3);
+	}
+	if (st & DDS_SUBSCRIPTION_MATCHED_STATUS) {
+		dds_subscription_matched_status_t m;
+		if (dds_get_subscription_matched_status(c->rd_valve, &m) == 0) {
+			if (m.current_count_change < 0)
+				seq_tracker_forget(&c->valve_seqs, m.last_publication_handle);
+			server_log(1, "controllers on ValveCommand: %u", m.current_count);
+		}
+	}
+}
+
+static void *comms_main(void *arg)
+{
+	struct server *s = arg;
+	struct comms *c = s->comms;
+	dds_attach_t triggered[8];
+	pthread_setname_np(pthread_self(), "pamhil-comms");
+	while (!atomic_load(&s->stop)) {
+		dds_return_t n = dds_waitset_wait(c->waitset, triggered, 8, DDS_MSECS(20));
+		if (n < 0) {
+			server_log(0, "DDS waitset: %s", dds_strretcode(n));
+			break;
+		}
+		drain(s, c->rd_valve, fn_valve);
+		drain(s, c->rd_operator, fn_operator);
+		drain(s, c->rd_disturbance, fn_disturbance);
+		drain(s, c->rd_server_cmd, fn_server_cmd);
+		drain(s, c->rd_step, fn_step);
+		check_valve_status(s);
+		if (c->n_pending > 0)
+			release_steps(s);
+	}
+	return NULL;
+}
+
+static dds_entity_t make_reader(struct comms *c, enum pamhil_topic_id id, dds_duration_t deadline)
+{
+	dds_entity_t rd = pamhil_create_reader(c->participant, &c->topics, id, deadline);
+	if (rd < 0)
+		return rd;
+	dds_entity_t cond = dds_create_readcondition(rd, DDS_ANY_STATE);
+	if (cond < 0)
+		return cond;
+	dds_return_t rc = dds_waitset_attach(c->waitset, cond, rd);
+	return rc < 0 ? rc : rd;
+}
+
+int comms_start(struct server *s)
+{
+	struct comms *c = calloc(1, sizeof *c);
+	if (c == NULL)
+		return -1;
+	s->comms = c;
+	validate_limits_default(&c->limits);
+	c->limits.rig_id = s->cfg.rig_id;
+	c->limits.operator_force_max_N = s->cfg.operator_force_max_N;
+	c->limits.lockstep = s->cfg.mode == HIL_MODE_LOCKSTEP;
+	seq_tracker_init(&c->valve_seqs);
+	seq_tracker_init(&c->operator_seqs);
+
+	dds_return_t rc;
+	c->participant = dds_create_participant(s->cfg.domain, NULL, NULL);
+	if (c->participant < 0) {
+		rc = c->participant;
+		goto out_fail;
+	}
+	if ((rc = pamhil_topics_create(c->participant, &c->topics)) < 0)
+		goto out_delete_participant;
+	if ((c->waitset = dds_create_waitset(c->participant)) < 0) {
+		rc = c->waitset;
+		goto out_delete_participant;
+	}
+	/* the watchdog's DDS half: the reader requests the watchdog timeout as
+	 * its deadline (controllers offer <= it); off -> infinite */
+	dds_duration_t deadline = s->cfg.safety_enabled && s->cfg.safety.watchdog_enabled
+		? (dds_duration_t)(s->cfg.safety.watchdog_timeout_s * 1e9) : DDS_INFINITY;
+	if ((rc = c->rd_valve = make_reader(c, PAMHIL_TOPIC_VALVE_COMMAND, deadline)) < 0 ||
+	    (rc = c->rd_operator = make_reader(c, PAMHIL_TOPIC_OPERATOR_INPUT, DDS_INFINITY)) < 0 ||
+	    (rc = c->rd_disturbance = make_reader(c, PAMHIL_TOPIC_DISTURBANCE, DDS_INFINITY)) < 0 ||
+	    (rc = c->rd_step = make_reader(c, PAMHIL_TOPIC_STEP_REQUEST, DDS_INFINITY)) < 0 ||
+	    (rc = c->rd_server_cmd = make_reader(c, PAMHIL_TOPIC_SERVER_COMMAND, DDS_INFINITY)) < 0)
+		goto out_delete_participant;
+	if ((rc = dds_set_status_mask(c->rd_valve, DDS_REQUESTED_DEADLINE_MISSED_STATUS |
+				      DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS | DDS_SUBSCRIPTION_MATCHED_STATUS |
+				      DDS_DATA_AVAILABLE_STATUS)) < 0)
+		goto out_delete_participant;
+	if ((rc = dds_waitset_attach(c->waitset, c->rd_valve, 0)) < 0)
+		goto out_delete_participant;
+	if ((c->guard = dds_create_guardcondition(c->participant)) < 0 ||
+	    (rc = dds_waitset_attach(c->waitset, c->guard, 0)) < 0) {
+		rc = c->guard < 0 ? c->guard : rc;
+		goto out_delete_participant;
+	}
+	if ((rc = c->wr_state = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_PLANT_STATE, DDS_INFINITY)) < 0 ||
+	    (rc = c->wr_event = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_SAFETY_EVENT, DDS_INFINITY)) < 0 ||
+	    (rc = c->wr_status = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_SERVER_STATUS, DDS_INFINITY)) < 0 ||
+	    (rc = c->wr_step_reply = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_STEP_REPLY, DDS_INFINITY)) < 0)
+		goto out_delete_participant;
+
+	if (pthread_create(&s->comms_thread, NULL, comms_main, s) != 0) {
+		rc = DDS_RETCODE_ERROR;
+		goto out_delete_participant;
+	}
+	atomic_store(&s->comms_ready, true);
+	return 0;
+
+out_delete_participant:
+	dds_delete(c->participant);
+out_fail:
+	server_log(0, "DDS setup failed: %s (is CYCLONEDDS_URI pointing at a valid config?)",
+		   dds_strretcode(rc));
+	free(c);
+	s->comms = NULL;
+	return -1;
+}
+
+void comms_stop(struct server *s)
+{
+	struct comms *c = s->comms;
+	if (c == NULL)
+		return;
+	dds_set_guardcondition(c->guard, true);
+	pthread_join(s->comms_thread, NULL);
+	dds_delete(c->participant);
+	free(c);
+	s->comms = NULL;
+}

@@ -1,0 +1,370 @@
+/* hil_core.c - one period of pamhil (see hil_core.h).
+ * RT-SAFE: no allocation after hil_core_init(), no I/O, no locks, no syscalls.
+ *
+ * Order inside a period k that starts at plant time t_k:
+ *   1. newest controller commands (refused while the safety layer blocks them;
+ *      any valid command still feeds the watchdog: the controller is alive);
+ *   2. faults due at t_k (a separation at 3 s changes the load of the step
+ *      that starts at 3 s);
+ *   3. measurement of the state at t_k (sensor faults applied);
+ *   4. safety monitors on that measurement, then an explicit reset if asked;
+ *   5. plant inputs = commands, overridden by the safety layer, then by a
+ *      stuck valve (a stuck valve ignores everybody);
+ *   6. plant step t_k -> t_k + dt; the sample is the measurement at t_k + dt.
+ * So a separation applied in period k is seen by the monitors in period k+1
+ * and the damper acts from the step that starts at t_k + dt.
+ */
+#include <math.h>
+#include <string.h>
+
+#include "hil_core.h"
+
+static double plant_time(const struct hil_core *c)
+{
+	return pam_plant_state(c->plant)->t_s;
+}
+
+int hil_core_init(struct hil_core *c, const struct hil_core_config *cfg,
+		  const struct pam_params *params, struct pam_error *err)
+{
+	memset(c, 0, sizeof *c);
+	c->cfg = *cfg;
+	c->params = *params;
+	int rc = pam_plant_create(params, NULL, &c->plant, err);
+	if (rc != PAM_OK)
+		return rc;
+	pam_inputs_default(params, &c->cmd);
+	c->applied = c->cmd;
+	pam_plant_outputs(c->plant, &c->plant_out);
+	pam_safety_init(&c->safety, &cfg->safety);
+	memset(&c->safety_out, 0, sizeof c->safety_out);
+	c->faults.last_fault_time_s = -1.0;
+	return PAM_OK;
+}
+
+void hil_core_fini(struct hil_core *c)
+{
+	pam_plant_destroy(c->plant);
+	c->plant = NULL;
+}
+
+const struct pam_inputs *hil_core_applied(const struct hil_core *c)
+{
+	return &c->applied;
+}
+
+/* ---- faults ---- */
+
+static void fault_apply(struct hil_core *c, const struct hil_fault *f)
+{
+	struct hil_fault_state *fs = &c->faults;
+	switch (f->kind) {
+	case HIL_FAULT_LOAD_SEPARATION:
+		c->cmd.load_kg = 0.0;
+		break;
+	case HIL_FAULT_LOAD_CHANGE:
+		c->cmd.load_kg = f->value;
+		break;
+	case HIL_FAULT_SENSOR_BIAS:
+		fs->bias[f->channel] = f->value;
+		break;
+	case HIL_FAULT_SENSOR_STUCK:
+		fs->stuck[f->channel] = true;
+		fs->stuck_value[f->channel] = f->channel == HIL_SENSOR_POSITION
+			? c->plant_out.x_m + fs->bias[HIL_SENSOR_POSITION]
+			: c->plant_out.p_Pa + fs->bias[HIL_SENSOR_PRESSURE];
+		break;
+	case HIL_FAULT_VALVE_STUCK:
+		fs->valve_stuck = true;
+		fs->stuck_mode = c->applied.valve;
+		fs->stuck_u = c->applied.valve_u;
+		break;
+	case HIL_FAULT_LEAK:
+		fs->leak_area_m2 = f->value;
+		break;
+	case HIL_FAULT_CLEAR:
+		memset(fs->bias, 0, sizeof fs->bias);
+		memset(fs->stuck, 0, sizeof fs->stuck);
+		fs->valve_stuck = false;
+		fs->leak_area_m2 = 0.0;
+		fs->active &= (1u << HIL_FAULT_LOAD_SEPARATION) | (1u << HIL_FAULT_LOAD_CHANGE);
+		break;
+	default:
+		return; /* validated upstream; ignore anything else */
+	}
+	if (f->kind != HIL_FAULT_CLEAR)
+		fs->active |= 1u << f->kind;
+	if (f->kind == HIL_FAULT_LEAK && f->value == 0.0)
+		fs->active &= ~(1u << HIL_FAULT_LEAK);
+	fs->last_fault_time_s = plant_time(c);
+	fs->last_fault_period = c->period;
+}
+
+/* due when the period that starts at t covers at_time (half a period of slack
+ * absorbs the rounding of t = sum of dt) */
+static bool fault_due(const struct hil_core *c, const struct hil_fault *f)
+{
+	return f->at_time_s < 0.0 || f->at_time_s < plant_time(c) + 0.5 * c->cfg.period_s;
+}
+
+static void faults_take(struct hil_core *c, const struct hil_period_in *in)
+{
+	struct hil_fault_state *fs = &c->faults;
+	for (unsigned i = 0; i < in->n_faults; i++) {
+		const struct hil_fault *f = &in->faults[i];
+		if (fault_due(c, f))
+			fault_apply(c, f);
+		else if (fs->n_pending < HIL_FAULT_QUEUE)
+			fs->pending[fs->n_pending++] = *f;
+		else
+			fs->dropped++;
+	}
+	for (unsigned i = 0; i < fs->n_pending;) {
+		if (fault_due(c, &fs->pending[i])) {
+			fault_apply(c, &fs->pending[i]);
+			fs->pending[i] = fs->pending[--fs->n_pending];
+		} else {
+			i++;
+		}
+	}
+}
+
+/* ---- measurement ---- */
+
+struct measurement {
+	double x_m, v_m_s, a_m_s2, p_Pa;
+	bool accel_valid;
+};
+
+static void measure_sim(const struct hil_core *c, struct measurement *m)
+{
+	const struct hil_fault_state *fs = &c->faults;
+	const struct pam_outputs *o = &c->plant_out;
+	m->x_m = o->x_m + fs->bias[HIL_SENSOR_POSITION];
+	m->v_m_s = o->v_m_s;
+	m->a_m_s2 = o->a_m_s2;
+	m->accel_valid = true;
+	m->p_Pa = o->p_Pa + fs->bias[HIL_SENSOR_PRESSURE];
+	if (fs->stuck[HIL_SENSOR_POSITION]) {
+		m->x_m = fs->stuck_value[HIL_SENSOR_POSITION];
+		m->v_m_s = 0.0; /* a frozen transducer shows no motion */
+		m->a_m_s2 = 0.0;
+	}
+	if (fs->stuck[HIL_SENSOR_PRESSURE])
+		m->p_Pa = fs->stuck_value[HIL_SENSOR_PRESSURE];
+}
+
+/* Rig: only x and p are measured; x' by a backward difference, x'' left to
+ * the safety layer (accel_valid false). */
+static void measure_rig(struct hil_core *c, const struct hil_rig_inputs *rig, struct measurement *m)
+{
+	double dt = c->cfg.period_s;
+	m->x_m = rig->x_m;
+	m->p_Pa = rig->p_Pa;
+	m->v_m_s = c->meas_have_prev ? (rig->x_m - c->meas_x_prev_m) / dt : 0.0;
+	m->a_m_s2 = c->meas_have_prev ? (m->v_m_s - c->meas_v_prev_m_s) / dt : 0.0;
+	m->accel_valid = false;
+	if (rig->valid) {
+		c->meas_x_prev_m = m->x_m;
+		c->meas_v_prev_m_s = m->v_m_s;
+		c->meas_have_prev = true;
+	}
+}
+
+/* ---- the period ---- */
+
+static void take_commands(struct hil_core *c, const struct hil_period_in *in,
+			  struct hil_period_out *out)
+{
+	if (in->valve != NULL) {
+		if (c->safety_out.block_commands) {
+			out->command_blocked = true;
+		} else {
+			c->cmd.valve = (enum pam_valve_mode)in->valve->mode;
+			c->cmd.valve_u = in->valve->mode == PAM_VALVE_PROPORTIONAL ? in->valve->u : 0.0;
+			c->last_valve_seq = in->valve->seq;
+		}
+		c->have_command = true;
+		c->last_command_ns = in->now_ns;
+		c->last_command_period = c->period;
+	}
+	if (in->op != NULL) {
+		c->cmd.operator_force_N = in->op->force_N;
+		c->last_operator_seq = in->op->seq;
+	}
+}
+
+static double command_age_s(const struct hil_core *c, int64_t now_ns)
+{
+	if (!c->have_command)
+		return -1.0;
+	if (c->cfg.mode == HIL_MODE_LOCKSTEP) /* plant time: reproducible */
+		return (double)(c->period - c->last_command_period) * c->cfg.period_s;
+	return (double)(now_ns - c->last_command_ns) * 1e-9;
+}
+
+static void plant_reset(struct hil_core *c, struct hil_period_out *out)
+{
+	enum pam_safety_state was = c->safety.state;
+	enum pam_trip_cause cause = c->safety.cause;
+	pam_plant_reset(c->plant, NULL, &c->err);
+	pam_inputs_default(&c->params, &c->cmd);
+	c->applied = c->cmd;
+	pam_plant_outputs(c->plant, &c->plant_out);
+	memset(&c->faults, 0, sizeof c->faults);
+	c->faults.last_fault_time_s = -1.0;
+	c->have_command = false;
+	c->meas_have_prev = false;
+	pam_safety_init(&c->safety, &c->cfg.safety);
+	memset(&c->safety_out, 0, sizeof c->safety_out);
+	if (was != PAM_SAFETY_NORMAL && out->n_events < 2) {
+		struct pam_safety_event *e = &out->safety_event[out->n_events++];
+		memset(e, 0, sizeof *e);
+		e->period = c->period;
+		e->t_s = plant_time(c);
+		e->from = was;
+		e->to = PAM_SAFETY_NORMAL;
+		e->cause = cause;
+	}
+}
+
+static void run_safety(struct hil_core *c, const struct hil_period_in *in,
+		       const struct measurement *m, struct hil_period_out *out)
+{
+	struct pam_safety_inputs si = {
+		.period = c->period,
+		.t_s = plant_time(c),
+		.x_m = m->x_m,
+		.v_m_s = m->v_m_s,
+		.a_m_s2 = m->a_m_s2,
+		.accel_valid = m->accel_valid,
+		.p_Pa = m->p_Pa,
+		.muscle_force_N = pam_force(&c->params.muscle, m->x_m, m->p_Pa, c->params.pneu.p_atm_Pa),
+		.damper_force_N = c->plant_out.damper_force_N,
+		.operator_force_N = c->cmd.operator_force_N,
+		.command_age_s = command_age_s(c, in->now_ns),
+		.deadline_missed = in->deadline_missed,
+		.can_heartbeat_lost = in->rig.heartbeat_lost,
+		.can_bus_off = in->rig.bus_off,
+		.can_error_passive = in->rig.error_passive,
+		.can_pdo_stale = in->rig.pdo_stale,
+		.residual_x_m = c->cfg.mode == HIL_MODE_RIG ? m->x_m - c->plant_out.x_m : 0.0,
+	};
+	struct pam_safety_output so;
+	if (pam_safety_step(&c->safety, &c->cfg.safety, &si, &so) > 0 && out->n_events < 2)
+		out->safety_event[out->n_events++] = so.event;
+	if (in->safety_reset) {
+		struct pam_safety_output ro;
+		if (pam_safety_reset(&c->safety, &c->cfg.safety, &si, &ro) > 0) {
+			if (out->n_events < 2)
+				out->safety_event[out->n_events++] = ro.event;
+			so = ro;
+		} else if (c->safety.state != PAM_SAFETY_NORMAL) {
+			out->reset_refused = true;
+		}
+	}
+	c->safety_out = so;
+	out->active_causes = so.active_causes;
+}
+
+static void compose_inputs(struct hil_core *c, struct pam_inputs *pin)
+{
+	const struct pam_safety_output *so = &c->safety_out;
+	*pin = c->cmd;
+	if (so->override_valve) {
+		pin->valve = (enum pam_valve_mode)so->valve_mode;
+		pin->valve_u = so->valve_u;
+	}
+	pin->damper_engaged = c->cmd.damper_engaged || so->engage_damper;
+	if (c->faults.valve_stuck) {
+		pin->valve = c->faults.stuck_mode;
+		pin->valve_u = c->faults.stuck_u;
+	}
+	pin->leak_area_m2 = c->faults.leak_area_m2;
+}
+
+static void fill_sample(const struct hil_core *c, const struct measurement *m, struct hil_sample *s)
+{
+	const struct pam_outputs *o = &c->plant_out;
+	double K = c->params.manip.K;
+	s->period = c->period;
+	s->t_s = o->t_s;
+	s->x_m = m->x_m;
+	s->v_m_s = m->v_m_s;
+	s->a_m_s2 = m->a_m_s2;
+	s->p_Pa = m->p_Pa;
+	s->force_N = pam_force(&c->params.muscle, m->x_m, m->p_Pa, c->params.pneu.p_atm_Pa);
+	s->arm_position_m = K * m->x_m;
+	s->arm_velocity_m_s = K * m->v_m_s;
+	s->arm_accel_m_s2 = K * m->a_m_s2;
+	s->true_x_m = o->x_m;
+	s->true_p_Pa = o->p_Pa;
+	s->load_kg = c->applied.load_kg;
+	s->operator_force_N = c->applied.operator_force_N;
+	s->valve_mode = c->applied.valve;
+	s->valve_u = c->applied.valve_u;
+	s->damper_engaged = c->applied.damper_engaged;
+	s->contact = o->contact;
+	s->safety_state = c->safety_out.state;
+	s->safety_cause = c->safety_out.cause;
+	s->last_valve_seq = c->last_valve_seq;
+	s->last_operator_seq = c->last_operator_seq;
+	s->faults = c->faults.active;
+	s->measured = c->cfg.mode == HIL_MODE_RIG;
+	s->residual_x_m = s->measured ? m->x_m - o->x_m : 0.0;
+	s->residual_p_Pa = s->measured ? m->p_Pa - o->p_Pa : 0.0;
+}
+
+void hil_core_fill_sample(const struct hil_core *c, struct hil_sample *s)
+{
+	struct measurement m;
+	measure_sim(c, &m);
+	fill_sample(c, &m, s);
+}
+
+int hil_core_period(struct hil_core *c, const struct hil_period_in *in, struct hil_period_out *out)
+{
+	struct measurement m;
+	struct pam_inputs pin;
+
+	out->n_events = 0;
+	out->command_blocked = false;
+	out->reset_refused = false;
+	out->plant_status = PAM_OK;
+
+	if (in->plant_reset && c->cfg.mode != HIL_MODE_RIG)
+		plant_reset(c, out);
+	take_commands(c, in, out);
+	faults_take(c, in);
+
+	if (c->cfg.mode == HIL_MODE_RIG)
+		measure_rig(c, &in->rig, &m);
+	else
+		measure_sim(c, &m);
+
+	if (c->cfg.safety_enabled)
+		run_safety(c, in, &m, out);
+
+	compose_inputs(c, &pin);
+	out->plant_status = pam_plant_step(c->plant, &pin, c->cfg.period_s, &c->err);
+	if (out->plant_status != PAM_OK)
+		c->plant_errors++;
+	c->applied = pin;
+	pam_plant_outputs(c->plant, &c->plant_out);
+	c->period++;
+
+	if (c->cfg.mode != HIL_MODE_RIG)
+		measure_sim(c, &m); /* the state at the end of the period */
+	fill_sample(c, &m, &out->sample);
+	out->event_faults = c->faults.active;
+	out->event_fault_time_s = c->faults.last_fault_time_s;
+	return out->plant_status;
+}
+
+void hil_core_safe_stop(struct hil_core *c)
+{
+	c->cmd.valve = (enum pam_valve_mode)c->cfg.shutdown_valve_mode;
+	c->cmd.valve_u = 0.0;
+	c->applied.valve = c->cmd.valve;
+	c->applied.valve_u = 0.0;
+}

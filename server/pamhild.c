@@ -1,0 +1,312 @@
+/* pamhild.c - the pamhil real-time HIL server: configuration, start-up and
+ * shutdown. The work is done by the RT thread (rt_loop.c), the comms thread
+ * (comms.c) and the publisher thread (publisher.c); this file wires them,
+ * waits for SIGINT/SIGTERM or the end of --duration, and shuts down safely:
+ * the RT thread leaves the valve in its safe state, the publisher flushes the
+ * recording and the last ServerStatus, then DDS goes away. Exit 0 on a clean
+ * stop, 1 on a runtime failure, 2 on bad usage or configuration.
+ */
+#include <dlfcn.h>
+#include <errno.h>
+#include <getopt.h>
+#include <sched.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "comms.h"
+#include "server.h"
+
+int server_verbosity = 1;
+
+int64_t server_now_ns(void)
+{
+	struct timespec t;
+	clock_gettime(CLOCK_MONOTONIC, &t);
+	return (int64_t)t.tv_sec * 1000000000 + t.tv_nsec;
+}
+
+void server_log(int level, const char *fmt, ...)
+{
+	if (level > server_verbosity)
+		return;
+	char line[512];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(line, sizeof line, fmt, ap);
+	va_end(ap);
+	fprintf(stderr, "pamhild: %s\n", line);
+}
+
+static void usage(FILE *out)
+{
+	fprintf(out,
+		"usage: pamhild [--config FILE] [--mode sim|lockstep|rig] [--rate HZ] [--rig-id N]\n"
+		"               [--domain N] [--cpu N] [--priority N] [--duration SECONDS]\n"
+		"               [--record FILE] [--can IFACE] [--require-rt] [--set SECTION.KEY=VALUE]...\n"
+		"               [--quiet | --verbose] [--describe-config] [--print-config]\n"
+		"Runs the PAM manipulator plant of Kotkas et al. (2022) in real time and serves it\n"
+		"over DDS (see docs/topics.md). Flags override the config file; --set reaches any key,\n"
+		"e.g. --set plant.m=20 --set safety.v_max_m_s=3. --describe-config lists every key.\n"
+		"Cyclone DDS reads CYCLONEDDS_URI: pin it to an interface (tests/cyclonedds-loopback.xml).\n");
+}
+
+/* A named flag is a config value with the flag as its origin. */
+static int add_flag(struct config_builder *b, const char *section, const char *key,
+		    const char *value, const char *flag)
+{
+	char msg[256];
+	if (config_builder_add(b, section, key, value, flag, msg, sizeof msg) != 0) {
+		fprintf(stderr, "pamhild: %s\n", msg);
+		return -1;
+	}
+	return 0;
+}
+
+static int add_set(struct config_builder *b, const char *arg)
+{
+	char sec[32], key[64];
+	const char *dot = strchr(arg, '.'), *eq = strchr(arg, '=');
+	if (dot == NULL || eq == NULL || dot > eq || (size_t)(dot - arg) >= sizeof sec ||
+	    (size_t)(eq - dot - 1) >= sizeof key || dot == arg || eq == dot + 1) {
+		fprintf(stderr, "pamhild: --set '%s': expected SECTION.KEY=VALUE (e.g. plant.m=20)\n", arg);
+		return -1;
+	}
+	snprintf(sec, sizeof sec, "%.*s", (int)(dot - arg), arg);
+	snprintf(key, sizeof key, "%.*s", (int)(eq - dot - 1), dot + 1);
+	return add_flag(b, sec, key, eq + 1, "--set");
+}
+
+static int parse_args(int argc, char **argv, struct server_config *cfg, bool *print_config)
+{
+	static struct config_builder b; /* big: off the stack */
+	static const struct option opts[] = {
+		{"config", required_argument, NULL, 'c'},
+		{"mode", required_argument, NULL, 'm'},
+		{"rate", required_argument, NULL, 'r'},
+		{"rig-id", required_argument, NULL, 'i'},
+		{"domain", required_argument, NULL, 'd'},
+		{"cpu", required_argument, NULL, 'C'},
+		{"priority", required_argument, NULL, 'p'},
+		{"duration", required_argument, NULL, 't'},
+		{"record", required_argument, NULL, 'R'},
+		{"can", required_argument, NULL, 'n'},
+		{"require-rt", no_argument, NULL, 'T'},
+		{"set", required_argument, NULL, 's'},
+		{"quiet", no_argument, NULL, 'q'},
+		{"verbose", no_argument, NULL, 'v'},
+		{"describe-config", no_argument, NULL, 'D'},
+		{"print-config", no_argument, NULL, 'P'},
+		{"help", no_argument, NULL, 'h'},
+		{NULL, 0, NULL, 0},
+	};
+	const char *config_path = NULL;
+	char msg[512];
+	int o;
+
+	config_builder_init(&b);
+	/* the config file first, whatever the order of the flags */
+	for (int i = 1; i < argc - 1; i++)
+		if (strcmp(argv[i], "--config") == 0)
+			config_path = argv[i + 1];
+	for (int i = 1; i < argc; i++)
+		if (strncmp(argv[i], "--config=", 9) == 0)
+			config_path = argv[i] + 9;
+	if (config_path != NULL && config_builder_read_file(&b, config_path, msg, sizeof msg) != 0) {
+		fprintf(stderr, "pamhild: %s\n", msg);
+		return -1;
+	}
+	opterr = 0;
+	while ((o = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+		int rc = 0;
+		switch (o) {
+		case 'c': break;
+		case 'm': rc = add_flag(&b, "server", "mode", optarg, "--mode"); break;
+		case 'r': rc = add_flag(&b, "server", "rate_hz", optarg, "--rate"); break;
+		case 'i': rc = add_flag(&b, "server", "rig_id", optarg, "--rig-id"); break;
+		case 'd': rc = add_flag(&b, "dds", "domain", optarg, "--domain"); break;
+		case 'C': rc = add_flag(&b, "rt", "cpu", optarg, "--cpu"); break;
+		case 'p': rc = add_flag(&b, "rt", "priority", optarg, "--priority"); break;
+		case 't': rc = add_flag(&b, "server", "duration_s", optarg, "--duration"); break;
+		case 'R': rc = add_flag(&b, "log", "record", optarg, "--record"); break;
+		case 'n': rc = add_flag(&b, "can", "iface", optarg, "--can"); break;
+		case 'T': rc = add_flag(&b, "rt", "require_rt", "true", "--require-rt"); break;
+		case 's': rc = add_set(&b, optarg); break;
+		case 'q': rc = add_flag(&b, "log", "verbosity", "0", "--quiet"); break;
+		case 'v': rc = add_flag(&b, "log", "verbosity", "2", "--verbose"); break;
+		case 'D': config_describe(stdout); exit(0);
+		case 'P': *print_config = true; break;
+		case 'h': usage(stdout); exit(0);
+		default:
+			fprintf(stderr, "pamhild: unknown or incomplete option '%s' (pamhild --help)\n",
+				argv[optind - 1]);
+			return -1;
+		}
+		if (rc != 0)
+			return -1;
+	}
+	if (optind < argc) {
+		fprintf(stderr, "pamhild: unexpected argument '%s' (pamhild --help)\n", argv[optind]);
+		return -1;
+	}
+	if (config_build(&b, cfg, msg, sizeof msg) != 0) {
+		fprintf(stderr, "pamhild: %s\n", msg);
+		return -1;
+	}
+	return 0;
+}
+
+static int init_rings(struct server *s)
+{
+	if (spsc_ring_init(&s->valve_ring, sizeof(struct hil_valve_cmd), 256) ||
+	    spsc_ring_init(&s->op_ring, sizeof(struct hil_operator_cmd), 256) ||
+	    spsc_ring_init(&s->fault_ring, sizeof(struct hil_fault), 64) ||
+	    spsc_ring_init(&s->ctrl_ring, sizeof(int), 64) ||
+	    spsc_ring_init(&s->step_ring, sizeof(struct rt_step_request), 256) ||
+	    spsc_ring_init(&s->out_ring, sizeof(struct rt_msg), 1 << 15) ||
+	    spsc_ring_init(&s->rec_ring, sizeof(struct rec_request), 16))
+		return -1;
+	if (sem_init(&s->step_sem, 0, 0) || sem_init(&s->out_sem, 0, 0))
+		return -1;
+	return 0;
+}
+
+static void fini_rings(struct server *s)
+{
+	spsc_ring_fini(&s->rec_ring);
+	spsc_ring_fini(&s->out_ring);
+	spsc_ring_fini(&s->step_ring);
+	spsc_ring_fini(&s->ctrl_ring);
+	spsc_ring_fini(&s->fault_ring);
+	spsc_ring_fini(&s->op_ring);
+	spsc_ring_fini(&s->valve_ring);
+	sem_destroy(&s->out_sem);
+	sem_destroy(&s->step_sem);
+}
+
+static void pin_self(int cpu)
+{
+	if (cpu < 0)
+		return;
+	cpu_set_t set;
+	CPU_ZERO(&set);
+	CPU_SET(cpu, &set);
+	if (sched_setaffinity(0, sizeof set, &set) != 0)
+		server_log(0, "cannot pin the DDS threads to cpu %d: %s", cpu, strerror(errno));
+}
+
+static void print_summary(struct server *s)
+{
+	struct timing_summary w, c;
+	timing_hist_summarize(&s->stats.wake, &w);
+	timing_hist_summarize(&s->stats.compute, &c);
+	uint64_t rejected = 0;
+	for (int i = 0; i < pamhil_REJECT_COUNT; i++)
+		rejected += atomic_load(&s->rejected[i]);
+	server_log(1, "%llu periods, %llu overruns (%llu periods skipped), wake latency p50 %.1f p99 %.1f "
+		   "max %.1f us, compute p50 %.1f p99 %.1f max %.1f us, %llu commands applied, %llu rejected, "
+		   "%llu safety trips, %llu states dropped",
+		   (unsigned long long)atomic_load(&s->stats.periods),
+		   (unsigned long long)atomic_load(&s->stats.overruns),
+		   (unsigned long long)atomic_load(&s->stats.missed_periods), w.p50_us, w.p99_us, w.max_us,
+		   c.p50_us, c.p99_us, c.max_us, (unsigned long long)atomic_load(&s->stats.commands_applied),
+		   (unsigned long long)rejected, (unsigned long long)atomic_load(&s->stats.safety_trips),
+		   (unsigned long long)atomic_load(&s->stats.states_dropped));
+}
+
+int main(int argc, char **argv)
+{
+	static struct server s; /* large (histograms): static, zeroed */
+	bool print_config = false;
+	int status = 1;
+
+	if (parse_args(argc, argv, &s.cfg, &print_config) != 0)
+		return 2;
+	server_verbosity = s.cfg.verbosity;
+	if (print_config) {
+		config_print(&s.cfg, stdout);
+		return 0;
+	}
+
+	/* SIGINT/SIGTERM go to nobody but the sigtimedwait below */
+	sigset_t sigs;
+	sigemptyset(&sigs);
+	sigaddset(&sigs, SIGINT);
+	sigaddset(&sigs, SIGTERM);
+	pthread_sigmask(SIG_BLOCK, &sigs, NULL);
+
+	if (s.cfg.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
+		server_log(0, "mlockall: %s: page faults may add latency", strerror(errno));
+
+	struct hil_core_config hc = {
+		.period_s = 1.0 / s.cfg.rate_hz,
+		.mode = s.cfg.mode,
+		.safety_enabled = s.cfg.safety_enabled,
+		.safety = s.cfg.safety,
+		.shutdown_valve_mode = s.cfg.safety.safe_valve_mode,
+		.warmup_periods = s.cfg.warmup_periods,
+	};
+	struct pam_error err;
+	if (hil_core_init(&s.core, &hc, &s.cfg.params, &err) != PAM_OK) {
+		server_log(0, "plant: %s", err.msg);
+		return 2;
+	}
+	s.core.cmd.damper_engaged = s.cfg.damper_always_on;
+	if (init_rings(&s) != 0) {
+		server_log(0, "out of memory for the rings");
+		goto out_core;
+	}
+	timing_hist_init(&s.stats.wake);
+	timing_hist_init(&s.stats.compute);
+	s.start_mono_ns = server_now_ns();
+	s.alloc_probe = (void (*)(void))dlsym(RTLD_DEFAULT, "pamhil_alloc_probe_rt_steady");
+
+	/* DDS's own threads inherit this affinity: keep them off the RT core */
+	pin_self(s.cfg.comms_cpu);
+	if (comms_start(&s) != 0)
+		goto out_rings;
+	if (publisher_start(&s) != 0) {
+		server_log(0, "cannot start the publisher thread");
+		goto out_comms;
+	}
+	if (rt_thread_start(&s) != 0) {
+		atomic_store(&s.rt_done, true);
+		sem_post(&s.out_sem);
+		publisher_join(&s);
+		goto out_comms;
+	}
+	server_log(1, "serving rig %u on DDS domain %u, mode %s, %g Hz%s%s", s.cfg.rig_id, s.cfg.domain,
+		   config_mode_name(s.cfg.mode), s.cfg.rate_hz, s.cfg.record_path[0] ? ", recording to " : "",
+		   s.cfg.record_path);
+
+	int64_t end_ns = s.cfg.duration_s > 0 && s.cfg.mode == HIL_MODE_LOCKSTEP
+		? s.start_mono_ns + (int64_t)(s.cfg.duration_s * 1e9) : INT64_MAX;
+	for (;;) {
+		struct timespec t = {.tv_sec = 0, .tv_nsec = 100 * 1000000};
+		int sig = sigtimedwait(&sigs, NULL, &t);
+		if (sig == SIGINT || sig == SIGTERM) {
+			server_log(1, "%s: stopping", sig == SIGINT ? "SIGINT" : "SIGTERM");
+			break;
+		}
+		if (atomic_load(&s.rt_done) || server_now_ns() >= end_ns)
+			break;
+	}
+	atomic_store(&s.stop, true);
+	sem_post(&s.step_sem);
+	pthread_join(s.rt_thread, NULL);
+	publisher_join(&s);
+	print_summary(&s);
+	status = 0;
+out_comms:
+	comms_stop(&s);
+out_rings:
+	fini_rings(&s);
+out_core:
+	hil_core_fini(&s.core);
+	return status;
+}

@@ -1,0 +1,228 @@
+/* publisher.c - pamhild's publisher thread: drains the ring from the RT
+ * thread (woken by its sem_post each period) into PlantState, SafetyEvent
+ * and StepReply writes and the CSV recording, and publishes ServerStatus at
+ * its rate from the RT thread's atomic statistics. Normal priority, on the
+ * comms core; a slow disk or DDS write delays only this thread.
+ */
+#include <math.h>
+#include <string.h>
+#include <time.h>
+
+#include "comms.h"
+#include "recorder.h"
+
+struct publisher {
+	struct recorder rec;
+	uint64_t next_status_ns;
+	uint64_t state_count;
+};
+
+static double gauge_MPa(const struct server *s, double p_Pa)
+{
+	return (p_Pa - s->cfg.params.pneu.p_atm_Pa) / 1e6;
+}
+
+static void write_state(struct server *s, const struct hil_sample *x)
+{
+	pamhil_PlantState m = {
+		.rig_id = s->cfg.rig_id,
+		.seq = x->period,
+		.t_sim_s = x->t_s,
+		.t_mono_ns = x->t_mono_ns,
+		.x_m = x->x_m,
+		.v_m_s = x->v_m_s,
+		.a_m_s2 = x->a_m_s2,
+		.pressure_MPa_gauge = gauge_MPa(s, x->p_Pa),
+		.force_N = x->force_N,
+		.arm_position_m = x->arm_position_m,
+		.arm_velocity_m_s = x->arm_velocity_m_s,
+		.arm_accel_m_s2 = x->arm_accel_m_s2,
+		.load_kg = x->load_kg,
+		.operator_force_N = x->operator_force_N,
+		.valve_mode = x->valve_mode,
+		.valve_u = x->valve_u,
+		.damper_engaged = x->damper_engaged,
+		.safety_state = x->safety_state,
+		.safety_cause = x->safety_cause,
+		.last_valve_seq = x->last_valve_seq,
+		.last_operator_seq = x->last_operator_seq,
+		.faults = x->faults,
+		.measured = x->measured,
+		.residual_x_m = x->residual_x_m,
+		.residual_pressure_MPa = x->residual_p_Pa / 1e6,
+	};
+	dds_write(s->comms->wr_state, &m);
+}
+
+static void write_event(struct server *s, const struct rt_msg *msg)
+{
+	const struct pam_safety_event *e = &msg->u.event.ev;
+	pamhil_SafetyEvent m = {
+		.rig_id = s->cfg.rig_id,
+		.seq = ++s->comms->event_seq,
+		.period = e->period,
+		.t_sim_s = e->t_s,
+		.t_mono_ns = msg->u.event.t_mono_ns,
+		.from_state = e->from,
+		.to_state = e->to,
+		.cause = e->cause,
+		.actions = (int32_t)e->actions,
+		.arm_position_m = e->arm_position_m,
+		.arm_velocity_m_s = e->arm_velocity_m_s,
+		.arm_accel_m_s2 = e->arm_accel_m_s2,
+		.pressure_MPa_gauge = gauge_MPa(s, e->p_Pa),
+		.load_estimate_kg = e->load_estimate_kg,
+		.detail = e->value,
+		.bound = e->bound,
+		.faults = msg->u.event.faults,
+		.fault_time_s = msg->u.event.fault_time_s,
+	};
+	char actions[64];
+	pam_safety_actions_format(e->actions, actions, sizeof actions);
+	server_log(1, "safety %s -> %s: %s at t = %.4f s (period %llu): value %g, bound %g; actions %s",
+		   pam_safety_state_name(e->from), pam_safety_state_name(e->to),
+		   pam_trip_cause_name(e->cause), e->t_s, (unsigned long long)e->period, e->value,
+		   e->bound, actions);
+	dds_write(s->comms->wr_event, &m);
+}
+
+static void write_step_reply(struct server *s, const struct rt_msg *msg)
+{
+	pamhil_StepReply m = {
+		.rig_id = s->cfg.rig_id,
+		.seq = msg->u.step.seq,
+		.period = msg->u.step.period,
+		.t_sim_s = msg->u.step.t_s,
+		.status = msg->u.step.status,
+	};
+	dds_write(s->comms->wr_step_reply, &m);
+}
+
+static void fill_timing(pamhil_TimingStats *t, const struct timing_summary *x)
+{
+	t->min_us = x->min_us;
+	t->mean_us = x->mean_us;
+	t->p50_us = x->p50_us;
+	t->p99_us = x->p99_us;
+	t->max_us = x->max_us;
+}
+
+static void write_status(struct server *s, struct publisher *p)
+{
+	struct rt_stats *st = &s->stats;
+	struct timing_summary w, c;
+	timing_hist_summarize(&st->wake, &w);
+	timing_hist_summarize(&st->compute, &c);
+	pamhil_ServerStatus m;
+	memset(&m, 0, sizeof m);
+	m.rig_id = s->cfg.rig_id;
+	m.seq = ++s->comms->status_seq;
+	m.rate_hz = s->cfg.rate_hz;
+	m.mode = s->cfg.mode;
+	m.uptime_s = (double)(server_now_ns() - s->start_mono_ns) * 1e-9;
+	m.t_sim_s = (double)atomic_load(&st->t_sim_ns) * 1e-9;
+	m.periods = atomic_load(&st->periods);
+	m.overruns = atomic_load(&st->overruns);
+	m.missed_periods = atomic_load(&st->missed_periods);
+	fill_timing(&m.wake_latency, &w);
+	fill_timing(&m.compute, &c);
+	m.commands_applied = atomic_load(&st->commands_applied);
+	for (int i = 0; i < pamhil_REJECT_COUNT; i++)
+		m.rejected[i] = atomic_load(&s->rejected[i]);
+	m.safety_state = atomic_load(&st->safety_state);
+	m.safety_cause = atomic_load(&st->safety_cause);
+	m.safety_trips = atomic_load(&st->safety_trips);
+	m.rt_scheduling = atomic_load(&st->rt_granted);
+	m.recording = recorder_active(&p->rec);
+	m.states_dropped = atomic_load(&st->states_dropped);
+	dds_write(s->comms->wr_status, &m);
+}
+
+static void handle_recording(struct server *s, struct publisher *p)
+{
+	struct rec_request rq;
+	char msg[256];
+	while (spsc_ring_pop(&s->rec_ring, &rq)) {
+		if (rq.start) {
+			if (recorder_open(&p->rec, rq.path, msg, sizeof msg) != 0)
+				server_log(0, "%s", msg);
+			else
+				server_log(1, "recording every period to %s", rq.path);
+		} else if (recorder_active(&p->rec)) {
+			server_log(1, "recording stopped: %llu rows in %s", p->rec.rows, p->rec.path);
+			recorder_close(&p->rec);
+		}
+	}
+}
+
+static void drain_ring(struct server *s, struct publisher *p)
+{
+	static struct rt_msg msg;
+	const double p_atm = s->cfg.params.pneu.p_atm_Pa;
+	while (spsc_ring_pop(&s->out_ring, &msg)) {
+		switch (msg.kind) {
+		case RT_MSG_SAMPLE:
+			recorder_write(&p->rec, &msg.u.sample, p_atm);
+			if (p->state_count++ % s->cfg.state_decimation == 0)
+				write_state(s, &msg.u.sample);
+			break;
+		case RT_MSG_EVENT:
+			write_event(s, &msg);
+			break;
+		case RT_MSG_STEP_REPLY:
+			write_step_reply(s, &msg);
+			break;
+		}
+	}
+}
+
+static void *publisher_main(void *arg)
+{
+	struct server *s = arg;
+	static struct publisher p;
+	const int64_t status_ns = (int64_t)(1e9 / s->cfg.status_hz);
+	char msg[256];
+	pthread_setname_np(pthread_self(), "pamhil-pub");
+	if (s->cfg.record_path[0] != '\0') {
+		if (recorder_open(&p.rec, s->cfg.record_path, msg, sizeof msg) != 0)
+			server_log(0, "%s", msg);
+	}
+	p.next_status_ns = (uint64_t)server_now_ns();
+	for (;;) {
+		int64_t now = server_now_ns();
+		int64_t until = (int64_t)p.next_status_ns;
+		if (until - now > 50000000)
+			until = now + 50000000;
+		struct timespec t = {.tv_sec = until / 1000000000, .tv_nsec = until % 1000000000};
+		if (until > now)
+			sem_clockwait(&s->out_sem, CLOCK_MONOTONIC, &t);
+		drain_ring(s, &p);
+		handle_recording(s, &p);
+		now = server_now_ns();
+		if (now >= (int64_t)p.next_status_ns) {
+			write_status(s, &p);
+			p.next_status_ns += (uint64_t)status_ns;
+			if ((int64_t)p.next_status_ns < now)
+				p.next_status_ns = (uint64_t)now + (uint64_t)status_ns;
+		}
+		if (atomic_load(&s->rt_done) && spsc_ring_count(&s->out_ring) == 0)
+			break;
+	}
+	drain_ring(s, &p);
+	write_status(s, &p);
+	if (recorder_active(&p.rec)) {
+		server_log(1, "recording: %llu rows in %s", p.rec.rows, p.rec.path);
+		recorder_close(&p.rec);
+	}
+	return NULL;
+}
+
+int publisher_start(struct server *s)
+{
+	return pthread_create(&s->pub_thread, NULL, publisher_main, s) == 0 ? 0 : -1;
+}
+
+void publisher_join(struct server *s)
+{
+	pthread_join(s->pub_thread, NULL);
+}

@@ -1,0 +1,303 @@
+/* rt_loop.c - pamhild's real-time thread. RT-SAFE (after rt_prepare()).
+ *
+ * SCHED_FIFO at the configured priority, pinned to its core, stack
+ * pre-faulted (memory is mlockall'ed by main). Sim and rig: wake at absolute
+ * times (clock_nanosleep TIMER_ABSTIME), so one late period never shifts the
+ * next; an overrun (a period that ends after the next one should have
+ * started) is counted, and the policy skips the missed periods or runs them
+ * back to back. Lockstep: wait on a semaphore the comms thread posts with each
+ * StepRequest. Per period: newest inputs from the rings, hil_core_period(),
+ * the sample into the ring to the publisher, wake latency and compute time
+ * into the histograms. No DDS, no allocation, no lock, no I/O.
+ */
+#include <errno.h>
+#include <sched.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/syscall.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "pamhil.h"
+#include "server.h"
+
+#define RT_STACK_BYTES (1024 * 1024)
+#define RT_PREFAULT_BYTES (256 * 1024)
+
+static inline int64_t ts_ns(const struct timespec *t)
+{
+	return (int64_t)t->tv_sec * 1000000000 + t->tv_nsec;
+}
+
+static inline struct timespec ns_ts(int64_t ns)
+{
+	struct timespec t = {.tv_sec = ns / 1000000000, .tv_nsec = ns % 1000000000};
+	return t;
+}
+
+static inline int64_t mono_ns(void)
+{
+	struct timespec t;
+	clock_gettime(CLOCK_MONOTONIC, &t); /* vDSO: no syscall */
+	return ts_ns(&t);
+}
+
+static inline void count(_Atomic uint64_t *c, uint64_t d)
+{
+	atomic_store_explicit(c, atomic_load_explicit(c, memory_order_relaxed) + d,
+			      memory_order_relaxed);
+}
+
+/* Touch the stack once so that no page fault happens in the loop. */
+static void __attribute__((noinline)) prefault_stack(void)
+{
+	volatile unsigned char buf[RT_PREFAULT_BYTES];
+	for (size_t i = 0; i < sizeof buf; i += 4096)
+		buf[i] = 0;
+	(void)buf[0];
+}
+
+/* Newest commands up to a seq limit (0: no limit). A command beyond the
+ * limit stays in the ring for a later step: lockstep stays reproducible even
+ * when the controller's next command is already here. */
+static bool take_valve(struct server *s, uint64_t limit, struct hil_valve_cmd *out)
+{
+	bool have = false;
+	const struct hil_valve_cmd *p;
+	while ((p = spsc_ring_peek(&s->valve_ring)) != NULL) {
+		if (limit != 0 && p->seq > limit)
+			break;
+		*out = *p;
+		spsc_ring_drop(&s->valve_ring);
+		have = true;
+	}
+	return have;
+}
+
+static bool take_operator(struct server *s, uint64_t limit, struct hil_operator_cmd *out)
+{
+	bool have = false;
+	const struct hil_operator_cmd *p;
+	while ((p = spsc_ring_peek(&s->op_ring)) != NULL) {
+		if (limit != 0 && p->seq > limit)
+			break;
+		*out = *p;
+		spsc_ring_drop(&s->op_ring);
+		have = true;
+	}
+	return have;
+}
+
+static void publish(struct server *s, const struct rt_msg *m, _Atomic uint64_t *drops)
+{
+	if (!spsc_ring_push(&s->out_ring, m))
+		count(drops, 1);
+}
+
+static void run_period(struct server *s, int64_t now_ns, uint64_t valve_limit, uint64_t op_limit)
+{
+	static struct hil_fault faults[HIL_FAULT_QUEUE]; /* RT thread only */
+	static struct rt_msg msg;
+	struct hil_valve_cmd vc;
+	struct hil_operator_cmd oc;
+	struct hil_period_in in;
+	struct hil_period_out out;
+	int ctrl;
+
+	memset(&in, 0, sizeof in);
+	in.now_ns = now_ns;
+	if (take_valve(s, valve_limit, &vc))
+		in.valve = &vc;
+	if (take_operator(s, op_limit, &oc))
+		in.op = &oc;
+	while (in.n_faults < HIL_FAULT_QUEUE && spsc_ring_pop(&s->fault_ring, &faults[in.n_faults]))
+		in.n_faults++;
+	in.faults = faults;
+	while (spsc_ring_pop(&s->ctrl_ring, &ctrl)) {
+		if (ctrl == RT_CTRL_SAFETY_RESET)
+			in.safety_reset = true;
+		else if (ctrl == RT_CTRL_PLANT_RESET)
+			in.plant_reset = true;
+	}
+	in.deadline_missed = atomic_load_explicit(&s->deadline_missed, memory_order_relaxed);
+
+	hil_core_period(&s->core, &in, &out);
+
+	struct rt_stats *st = &s->stats;
+	if (in.valve != NULL) {
+		if (out.command_blocked)
+			count(&s->rejected[pamhil_REJECT_BLOCKED], 1);
+		else
+			count(&st->commands_applied, 1);
+	}
+	if (out.plant_status != PAM_OK)
+		count(&st->plant_errors, 1);
+	if (out.reset_refused)
+		count(&st->reset_refused, 1);
+
+	int64_t end_ns = mono_ns();
+	for (unsigned i = 0; i < out.n_events; i++) {
+		msg.kind = RT_MSG_EVENT;
+		msg.u.event.ev = out.safety_event[i];
+		msg.u.event.faults = out.event_faults;
+		msg.u.event.fault_time_s = out.event_fault_time_s;
+		msg.u.event.t_mono_ns = end_ns;
+		if (out.safety_event[i].to == PAM_SAFETY_TRIPPED)
+			count(&st->safety_trips, 1);
+		publish(s, &msg, &st->events_dropped);
+	}
+	msg.kind = RT_MSG_SAMPLE;
+	msg.u.sample = out.sample;
+	msg.u.sample.t_mono_ns = end_ns;
+	publish(s, &msg, &st->states_dropped);
+
+	atomic_store_explicit(&st->safety_state, out.sample.safety_state, memory_order_relaxed);
+	atomic_store_explicit(&st->safety_cause, out.sample.safety_cause, memory_order_relaxed);
+	atomic_store_explicit(&st->t_sim_ns, (int64_t)(out.sample.t_s * 1e9), memory_order_relaxed);
+	count(&st->periods, 1);
+}
+
+static void mark_steady(struct server *s)
+{
+	/* The thread's new name is also the marker the syscall test looks for. */
+	pthread_setname_np(pthread_self(), "pamhil-rt");
+	if (s->alloc_probe != NULL)
+		s->alloc_probe();
+	atomic_store(&s->stats.steady, true);
+}
+
+static void loop_timed(struct server *s)
+{
+	struct rt_stats *st = &s->stats;
+	const int64_t period = s->period_ns;
+	const uint64_t max_periods = s->cfg.duration_s > 0
+		? (uint64_t)(s->cfg.duration_s * s->cfg.rate_hz + 0.5) : UINT64_MAX;
+	uint64_t done = 0;
+	int64_t next = mono_ns() + period;
+
+	while (!atomic_load_explicit(&s->stop, memory_order_relaxed) && done < max_periods) {
+		struct timespec t = ns_ts(next);
+		while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, NULL) == EINTR)
+			;
+		int64_t wake = mono_ns();
+		run_period(s, wake, 0, 0);
+		int64_t end = mono_ns();
+		timing_hist_add(&st->wake, wake - next);
+		timing_hist_add(&st->compute, end - wake);
+		done++;
+		if (done == s->cfg.warmup_periods)
+			mark_steady(s);
+
+		next += period;
+		if (end > next) { /* the next period should have started already */
+			int64_t missed = (end - next) / period + 1;
+			count(&st->overruns, 1);
+			if (s->cfg.overrun == OVERRUN_SKIP) {
+				next += missed * period;
+				count(&st->missed_periods, (uint64_t)missed);
+			}
+		}
+		sem_post(&s->out_sem); /* never blocks: wakes the publisher */
+	}
+}
+
+static void loop_lockstep(struct server *s)
+{
+	struct rt_stats *st = &s->stats;
+	struct rt_step_request req;
+	static struct rt_msg msg;
+	uint64_t done = 0;
+
+	while (!atomic_load_explicit(&s->stop, memory_order_relaxed)) {
+		struct timespec t = ns_ts(mono_ns() + 100 * 1000000LL);
+		if (sem_clockwait(&s->step_sem, CLOCK_MONOTONIC, &t) != 0)
+			continue; /* timeout or EINTR: look at the stop flag */
+		while (spsc_ring_pop(&s->step_ring, &req)) {
+			int64_t t0 = mono_ns();
+			for (uint32_t i = 0; i < req.periods; i++) {
+				int64_t w = mono_ns();
+				run_period(s, w, req.valve_seq, req.operator_seq);
+				timing_hist_add(&st->compute, mono_ns() - w);
+				if (++done == s->cfg.warmup_periods)
+					mark_steady(s);
+			}
+			msg.kind = RT_MSG_STEP_REPLY;
+			msg.u.step.seq = req.seq;
+			msg.u.step.period = s->core.period;
+			msg.u.step.t_s = pam_plant_state(s->core.plant)->t_s;
+			msg.u.step.status = 0;
+			publish(s, &msg, &st->events_dropped);
+			(void)t0;
+			sem_post(&s->out_sem);
+		}
+	}
+}
+
+static void *rt_main(void *arg)
+{
+	struct server *s = arg;
+	atomic_store(&s->stats.rt_tid, (int)syscall(SYS_gettid));
+	pthread_setname_np(pthread_self(), "pamhil-rtwarm");
+	prefault_stack();
+	if (s->cfg.mode == HIL_MODE_LOCKSTEP)
+		loop_lockstep(s);
+	else
+		loop_timed(s);
+	/* leave the actuators safe for the last word */
+	hil_core_safe_stop(&s->core);
+	sem_post(&s->out_sem);
+	atomic_store(&s->rt_done, true);
+	return NULL;
+}
+
+static int create_thread(struct server *s, bool fifo)
+{
+	pthread_attr_t attr;
+	int rc = pthread_attr_init(&attr);
+	if (rc != 0)
+		return rc;
+	pthread_attr_setstacksize(&attr, RT_STACK_BYTES);
+	if (s->cfg.cpu >= 0) {
+		cpu_set_t set;
+		CPU_ZERO(&set);
+		CPU_SET(s->cfg.cpu, &set);
+		pthread_attr_setaffinity_np(&attr, sizeof set, &set);
+	}
+	if (fifo) {
+		struct sched_param sp = {.sched_priority = s->cfg.priority};
+		pthread_attr_setinheritsched(&attr, PTHREAD_EXPLICIT_SCHED);
+		pthread_attr_setschedpolicy(&attr, SCHED_FIFO);
+		pthread_attr_setschedparam(&attr, &sp);
+	}
+	rc = pthread_create(&s->rt_thread, &attr, rt_main, s);
+	pthread_attr_destroy(&attr);
+	return rc;
+}
+
+int rt_thread_start(struct server *s)
+{
+	s->period_ns = (int64_t)(1e9 / s->cfg.rate_hz + 0.5);
+	int rc = create_thread(s, true);
+	if (rc == 0) {
+		atomic_store(&s->stats.rt_granted, true);
+		server_log(1, "RT thread: SCHED_FIFO priority %d on cpu %d, %.0f Hz (%s)",
+			   s->cfg.priority, s->cfg.cpu, s->cfg.rate_hz, config_mode_name(s->cfg.mode));
+		return 0;
+	}
+	if (rc != EPERM && rc != EINVAL) {
+		server_log(0, "cannot start the RT thread: %s", strerror(rc));
+		return -1;
+	}
+	if (s->cfg.require_rt) {
+		server_log(0, "no SCHED_FIFO (%s) and --require-rt given: giving up", strerror(rc));
+		return -1;
+	}
+	server_log(0, "no SCHED_FIFO (%s): running at normal priority, timing figures are not real-time",
+		   strerror(rc));
+	rc = create_thread(s, false);
+	if (rc != 0) {
+		server_log(0, "cannot start the loop thread: %s", strerror(rc));
+		return -1;
+	}
+	return 0;
+}

@@ -1,0 +1,130 @@
+/* server.h - the parts of a running pamhild and how its threads share them.
+ *
+ * Threads: the RT thread (SCHED_FIFO, its own core) owns the hil_core and
+ * runs the loop; the comms thread (DDS waitset) validates samples and pushes
+ * them into the rings to the RT thread; the publisher thread drains the ring
+ * from the RT thread into DDS writes, the CSV recording and ServerStatus.
+ * Between them only SPSC rings, atomics and semaphores: the RT thread never
+ * takes a lock another thread could hold and never calls DDS.
+ */
+#ifndef SERVER_H
+#define SERVER_H
+
+#include <pthread.h>
+#include <semaphore.h>
+#include <stdatomic.h>
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "config.h"
+#include "hil_core.h"
+#include "spsc_ring.h"
+#include "timing_hist.h"
+
+/* server-side control requests that travel comms -> RT */
+enum rt_ctrl_kind { RT_CTRL_SAFETY_RESET = 0, RT_CTRL_PLANT_RESET = 1 };
+
+struct rt_step_request {
+	uint64_t seq;
+	uint32_t periods;
+	uint64_t valve_seq;    /* apply commands up to this seq, no further */
+	uint64_t operator_seq;
+};
+
+enum rt_msg_kind { RT_MSG_SAMPLE = 0, RT_MSG_EVENT = 1, RT_MSG_STEP_REPLY = 2 };
+
+struct rt_msg {
+	int kind;
+	union {
+		struct hil_sample sample;
+		struct {
+			struct pam_safety_event ev;
+			uint32_t faults;
+			double fault_time_s;
+			int64_t t_mono_ns;
+		} event;
+		struct {
+			uint64_t seq;
+			uint64_t period;
+			double t_s;
+			int status;
+		} step;
+	} u;
+};
+
+/* comms -> publisher: recording requests */
+struct rec_request {
+	int start; /* 1 start, 0 stop */
+	char path[260]; /* ServerCommand.arg: string<256> */
+};
+
+/* written by the RT thread, read by the others (relaxed: statistics) */
+struct rt_stats {
+	struct timing_hist wake;     /* wake latency: actual wake - planned */
+	struct timing_hist compute;  /* wake -> period done */
+	_Atomic uint64_t periods;
+	_Atomic uint64_t overruns;
+	_Atomic uint64_t missed_periods;
+	_Atomic uint64_t states_dropped;
+	_Atomic uint64_t events_dropped;
+	_Atomic uint64_t commands_applied;
+	_Atomic uint64_t commands_blocked;
+	_Atomic uint64_t plant_errors;
+	_Atomic uint64_t safety_trips;
+	_Atomic uint64_t reset_refused;
+	_Atomic int safety_state;
+	_Atomic int safety_cause;
+	_Atomic int64_t t_sim_ns;
+	_Atomic bool rt_granted;
+	_Atomic bool steady;
+	_Atomic int rt_tid;
+};
+
+struct server {
+	struct server_config cfg;
+	struct hil_core core;        /* RT thread only, after start */
+	int64_t period_ns;
+	int64_t start_mono_ns;
+
+	/* comms -> RT */
+	struct spsc_ring valve_ring;  /* struct hil_valve_cmd */
+	struct spsc_ring op_ring;     /* struct hil_operator_cmd */
+	struct spsc_ring fault_ring;  /* struct hil_fault */
+	struct spsc_ring ctrl_ring;   /* int (rt_ctrl_kind) */
+	struct spsc_ring step_ring;   /* struct rt_step_request */
+	sem_t step_sem;               /* lockstep: wakes the RT thread */
+	atomic_bool deadline_missed;
+
+	/* RT -> publisher */
+	struct spsc_ring out_ring;    /* struct rt_msg */
+	sem_t out_sem;
+
+	/* comms -> publisher */
+	struct spsc_ring rec_ring;    /* struct rec_request */
+
+	struct rt_stats stats;
+	_Atomic uint64_t rejected[16]; /* by REJECT_* (comms thread + blocked from RT) */
+	_Atomic uint64_t accepted;
+
+	atomic_bool stop;             /* main -> all: shut down */
+	atomic_bool rt_done;          /* the RT thread has left its loop */
+	atomic_bool comms_ready;      /* DDS entities exist */
+	void (*alloc_probe)(void);    /* tests: marks the RT thread steady, see rt_probe */
+
+	pthread_t rt_thread, comms_thread, pub_thread;
+	struct comms *comms;
+};
+
+int64_t server_now_ns(void);
+void server_log(int level, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+extern int server_verbosity;
+
+/* rt_loop.c */
+int rt_thread_start(struct server *s);
+/* comms.c / publisher.c */
+int comms_start(struct server *s);
+void comms_stop(struct server *s);
+int publisher_start(struct server *s);
+void publisher_join(struct server *s);
+
+#endif /* SERVER_H */

@@ -1,0 +1,223 @@
+/* validate.c - bounds of every DDS input of pamhild (see validate.h).
+ * The message says which field is wrong and what its bound is, so that the
+ * log line is enough to fix the controller that sent it.
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "validate.h"
+
+static const char *const reject_names[pamhil_REJECT_COUNT] = {
+	[pamhil_REJECT_NOT_FINITE] = "not_finite",
+	[pamhil_REJECT_MODE_RANGE] = "mode_range",
+	[pamhil_REJECT_U_RANGE] = "u_range",
+	[pamhil_REJECT_FORCE_RANGE] = "force_range",
+	[pamhil_REJECT_UNKNOWN_RIG] = "unknown_rig",
+	[pamhil_REJECT_STALE] = "stale",
+	[pamhil_REJECT_OUT_OF_ORDER] = "out_of_order",
+	[pamhil_REJECT_BLOCKED] = "blocked",
+	[pamhil_REJECT_FAULT_RANGE] = "fault_range",
+	[pamhil_REJECT_MAILBOX_FULL] = "mailbox_full",
+	[pamhil_REJECT_LOCKSTEP] = "lockstep",
+	[pamhil_REJECT_CAN_FRAME] = "can_frame",
+};
+
+const char *validate_reject_name(int cause)
+{
+	if (cause < 0 || cause >= pamhil_REJECT_COUNT)
+		return "unknown";
+	return reject_names[cause];
+}
+
+void validate_limits_default(struct validate_limits *l)
+{
+	l->rig_id = 1;
+	l->operator_force_max_N = 200.0; /* 4x the 50 N of GOST EN 1005-3 */
+	l->load_max_kg = 1000.0;
+	l->sensor_bias_max_m = 1.0;
+	l->sensor_bias_max_Pa = 1.0e6;
+	l->leak_area_max_m2 = 1.0e-3;    /* 10x the 10 mm port */
+	l->fault_time_max_s = 1.0e6;
+	l->step_periods_max = 100000;
+	l->lockstep = false;
+}
+
+static bool reject(struct validate_result *r, int cause, const char *fmt, ...)
+	__attribute__((format(printf, 3, 4)));
+
+static bool reject(struct validate_result *r, int cause, const char *fmt, ...)
+{
+	va_list ap;
+	r->cause = cause;
+	va_start(ap, fmt);
+	vsnprintf(r->msg, sizeof r->msg, fmt, ap);
+	va_end(ap);
+	return false;
+}
+
+static bool accept(struct validate_result *r)
+{
+	r->cause = -1;
+	r->msg[0] = '\0';
+	return true;
+}
+
+static bool check_rig(uint32_t rig, const char *topic, const struct validate_limits *l,
+		      struct validate_result *r)
+{
+	if (rig != l->rig_id)
+		return reject(r, pamhil_REJECT_UNKNOWN_RIG, "%s.rig_id = %u: this server is rig %u",
+			      topic, rig, l->rig_id);
+	return true;
+}
+
+bool validate_valve_command(const pamhil_ValveCommand *s, const struct validate_limits *l,
+			    struct validate_result *r)
+{
+	if (!check_rig(s->rig_id, "ValveCommand", l, r))
+		return false;
+	if (s->mode < pamhil_VALVE_EXHAUST || s->mode > pamhil_VALVE_PROPORTIONAL)
+		return reject(r, pamhil_REJECT_MODE_RANGE,
+			      "ValveCommand.mode = %d: must be 0..3 (EXHAUST, HOLD, FILL, PROPORTIONAL)",
+			      (int)s->mode);
+	if (!isfinite(s->u))
+		return reject(r, pamhil_REJECT_NOT_FINITE, "ValveCommand.u is not finite");
+	if (s->u < -1.0 || s->u > 1.0)
+		return reject(r, pamhil_REJECT_U_RANGE, "ValveCommand.u = %g: must be in [-1, 1]", s->u);
+	return accept(r);
+}
+
+bool validate_operator_input(const pamhil_OperatorInput *s, const struct validate_limits *l,
+			     struct validate_result *r)
+{
+	if (!check_rig(s->rig_id, "OperatorInput", l, r))
+		return false;
+	if (!isfinite(s->force_N))
+		return reject(r, pamhil_REJECT_NOT_FINITE, "OperatorInput.force_N is not finite");
+	if (fabs(s->force_N) > l->operator_force_max_N)
+		return reject(r, pamhil_REJECT_FORCE_RANGE,
+			      "OperatorInput.force_N = %g: |Q| must be <= %g N", s->force_N,
+			      l->operator_force_max_N);
+	return accept(r);
+}
+
+bool validate_disturbance(const pamhil_Disturbance *s, const struct validate_limits *l,
+			  struct validate_result *r)
+{
+	if (!check_rig(s->rig_id, "Disturbance", l, r))
+		return false;
+	if (!isfinite(s->at_time_s) || !isfinite(s->value))
+		return reject(r, pamhil_REJECT_NOT_FINITE, "Disturbance.at_time_s or .value is not finite");
+	if (s->at_time_s > l->fault_time_max_s)
+		return reject(r, pamhil_REJECT_FAULT_RANGE, "Disturbance.at_time_s = %g: must be <= %g s",
+			      s->at_time_s, l->fault_time_max_s);
+	switch (s->kind) {
+	case pamhil_FAULT_LOAD_SEPARATION:
+	case pamhil_FAULT_VALVE_STUCK:
+	case pamhil_FAULT_CLEAR:
+		break;
+	case pamhil_FAULT_LOAD_CHANGE:
+		if (s->value < 0.0 || s->value > l->load_max_kg)
+			return reject(r, pamhil_REJECT_FAULT_RANGE,
+				      "Disturbance.value = %g kg (load change): must be in [0, %g]",
+				      s->value, l->load_max_kg);
+		break;
+	case pamhil_FAULT_SENSOR_BIAS:
+	case pamhil_FAULT_SENSOR_STUCK: {
+		if (s->channel != pamhil_SENSOR_PRESSURE && s->channel != pamhil_SENSOR_POSITION)
+			return reject(r, pamhil_REJECT_FAULT_RANGE,
+				      "Disturbance.channel = %d: must be 0 (pressure) or 1 (position)",
+				      (int)s->channel);
+		double max = s->channel == pamhil_SENSOR_PRESSURE ? l->sensor_bias_max_Pa
+								  : l->sensor_bias_max_m;
+		if (s->kind == pamhil_FAULT_SENSOR_BIAS && fabs(s->value) > max)
+			return reject(r, pamhil_REJECT_FAULT_RANGE,
+				      "Disturbance.value = %g (sensor bias): |bias| must be <= %g %s",
+				      s->value, max, s->channel == pamhil_SENSOR_PRESSURE ? "Pa" : "m");
+		break;
+	}
+	case pamhil_FAULT_LEAK:
+		if (s->value < 0.0 || s->value > l->leak_area_max_m2)
+			return reject(r, pamhil_REJECT_FAULT_RANGE,
+				      "Disturbance.value = %g m^2 (leak area): must be in [0, %g]",
+				      s->value, l->leak_area_max_m2);
+		break;
+	default:
+		return reject(r, pamhil_REJECT_FAULT_RANGE, "Disturbance.kind = %d: must be 0..%d",
+			      (int)s->kind, pamhil_FAULT_KIND_COUNT - 1);
+	}
+	return accept(r);
+}
+
+bool validate_step_request(const pamhil_StepRequest *s, const struct validate_limits *l,
+			   struct validate_result *r)
+{
+	if (!check_rig(s->rig_id, "StepRequest", l, r))
+		return false;
+	if (!l->lockstep)
+		return reject(r, pamhil_REJECT_LOCKSTEP, "StepRequest: the server is not in lockstep mode");
+	if (s->periods < 1 || s->periods > l->step_periods_max)
+		return reject(r, pamhil_REJECT_LOCKSTEP, "StepRequest.periods = %u: must be in [1, %u]",
+			      s->periods, l->step_periods_max);
+	return accept(r);
+}
+
+bool validate_server_command(const pamhil_ServerCommand *s, const struct validate_limits *l,
+			     struct validate_result *r)
+{
+	if (!check_rig(s->rig_id, "ServerCommand", l, r))
+		return false;
+	switch (s->kind) {
+	case pamhil_SERVER_SAFETY_RESET:
+	case pamhil_SERVER_RECORD_STOP:
+	case pamhil_SERVER_PLANT_RESET:
+		break;
+	case pamhil_SERVER_RECORD_START:
+		if (s->arg[0] == '\0')
+			return reject(r, pamhil_REJECT_FAULT_RANGE, "ServerCommand.arg: RECORD_START needs a path");
+		break;
+	default:
+		return reject(r, pamhil_REJECT_MODE_RANGE, "ServerCommand.kind = %d: must be 0..3", (int)s->kind);
+	}
+	return accept(r);
+}
+
+void seq_tracker_init(struct seq_tracker *t)
+{
+	memset(t, 0, sizeof *t);
+}
+
+bool seq_tracker_accept(struct seq_tracker *t, uint64_t writer, uint64_t seq)
+{
+	for (unsigned i = 0; i < SEQ_TRACK_WRITERS; i++) {
+		if (t->writer[i] == writer) {
+			if (seq <= t->last_seq[i])
+				return false;
+			t->last_seq[i] = seq;
+			return true;
+		}
+	}
+	/* a new writer: take a free slot, else the oldest-assigned one */
+	unsigned slot = SEQ_TRACK_WRITERS;
+	for (unsigned i = 0; i < SEQ_TRACK_WRITERS; i++)
+		if (t->writer[i] == 0) {
+			slot = i;
+			break;
+		}
+	if (slot == SEQ_TRACK_WRITERS) {
+		slot = t->next_victim;
+		t->next_victim = (t->next_victim + 1) % SEQ_TRACK_WRITERS;
+	}
+	t->writer[slot] = writer;
+	t->last_seq[slot] = seq;
+	return true;
+}
+
+void seq_tracker_forget(struct seq_tracker *t, uint64_t writer)
+{
+	for (unsigned i = 0; i < SEQ_TRACK_WRITERS; i++)
+		if (t->writer[i] == writer)
+			t->writer[i] = 0;
+}
