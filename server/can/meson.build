@@ -1,1 +1,9 @@
-# server/can (to be filled in)
+# server/can: rig mode's CAN side. libpamcan (CiA 401 codec, SocketCAN I/O,
+# the per-period rig master, the [can] config) for pamhild and the tests, and
+# pamrig-emu, the rig emulator (a CiA 401 node driving the plant model).
+pamcan_lib = static_library('pamcan',
+  'canopen401.c', 'can_config.c', 'socketcan.c', 'rig_master.c', 'rig_node.c',
+  dependencies : m_dep)
+pamcan_dep = declare_dependency(link_with : pamcan_lib,
+  include_directories : include_directories('.'),
+  dependencies : m_dep)
