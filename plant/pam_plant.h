@@ -196,6 +196,12 @@ void pam_plant_get_stats(const struct pam_plant *plant, struct pam_plant_stats *
 void pam_inputs_default(const struct pam_params *params, struct pam_inputs *out);
 const char *pam_valve_mode_name(enum pam_valve_mode m);
 
+/* ---- additions (plant work) ---- */
+/* SUNDIALS' own statistics of the plant's solver (offline tools, --verbose). */
+void pam_plant_print_solver_stats(const struct pam_plant *plant, FILE *out);
+/* The integrator configuration the plant was created with. */
+const struct pam_integrator_cfg *pam_plant_integrator(const struct pam_plant *plant);
+
 #ifdef __cplusplus
 }
 #endif

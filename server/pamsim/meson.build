@@ -1,1 +1,12 @@
-# server/pamsim (to be filled in)
+# server/pamsim: the offline command (scenarios, tables, plots, fit) and the
+# scenario runner it is built on, a small library so that tests and later
+# scenarios (e.g. separation-triggered with the safety layer) reuse it.
+pamsim_scenario_lib = static_library('pamsim_scenario', 'scenario.c',
+  dependencies : [pamplant_dep])
+pamsim_scenario_dep = declare_dependency(
+  link_with : pamsim_scenario_lib,
+  include_directories : include_directories('.'),
+  dependencies : [pamplant_dep])
+pamsim_exe = executable('pamsim', 'pamsim.c', 'csvin.c', 'plot.c',
+  dependencies : [pamsim_scenario_dep],
+  install : true)
