@@ -193,7 +193,9 @@ void pam_safety_init(struct pam_safety *s, const struct pam_safety_config *cfg);
 int pam_safety_step(struct pam_safety *s, const struct pam_safety_config *cfg,
 		    const struct pam_safety_inputs *in, struct pam_safety_output *out);
 /* Explicit reset: back to NORMAL if no cause is present any more (returns 1,
- * with the transition in out), else 0 and out->active_causes says why not. */
+ * with the transition in out), else 0 and out->active_causes says why not.
+ * In NORMAL already: 0, no transition (out->state says NORMAL). On success
+ * the load baseline re-learns the load at the next valid force balance. */
 int pam_safety_reset(struct pam_safety *s, const struct pam_safety_config *cfg,
 		     const struct pam_safety_inputs *in, struct pam_safety_output *out);
 

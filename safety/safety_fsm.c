@@ -257,7 +257,7 @@ int pam_safety_reset(struct pam_safety *s, const struct pam_safety_config *cfg,
 	memset(out, 0, sizeof *out);
 	if (s->state == PAM_SAFETY_NORMAL) {
 		fill_output(s, cfg, present, out);
-		return 1; /* nothing latched: nothing to do, no event */
+		return 0; /* nothing latched: no transition, no event */
 	}
 	if (present != 0) {
 		fill_output(s, cfg, present, out);

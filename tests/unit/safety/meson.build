@@ -18,3 +18,12 @@ test('safety_alloc',
   executable('test_safety_alloc', 'test_safety_alloc.c', safety_synthetic,
     dependencies : [pamsafety_dep, m_dep]),
   suite : 'safety', env : test_env)
+
+# The safety layer closed around the real plant, as pamhild runs it. Built
+# only once libpamplant is real (the stub defines no pamplant_lib).
+if is_variable('pamplant_lib')
+  test('safety_plant_loop',
+    executable('test_safety_plant_loop', 'test_safety_plant_loop.c', 'plant_loop.c',
+      dependencies : [pamsafety_dep, pamplant_dep, cmocka_dep, m_dep]),
+    suite : 'safety', env : test_env, timeout : 120)
+endif

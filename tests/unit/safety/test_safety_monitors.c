@@ -637,8 +637,9 @@ static void test_first_cause_latched_and_actions_merge(void **state)
 	assert_int_equal(rout.event.cause, PAM_CAUSE_PRESSURE_LIMIT);
 	assert_int_equal(rout.actions, 0);
 	assert_false(rout.engage_damper || rout.override_valve || rout.block_commands);
-	/* reset in NORMAL: nothing to do, no event */
-	assert_int_equal(pam_safety_reset(&r.s, &r.cfg, &in, &rout), 1);
+	/* reset in NORMAL: no transition, no event */
+	assert_int_equal(pam_safety_reset(&r.s, &r.cfg, &in, &rout), 0);
+	assert_int_equal(rout.state, PAM_SAFETY_NORMAL);
 	assert_false(rout.transition);
 	/* a second trip counts */
 	in.p_Pa = 8e5;
