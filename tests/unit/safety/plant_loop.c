@@ -80,6 +80,7 @@ void loop_run(const struct loop_case *c, struct loop_result *r)
 	bool event_seen = false;
 	struct pam_inputs in;
 	pam_inputs_default(&params, &in);
+	double x_prev_m = 0.0;
 
 	for (uint64_t k = 0; k <= n; k++) {
 		double t = (double)k * dt; /* the state is the one at the start of step k */
@@ -87,12 +88,17 @@ void loop_run(const struct loop_case *c, struct loop_result *r)
 		pam_plant_outputs(plant, &o);
 
 		/* the safety check on the state after the previous step */
+		double v_meas_m_s = o.v_m_s;
+		if (c->rig_velocity) {
+			v_meas_m_s = k > 0 ? (o.x_m - x_prev_m) / dt : 0.0;
+			x_prev_m = o.x_m;
+		}
 		if (safety_on) {
 			struct pam_safety_inputs si = {
 				.period = k,
 				.t_s = t,
 				.x_m = o.x_m,
-				.v_m_s = o.v_m_s,
+				.v_m_s = v_meas_m_s,
 				.a_m_s2 = o.a_m_s2,
 				.accel_valid = c->accel_valid,
 				.p_Pa = o.p_Pa,

@@ -29,6 +29,7 @@ struct loop_case {
 	bool separation;         /* lose the load at 3 s ... */
 	double separation_at_s;  /* ... or at this time if > 0 */
 	bool accel_valid;        /* give the plant's x'' (sim) or not (rig-like) */
+	bool rig_velocity;       /* x' as the rig path measures it: (x_k - x_k-1) / dt */
 	double controller_stops_s; /* > 0: no more commands from then on */
 	double reset_at_s;       /* > 0: pamctl safety reset from then on, once a period */
 	double t_end_s;

@@ -32,6 +32,17 @@ static const char *reading_name(enum pam_damper_velocity dv)
 	return dv == PAM_DAMPER_ON_ARM ? "arm   " : "muscle";
 }
 
+/* how the monitors get x' and x'': the plant's (sim), the plant's x' and
+ * dv/dt, or x' = dx/dt and dv/dt (the rig path) */
+static const char *const meas_name[] = {"plant", "dv/dt", "dx/dt"};
+#define MEAS_COUNT 3
+
+static void set_measurement(struct loop_case *c, int m)
+{
+	c->accel_valid = m == 0;
+	c->rig_velocity = m == 2;
+}
+
 static void run(const struct loop_case *c, struct loop_result *r)
 {
 	loop_run(c, r);
@@ -43,22 +54,22 @@ static void test_no_false_trip_lift_lower(void **state)
 {
 	(void)state;
 	printf("# normal lift-lower (fill 0 s, exhaust 4 s), safety layer on, default config:\n");
-	printf("#  rate_Hz x''from  trips lift_s  max|X_M'|  max_up_accel  max_p_MPa_g  max_x_m  max_load_err_kg\n");
+	printf("#  rate_Hz x'/x''  trips lift_s  max|X_M'|  max_up_accel  max_p_MPa_g  max_x_m  max_load_err_kg\n");
 	for (size_t i = 0; i < RATE_COUNT; i++) {
-		for (int av = 1; av >= 0; av--) {
+		for (int av = 0; av < MEAS_COUNT; av++) {
 			for (int dv = 0; dv < 2; dv++) {
 				struct loop_case c = {
 					.rate_hz = rates_hz[i],
 					.damper_velocity = (enum pam_damper_velocity)dv,
 					.damper = LOOP_DAMPER_TRIGGERED,
-					.accel_valid = av,
 					.t_end_s = 6.0,
 				};
+				set_measurement(&c, av);
 				struct loop_result r, u;
 				run(&c, &r);
 				if (r.trips != 0)
-					fail_msg("%g Hz accel_valid=%d: false trip %s at %.4f s (value %g, bound %g)",
-						 rates_hz[i], av, pam_trip_cause_name(r.cause), r.trip_t_s,
+					fail_msg("%g Hz %s: false trip %s at %.4f s (value %g, bound %g)",
+						 rates_hz[i], meas_name[av], pam_trip_cause_name(r.cause), r.trip_t_s,
 						 r.event.value, r.event.bound);
 				/* the undamped plant without a safety layer: the same lift */
 				c.damper = LOOP_DAMPER_NEVER;
@@ -73,7 +84,7 @@ static void test_no_false_trip_lift_lower(void **state)
 				assert_true(r.max_load_error_kg < 1.0);
 				if (dv == 0)
 					printf("#  %6.0f  %-6s  %5u %6.4f  %8.3f  %11.1f  %11.3f  %7.4f  %14.4f\n",
-					       rates_hz[i], av ? "plant" : "dv/dt", r.trips, r.lift_time_s,
+					       rates_hz[i], meas_name[av], r.trips, r.lift_time_s,
 					       r.max_abs_arm_velocity_m_s, r.max_arm_accel_up_m_s2,
 					       (r.max_p_Pa - 1e5) / 1e6, r.max_x_m, r.max_load_error_kg);
 			}
@@ -85,31 +96,31 @@ static void test_separation_triggered(void **state)
 {
 	(void)state;
 	printf("# separation at 3 s (m 30 -> 0 in the step starting at 3 s), default actions damper+hold:\n");
-	printf("#  damper  rate_Hz x''from latency      peak_m_s  always_on  ratio  no_damper\n");
+	printf("#  damper  rate_Hz x'/x'' latency      peak_m_s  always_on  ratio  no_damper  drop_kg\n");
 	for (int dv = 0; dv < 2; dv++) {
 		for (size_t i = 0; i < RATE_COUNT; i++) {
-			for (int av = 1; av >= 0; av--) {
+			for (int av = 0; av < MEAS_COUNT; av++) {
 				bool required = rates_hz[i] == 1000 || rates_hz[i] == 10000;
 				struct loop_case c = {
 					.rate_hz = rates_hz[i],
 					.damper_velocity = (enum pam_damper_velocity)dv,
 					.damper = LOOP_DAMPER_TRIGGERED,
 					.separation = true,
-					.accel_valid = av,
 					.t_end_s = 3.5,
 				};
+				set_measurement(&c, av);
 				struct loop_result r, always, never;
 				loop_run(&c, &r);
 				if (r.error != 0 && !required) {
 					/* the plant's solver, not the safety layer: see docs/safety.md */
 					printf("#  %s %6.0f  %-6s plant failed: %s\n", reading_name(c.damper_velocity),
-					       rates_hz[i], av ? "plant" : "dv/dt", r.msg);
+					       rates_hz[i], meas_name[av], r.msg);
 					c.h_max_s = 1e-4;
 					loop_run(&c, &r);
 					if (r.error != 0)
 						fail_msg("h_max 0.1 ms: %s", r.msg);
 					printf("#  %s %6.0f  %-6s with the plant's h_max = 0.1 ms: latency %llu, peak %.3f m/s\n",
-					       reading_name(c.damper_velocity), rates_hz[i], av ? "plant" : "dv/dt",
+					       reading_name(c.damper_velocity), rates_hz[i], meas_name[av],
 					       (unsigned long long)r.latency_periods, r.peak_after_separation_m_s);
 					continue;
 				}
@@ -120,11 +131,12 @@ static void test_separation_triggered(void **state)
 				c.damper = LOOP_DAMPER_NEVER;
 				run(&c, &never);
 				double ratio = r.peak_after_separation_m_s / always.peak_after_separation_m_s;
-				printf("#  %s %6.0f  %-6s %llu (%.2f ms)  %8.3f  %9.3f  %5.3f  %9.3f\n",
-				       reading_name(c.damper_velocity), rates_hz[i], av ? "plant" : "dv/dt",
+				printf("#  %s %6.0f  %-6s %llu (%.2f ms)  %8.3f  %9.3f  %5.3f  %9.3f  %7.2f\n",
+				       reading_name(c.damper_velocity), rates_hz[i], meas_name[av],
 				       (unsigned long long)r.latency_periods,
 				       r.latency_periods * 1e3 / rates_hz[i], r.peak_after_separation_m_s,
-				       always.peak_after_separation_m_s, ratio, never.peak_after_separation_m_s);
+				       always.peak_after_separation_m_s, ratio, never.peak_after_separation_m_s,
+				       r.event.value);
 				/* every rate: the trip is the separation, in the first period */
 				assert_int_equal(r.trips, 1);
 				assert_int_equal(r.cause, PAM_CAUSE_LOAD_SEPARATION);
