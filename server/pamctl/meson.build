@@ -1,1 +1,19 @@
-# server/pamctl (to be filled in)
+# server/pamctl: the command-line client of pamhild (DDS topics only).
+# pamctl_core holds everything but main() so the tests can link its pieces.
+pamctl_core_lib = static_library('pamctl_core',
+  'pamctl_args.c',
+  'pamctl_names.c',
+  'pamctl_json.c',
+  'pamctl_session.c',
+  'pamctl_drive.c',
+  'pamctl_verbs.c',
+  'pamctl_scenario.c',
+  c_args : ['-DPAMCTL_HAVE_PAMSAFETY'],   # cause names from pam_trip_cause_name()
+  dependencies : [pamhil_common_dep, pamplant_dep, pamsafety_dep, m_dep])
+pamctl_core_dep = declare_dependency(link_with : pamctl_core_lib,
+  include_directories : include_directories('.'),
+  dependencies : [pamhil_common_dep, pamplant_dep, pamsafety_dep, m_dep])
+
+pamctl_exe = executable('pamctl', 'pamctl.c',
+  dependencies : pamctl_core_dep,
+  install : true)

@@ -1,0 +1,46 @@
+/* control_laws.h - the two example control laws, free of DDS so they can
+ * be unit-tested: an on/off position controller with a hysteresis band
+ * (FILL / HOLD / EXHAUST) and a PID on a proportional valve with
+ * anti-windup. Positions are the arm position X_M [m], velocities X_M' [m/s].
+ */
+#ifndef CONTROL_LAWS_H
+#define CONTROL_LAWS_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+/* Bang-bang: outside the band around the set point it fills or exhausts; it
+ * switches back to HOLD once the predicted position X_M + lead * X_M'
+ * crosses the set point (the lead stops the valve early enough for the
+ * arm's momentum and the pneumatic lag). */
+struct bangbang {
+	double setpoint_m;
+	double band_m;  /* half-width of the hysteresis band, > 0 */
+	double lead_s;  /* prediction horizon, >= 0 */
+	int32_t mode;   /* VALVE_EXHAUST / HOLD / FILL now */
+	uint64_t switches;
+};
+
+void bangbang_init(struct bangbang *b, double setpoint_m, double band_m, double lead_s);
+/* The valve mode for the arm at x_m moving at v_m_s. */
+int32_t bangbang_update(struct bangbang *b, double x_m, double v_m_s);
+
+/* PID with derivative on the measured velocity (no kick on a set-point
+ * change) and conditional integration: the integral is frozen while the
+ * output saturates in the direction the error pushes (anti-windup). */
+struct pid {
+	double setpoint_m;
+	double kp;    /* 1/m */
+	double ki;    /* 1/(m s) */
+	double kd;    /* s/m, on X_M' */
+	double integral_m_s;
+	double u_min, u_max;
+	bool saturated;
+};
+
+void pid_init(struct pid *p, double setpoint_m, double kp, double ki, double kd);
+/* The valve set point u in [u_min, u_max]; dt_s since the last call (0: do
+ * not integrate). */
+double pid_update(struct pid *p, double x_m, double v_m_s, double dt_s);
+
+#endif /* CONTROL_LAWS_H */

@@ -1,0 +1,107 @@
+/* pamhil-pid.c - example controller: PID position control of the arm
+ * position X_M with the proportional valve (u in [-1, 1], anti-windup),
+ * over the pamhil DDS topics only. Works against pamhild in sim and
+ * lockstep modes; prints a summary at the end.
+ *
+ *   pamhil-pid SETPOINT_M [--kp K] [--ki K] [--kd K] [--json]
+ *              [--rig-id N] [--domain N] [--rate HZ] [--duration S] [--reset]
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "control_laws.h"
+#include "pamhil_client.h"
+#include "pamhil_track.h"
+
+#define SETPOINT_MAX_M 2.0
+#define REACHED_TOL_M 0.01
+
+struct pid_run {
+	struct pid law;
+	struct pamhil_track *track;
+};
+
+static void control(void *ctx, const pamhil_PlantState *st, double dt_s, int32_t *mode, double *u)
+{
+	struct pid_run *r = ctx;
+	*mode = pamhil_VALVE_PROPORTIONAL;
+	*u = pid_update(&r->law, st->arm_position_m, st->arm_velocity_m_s, dt_s);
+}
+
+static void observe(void *ctx, const pamhil_PlantState *st)
+{
+	struct pid_run *r = ctx;
+	pamhil_track_add(r->track, st->t_sim_s, st->arm_position_m);
+}
+
+static int usage(const char *prog)
+{
+	fprintf(stderr, "usage: %s SETPOINT_M [--kp K] [--ki K] [--kd K] [--json] [--rig-id N] "
+			"[--domain N] [--rate HZ] [--duration S] [--timeout S] [--reset]\n",
+		prog);
+	return PAMHIL_EXIT_USAGE;
+}
+
+int main(int argc, char **argv)
+{
+	struct pamhil_client_opts opts;
+	pamhil_client_opts_default(&opts);
+	double setpoint = -1.0, kp = 4.0, ki = 1.0, kd = 0.3;
+	bool json = false, have_setpoint = false;
+	for (int i = 1; i < argc; i++) {
+		int r = pamhil_client_parse_opt(&opts, argc, argv, &i);
+		if (r < 0)
+			return PAMHIL_EXIT_USAGE;
+		if (r > 0)
+			continue;
+		const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+		double *gain = strcmp(a, "--kp") == 0   ? &kp
+			       : strcmp(a, "--ki") == 0 ? &ki
+			       : strcmp(a, "--kd") == 0 ? &kd
+							: NULL;
+		if (gain != NULL) {
+			if (pamhil_parse_number(argv[0], a, v, 0.0, 1000.0, gain) < 0)
+				return PAMHIL_EXIT_USAGE;
+			i++;
+		} else if (strcmp(a, "--json") == 0) {
+			json = true;
+		} else if (strcmp(a, "--help") == 0) {
+			usage(argv[0]);
+			return PAMHIL_EXIT_OK;
+		} else if (a[0] == '-' && a[1] == '-') {
+			fprintf(stderr, "%s: unknown option %s\n", argv[0], a);
+			return usage(argv[0]);
+		} else if (!have_setpoint) {
+			if (pamhil_parse_number(argv[0], "SETPOINT_M", a, 0.0, SETPOINT_MAX_M, &setpoint) < 0)
+				return PAMHIL_EXIT_USAGE;
+			have_setpoint = true;
+		} else {
+			fprintf(stderr, "%s: unexpected argument '%s'\n", argv[0], a);
+			return usage(argv[0]);
+		}
+	}
+	if (!have_setpoint) {
+		fprintf(stderr, "%s: missing SETPOINT_M (arm position, in [0, %g] m)\n", argv[0],
+			SETPOINT_MAX_M);
+		return usage(argv[0]);
+	}
+	struct pid_run run;
+	run.track = malloc(sizeof *run.track);
+	if (run.track == NULL) {
+		fprintf(stderr, "%s: out of memory\n", argv[0]);
+		return PAMHIL_EXIT_NO_SERVER;
+	}
+	pid_init(&run.law, setpoint, kp, ki, kd);
+	pamhil_track_init(run.track, setpoint, REACHED_TOL_M);
+	struct pamhil_controller ctl = {.ctx = &run, .control = control, .observe = observe};
+	struct pamhil_client_result res;
+	int rc = pamhil_client_run(&opts, &ctl, &res);
+	if (rc == PAMHIL_EXIT_OK) {
+		struct pamhil_track_summary s;
+		pamhil_track_summarize(run.track, 1.0, &s);
+		pamhil_track_print(stdout, "pid", run.track, &s, &res, json);
+	}
+	free(run.track);
+	return rc;
+}

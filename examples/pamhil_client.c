@@ -1,0 +1,406 @@
+/* pamhil_client.c - the example controllers' DDS loop (pamhil_client.h).
+ * Only the topics of idl/pamhil.idl and the QoS of pamhil_topics.h are used.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "pamhil_client.h"
+
+struct client {
+	const struct pamhil_client_opts *opts;
+	dds_entity_t participant, waitset;
+	struct pamhil_topics topics;
+	dds_entity_t rd_state, rd_status, rd_reply;
+	dds_entity_t wr_valve, wr_step, wr_server;
+	uint64_t next_seq;
+	pamhil_ServerStatus status;
+	bool have_status;
+	bool have_state;
+	pamhil_PlantState state; /* the newest */
+	bool have_reply;
+	pamhil_StepReply reply;  /* the newest */
+};
+
+void pamhil_client_opts_default(struct pamhil_client_opts *o)
+{
+	o->rig_id = 1;
+	o->domain = 0;
+	o->rate_hz = 1000.0;
+	o->duration_s = 5.0;
+	o->timeout_s = 5.0;
+	o->reset_plant = false;
+}
+
+int pamhil_parse_number(const char *prog, const char *name, const char *text, double lo,
+			double hi, double *out)
+{
+	char *end = NULL;
+	if (text == NULL) {
+		fprintf(stderr, "%s: %s needs a value in [%g, %g]\n", prog, name, lo, hi);
+		return -1;
+	}
+	errno = 0;
+	double v = strtod(text, &end);
+	if (end == text || *end != '\0' || errno == ERANGE || !isfinite(v) || v < lo || v > hi) {
+		fprintf(stderr, "%s: %s = '%s': must be a number in [%g, %g]\n", prog, name, text, lo,
+			hi);
+		return -1;
+	}
+	*out = v;
+	return 0;
+}
+
+/* An integer option in [lo, hi]. */
+static int parse_integer(const char *prog, const char *name, const char *text, double lo,
+			 double hi, uint32_t *out)
+{
+	double x;
+	if (pamhil_parse_number(prog, name, text, lo, hi, &x) < 0)
+		return -1;
+	if (x != floor(x)) {
+		fprintf(stderr, "%s: %s = '%s': must be an integer in [%g, %g]\n", prog, name, text,
+			lo, hi);
+		return -1;
+	}
+	*out = (uint32_t)x;
+	return 0;
+}
+
+int pamhil_client_parse_opt(struct pamhil_client_opts *o, int argc, char **argv, int *i)
+{
+	const char *a = argv[*i];
+	const char *v = *i + 1 < argc ? argv[*i + 1] : NULL;
+	int rc;
+	if (strcmp(a, "--reset") == 0) {
+		o->reset_plant = true;
+		return 1;
+	}
+	if (strcmp(a, "--rig-id") == 0)
+		rc = parse_integer(argv[0], "--rig-id", v, 0, 65535, &o->rig_id);
+	else if (strcmp(a, "--domain") == 0)
+		rc = parse_integer(argv[0], "--domain", v, 0, 232, &o->domain);
+	else if (strcmp(a, "--rate") == 0)
+		rc = pamhil_parse_number(argv[0], "--rate HZ", v, 100, 10000, &o->rate_hz);
+	else if (strcmp(a, "--duration") == 0)
+		rc = pamhil_parse_number(argv[0], "--duration S", v, 0.01, 86400, &o->duration_s);
+	else if (strcmp(a, "--timeout") == 0)
+		rc = pamhil_parse_number(argv[0], "--timeout S", v, 0.1, 3600, &o->timeout_s);
+	else
+		return 0;
+	if (rc < 0)
+		return -1;
+	*i += 1;
+	return 1;
+}
+
+static int64_t now_ns(void)
+{
+	return pamhil_monotonic_ns();
+}
+
+static int64_t timeout_ns(const struct client *c)
+{
+	return (int64_t)(c->opts->timeout_s * 1e9);
+}
+
+static void take_all(struct client *c)
+{
+	void *ptr[1];
+	dds_sample_info_t info;
+	pamhil_PlantState st;
+	pamhil_ServerStatus ss;
+	pamhil_StepReply sr;
+	ptr[0] = &st;
+	while (dds_take(c->rd_state, ptr, &info, 1, 1) == 1)
+		if (info.valid_data && st.rig_id == c->opts->rig_id &&
+		    (!c->have_state || st.seq > c->state.seq)) {
+			c->state = st;
+			c->have_state = true;
+		}
+	ptr[0] = &ss;
+	while (dds_take(c->rd_status, ptr, &info, 1, 1) == 1)
+		if (info.valid_data && ss.rig_id == c->opts->rig_id) {
+			c->status = ss;
+			c->have_status = true;
+		}
+	if (c->rd_reply > 0) {
+		ptr[0] = &sr;
+		while (dds_take(c->rd_reply, ptr, &info, 1, 1) == 1)
+			if (info.valid_data && sr.rig_id == c->opts->rig_id) {
+				c->reply = sr;
+				c->have_reply = true;
+			}
+	}
+}
+
+static bool wait_data(struct client *c, int64_t until_ns)
+{
+	int64_t left = until_ns - now_ns();
+	if (left <= 0)
+		return false;
+	if (dds_waitset_wait(c->waitset, NULL, 0, left) < 0)
+		return false;
+	take_all(c);
+	return true;
+}
+
+static dds_entity_t attach_reader(struct client *c, enum pamhil_topic_id id)
+{
+	dds_entity_t rd = pamhil_create_reader(c->participant, &c->topics, id, DDS_INFINITY);
+	if (rd < 0)
+		return rd;
+	dds_entity_t cond = dds_create_readcondition(rd, DDS_ANY_STATE);
+	if (cond < 0)
+		return cond;
+	dds_return_t rc = dds_waitset_attach(c->waitset, cond, rd);
+	return rc < 0 ? rc : rd;
+}
+
+static int fail(const char *what, dds_return_t rc)
+{
+	fprintf(stderr, "pamhil client: %s: %s\n", what, dds_strretcode(rc));
+	return PAMHIL_EXIT_NO_SERVER;
+}
+
+static int no_server(const struct client *c, const char *what)
+{
+	fprintf(stderr, "pamhil client: no pamhild for rig %u on DDS domain %u within %.1f s (%s)\n",
+		c->opts->rig_id, c->opts->domain, c->opts->timeout_s, what);
+	return PAMHIL_EXIT_NO_SERVER;
+}
+
+static int setup(struct client *c)
+{
+	c->participant = dds_create_participant((dds_domainid_t)c->opts->domain, NULL, NULL);
+	if (c->participant < 0)
+		return fail("cannot start DDS", c->participant);
+	dds_return_t rc = pamhil_topics_create(c->participant, &c->topics);
+	if (rc < 0)
+		return fail("cannot create the topics", rc);
+	c->waitset = dds_create_waitset(c->participant);
+	if (c->waitset < 0)
+		return fail("cannot create a waitset", c->waitset);
+	c->rd_state = attach_reader(c, PAMHIL_TOPIC_PLANT_STATE);
+	c->rd_status = attach_reader(c, PAMHIL_TOPIC_SERVER_STATUS);
+	if (c->rd_state < 0 || c->rd_status < 0)
+		return fail("cannot create the readers", c->rd_state < 0 ? c->rd_state : c->rd_status);
+	c->wr_valve = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_VALVE_COMMAND,
+					   PAMHIL_CLIENT_DEADLINE);
+	c->wr_server = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_SERVER_COMMAND,
+					    DDS_INFINITY);
+	if (c->wr_valve < 0 || c->wr_server < 0)
+		return fail("cannot create the writers", c->wr_valve < 0 ? c->wr_valve : c->wr_server);
+	/* seqs must grow across runs too: start from the wall clock in ns */
+	struct timespec t;
+	clock_gettime(CLOCK_REALTIME, &t);
+	c->next_seq = (uint64_t)t.tv_sec * 1000000000u + (uint64_t)t.tv_nsec;
+
+	int64_t give_up = now_ns() + timeout_ns(c);
+	while (!c->have_status)
+		if (!wait_data(c, give_up))
+			return no_server(c, "no ServerStatus");
+	if (c->status.mode == pamhil_MODE_LOCKSTEP) {
+		c->rd_reply = attach_reader(c, PAMHIL_TOPIC_STEP_REPLY);
+		c->wr_step = pamhil_create_writer(c->participant, &c->topics,
+						  PAMHIL_TOPIC_STEP_REQUEST, DDS_INFINITY);
+		if (c->rd_reply < 0 || c->wr_step < 0)
+			return fail("cannot create the lockstep reader/writer",
+				    c->rd_reply < 0 ? c->rd_reply : c->wr_step);
+	}
+	/* the server's readers must match ours before the first command */
+	dds_entity_t writers[] = {c->wr_valve, c->wr_server, c->wr_step};
+	for (size_t i = 0; i < sizeof writers / sizeof writers[0]; i++) {
+		if (writers[i] <= 0)
+			continue;
+		for (;;) {
+			dds_publication_matched_status_t m;
+			if (dds_get_publication_matched_status(writers[i], &m) == 0 && m.current_count > 0)
+				break;
+			if (now_ns() >= give_up)
+				return no_server(c, "its readers did not match");
+			dds_sleepfor(DDS_MSECS(5));
+		}
+	}
+	return PAMHIL_EXIT_OK;
+}
+
+static int send_valve(struct client *c, int32_t mode, double u, uint64_t *seq_out)
+{
+	pamhil_ValveCommand cmd = {
+		.rig_id = c->opts->rig_id,
+		.seq = c->next_seq++,
+		.source_time_ns = now_ns(),
+		.mode = mode,
+		.u = u,
+	};
+	dds_return_t rc = dds_write(c->wr_valve, &cmd);
+	if (rc < 0)
+		return fail("writing ValveCommand", rc);
+	*seq_out = cmd.seq;
+	return PAMHIL_EXIT_OK;
+}
+
+/* Lockstep: step `periods` periods once command valve_seq (0: none) is in;
+ * the state after it lands in c->state. */
+static int step(struct client *c, uint32_t periods, uint64_t valve_seq,
+		struct pamhil_client_result *res)
+{
+	pamhil_StepRequest req = {
+		.rig_id = c->opts->rig_id,
+		.seq = c->next_seq++,
+		.periods = periods,
+		.valve_seq = valve_seq,
+	};
+	c->have_reply = false;
+	dds_return_t rc = dds_write(c->wr_step, &req);
+	if (rc < 0)
+		return fail("writing StepRequest", rc);
+	res->steps++;
+	int64_t give_up = now_ns() + timeout_ns(c);
+	while (!(c->have_reply && c->reply.seq == req.seq))
+		if (!wait_data(c, give_up))
+			return no_server(c, "no StepReply");
+	if (c->reply.status < 0) {
+		fprintf(stderr, "pamhil client: StepRequest rejected (status %d)\n", (int)c->reply.status);
+		return PAMHIL_EXIT_NO_SERVER;
+	}
+	/* the state of that period travels best effort beside the reply */
+	int64_t state_give_up = now_ns() + DDS_MSECS(100);
+	while (!(c->have_state && c->state.seq >= c->reply.period))
+		if (!wait_data(c, state_give_up)) {
+			res->states_missing++;
+			break;
+		}
+	return PAMHIL_EXIT_OK;
+}
+
+static void observe(const struct pamhil_controller *ctl, const pamhil_PlantState *st,
+		    struct pamhil_client_result *res, uint64_t *last_seen)
+{
+	if (*last_seen != 0 && st->seq > *last_seen + 1)
+		res->states_missing += st->seq - *last_seen - 1;
+	*last_seen = st->seq;
+	res->states++;
+	res->last = *st;
+	if (st->safety_state != pamhil_SAFETY_NORMAL) {
+		res->tripped_states++;
+		res->last_cause = st->safety_cause;
+	}
+	if (ctl->observe != NULL)
+		ctl->observe(ctl->ctx, st);
+}
+
+static int run_loop(struct client *c, const struct pamhil_controller *ctl,
+		    struct pamhil_client_result *res)
+{
+	double rate = c->status.rate_hz;
+	bool lockstep = c->status.mode == pamhil_MODE_LOCKSTEP;
+	/* control every `per` plant periods: the controller's rate in plant time */
+	uint64_t per = (uint64_t)llround(rate / c->opts->rate_hz);
+	if (per < 1)
+		per = 1;
+	uint64_t total = (uint64_t)llround(c->opts->duration_s * rate);
+	uint64_t seq_start = 0, last_act = 0, last_seen = 0, valve_seq = 0;
+	bool started = false;
+	double t_last_control = 0.0;
+	int rc;
+
+	if (lockstep) { /* one period without a command: the state to start from */
+		if ((rc = step(c, 1, 0, res)) != PAMHIL_EXIT_OK)
+			return rc;
+	}
+	int64_t give_up = now_ns() + timeout_ns(c);
+	for (;;) {
+		if (!c->have_state) {
+			if (!wait_data(c, give_up))
+				return no_server(c, "no PlantState");
+			continue;
+		}
+		pamhil_PlantState st = c->state;
+		if (st.seq != last_seen) {
+			observe(ctl, &st, res, &last_seen);
+			give_up = now_ns() + timeout_ns(c);
+		}
+		if (!started) {
+			started = true;
+			seq_start = st.seq;
+			last_act = st.seq - per; /* act on this first state */
+			t_last_control = st.t_sim_s;
+		}
+		if (st.seq - seq_start >= total)
+			break;
+		if (st.seq - last_act >= per || lockstep) {
+			int32_t mode = pamhil_VALVE_HOLD;
+			double u = 0.0;
+			double dt = res->commands_sent == 0 ? 0.0 : st.t_sim_s - t_last_control;
+			ctl->control(ctl->ctx, &st, dt, &mode, &u);
+			t_last_control = st.t_sim_s;
+			last_act = st.seq;
+			if ((rc = send_valve(c, mode, u, &valve_seq)) != PAMHIL_EXIT_OK)
+				return rc;
+			res->commands_sent++;
+		}
+		if (lockstep) {
+			uint64_t left = total - (st.seq - seq_start);
+			uint32_t n = (uint32_t)(left < per ? left : per);
+			if ((rc = step(c, n, valve_seq, res)) != PAMHIL_EXIT_OK)
+				return rc;
+		} else {
+			/* next state; the 200 ms bound keeps the loop live if the state
+			 * stream pauses, the outer give_up ends it */
+			uint64_t seen = c->state.seq;
+			while (c->state.seq == seen)
+				if (!wait_data(c, now_ns() + DDS_MSECS(200)) && now_ns() >= give_up)
+					return no_server(c, "no PlantState");
+		}
+	}
+	return PAMHIL_EXIT_OK;
+}
+
+int pamhil_client_run(const struct pamhil_client_opts *opts, const struct pamhil_controller *ctl,
+		      struct pamhil_client_result *res)
+{
+	struct client c;
+	memset(&c, 0, sizeof c);
+	memset(res, 0, sizeof *res);
+	c.opts = opts;
+	int rc = setup(&c);
+	if (rc != PAMHIL_EXIT_OK)
+		goto out_delete;
+	res->server_mode = c.status.mode;
+	res->server_rate_hz = c.status.rate_hz;
+	if (!(c.status.rate_hz > 0.0)) {
+		fprintf(stderr, "pamhil client: server rate %g Hz: must be > 0\n", c.status.rate_hz);
+		rc = PAMHIL_EXIT_NO_SERVER;
+		goto out_delete;
+	}
+	if (opts->reset_plant) {
+		pamhil_ServerCommand cmd = {.rig_id = opts->rig_id,
+					    .seq = c.next_seq++,
+					    .kind = pamhil_SERVER_PLANT_RESET};
+		dds_return_t w = dds_write(c.wr_server, &cmd);
+		if (w < 0 || dds_wait_for_acks(c.wr_server, timeout_ns(&c)) != DDS_RETCODE_OK) {
+			rc = no_server(&c, "PLANT_RESET not acknowledged");
+			goto out_delete;
+		}
+		/* sim: let it act, then start from fresh states (seq keeps counting) */
+		if (c.status.mode != pamhil_MODE_LOCKSTEP)
+			dds_sleepfor(DDS_MSECS(50));
+		c.have_state = false;
+	}
+	rc = run_loop(&c, ctl, res);
+	/* leave the valve closed rather than in the last command */
+	if (rc == PAMHIL_EXIT_OK) {
+		uint64_t seq;
+		if (send_valve(&c, pamhil_VALVE_HOLD, 0.0, &seq) == PAMHIL_EXIT_OK)
+			dds_wait_for_acks(c.wr_valve, DDS_MSECS(500));
+	}
+out_delete:
+	if (c.participant > 0)
+		dds_delete(c.participant);
+	return rc;
+}

@@ -1,0 +1,123 @@
+/* pamhil_track.c - error statistics of an example run (pamhil_track.h). */
+#include <math.h>
+
+#include "pamhil_track.h"
+
+void pamhil_track_init(struct pamhil_track *t, double setpoint_m, double tol_m)
+{
+	t->setpoint_m = setpoint_m;
+	t->tol_m = tol_m;
+	t->started = false;
+	t->reach_time_s = NAN;
+	t->head = t->count = 0;
+	t->last_t_s = t->last_x_m = NAN;
+}
+
+void pamhil_track_add(struct pamhil_track *t, double t_s, double x_m)
+{
+	if (!t->started) {
+		t->started = true;
+		t->t0_s = t_s;
+		t->x0_m = x_m;
+		t->x_min_m = t->x_max_m = x_m;
+	}
+	double e = t->setpoint_m - x_m;
+	if (isnan(t->reach_time_s) && fabs(e) <= t->tol_m)
+		t->reach_time_s = t_s - t->t0_s;
+	if (x_m < t->x_min_m)
+		t->x_min_m = x_m;
+	if (x_m > t->x_max_m)
+		t->x_max_m = x_m;
+	size_t at = (t->head + t->count) % PAMHIL_TRACK_CAPACITY;
+	if (t->count == PAMHIL_TRACK_CAPACITY)
+		t->head = (t->head + 1) % PAMHIL_TRACK_CAPACITY; /* overwrite the oldest */
+	else
+		t->count++;
+	t->t_s[at] = t_s;
+	t->e_m[at] = e;
+	t->last_t_s = t_s;
+	t->last_x_m = x_m;
+}
+
+void pamhil_track_summarize(const struct pamhil_track *t, double window_s,
+			    struct pamhil_track_summary *out)
+{
+	out->final_position_m = t->last_x_m;
+	out->final_error_m = t->setpoint_m - t->last_x_m;
+	out->reach_time_s = t->reach_time_s;
+	out->run_time_s = t->started ? t->last_t_s - t->t0_s : 0.0;
+	out->overshoot_m = 0.0;
+	if (t->started)
+		out->overshoot_m = t->x0_m < t->setpoint_m ? fmax(0.0, t->x_max_m - t->setpoint_m)
+							   : fmax(0.0, t->setpoint_m - t->x_min_m);
+	double sum2 = 0.0, worst = 0.0;
+	size_t n = 0;
+	for (size_t k = 0; k < t->count; k++) {
+		size_t i = (t->head + k) % PAMHIL_TRACK_CAPACITY;
+		if (t->t_s[i] < t->last_t_s - window_s)
+			continue;
+		sum2 += t->e_m[i] * t->e_m[i];
+		worst = fmax(worst, fabs(t->e_m[i]));
+		n++;
+	}
+	out->window_samples = n;
+	out->rms_error_window_m = n > 0 ? sqrt(sum2 / (double)n) : NAN;
+	out->max_abs_error_window_m = n > 0 ? worst : NAN;
+}
+
+static const char *mode_name(int32_t m)
+{
+	return m == pamhil_MODE_SIM ? "sim" : m == pamhil_MODE_LOCKSTEP ? "lockstep" : "rig";
+}
+
+static void json_number(FILE *f, const char *key, double v, bool comma)
+{
+	if (isfinite(v))
+		fprintf(f, "\"%s\":%.9g%s", key, v, comma ? "," : "");
+	else
+		fprintf(f, "\"%s\":null%s", key, comma ? "," : "");
+}
+
+void pamhil_track_print(FILE *f, const char *controller, const struct pamhil_track *t,
+			const struct pamhil_track_summary *s, const struct pamhil_client_result *r,
+			bool json)
+{
+	if (json) {
+		fprintf(f, "{\"controller\":\"%s\",\"mode\":\"%s\",", controller,
+			mode_name(r->server_mode));
+		json_number(f, "server_rate_hz", r->server_rate_hz, true);
+		json_number(f, "setpoint_m", t->setpoint_m, true);
+		json_number(f, "final_position_m", s->final_position_m, true);
+		json_number(f, "final_error_m", s->final_error_m, true);
+		json_number(f, "rms_error_last_1s_m", s->rms_error_window_m, true);
+		json_number(f, "max_abs_error_last_1s_m", s->max_abs_error_window_m, true);
+		json_number(f, "reach_time_s", s->reach_time_s, true);
+		json_number(f, "overshoot_m", s->overshoot_m, true);
+		json_number(f, "run_time_s", s->run_time_s, true);
+		fprintf(f, "\"commands_sent\":%llu,\"steps\":%llu,\"states\":%llu,"
+			   "\"states_missing\":%llu,\"tripped_states\":%llu}\n",
+			(unsigned long long)r->commands_sent, (unsigned long long)r->steps,
+			(unsigned long long)r->states, (unsigned long long)r->states_missing,
+			(unsigned long long)r->tripped_states);
+		fflush(f);
+		return;
+	}
+	fprintf(f, "%s on pamhild (%s, %.0f Hz): set point %.4f m, %.2f s of plant time\n",
+		controller, mode_name(r->server_mode), r->server_rate_hz, t->setpoint_m,
+		s->run_time_s);
+	fprintf(f, "  final position         %.4f m (error %+.4f m)\n", s->final_position_m,
+		s->final_error_m);
+	fprintf(f, "  RMS error, last 1 s    %.4f m (worst %.4f m, %zu states)\n",
+		s->rms_error_window_m, s->max_abs_error_window_m, s->window_samples);
+	if (isnan(s->reach_time_s))
+		fprintf(f, "  within %.3f m          never\n", t->tol_m);
+	else
+		fprintf(f, "  within %.3f m          after %.3f s\n", t->tol_m, s->reach_time_s);
+	fprintf(f, "  overshoot              %.4f m\n", s->overshoot_m);
+	fprintf(f, "  commands sent          %llu (%llu steps, %llu states, %llu missing)\n",
+		(unsigned long long)r->commands_sent, (unsigned long long)r->steps,
+		(unsigned long long)r->states, (unsigned long long)r->states_missing);
+	if (r->tripped_states > 0)
+		fprintf(f, "  WARNING: the safety layer was tripped in %llu states\n",
+			(unsigned long long)r->tripped_states);
+}

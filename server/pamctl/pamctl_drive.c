@@ -1,0 +1,291 @@
+/* pamctl_drive.c - pamctl as a controller in sim and lockstep modes
+ * (pamctl_drive.h).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "pamctl_drive.h"
+#include "pamctl_names.h"
+
+#define STREAM_PERIOD_NS ((int64_t)(1e9 / PAMCTL_STREAM_HZ))
+/* Settling of a plant reset: this many HOLD periods at rest in a row, after
+ * the reset was acknowledged, so that the reset has surely been applied. */
+#define REST_PERIODS 20
+#define SAFETY_RESET_EVERY_NS DDS_MSECS(250)
+
+static int write_command(struct pamctl_drive *d)
+{
+	d->cmd.seq = pamctl_session_next_seq(d->s);
+	d->cmd.source_time_ns = pamhil_monotonic_ns();
+	if (pamctl_session_write(d->s, PAMHIL_TOPIC_VALVE_COMMAND, &d->cmd) < 0)
+		return PAMCTL_EXIT_NO_SERVER;
+	d->last_write_ns = d->cmd.source_time_ns;
+	d->commands_sent++;
+	d->cmd_changed = false;
+	return PAMCTL_EXIT_OK;
+}
+
+int pamctl_drive_start(struct pamctl_drive *d, struct pamctl_session *s)
+{
+	memset(d, 0, sizeof *d);
+	d->s = s;
+	int rc = pamctl_session_wait_server(s);
+	if (rc != PAMCTL_EXIT_OK)
+		return rc;
+	if (s->status.mode != pamhil_MODE_SIM && s->status.mode != pamhil_MODE_LOCKSTEP &&
+	    s->status.mode != pamhil_MODE_RIG) {
+		fprintf(stderr, "pamctl: server mode %d is unknown\n", (int)s->status.mode);
+		return PAMCTL_EXIT_NO_SERVER;
+	}
+	if (!(s->status.rate_hz > 0.0)) {
+		fprintf(stderr, "pamctl: server reports rate %g Hz: must be > 0\n", s->status.rate_hz);
+		return PAMCTL_EXIT_NO_SERVER;
+	}
+	d->lockstep = s->status.mode == pamhil_MODE_LOCKSTEP;
+	d->rate_hz = s->status.rate_hz;
+	d->cmd.rig_id = s->opt.rig_id;
+	d->cmd.mode = pamhil_VALVE_HOLD;
+	d->cmd.u = 0.0;
+	d->cmd_changed = true;
+	if (pamctl_session_reader(s, PAMHIL_TOPIC_PLANT_STATE) < 0 ||
+	    pamctl_session_reader(s, PAMHIL_TOPIC_SAFETY_EVENT) < 0)
+		return PAMCTL_EXIT_NO_SERVER;
+	if (d->lockstep && pamctl_session_reader(s, PAMHIL_TOPIC_STEP_REPLY) < 0)
+		return PAMCTL_EXIT_NO_SERVER;
+	static const enum pamhil_topic_id sim_writers[] = {PAMHIL_TOPIC_VALVE_COMMAND,
+							   PAMHIL_TOPIC_SERVER_COMMAND,
+							   PAMHIL_TOPIC_DISTURBANCE};
+	for (size_t i = 0; i < sizeof sim_writers / sizeof sim_writers[0]; i++) {
+		rc = pamctl_session_wait_matched(s, sim_writers[i]);
+		if (rc != PAMCTL_EXIT_OK)
+			return rc;
+	}
+	if (d->lockstep) {
+		rc = pamctl_session_wait_matched(s, PAMHIL_TOPIC_STEP_REQUEST);
+		if (rc != PAMCTL_EXIT_OK)
+			return rc;
+	}
+	return PAMCTL_EXIT_OK;
+}
+
+int pamctl_drive_set_valve(struct pamctl_drive *d, int32_t mode, double u)
+{
+	d->cmd.mode = mode;
+	d->cmd.u = u;
+	d->cmd_changed = true;
+	if (d->lockstep)
+		return PAMCTL_EXIT_OK; /* goes out with the next step */
+	return write_command(d);
+}
+
+static void print_stopped(const struct pamctl_drive *d, const char *what)
+{
+	fprintf(stderr, "pamctl: pamhild (rig %u, domain %u) stopped answering: %s within %.1f s\n",
+		d->s->opt.rig_id, d->s->opt.domain, what, d->s->opt.timeout_s);
+}
+
+/* Keep the newest of the queued states newer than what was handed out. */
+static bool pop_newer(struct pamctl_drive *d, pamhil_PlantState *out)
+{
+	pamhil_PlantState st;
+	while (pamctl_session_pop_state(d->s, &st)) {
+		if (d->have_last && st.seq <= d->last.seq)
+			continue; /* a duplicate or an old period */
+		*out = st;
+		return true;
+	}
+	return false;
+}
+
+static void hand_out(struct pamctl_drive *d, const pamhil_PlantState *st, pamhil_PlantState *out)
+{
+	if (d->have_last && !d->lockstep && st->seq > d->last.seq + 1)
+		d->states_missing += st->seq - d->last.seq - 1;
+	d->last = *st;
+	d->have_last = true;
+	*out = *st;
+}
+
+static int next_sim(struct pamctl_drive *d, pamhil_PlantState *out)
+{
+	int64_t give_up = pamhil_monotonic_ns() + pamctl_session_timeout_ns(d->s);
+	for (;;) {
+		int64_t now = pamhil_monotonic_ns();
+		if (now - d->last_write_ns >= STREAM_PERIOD_NS) {
+			int rc = write_command(d);
+			if (rc != PAMCTL_EXIT_OK)
+				return rc;
+			now = d->last_write_ns;
+		}
+		pamhil_PlantState st;
+		if (pop_newer(d, &st)) {
+			hand_out(d, &st, out);
+			return PAMCTL_EXIT_OK;
+		}
+		if (now >= give_up) {
+			print_stopped(d, "no PlantState");
+			return PAMCTL_EXIT_NO_SERVER;
+		}
+		int64_t wait = d->last_write_ns + STREAM_PERIOD_NS - now;
+		if (wait > give_up - now)
+			wait = give_up - now;
+		int n = pamctl_session_poll(d->s, wait);
+		if (n < 0) {
+			fprintf(stderr, "pamctl: DDS error: %s\n", dds_strretcode(n));
+			return PAMCTL_EXIT_NO_SERVER;
+		}
+	}
+}
+
+/* The StepReply to step_seq and the state of the period it ended on: the
+ * state whose plant time is the reply's (the same double from the server) or
+ * whose seq is the reply's period index. */
+static int next_lockstep(struct pamctl_drive *d, pamhil_PlantState *out)
+{
+	for (;;) {
+		/* a command every step: the watchdog sees a live controller */
+		int rc = write_command(d);
+		if (rc != PAMCTL_EXIT_OK)
+			return rc;
+		pamhil_StepRequest req = {
+			.rig_id = d->s->opt.rig_id,
+			.seq = pamctl_session_next_seq(d->s),
+			.periods = 1,
+			.valve_seq = d->cmd.seq,
+			.operator_seq = 0,
+		};
+		if (pamctl_session_write(d->s, PAMHIL_TOPIC_STEP_REQUEST, &req) < 0)
+			return PAMCTL_EXIT_NO_SERVER;
+		d->steps++;
+
+		int64_t give_up = pamhil_monotonic_ns() + pamctl_session_timeout_ns(d->s);
+		int64_t state_give_up = 0; /* set once the reply is in */
+		bool have_reply = false, have_state = false;
+		pamhil_StepReply reply;
+		pamhil_PlantState newest, st;
+		for (;;) {
+			while (pop_newer(d, &st)) {
+				newest = st;
+				have_state = true;
+			}
+			if (!have_reply && pamctl_session_take_reply(d->s, req.seq, &reply)) {
+				have_reply = true;
+				if (reply.status < 0) {
+					fprintf(stderr, "pamctl: pamhild rejected step request %llu (%s)\n",
+						(unsigned long long)req.seq,
+						pamctl_reject_name(-reply.status - 1));
+					return PAMCTL_EXIT_NO_SERVER;
+				}
+				/* the state is published with the reply: allow 100 ms */
+				state_give_up = pamhil_monotonic_ns() + DDS_MSECS(100);
+			}
+			if (have_reply && have_state &&
+			    (newest.t_sim_s == reply.t_sim_s || newest.seq == reply.period)) {
+				hand_out(d, &newest, out);
+				return PAMCTL_EXIT_OK;
+			}
+			int64_t now = pamhil_monotonic_ns();
+			if (have_reply && now >= state_give_up) {
+				d->states_missing++; /* best effort: this state was lost */
+				break;                /* step on */
+			}
+			if (!have_reply && now >= give_up) {
+				print_stopped(d, "no StepReply");
+				return PAMCTL_EXIT_NO_SERVER;
+			}
+			int n = pamctl_session_poll(d->s, (have_reply ? state_give_up : give_up) - now);
+			if (n < 0) {
+				fprintf(stderr, "pamctl: DDS error: %s\n", dds_strretcode(n));
+				return PAMCTL_EXIT_NO_SERVER;
+			}
+		}
+	}
+}
+
+int pamctl_drive_next(struct pamctl_drive *d, pamhil_PlantState *out)
+{
+	return d->lockstep ? next_lockstep(d, out) : next_sim(d, out);
+}
+
+int pamctl_drive_server_command(struct pamctl_drive *d, int32_t kind, const char *arg)
+{
+	pamhil_ServerCommand cmd = {
+		.rig_id = d->s->opt.rig_id,
+		.seq = pamctl_session_next_seq(d->s),
+		.kind = kind,
+	};
+	if (arg != NULL)
+		snprintf(cmd.arg, sizeof cmd.arg, "%s", arg);
+	if (pamctl_session_write(d->s, PAMHIL_TOPIC_SERVER_COMMAND, &cmd) < 0)
+		return PAMCTL_EXIT_NO_SERVER;
+	return pamctl_session_wait_acks(d->s, PAMHIL_TOPIC_SERVER_COMMAND);
+}
+
+int pamctl_drive_disturb(struct pamctl_drive *d, pamhil_Disturbance *dist)
+{
+	dist->rig_id = d->s->opt.rig_id;
+	dist->seq = pamctl_session_next_seq(d->s);
+	dist->source_time_ns = pamhil_monotonic_ns();
+	if (pamctl_session_write(d->s, PAMHIL_TOPIC_DISTURBANCE, dist) < 0)
+		return PAMCTL_EXIT_NO_SERVER;
+	return pamctl_session_wait_acks(d->s, PAMHIL_TOPIC_DISTURBANCE);
+}
+
+static bool at_rest(const pamhil_PlantState *st)
+{
+	return fabs(st->x_m) < 1e-9 && fabs(st->v_m_s) < 1e-9 &&
+	       fabs(st->pressure_MPa_gauge) < 1e-9;
+}
+
+int pamctl_drive_reset_to_rest(struct pamctl_drive *d, pamhil_PlantState *rest)
+{
+	int rc = pamctl_drive_set_valve(d, pamhil_VALVE_HOLD, 0.0);
+	if (rc != PAMCTL_EXIT_OK)
+		return rc;
+	rc = pamctl_drive_server_command(d, pamhil_SERVER_PLANT_RESET, NULL);
+	if (rc != PAMCTL_EXIT_OK)
+		return rc;
+	int64_t give_up = pamhil_monotonic_ns() + pamctl_session_timeout_ns(d->s);
+	int64_t last_safety_reset = 0;
+	int resting = 0;
+	uint64_t hold_seq = d->cmd.seq;
+	while (resting < REST_PERIODS) {
+		pamhil_PlantState st;
+		rc = pamctl_drive_next(d, &st);
+		if (rc != PAMCTL_EXIT_OK)
+			return rc;
+		if (d->lockstep)
+			hold_seq = d->cmd.seq; /* every step writes a new one */
+		bool normal = st.safety_state == pamhil_SAFETY_NORMAL;
+		bool applied = st.last_valve_seq >= hold_seq && st.valve_mode == pamhil_VALVE_HOLD;
+		if (normal && applied && at_rest(&st)) {
+			resting++;
+			*rest = st;
+			continue;
+		}
+		resting = 0;
+		int64_t now = pamhil_monotonic_ns();
+		if (now >= give_up) {
+			fprintf(stderr,
+				"pamctl: the plant did not come to rest under HOLD within %.1f s "
+				"(X_M %.4f m, p %.4f MPa, safety %s, cause %s)\n",
+				d->s->opt.timeout_s, st.arm_position_m, st.pressure_MPa_gauge,
+				pamctl_safety_state_name(st.safety_state),
+				pamctl_cause_name(st.safety_cause));
+			return PAMCTL_EXIT_NO_SERVER;
+		}
+		if (!normal && now - last_safety_reset >= SAFETY_RESET_EVERY_NS) {
+			/* a latched trip (e.g. the watchdog of an earlier controller) */
+			rc = pamctl_drive_server_command(d, pamhil_SERVER_SAFETY_RESET, NULL);
+			if (rc != PAMCTL_EXIT_OK)
+				return rc;
+			last_safety_reset = pamhil_monotonic_ns();
+			/* a blocked HOLD may have been dropped: send a fresh one */
+			if (!d->lockstep && (rc = write_command(d)) != PAMCTL_EXIT_OK)
+				return rc;
+			hold_seq = d->cmd.seq;
+		}
+	}
+	return PAMCTL_EXIT_OK;
+}

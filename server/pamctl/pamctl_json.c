@@ -1,0 +1,227 @@
+/* pamctl_json.c - JSON writer and the status / safety status printers
+ * (pamctl_json.h). Doubles are written with %.10g: enough for every figure
+ * pamctl prints, and short enough to read.
+ */
+#include <inttypes.h>
+#include <math.h>
+
+#include "pamctl_json.h"
+#include "pamctl_names.h"
+
+static void json_key(struct pamctl_json *j, const char *key)
+{
+	if (j->need_comma[j->depth])
+		fputc(',', j->f);
+	j->need_comma[j->depth] = true;
+	if (key != NULL)
+		fprintf(j->f, "\"%s\":", key); /* keys are our own identifiers: no escaping */
+}
+
+void pamctl_json_begin(struct pamctl_json *j, FILE *f)
+{
+	j->f = f;
+	j->depth = 0;
+	j->need_comma[0] = false;
+	fputc('{', f);
+}
+
+void pamctl_json_end(struct pamctl_json *j)
+{
+	while (j->depth > 0)
+		pamctl_json_close(j);
+	fputs("}\n", j->f);
+	fflush(j->f);
+}
+
+void pamctl_json_object(struct pamctl_json *j, const char *key)
+{
+	json_key(j, key);
+	fputc('{', j->f);
+	if (j->depth + 1 < PAMCTL_JSON_MAX_DEPTH)
+		j->depth++;
+	j->need_comma[j->depth] = false;
+}
+
+void pamctl_json_close(struct pamctl_json *j)
+{
+	fputc('}', j->f);
+	if (j->depth > 0)
+		j->depth--;
+}
+
+void pamctl_json_double(struct pamctl_json *j, const char *key, double v)
+{
+	json_key(j, key);
+	if (isfinite(v))
+		fprintf(j->f, "%.10g", v);
+	else
+		fputs("null", j->f);
+}
+
+void pamctl_json_u64(struct pamctl_json *j, const char *key, uint64_t v)
+{
+	json_key(j, key);
+	fprintf(j->f, "%" PRIu64, v);
+}
+
+void pamctl_json_i64(struct pamctl_json *j, const char *key, int64_t v)
+{
+	json_key(j, key);
+	fprintf(j->f, "%" PRId64, v);
+}
+
+void pamctl_json_bool(struct pamctl_json *j, const char *key, bool v)
+{
+	json_key(j, key);
+	fputs(v ? "true" : "false", j->f);
+}
+
+void pamctl_json_null(struct pamctl_json *j, const char *key)
+{
+	json_key(j, key);
+	fputs("null", j->f);
+}
+
+void pamctl_json_string(struct pamctl_json *j, const char *key, const char *s)
+{
+	json_key(j, key);
+	fputc('"', j->f);
+	for (const unsigned char *p = (const unsigned char *)s; *p != '\0'; p++) {
+		if (*p == '"' || *p == '\\')
+			fprintf(j->f, "\\%c", *p);
+		else if (*p < 0x20)
+			fprintf(j->f, "\\u%04x", *p);
+		else
+			fputc(*p, j->f);
+	}
+	fputc('"', j->f);
+}
+
+static void timing_json(struct pamctl_json *j, const char *key, const pamhil_TimingStats *t)
+{
+	pamctl_json_object(j, key);
+	pamctl_json_double(j, "min", t->min_us);
+	pamctl_json_double(j, "mean", t->mean_us);
+	pamctl_json_double(j, "p50", t->p50_us);
+	pamctl_json_double(j, "p99", t->p99_us);
+	pamctl_json_double(j, "max", t->max_us);
+	pamctl_json_close(j);
+}
+
+void pamctl_status_json(FILE *f, const pamhil_ServerStatus *st)
+{
+	struct pamctl_json j;
+	pamctl_json_begin(&j, f);
+	pamctl_json_u64(&j, "rig_id", st->rig_id);
+	pamctl_json_u64(&j, "seq", st->seq);
+	pamctl_json_string(&j, "mode", pamctl_mode_name(st->mode));
+	pamctl_json_double(&j, "rate_hz", st->rate_hz);
+	pamctl_json_double(&j, "uptime_s", st->uptime_s);
+	pamctl_json_double(&j, "t_sim_s", st->t_sim_s);
+	pamctl_json_u64(&j, "periods", st->periods);
+	pamctl_json_u64(&j, "overruns", st->overruns);
+	pamctl_json_u64(&j, "missed_periods", st->missed_periods);
+	timing_json(&j, "wake_latency_us", &st->wake_latency);
+	timing_json(&j, "compute_us", &st->compute);
+	pamctl_json_u64(&j, "commands_applied", st->commands_applied);
+	uint64_t total = 0;
+	pamctl_json_object(&j, "rejected");
+	for (int32_t i = 0; i < pamhil_REJECT_COUNT; i++) {
+		pamctl_json_u64(&j, pamctl_reject_name(i), st->rejected[i]);
+		total += st->rejected[i];
+	}
+	pamctl_json_close(&j);
+	pamctl_json_u64(&j, "rejected_total", total);
+	pamctl_json_string(&j, "safety_state", pamctl_safety_state_name(st->safety_state));
+	pamctl_json_string(&j, "safety_cause", pamctl_cause_name(st->safety_cause));
+	pamctl_json_u64(&j, "safety_trips", st->safety_trips);
+	pamctl_json_bool(&j, "rt_scheduling", st->rt_scheduling);
+	pamctl_json_bool(&j, "recording", st->recording);
+	pamctl_json_u64(&j, "states_dropped", st->states_dropped);
+	pamctl_json_end(&j);
+}
+
+static void timing_text(FILE *f, const char *what, const pamhil_TimingStats *t)
+{
+	fprintf(f, "%-13s min %.1f  mean %.1f  p50 %.1f  p99 %.1f  max %.1f us\n", what,
+		t->min_us, t->mean_us, t->p50_us, t->p99_us, t->max_us);
+}
+
+void pamctl_status_text(FILE *f, const pamhil_ServerStatus *st)
+{
+	fprintf(f, "rig %" PRIu32 ": mode %s, %.0f Hz, up %.1f s, plant time %.3f s, %" PRIu64
+		   " periods\n",
+		st->rig_id, pamctl_mode_name(st->mode), st->rate_hz, st->uptime_s, st->t_sim_s,
+		st->periods);
+	fprintf(f, "scheduling    %s; overruns %" PRIu64 ", missed periods %" PRIu64
+		   ", states dropped %" PRIu64 "%s\n",
+		st->rt_scheduling ? "SCHED_FIFO" : "normal (no real-time priority)", st->overruns,
+		st->missed_periods, st->states_dropped, st->recording ? "; recording" : "");
+	timing_text(f, "wake latency", &st->wake_latency);
+	timing_text(f, "compute", &st->compute);
+	fprintf(f, "commands      %" PRIu64 " applied; rejected:", st->commands_applied);
+	uint64_t total = 0;
+	for (int32_t i = 0; i < pamhil_REJECT_COUNT; i++) {
+		total += st->rejected[i];
+		if (st->rejected[i] != 0)
+			fprintf(f, " %s %" PRIu64, pamctl_reject_name(i), st->rejected[i]);
+	}
+	fprintf(f, "%s\n", total == 0 ? " none" : "");
+	fprintf(f, "safety        %s", pamctl_safety_state_name(st->safety_state));
+	if (st->safety_state != pamhil_SAFETY_NORMAL)
+		fprintf(f, " (%s)", pamctl_cause_name(st->safety_cause));
+	fprintf(f, ", %" PRIu64 " trips\n", st->safety_trips);
+}
+
+void pamctl_safety_json(FILE *f, const pamhil_ServerStatus *st, const pamhil_SafetyEvent *ev)
+{
+	struct pamctl_json j;
+	pamctl_json_begin(&j, f);
+	pamctl_json_string(&j, "state", pamctl_safety_state_name(st->safety_state));
+	pamctl_json_string(&j, "cause", pamctl_cause_name(st->safety_cause));
+	pamctl_json_u64(&j, "trips", st->safety_trips);
+	if (ev == NULL) {
+		pamctl_json_null(&j, "last_event");
+	} else {
+		pamctl_json_object(&j, "last_event");
+		pamctl_json_u64(&j, "period", ev->period);
+		pamctl_json_double(&j, "t_sim_s", ev->t_sim_s);
+		pamctl_json_string(&j, "from", pamctl_safety_state_name(ev->from_state));
+		pamctl_json_string(&j, "to", pamctl_safety_state_name(ev->to_state));
+		pamctl_json_string(&j, "cause", pamctl_cause_name(ev->cause));
+		pamctl_json_bool(&j, "damper", (ev->actions & pamhil_ACTION_DAMPER) != 0);
+		pamctl_json_bool(&j, "valve_hold", (ev->actions & pamhil_ACTION_VALVE_HOLD) != 0);
+		pamctl_json_bool(&j, "valve_safe", (ev->actions & pamhil_ACTION_VALVE_SAFE) != 0);
+		pamctl_json_bool(&j, "block_commands",
+				 (ev->actions & pamhil_ACTION_BLOCK_COMMANDS) != 0);
+		pamctl_json_double(&j, "arm_position_m", ev->arm_position_m);
+		pamctl_json_double(&j, "arm_velocity_m_s", ev->arm_velocity_m_s);
+		pamctl_json_double(&j, "arm_accel_m_s2", ev->arm_accel_m_s2);
+		pamctl_json_double(&j, "pressure_MPa_gauge", ev->pressure_MPa_gauge);
+		pamctl_json_double(&j, "load_estimate_kg", ev->load_estimate_kg);
+		pamctl_json_double(&j, "value", ev->detail);
+		pamctl_json_double(&j, "bound", ev->bound);
+		pamctl_json_u64(&j, "faults", ev->faults);
+		if (ev->fault_time_s >= 0.0)
+			pamctl_json_double(&j, "fault_time_s", ev->fault_time_s);
+		else
+			pamctl_json_null(&j, "fault_time_s");
+		pamctl_json_close(&j);
+	}
+	pamctl_json_end(&j);
+}
+
+void pamctl_safety_text(FILE *f, const pamhil_ServerStatus *st, const pamhil_SafetyEvent *ev)
+{
+	fprintf(f, "safety %s", pamctl_safety_state_name(st->safety_state));
+	if (st->safety_state != pamhil_SAFETY_NORMAL)
+		fprintf(f, " (cause %s)", pamctl_cause_name(st->safety_cause));
+	fprintf(f, ", %" PRIu64 " trips\n", st->safety_trips);
+	if (ev != NULL)
+		fprintf(f, "last event: period %" PRIu64 ", t %.4f s, %s -> %s, cause %s, "
+			   "value %.4g (bound %.4g), X_M %.4f m, X_M' %.4f m/s%s\n",
+			ev->period, ev->t_sim_s, pamctl_safety_state_name(ev->from_state),
+			pamctl_safety_state_name(ev->to_state), pamctl_cause_name(ev->cause),
+			ev->detail, ev->bound, ev->arm_position_m, ev->arm_velocity_m_s,
+			(ev->actions & pamhil_ACTION_DAMPER) ? ", damper engaged" : "");
+}
