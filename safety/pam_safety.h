@@ -3,6 +3,7 @@
  * no I/O, no threads, no DDS or CAN, no allocation. The server calls
  * pam_safety_step() once per period in the RT thread, before the plant step,
  * and applies the override it returns. docs/safety.md explains each monitor.
+ * RT-SAFE: every function of the library (configuration included).
  */
 #ifndef PAM_SAFETY_H
 #define PAM_SAFETY_H
