@@ -102,10 +102,10 @@ void pam_headline_sample(struct pam_headline *h, double t, double X, double V)
 	if (!isnan(h->t_exhaust) && t > h->t_exhaust && isnan(h->lower_time) &&
 	    X <= h->cfg.zero_tol_m) {
 		/* landed between the previous sample and this one: extrapolate the
-		 * previous sample with its velocity, clamped to the interval */
+		 * previous sample with its velocity to X = 0, clamped to the interval */
 		double t_land = t;
 		if (h->have_last && h->last_t >= h->t_exhaust && h->last_v < 0.0) {
-			const double tl = h->last_t + (h->last_x - h->cfg.zero_tol_m) / -h->last_v;
+			const double tl = h->last_t + h->last_x / -h->last_v;
 			t_land = fmin(fmax(tl, h->last_t), t);
 		}
 		h->lower_time = t_land - h->t_exhaust;

@@ -234,17 +234,21 @@ static bool settle_contact(struct pam_plant *pl)
 	case PAM_CONTACT_NONE:
 		if (s->x_m <= 0.0 && s->v_m_s <= 0.0) {
 			s->x_m = 0.0, s->v_m_s = 0.0;
-			if (pam_rest_force(&pl->model, &pl->in, 0.0, s->p_Pa) <= 0.0)
+			if (pam_rest_force(&pl->model, &pl->in, 0.0, s->p_Pa) <= 0.0) {
 				s->contact = PAM_CONTACT_LOWER;
+				pl->stats.stop_events++;
+			}
 			return true;
 		}
 		if (s->x_m >= xmax && s->v_m_s >= 0.0) {
 			s->x_m = xmax, s->v_m_s = 0.0;
-			if (pam_rest_force(&pl->model, &pl->in, xmax, s->p_Pa) >= 0.0)
+			if (pam_rest_force(&pl->model, &pl->in, xmax, s->p_Pa) >= 0.0) {
 				s->contact = PAM_CONTACT_UPPER;
+				pl->stats.stop_events++;
+			}
 			return true;
 		}
-		break;
+		return false;
 	case PAM_CONTACT_LOWER:
 		if (pam_rest_force(&pl->model, &pl->in, 0.0, s->p_Pa) > 0.0)
 			s->contact = PAM_CONTACT_NONE;
@@ -254,6 +258,8 @@ static bool settle_contact(struct pam_plant *pl)
 			s->contact = PAM_CONTACT_NONE;
 		break;
 	}
+	if (s->contact != before)
+		pl->stats.stop_events++;
 	return s->contact != before;
 }
 
