@@ -350,6 +350,7 @@ static void safety_model_from_params(struct pam_safety_config *s, const struct p
 	s->model.g_m_s2 = m->g_m_s2;
 	s->model.x_max_m = p->muscle.max_contraction * p->muscle.L0_m;
 	s->p_atm_Pa = p->pneu.p_atm_Pa;
+	s->model.p_supply_Pa = p->pneu.p_supply_Pa;
 }
 
 int config_build(const struct config_builder *b, struct server_config *c, char *msg, size_t len)

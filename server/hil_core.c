@@ -281,6 +281,10 @@ static void compose_inputs(struct hil_core *c, struct pam_inputs *pin)
 		pin->valve_u = c->faults.stuck_u;
 	}
 	pin->leak_area_m2 = c->faults.leak_area_m2;
+	if (c->shutting_down) {
+		pin->valve = (enum pam_valve_mode)c->cfg.shutdown_valve_mode;
+		pin->valve_u = 0.0;
+	}
 }
 
 static void fill_sample(const struct hil_core *c, const struct measurement *m, struct hil_sample *s)
@@ -363,8 +367,5 @@ int hil_core_period(struct hil_core *c, const struct hil_period_in *in, struct h
 
 void hil_core_safe_stop(struct hil_core *c)
 {
-	c->cmd.valve = (enum pam_valve_mode)c->cfg.shutdown_valve_mode;
-	c->cmd.valve_u = 0.0;
-	c->applied.valve = c->cmd.valve;
-	c->applied.valve_u = 0.0;
+	c->shutting_down = true;
 }

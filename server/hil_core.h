@@ -147,6 +147,7 @@ struct hil_core {
 	bool meas_have_prev;
 	double damper_force_prev_N;
 	uint64_t plant_errors;
+	bool shutting_down;                  /* hil_core_safe_stop(): the safe valve wins */
 	struct pam_error err;                /* last plant error (not on the hot path's happy path) */
 };
 
@@ -158,7 +159,8 @@ void hil_core_fini(struct hil_core *c);
 int hil_core_period(struct hil_core *c, const struct hil_period_in *in, struct hil_period_out *out);
 /* The valve / damper the actuators should get now (for rig mode output). */
 const struct pam_inputs *hil_core_applied(const struct hil_core *c);
-/* Shutdown: the safe valve state for the last period(s). */
+/* Shutdown: from now on every period applies the shutdown valve mode,
+ * whatever controller, safety layer or a stuck-valve fault say. */
 void hil_core_safe_stop(struct hil_core *c);
 void hil_core_fill_sample(const struct hil_core *c, struct hil_sample *s);
 

@@ -243,8 +243,10 @@ static void *rt_main(void *arg)
 		loop_lockstep(s);
 	else
 		loop_timed(s);
-	/* leave the actuators safe for the last word */
+	/* the last word: one more period with the safe valve state, so that
+	 * the actuators (rig) and the recording end in it */
 	hil_core_safe_stop(&s->core);
+	run_period(s, mono_ns(), 0, 0);
 	sem_post(&s->out_sem);
 	atomic_store(&s->rt_done, true);
 	return NULL;

@@ -1,0 +1,122 @@
+"""harness.py - process plumbing shared by pamhil's integration tests:
+start pamhild (pinned to loopback by CYCLONEDDS_URI, a DDS domain of the
+test's own), run clients, stop with a signal and check how it went.
+Timings are never asserted as deadlines here: the machine stalls now and
+then, and the tests check behaviour, not speed."""
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+BUILD = os.environ.get("PAMHIL_BUILD_ROOT", os.path.join(os.path.dirname(__file__), "../../build"))
+SOURCE = os.environ.get("PAMHIL_SOURCE_ROOT", os.path.join(os.path.dirname(__file__), "../.."))
+PAMHILD = os.path.join(BUILD, "server", "pamhild")
+TESTCLIENT = os.path.join(BUILD, "tests", "integration", "pamhil_testclient")
+PAMCTL = os.path.join(BUILD, "server", "pamctl", "pamctl")
+PAMSIM = os.path.join(BUILD, "server", "pamsim", "pamsim")
+
+if "CYCLONEDDS_URI" not in os.environ:
+    os.environ["CYCLONEDDS_URI"] = "file://" + os.path.join(SOURCE, "tests", "cyclonedds-loopback.xml")
+
+failures = []
+
+
+def check(cond, what):
+    """Record one assertion; print it either way so the log tells the story."""
+    print(("ok    " if cond else "FAIL  ") + what, flush=True)
+    if not cond:
+        failures.append(what)
+    return cond
+
+
+def finish():
+    if failures:
+        print(f"{len(failures)} check(s) failed", flush=True)
+        sys.exit(1)
+    print("all checks passed", flush=True)
+    sys.exit(0)
+
+
+class Server:
+    """pamhild in the background; its stderr goes to a log file."""
+
+    def __init__(self, args, domain, prefix=None, env=None):
+        self.domain = domain
+        self.prefix = prefix
+        self.log = tempfile.NamedTemporaryFile(prefix="pamhild-", suffix=".log", delete=False)
+        cmd = (prefix or []) + [PAMHILD, "--domain", str(domain)] + list(args)
+        e = dict(os.environ)
+        e.update(env or {})
+        print("+ " + " ".join(cmd), flush=True)
+        self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT, env=e)
+        self.returncode = None
+
+    def text(self):
+        with open(self.log.name, errors="replace") as f:
+            return f.read()
+
+    def wait_ready(self, timeout=20):
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < timeout:
+            if "serving rig" in self.text():
+                return True
+            if self.proc.poll() is not None:
+                break
+            time.sleep(0.05)
+        print(self.text())
+        return False
+
+    def target_pid(self):
+        """pamhild's pid: the process itself, or the child of a prefix (strace)"""
+        if not self.prefix:
+            return self.proc.pid
+        try:
+            with open(f"/proc/{self.proc.pid}/task/{self.proc.pid}/children") as f:
+                kids = f.read().split()
+            return int(kids[0]) if kids else self.proc.pid
+        except OSError:
+            return self.proc.pid
+
+    def stop(self, sig=signal.SIGTERM, timeout=20):
+        if self.proc.poll() is None:
+            os.kill(self.target_pid(), sig)
+        try:
+            self.returncode = self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.returncode = self.proc.wait()
+        return self.returncode
+
+    def wait(self, timeout=60):
+        try:
+            self.returncode = self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.returncode = self.proc.wait()
+        return self.returncode
+
+    def dump(self):
+        print("---- pamhild log ----\n" + self.text() + "---------------------", flush=True)
+
+
+def run(cmd, timeout=60, check_rc=True):
+    print("+ " + " ".join(cmd), flush=True)
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    if r.stderr:
+        sys.stdout.write(r.stderr)
+    if check_rc and r.returncode != 0:
+        print(r.stdout)
+        raise SystemExit(f"command failed ({r.returncode}): {' '.join(cmd)}")
+    return r
+
+
+def client(domain, *args, timeout=60, check_rc=True):
+    return run([TESTCLIENT, "--domain", str(domain)] + [str(a) for a in args], timeout, check_rc)
+
+
+def read_csv(path):
+    import csv
+    with open(path) as f:
+        return list(csv.DictReader(f))

@@ -1,0 +1,47 @@
+#!/usr/bin/env python3
+"""The RT thread allocates nothing after its warm-up: pamhild runs with an
+interposed malloc (LD_PRELOAD alloc_probe) that counts every allocation of
+the RT thread once it has marked itself steady, while commands, operator
+input, a fault, a safety trip and a reset, and a recording all go through
+the loop. Expect: armed 1, allocations 0."""
+import os
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(__file__))
+from harness import BUILD, Server, check, client, finish  # noqa: E402
+
+domain = int(sys.argv[1]) if len(sys.argv) > 1 else 14
+tmp = tempfile.mkdtemp(prefix="pamhil-alloc-")
+probe_out = os.path.join(tmp, "probe.txt")
+probe = os.path.join(BUILD, "tests", "integration", "libpamhil_alloc_probe.so")
+for mode, extra in (("sim", []), ("lockstep", ["--mode", "lockstep"])):
+    srv = Server(["--rate", "1000", "--record", os.path.join(tmp, f"rec-{mode}.csv"),
+                  "--set", "safety.watchdog_timeout_s=0.2"] + extra, domain,
+                 env={"LD_PRELOAD": probe, "PAMHIL_ALLOC_PROBE_OUT": probe_out})
+    if not check(srv.wait_ready(), f"{mode}: pamhild started with the allocation probe"):
+        finish()
+    if mode == "sim":
+        time.sleep(0.5)  # past the warm-up
+        client(domain, "raw-valve", 2, 0.0, 1, 2, 3)       # commands (FILL)
+        client(domain, "raw-operator", 20.0)               # operator force
+        client(domain, "raw-disturb", 0, 0, 0, -1)         # load separation now: a safety trip
+        client(domain, "raw-disturb", 2, 0.01, 1, -1)      # sensor bias
+        client(domain, "roundtrip", 50, os.path.join(tmp, "rt.txt"))  # 50 more commands
+        time.sleep(1.5)                                     # the watchdog trips too
+        client(domain, "raw-servercmd", 0)                  # safety reset
+        client(domain, "raw-servercmd", 3)                  # plant reset
+        time.sleep(0.5)
+    else:
+        client(domain, "lockstep-run", 600, os.path.join(tmp, "ls.csv"), timeout=120)
+    rc = srv.stop()
+    check(rc == 0, f"{mode}: exit status {rc}")
+    words = open(probe_out).read().split()
+    counts = dict(zip(words[::2], words[1::2]))
+    check(counts.get("armed") == "1", f"{mode}: the RT thread armed the probe after its warm-up")
+    check(counts.get("allocations") == "0",
+          f"{mode}: RT thread allocations after warm-up: {counts.get('allocations')} (frees {counts.get('frees')})")
+    if counts.get("allocations") != "0":
+        srv.dump()
+finish()
