@@ -333,8 +333,10 @@ int comms_start(struct server *s)
 		goto out_delete_participant;
 	}
 	/* the watchdog's DDS half: the reader requests the watchdog timeout as
-	 * its deadline (controllers offer <= it); off -> infinite */
-	dds_duration_t deadline = s->cfg.safety_enabled && s->cfg.safety.watchdog_enabled
+	 * its deadline (controllers offer <= it); off -> infinite. Lockstep
+	 * has no wall-clock deadline: its watchdog counts plant time. */
+	dds_duration_t deadline = s->cfg.safety_enabled && s->cfg.safety.watchdog_enabled &&
+					  s->cfg.mode != HIL_MODE_LOCKSTEP
 		? (dds_duration_t)(s->cfg.safety.watchdog_timeout_s * 1e9) : DDS_INFINITY;
 	if ((rc = c->rd_valve = make_reader(c, PAMHIL_TOPIC_VALVE_COMMAND, deadline)) < 0 ||
 	    (rc = c->rd_operator = make_reader(c, PAMHIL_TOPIC_OPERATOR_INPUT, DDS_INFINITY)) < 0 ||
