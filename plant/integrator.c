@@ -75,6 +75,7 @@ void pam_integrator_cfg_default(struct pam_integrator_cfg *out)
 	out->h_max_s = 1e-3;
 	out->rtol = 1e-6;
 	out->atol_scale = 1.0;
+	out->erk_table = PAM_ERK_DORMAND_PRINCE;
 }
 
 void pam_inputs_default(const struct pam_params *params, struct pam_inputs *out)
@@ -376,8 +377,10 @@ int pam_plant_step(struct pam_plant *pl, const struct pam_inputs *in, double dt_
 			if (flag < 0)
 				goto out_restore;
 			pl->h_fixed_s = h;
+			restart = true;
 		}
-		restart = true; /* every boundary: cheap, and each period stands alone */
+		/* No restart when nothing changed: the method's last stage carries
+		 * over (FSAL), which is what a continuous run would do anyway. */
 	}
 	if (restart) {
 		flag = solver_restart(pl, t0);
@@ -445,6 +448,13 @@ static int check_cfg(const struct pam_integrator_cfg *c, struct pam_error *err)
 	if (!(c->rtol >= 1e-14 && c->rtol <= 1e-2))
 		return set_err(err, PAM_ERR_PARAM, "rtol = %g: must be in [1e-14, 0.01]",
 			       c->rtol);
+	if ((unsigned)c->erk_table > PAM_ERK_CLASSIC_RK4)
+		return set_err(err, PAM_ERR_PARAM,
+			       "erk_table = %d: must be 0 (Dormand-Prince) or 1 (classic RK4)",
+			       (int)c->erk_table);
+	if (c->erk_table == PAM_ERK_CLASSIC_RK4 && c->kind != PAM_INTEG_ERK_FIXED)
+		return set_err(err, PAM_ERR_PARAM,
+			       "erk_table = classic RK4: has no error estimate, fixed step only");
 	if (!(c->atol_scale > 0.0 && c->atol_scale <= 1e6))
 		return set_err(err, PAM_ERR_PARAM, "atol_scale = %g: must be in (0, 1e+06]",
 			       c->atol_scale);
@@ -461,15 +471,36 @@ static int setup_erk(struct pam_plant *pl)
 		return -1;
 	if ((flag = ERKStepSetErrHandlerFn(pl->mem, err_cb, pl)) < 0 ||
 	    (flag = ERKStepSetUserData(pl->mem, pl)) < 0 ||
-	    (flag = ERKStepSetTableNum(pl->mem, ARKODE_DORMAND_PRINCE_7_4_5)) < 0 ||
+	    (pl->cfg.erk_table == PAM_ERK_DORMAND_PRINCE &&
+	     (flag = ERKStepSetTableNum(pl->mem, ARKODE_DORMAND_PRINCE_7_4_5)) < 0) ||
 	    (flag = ERKStepSVtolerances(pl->mem, pl->cfg.rtol, pl->atol)) < 0 ||
 	    (flag = ERKStepSetMaxNumSteps(pl->mem, MAX_STEPS_PER_CALL)) < 0 ||
 	    (flag = ERKStepRootInit(pl->mem, 2, roots_cb)) < 0 ||
 	    (flag = ERKStepSetNoInactiveRootWarn(pl->mem)) < 0)
 		return flag;
+	/* Cubic Hermite dense output (y and y' at both ends of a step) is enough
+	 * to locate the stop events; the default quintic costs extra work. */
+	if ((flag = ERKStepSetInterpolantDegree(pl->mem, 3)) < 0)
+		return flag;
 	if (fixed) {
 		pl->h_fixed_s = pl->cfg.h_max_s;
 		if ((flag = ERKStepSetFixedStep(pl->mem, pl->h_fixed_s)) < 0)
+			return flag;
+	}
+	if (pl->cfg.erk_table == PAM_ERK_CLASSIC_RK4) {
+		/* classic RK4 as a custom Butcher table (no embedding: fixed step only) */
+		static const sunrealtype c4[4] = {0.0, 0.5, 0.5, 1.0};
+		static const sunrealtype A4[16] = {0, 0, 0, 0, 0.5, 0, 0, 0,
+						   0, 0.5, 0, 0, 0, 0, 1.0, 0};
+		static const sunrealtype b4[4] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
+		ARKodeButcherTable B = ARKodeButcherTable_Create(4, 4, 0, (sunrealtype *)c4,
+								 (sunrealtype *)A4, (sunrealtype *)b4,
+								 NULL);
+		if (B == NULL)
+			return -1;
+		flag = ERKStepSetTable(pl->mem, B);
+		ARKodeButcherTable_Free(B);
+		if (flag < 0)
 			return flag;
 	}
 	return 0;
@@ -539,6 +570,14 @@ int pam_plant_create(const struct pam_params *params,
 	pl->atol = N_VNew_Serial(3, pl->ctx);
 	if (pl->y == NULL || pl->atol == NULL) {
 		rc = set_err(err, PAM_ERR_NOMEM, "N_VNew_Serial failed");
+		goto out_free_solver;
+	}
+	/* Fused vector operations: without them every Runge-Kutta stage
+	 * combination is a chain of N_VLinearSum calls, which for a vector of 3
+	 * costs several times the right-hand side. The solver clones y, so this
+	 * must come before ERKStepCreate / CVodeInit. */
+	if (N_VEnableFusedOps_Serial(pl->y, SUNTRUE) != 0) {
+		rc = set_err(err, PAM_ERR_SOLVER, "N_VEnableFusedOps_Serial failed");
 		goto out_free_solver;
 	}
 	/* absolute tolerances: rtol times a scale of each component */

@@ -153,11 +153,20 @@ enum pam_integrator_kind {
 	PAM_INTEG_CVODE_ADAMS = 3,
 };
 
+/* Addition: the Butcher table of the ERK kinds. Dormand-Prince 5(4) is the
+ * default (ode45, the paper's solver); classic RK4 as a custom ARKODE table
+ * is the cheaper fixed-step alternative the benchmark compares. */
+enum pam_erk_table {
+	PAM_ERK_DORMAND_PRINCE = 0,
+	PAM_ERK_CLASSIC_RK4 = 1, /* no embedding: PAM_INTEG_ERK_FIXED only */
+};
+
 struct pam_integrator_cfg {
 	enum pam_integrator_kind kind;
 	double h_max_s; /* fixed step = dt / ceil(dt / h_max_s); default 1e-3 */
 	double rtol;    /* adaptive kinds */
 	double atol_scale; /* multiplies the per-component absolute tolerances */
+	enum pam_erk_table erk_table; /* addition; 0 = Dormand-Prince */
 };
 
 void pam_integrator_cfg_default(struct pam_integrator_cfg *out);

@@ -32,7 +32,8 @@
 static const char usage_text[] =
 	"usage: pamsim COMMAND ...\n"
 	"  scenario NAME [--csv FILE] [--plot FILE.png] [--json] [--set k=v]... [--rate HZ]\n"
-	"                [--integrator erk-fixed|erk-adaptive|cvode-bdf|cvode-adams] [--rtol R]\n"
+	"                [--integrator erk-fixed|erk-rk4|erk-adaptive|cvode-bdf|cvode-adams]\n"
+	"                [--rtol R]"
 	"                [--verbose]\n"
 	"      NAME: lift-lower, separation, separation-damped, operator-force, table6\n"
 	"  force --muscle DMSP-10|20|40 --length L0_m [--r R_m --q Q_N_per_m --alpha0 DEG]\n"
@@ -103,10 +104,18 @@ static void parse_integrator(struct run_opts *o, const char *name)
 	for (int i = 0; i < 4; i++) {
 		if (strcmp(name, names[i]) == 0) {
 			o->integ.kind = (enum pam_integrator_kind)i;
+			o->integ.erk_table = PAM_ERK_DORMAND_PRINCE;
 			return;
 		}
 	}
-	die("--integrator '%s': must be erk-fixed, erk-adaptive, cvode-bdf or cvode-adams", name);
+	if (strcmp(name, "erk-rk4") == 0) { /* fixed step, classic RK4 Butcher table */
+		o->integ.kind = PAM_INTEG_ERK_FIXED;
+		o->integ.erk_table = PAM_ERK_CLASSIC_RK4;
+		return;
+	}
+	die("--integrator '%s': must be erk-fixed, erk-rk4, erk-adaptive, cvode-bdf or "
+	    "cvode-adams",
+	    name);
 }
 
 static void apply_sets(const struct run_opts *o, struct pam_params *p)

@@ -8,15 +8,17 @@
 #include "pam_model.h"
 #include "plant_test_util.h"
 
-static struct pam_plant *make_plant(const struct pam_params *p, enum pam_integrator_kind kind,
-				    double rtol)
+#define KIND_RK4_TABLE 100 /* fixed-step ERK with the classic RK4 table */
+
+static struct pam_plant *make_plant(const struct pam_params *p, int kind, double rtol)
 {
 	struct pam_integrator_cfg cfg;
 	struct pam_plant *pl = NULL;
 	struct pam_error err = {0};
 
 	pam_integrator_cfg_default(&cfg);
-	cfg.kind = kind;
+	cfg.kind = kind == KIND_RK4_TABLE ? PAM_INTEG_ERK_FIXED : (enum pam_integrator_kind)kind;
+	cfg.erk_table = kind == KIND_RK4_TABLE ? PAM_ERK_CLASSIC_RK4 : PAM_ERK_DORMAND_PRINCE;
 	cfg.rtol = rtol;
 	if (pam_plant_create(p, &cfg, &pl, &err) != PAM_OK)
 		fail_msg("create: %s", err.msg);
@@ -31,7 +33,7 @@ static void step_ok(struct pam_plant *pl, const struct pam_inputs *in, double dt
 }
 
 /* X_M(t) of lift-lower at 1 kHz sample instants for one integrator setup. */
-static void lift_lower_trace(enum pam_integrator_kind kind, double rtol, double rate_hz,
+static void lift_lower_trace(int kind, double rtol, double rate_hz,
 			     double *X, int n)
 {
 	struct pam_params p;
@@ -55,29 +57,33 @@ static void lift_lower_trace(enum pam_integrator_kind kind, double rtol, double 
 
 static void test_fixed_step_accuracy(void **state)
 {
-	static double ref[TRACE_N], fixed[TRACE_N], fast[TRACE_N], bdf[TRACE_N];
+	static double ref[TRACE_N], fixed[TRACE_N], fast[TRACE_N], bdf[TRACE_N], rk4[TRACE_N];
 	(void)state;
 
 	lift_lower_trace(PAM_INTEG_ERK_ADAPTIVE, 1e-10, 1000.0, ref, TRACE_N);
 	lift_lower_trace(PAM_INTEG_ERK_FIXED, 1e-6, 1000.0, fixed, TRACE_N);
 	lift_lower_trace(PAM_INTEG_ERK_FIXED, 1e-6, 10000.0, fast, TRACE_N);
 	lift_lower_trace(PAM_INTEG_CVODE_BDF, 1e-10, 1000.0, bdf, 4000);
-	double peak = 0.0, e_fixed = 0.0, e_fast = 0.0, e_refs = 0.0;
+	lift_lower_trace(KIND_RK4_TABLE, 1e-6, 1000.0, rk4, TRACE_N);
+	double peak = 0.0, e_fixed = 0.0, e_fast = 0.0, e_refs = 0.0, e_rk4 = 0.0;
 	for (int k = 0; k < TRACE_N; k++) {
 		peak = fmax(peak, fabs(ref[k]));
 		e_fixed = fmax(e_fixed, fabs(fixed[k] - ref[k]));
 		e_fast = fmax(e_fast, fabs(fast[k] - ref[k]));
+		e_rk4 = fmax(e_rk4, fabs(rk4[k] - ref[k]));
 		if (k < 4000)
 			e_refs = fmax(e_refs, fabs(bdf[k] - ref[k]));
 	}
 	print_message("  lift-lower X_M, max |error| vs ERK adaptive rtol 1e-10 (peak %.4f m):\n"
 		      "    fixed ERK 1 kHz  %.3g m (%.2g %% of peak)\n"
 		      "    fixed ERK 10 kHz %.3g m\n"
+		      "    fixed ERK, classic RK4 table, 1 kHz %.3g m\n"
 		      "    CVODE BDF rtol 1e-10 (lift, 0-4 s) %.3g m\n",
-		      peak, e_fixed, 100.0 * e_fixed / peak, e_fast, e_refs);
+		      peak, e_fixed, 100.0 * e_fixed / peak, e_fast, e_rk4, e_refs);
 	assert_true(e_fixed <= 1e-3 * peak); /* issue 2: within 0.1 % */
 	assert_true(e_fixed <= 1e-6);        /* benchmark target */
 	assert_true(e_fast <= 1e-6);
+	assert_true(e_rk4 <= 1e-3 * peak && e_rk4 <= 1e-6);
 	assert_true(e_refs <= 1e-6); /* the two references agree */
 }
 

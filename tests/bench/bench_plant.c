@@ -1,0 +1,331 @@
+/* bench_plant.c - what one plant period costs (not a test: it asserts
+ * nothing, it measures). For each integrator setup, over the lift-lower
+ * scenario at 1 kHz (Table 5): the cost of one 1 ms pam_plant_step()
+ * (median, p99, worst, ns), its max error on X_M over the lift (0-4 s)
+ * against a tight-tolerance run (ERKStep adaptive, rtol 1e-10, cross-checked
+ * with CVODE BDF at rtol 1e-10), the offline speed as a multiple of real
+ * time, and the allocations per 1000 steps; beside a hand-written RK4 (one
+ * step per period on the same right-hand side, stops by clamping) measured
+ * in the same run as the floor, and the right-hand side alone. Pinned to one
+ * core (--cpu N, default the last); --fifo adds SCHED_FIFO 50.
+ * Run: meson compile -C build-plant bench-plant  (or build-plant/tests/bench/bench_plant) */
+#include <errno.h>
+#include <math.h>
+#include <sched.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "pam_model.h"
+#include "pam_plant.h"
+
+/* ---- allocation counter (interposes libc's malloc family) ---- */
+extern void *__libc_malloc(size_t n);
+extern void *__libc_calloc(size_t n, size_t size);
+extern void *__libc_realloc(void *p, size_t n);
+static volatile int counting;
+static volatile long allocations;
+void *malloc(size_t n)
+{
+	if (counting)
+		allocations++;
+	return __libc_malloc(n);
+}
+void *calloc(size_t n, size_t s)
+{
+	if (counting)
+		allocations++;
+	return __libc_calloc(n, s);
+}
+void *realloc(void *p, size_t n)
+{
+	if (counting)
+		allocations++;
+	return __libc_realloc(p, n);
+}
+
+#define KIND_RK4_TABLE 100 /* ERKStep fixed with the classic RK4 table */
+#define PERIODS 6000     /* lift-lower: 6 s at 1 kHz */
+#define LIFT_PERIODS 4000 /* the lift: 0-4 s */
+#define DT 1e-3
+
+static inline long long now_ns(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (long long)ts.tv_sec * 1000000000LL + ts.tv_nsec;
+}
+
+static int cmp_ll(const void *a, const void *b)
+{
+	const long long x = *(const long long *)a, y = *(const long long *)b;
+	return (x > y) - (x < y);
+}
+
+struct stats {
+	double median, p99, worst, mean;
+};
+
+static struct stats summarize(long long *v, size_t n)
+{
+	struct stats s;
+	double sum = 0;
+	qsort(v, n, sizeof *v, cmp_ll);
+	for (size_t i = 0; i < n; i++)
+		sum += (double)v[i];
+	s.median = (double)v[n / 2];
+	s.p99 = (double)v[(size_t)(0.99 * (double)(n - 1))];
+	s.worst = (double)v[n - 1];
+	s.mean = sum / (double)n;
+	return s;
+}
+
+static enum pam_valve_mode valve_at(long k)
+{
+	return k < 4000 ? PAM_VALVE_FILL : PAM_VALVE_EXHAUST;
+}
+
+/* X_M trace of one lift-lower run with a SUNDIALS setup; timings optional. */
+static int run_plant(const struct pam_params *p, int kind, double rtol,
+		     double *X, long long *ns, long *allocs, double *wall_s)
+{
+	struct pam_integrator_cfg cfg;
+	struct pam_plant *pl = NULL;
+	struct pam_error err = {0};
+	struct pam_inputs in;
+
+	pam_integrator_cfg_default(&cfg);
+	cfg.kind = kind == KIND_RK4_TABLE ? PAM_INTEG_ERK_FIXED : (enum pam_integrator_kind)kind;
+	cfg.erk_table = kind == KIND_RK4_TABLE ? PAM_ERK_CLASSIC_RK4 : PAM_ERK_DORMAND_PRINCE;
+	cfg.rtol = rtol;
+	if (pam_plant_create(p, &cfg, &pl, &err) != PAM_OK) {
+		fprintf(stderr, "bench: %s\n", err.msg);
+		return -1;
+	}
+	pam_inputs_default(p, &in);
+	allocations = 0;
+	const long long t0 = now_ns();
+	counting = 1;
+	for (long k = 0; k < PERIODS; k++) {
+		X[k] = p->manip.K * pam_plant_state(pl)->x_m;
+		in.valve = valve_at(k);
+		const long long a = ns ? now_ns() : 0;
+		const int rc = pam_plant_step(pl, &in, DT, &err);
+		if (ns)
+			ns[k] = now_ns() - a;
+		if (rc != PAM_OK) {
+			counting = 0;
+			fprintf(stderr, "bench: step %ld: %s\n", k, err.msg);
+			pam_plant_destroy(pl);
+			return -1;
+		}
+	}
+	counting = 0;
+	if (wall_s)
+		*wall_s = (double)(now_ns() - t0) * 1e-9;
+	if (allocs)
+		*allocs = allocations;
+	pam_plant_destroy(pl);
+	return 0;
+}
+
+/* The floor: classic RK4, one 1 ms step per period on pam_rhs. The stops are
+ * handled the simple way: the contact mode is checked at the period end
+ * (lift-off, landing, clamping), not located inside the period. */
+static void rk4_step(const struct pam_model *m, const struct pam_inputs *in,
+		     enum pam_contact *c, double y[3], double h)
+{
+	double k1[3], k2[3], k3[3], k4[3], t[3];
+	pam_rhs(m, in, *c, y, k1);
+	for (int i = 0; i < 3; i++)
+		t[i] = y[i] + 0.5 * h * k1[i];
+	pam_rhs(m, in, *c, t, k2);
+	for (int i = 0; i < 3; i++)
+		t[i] = y[i] + 0.5 * h * k2[i];
+	pam_rhs(m, in, *c, t, k3);
+	for (int i = 0; i < 3; i++)
+		t[i] = y[i] + h * k3[i];
+	pam_rhs(m, in, *c, t, k4);
+	for (int i = 0; i < 3; i++)
+		y[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+	if (*c == PAM_CONTACT_LOWER) {
+		if (pam_rest_force(m, in, 0.0, y[2]) > 0.0)
+			*c = PAM_CONTACT_NONE;
+	} else if (*c == PAM_CONTACT_UPPER) {
+		if (pam_rest_force(m, in, m->x_max_m, y[2]) < 0.0)
+			*c = PAM_CONTACT_NONE;
+	} else if (y[0] <= 0.0 && y[1] <= 0.0) {
+		y[0] = y[1] = 0.0;
+		*c = PAM_CONTACT_LOWER;
+	} else if (y[0] >= m->x_max_m && y[1] >= 0.0) {
+		y[0] = m->x_max_m, y[1] = 0.0;
+		*c = PAM_CONTACT_UPPER;
+	}
+}
+
+static void run_rk4(const struct pam_params *p, double *X, long long *ns, double *wall_s)
+{
+	static struct pam_model m; /* static: the optimizer cannot drop the work */
+	struct pam_inputs in;
+	double y[3] = {0.0, 0.0, p->pneu.p_atm_Pa};
+	enum pam_contact c = PAM_CONTACT_LOWER;
+
+	pam_model_init(&m, p);
+	pam_inputs_default(p, &in);
+	const long long t0 = now_ns();
+	for (long k = 0; k < PERIODS; k++) {
+		X[k] = p->manip.K * y[0];
+		in.valve = valve_at(k);
+		const long long a = ns ? now_ns() : 0;
+		rk4_step(&m, &in, &c, y, DT);
+		if (ns)
+			ns[k] = now_ns() - a;
+	}
+	if (wall_s)
+		*wall_s = (double)(now_ns() - t0) * 1e-9;
+}
+
+static double max_err(const double *a, const double *b, long n)
+{
+	double e = 0.0;
+	for (long k = 0; k < n; k++)
+		e = fmax(e, fabs(a[k] - b[k]));
+	return e;
+}
+
+static void pin(int cpu, bool fifo)
+{
+	cpu_set_t set;
+	CPU_ZERO(&set);
+	CPU_SET(cpu, &set);
+	if (sched_setaffinity(0, sizeof set, &set) != 0)
+		fprintf(stderr, "bench: sched_setaffinity(%d): %s (unpinned)\n", cpu, strerror(errno));
+	if (fifo) {
+		struct sched_param sp = {.sched_priority = 50};
+		if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
+			fprintf(stderr, "bench: SCHED_FIFO: %s\n", strerror(errno));
+	}
+}
+
+int main(int argc, char **argv)
+{
+	int cpu = (int)sysconf(_SC_NPROCESSORS_ONLN) - 1;
+	bool fifo = false;
+	int reps = 10;
+	for (int i = 1; i < argc; i++) {
+		if (strcmp(argv[i], "--fifo") == 0)
+			fifo = true;
+		else if (strcmp(argv[i], "--cpu") == 0 && i + 1 < argc)
+			cpu = atoi(argv[++i]);
+		else if (strcmp(argv[i], "--reps") == 0 && i + 1 < argc)
+			reps = atoi(argv[++i]);
+		else {
+			fprintf(stderr, "usage: bench_plant [--cpu N] [--fifo] [--reps N]\n");
+			return 2;
+		}
+	}
+	if (reps < 1)
+		reps = 1;
+	pin(cpu, fifo);
+
+	struct pam_params p;
+	pam_params_table5(&p);
+	static double ref[PERIODS], bdf[PERIODS], X[PERIODS];
+	static long long ns[PERIODS * 50], one[PERIODS];
+
+	/* the reference and its cross-check */
+	if (run_plant(&p, PAM_INTEG_ERK_ADAPTIVE, 1e-10, ref, NULL, NULL, NULL) ||
+	    run_plant(&p, PAM_INTEG_CVODE_BDF, 1e-10, bdf, NULL, NULL, NULL))
+		return 1;
+
+	/* clock overhead, subtracted from nothing, printed for scale */
+	long long ov[1000];
+	for (int i = 0; i < 1000; i++) {
+		const long long a = now_ns();
+		ov[i] = now_ns() - a;
+	}
+	const struct stats clk = summarize(ov, 1000);
+
+	/* right-hand side alone */
+	struct pam_model m;
+	struct pam_inputs in;
+	pam_model_init(&m, &p);
+	pam_inputs_default(&p, &in);
+	in.valve = PAM_VALVE_FILL;
+	volatile double sink = 0;
+	double y[3] = {0.1, 0.5, 5e5}, yd[3];
+	const long nrhs = 2000000;
+	long long a = now_ns();
+	for (long i = 0; i < nrhs; i++) {
+		y[0] = 0.1 + 1e-9 * (double)(i & 1023);
+		pam_rhs(&m, &in, PAM_CONTACT_NONE, y, yd);
+		sink += yd[1];
+	}
+	const double rhs_ns = (double)(now_ns() - a) / (double)nrhs;
+	(void)sink;
+
+	printf("bench_plant: one 1 ms plant period, lift-lower (Table 5) at 1 kHz, %d x %d "
+	       "periods per setup, CPU %d%s\n",
+	       reps, PERIODS, cpu, fifo ? ", SCHED_FIFO 50" : "");
+	printf("right-hand side: %.0f ns per evaluation; clock_gettime overhead %.0f ns "
+	       "(included below)\n",
+	       rhs_ns, clk.median);
+	printf("reference: ERKStep DP adaptive rtol 1e-10; CVODE BDF rtol 1e-10 differs from it "
+	       "by %.2g m on X_M over the lift\n\n",
+	       max_err(bdf, ref, LIFT_PERIODS));
+
+	struct setup {
+		const char *name;
+		int kind; /* -1: hand RK4 */
+		double rtol;
+	} setups[] = {
+		{"hand RK4, 1 step/period (floor)", -1, 0},
+		{"ERKStep DP 5(4), fixed 1 ms (default)", PAM_INTEG_ERK_FIXED, 1e-6},
+		{"ERKStep classic RK4 table, fixed 1 ms", KIND_RK4_TABLE, 1e-6},
+		{"ERKStep DP 5(4), adaptive rtol 1e-6", PAM_INTEG_ERK_ADAPTIVE, 1e-6},
+		{"CVODE BDF, rtol 1e-6", PAM_INTEG_CVODE_BDF, 1e-6},
+		{"CVODE Adams, rtol 1e-6", PAM_INTEG_CVODE_ADAMS, 1e-6},
+	};
+	const int nsetups = (int)(sizeof setups / sizeof setups[0]);
+	struct stats floor_st = {0};
+	printf("%-38s %9s %9s %10s %9s %9s %12s %10s %11s\n", "setup", "median", "p99", "worst",
+	       "x floor", "p99 x fl", "max err [m]", "x realtime", "allocs/1k");
+	for (int s = 0; s < nsetups; s++) {
+		double wall_best = INFINITY;
+		long allocs = 0;
+		size_t n = 0;
+		for (int r = 0; r < reps; r++) {
+			double wall = 0;
+			if (setups[s].kind < 0) {
+				run_rk4(&p, X, one, &wall);
+			} else if (run_plant(&p, setups[s].kind, setups[s].rtol, X, one, &allocs,
+					     &wall) != 0) {
+				return 1;
+			}
+			memcpy(ns + n, one, sizeof one);
+			n += PERIODS;
+			wall_best = fmin(wall_best, wall);
+		}
+		/* untimed run for the offline speed (no clock reads per step) */
+		double wall = 0;
+		if (setups[s].kind < 0)
+			run_rk4(&p, X, NULL, &wall);
+		else
+			run_plant(&p, setups[s].kind, setups[s].rtol, X, NULL, NULL, &wall);
+		const struct stats st = summarize(ns, n);
+		if (s == 0)
+			floor_st = st;
+		const double err = max_err(X, ref, LIFT_PERIODS);
+		printf("%-38s %6.0f ns %6.0f ns %7.0f ns %8.2fx %8.2fx %12.2e %9.0fx %11.1f\n",
+		       setups[s].name, st.median, st.p99, st.worst, st.median / floor_st.median,
+		       st.p99 / floor_st.p99, err, (PERIODS * DT) / wall,
+		       setups[s].kind < 0 ? 0.0 : 1000.0 * (double)allocs / PERIODS);
+	}
+	printf("\nmax err: max |X_M - X_M,ref| over the lift (0-4 s, 1 kHz samples). "
+	       "x floor: median / median of the hand RK4.\n"
+	       "x realtime: simulated 6 s / wall time of an untimed run. allocs/1k: malloc "
+	       "calls per 1000 steps after create.\n");
+	return 0;
+}
