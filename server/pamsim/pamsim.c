@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -43,6 +44,8 @@ static const char usage_text[] =
 	"  fit --muscle M --length L0_m [--fit-alpha0] [--json] data.csv\n"
 	"      data: contraction_m,pressure_MPa,force_N\n"
 	"  params      the --set names, units, defaults and bounds\n"
+	"      --plot: lift-lower Figs. 4-5, separation* Fig. 6, table6; operator-force writes\n"
+	"      FILE.png (Fig. 8), FILE-fig9.png and FILE-fig10.png\n"
 	"  paper [--outdir DIR] [--set k=v]... [--rate HZ]\n"
 	"      every scenario, the headline table paper vs pamsim, all plots\n";
 
@@ -157,24 +160,34 @@ static FILE *open_out(const char *path)
 	return f;
 }
 
-/* A scratch directory for the CSVs behind a --plot without --csv. */
-static const char *scratch_dir(void)
+/* A scratch directory for the CSVs behind a --plot without --csv; removed at exit. */
+static char scratch[64];
+
+static void remove_scratch(void)
 {
-	static char dir[64];
-	if (dir[0] == '\0') {
-		snprintf(dir, sizeof dir, "/tmp/pamsim-XXXXXX");
-		if (mkdtemp(dir) == NULL)
-			die("cannot create a scratch directory in /tmp: %s", strerror(errno));
+	DIR *d = opendir(scratch);
+	if (d == NULL)
+		return;
+	for (struct dirent *e; (e = readdir(d)) != NULL;) {
+		char path[512];
+		if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
+			continue;
+		snprintf(path, sizeof path, "%s/%s", scratch, e->d_name);
+		(void)unlink(path);
 	}
-	return dir;
+	closedir(d);
+	(void)rmdir(scratch);
 }
 
-static void print_number(FILE *f, double v)
+static const char *scratch_dir(void)
 {
-	if (isfinite(v))
-		fprintf(f, "%.6g", v);
-	else
-		fputs("-", f);
+	if (scratch[0] == '\0') {
+		snprintf(scratch, sizeof scratch, "/tmp/pamsim-XXXXXX");
+		if (mkdtemp(scratch) == NULL)
+			die("cannot create a scratch directory in /tmp: %s", strerror(errno));
+		atexit(remove_scratch);
+	}
+	return scratch;
 }
 
 /* ---- dynamic scenarios ---- */
@@ -216,28 +229,37 @@ static int run_dynamic(const struct pam_scenario *sc, const struct run_opts *o,
 	return 0;
 }
 
+static void human_row(const char *key, double ours, double paper)
+{
+	char a[32], b[32];
+	if (isfinite(ours))
+		snprintf(a, sizeof a, "%.4f", ours);
+	else
+		snprintf(a, sizeof a, "-");
+	if (isfinite(paper))
+		snprintf(b, sizeof b, "%.2f", paper);
+	else
+		snprintf(b, sizeof b, "-");
+	printf("  %-42s %10s %10s\n", key, a, b);
+}
+
 static void print_dynamic_human(const struct pam_scenario *sc, const struct pam_run_result *r)
 {
 	const struct pam_paper_headline *ph = &pam_paper_headline;
-	const bool damped = sc->damper_always;
+	const double sep = isfinite(r->fig.peak_arm_velocity_after_separation_m_s)
+				   ? (sc->damper_always ? ph->peak_after_separation_damped_m_s
+							: ph->peak_after_separation_m_s)
+				   : NAN;
 
 	printf("%s - %s\n", sc->name, sc->figure);
 	printf("  %-42s %10s %10s\n", "figure", "pamsim", "paper");
-	printf("  %-42s %10.4f %10.2f\n", "max_arm_position_m", r->fig.max_arm_position_m,
-	       ph->max_arm_position_m);
-	printf("  %-42s %10.4f %10.2f\n", "max_arm_velocity_m_s", r->fig.max_arm_velocity_m_s,
-	       ph->max_arm_velocity_m_s);
-	printf("  %-42s %10.4f %10.2f\n", "lift_time_s", r->fig.lift_time_s, ph->lift_time_s);
-	printf("  %-42s ", "lower_time_s");
-	print_number(stdout, r->fig.lower_time_s);
-	printf("%s %10.2f\n", isfinite(r->fig.lower_time_s) ? "" : "         ", ph->lower_time_s);
-	printf("  %-42s ", "peak_arm_velocity_after_separation_m_s");
-	if (isfinite(r->fig.peak_arm_velocity_after_separation_m_s))
-		printf("%10.4f %10.2f\n", r->fig.peak_arm_velocity_after_separation_m_s,
-		       damped ? ph->peak_after_separation_damped_m_s
-			      : ph->peak_after_separation_m_s);
-	else
-		printf("%10s %10s\n", "-", "-");
+	human_row("max_arm_position_m", r->fig.max_arm_position_m, ph->max_arm_position_m);
+	human_row("max_arm_velocity_m_s", r->fig.max_arm_velocity_m_s, ph->max_arm_velocity_m_s);
+	human_row("lift_time_s", r->fig.lift_time_s, ph->lift_time_s);
+	human_row("lower_time_s", r->fig.lower_time_s,
+		  isfinite(r->fig.lower_time_s) ? ph->lower_time_s : NAN);
+	human_row("peak_arm_velocity_after_separation_m_s",
+		  r->fig.peak_arm_velocity_after_separation_m_s, sep);
 }
 
 /* ---- operator force (Section 3.3) ---- */
@@ -601,11 +623,11 @@ static int cmd_scenario(int argc, char **argv)
 
 	if (sc->kind == PAM_SCN_DYNAMIC) {
 		struct pam_run_result r;
-		char scratch[4096];
+		char tmp_csv[4096];
 		const char *csv = c.csv;
 		if (c.plot && csv == NULL) {
-			snprintf(scratch, sizeof scratch, "%s/%s.csv", scratch_dir(), sc->name);
-			csv = scratch;
+			snprintf(tmp_csv, sizeof tmp_csv, "%s/%s.csv", scratch_dir(), sc->name);
+			csv = tmp_csv;
 		}
 		run_dynamic(sc, &c.run, NULL, csv, &r);
 		if (c.json)
@@ -672,11 +694,11 @@ static int cmd_scenario(int argc, char **argv)
 	else
 		print_table6_human(&t6);
 	if (c.csv || c.plot) {
-		char scratch[4096];
+		char tmp_csv[4096];
 		const char *csv = c.csv;
 		if (csv == NULL) {
-			snprintf(scratch, sizeof scratch, "%s/table6.csv", scratch_dir());
-			csv = scratch;
+			snprintf(tmp_csv, sizeof tmp_csv, "%s/table6.csv", scratch_dir());
+			csv = tmp_csv;
 		}
 		write_table6_csv(csv, &t6);
 		if (c.plot && pamsim_plot_table6(c.plot, csv) != 0)

@@ -7,6 +7,7 @@ import json
 import math
 import os
 import random
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -198,5 +199,6 @@ for name in ["fig2a", "fig4", "fig5", "fig6", "fig8", "fig9", "fig10", "table6"]
     path = os.path.join(outdir, name + ".png")
     check(os.path.exists(path) and os.path.getsize(path) > 1000, "paper wrote %s" % path)
 
+shutil.rmtree(tmp, ignore_errors=True)
 print("%d failures" % len(failures))
 sys.exit(1 if failures else 0)
