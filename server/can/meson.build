@@ -7,3 +7,12 @@ pamcan_lib = static_library('pamcan',
 pamcan_dep = declare_dependency(link_with : pamcan_lib,
   include_directories : include_directories('.'),
   dependencies : m_dep)
+
+# the emulator's fault commands (a library of their own for the unit tests)
+pamemu_faults_lib = static_library('pamemu_faults', 'emu_faults.c', dependencies : m_dep)
+pamemu_faults_dep = declare_dependency(link_with : pamemu_faults_lib,
+  include_directories : include_directories('.'))
+
+pamrig_emu = executable('pamrig-emu', 'pamrig_emu.c',
+  dependencies : [pamcan_dep, pamemu_faults_dep, pamplant_dep, inih_dep, m_dep],
+  install : true)

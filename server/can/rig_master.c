@@ -22,12 +22,18 @@ struct pam_rig_master {
 	bool nmt_pending;   /* the node needs a start */
 	bool nmt_now;       /* ... at once (boot-up seen, or the first one) */
 	int64_t last_nmt_ns;
-	/* SYNC and TPDO2 freshness */
+	/* SYNC and TPDO2 freshness. The SYNCs not answered yet, oldest first: a
+	 * TPDO2 answers the oldest of them, so a node that answers late (or two
+	 * answers drained in one rx call) still gets the right sample times. At
+	 * most pdo_stale_syncs are kept; older ones count as lost. */
 	int64_t last_sync_ns;
+	int64_t sync_q[PAM_RIG_SYNC_QUEUE];
+	unsigned sync_q_head, sync_q_len;
 	uint8_t sync_counter;
 	bool have_prev_x;
 	double prev_x_m;
 	int64_t prev_sample_sync_ns;
+	struct pam_rig_sample ring[PAM_RIG_SAMPLE_RING];
 	/* error state from error frames */
 	bool err_bus_off, err_passive, err_warning;
 	/* edges */
@@ -106,6 +112,20 @@ const struct pam_can_config *pam_rig_master_config(const struct pam_rig_master *
 	return &m->cfg;
 }
 
+unsigned pam_rig_master_samples(const struct pam_rig_master *m, uint64_t *cursor,
+				struct pam_rig_sample *out, unsigned max)
+{
+	uint64_t newest = m->meas.samples, from = *cursor + 1;
+	if (newest >= PAM_RIG_SAMPLE_RING && from <= newest - PAM_RIG_SAMPLE_RING)
+		from = newest - PAM_RIG_SAMPLE_RING + 1; /* overwritten: skip to the oldest kept */
+	unsigned n = 0;
+	for (uint64_t s = from; s <= newest && n < max; s++)
+		out[n++] = m->ring[s % PAM_RIG_SAMPLE_RING];
+	if (n)
+		*cursor = out[n - 1].seq;
+	return n;
+}
+
 static void reject(struct pam_rig_master *m, int rc)
 {
 	int r = rc < 0 ? -rc : rc;
@@ -133,14 +153,12 @@ static void handle_error_frame(struct pam_rig_master *m, const struct canfd_fram
 		m->err_passive = false;
 		m->err_warning = false;
 	}
-	if (e.active) {
-		m->err_passive = false;
-		m->err_warning = false;
+	/* a controller-state frame reports the state it entered, up or down
+	 * (passive -> warning is a frame with only the warning bits) */
+	if (e.active || e.warning || e.passive) {
+		m->err_passive = e.passive;
+		m->err_warning = e.warning || e.passive;
 	}
-	if (e.warning)
-		m->err_warning = true;
-	if (e.passive)
-		m->err_passive = true;
 	if (e.bus_off)
 		m->err_bus_off = true;
 }
@@ -155,7 +173,14 @@ static void handle_tpdo2(struct pam_rig_master *m, const struct canfd_frame *f, 
 	}
 	struct pam_rig_measurement *ms = &m->meas;
 	double x = pam_can_position_to_contraction_m(&m->cfg, in.position_m);
-	int64_t t = m->last_sync_ns ? m->last_sync_ns : now_ns;
+	int64_t t;
+	if (m->sync_q_len) {
+		t = m->sync_q[m->sync_q_head];
+		m->sync_q_head = (m->sync_q_head + 1) % PAM_RIG_SYNC_QUEUE;
+		m->sync_q_len--;
+	} else { /* an answer to no SYNC we know of: the newest one's time */
+		t = m->last_sync_ns ? m->last_sync_ns : now_ns;
+	}
 	if (m->have_prev_x && t > m->prev_sample_sync_ns) {
 		double dt = (double)(t - m->prev_sample_sync_ns) * 1e-9;
 		double raw_v = (x - m->prev_x_m) / dt;
@@ -163,11 +188,12 @@ static void handle_tpdo2(struct pam_rig_master *m, const struct canfd_frame *f, 
 		double a = dt / (tau + dt);
 		ms->v_m_s += a * (raw_v - ms->v_m_s); /* first-order low pass */
 	}
-	if (!m->have_prev_x || t > m->prev_sample_sync_ns) {
-		m->prev_x_m = x;
+	/* a second sample for the same SYNC replaces the first as the base of
+	 * the next difference (else the next one would span two steps) */
+	m->prev_x_m = x;
+	if (!m->have_prev_x || t > m->prev_sample_sync_ns)
 		m->prev_sample_sync_ns = t;
-		m->have_prev_x = true;
-	}
+	m->have_prev_x = true;
 	ms->valid = true;
 	ms->samples++;
 	ms->sample_sync_ns = t;
@@ -177,6 +203,8 @@ static void handle_tpdo2(struct pam_rig_master *m, const struct canfd_frame *f, 
 	ms->arm_m = m->cfg.lever_K * x;
 	ms->arm_v_m_s = m->cfg.lever_K * ms->v_m_s;
 	memcpy(ms->raw, in.raw, sizeof ms->raw);
+	m->ring[ms->samples % PAM_RIG_SAMPLE_RING] = (struct pam_rig_sample){
+		ms->samples, t, now_ns, ms->p_Pa, ms->x_m, ms->v_m_s };
 	m->st.syncs_since_tpdo2 = 0;
 	m->st.c.tpdo2++;
 }
@@ -201,6 +229,8 @@ void pam_rig_master_handle_frame(struct pam_rig_master *m, const struct canfd_fr
 		m->st.node_seen = true;
 		m->st.last_heartbeat_ns = now_ns;
 		m->st.node_state = msg.u.state;
+		if (msg.u.state != PAM_CO_STATE_OPERATIONAL)
+			m->sync_q_len = 0; /* no PDOs outside operational: nothing will answer */
 		if (msg.u.state == PAM_CO_STATE_BOOTUP) {
 			m->st.c.bootups++;
 			m->nmt_pending = true; /* a (re)booted node: start it at once */
@@ -288,6 +318,7 @@ int pam_rig_master_build_tx(struct pam_rig_master *m, const struct pam_rig_comma
 	if (m->nmt_pending &&
 	    (m->nmt_now || now_ns - m->last_nmt_ns >= (int64_t)m->cfg.nmt_retry_ms * 1000000)) {
 		pam_co_encode_nmt(&out[n++], PAM_CO_NMT_START, m->map.node_id);
+		m->sync_q_len = 0; /* SYNCs before the start go unanswered */
 		m->nmt_pending = false;
 		m->nmt_now = false;
 		m->last_nmt_ns = now_ns;
@@ -326,6 +357,14 @@ int pam_rig_master_build_tx(struct pam_rig_master *m, const struct pam_rig_comma
 
 void pam_rig_master_sync_sent(struct pam_rig_master *m, int64_t now_ns)
 {
+	unsigned keep = m->cfg.pdo_stale_syncs < PAM_RIG_SYNC_QUEUE ? m->cfg.pdo_stale_syncs
+								     : PAM_RIG_SYNC_QUEUE;
+	while (m->sync_q_len >= keep) { /* unanswered this long: the answer is lost */
+		m->sync_q_head = (m->sync_q_head + 1) % PAM_RIG_SYNC_QUEUE;
+		m->sync_q_len--;
+	}
+	m->sync_q[(m->sync_q_head + m->sync_q_len) % PAM_RIG_SYNC_QUEUE] = now_ns;
+	m->sync_q_len++;
 	m->last_sync_ns = now_ns;
 	m->st.syncs_since_tpdo2++;
 	m->st.c.syncs++;

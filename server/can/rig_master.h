@@ -37,6 +37,8 @@ extern "C" {
 
 #define PAM_RIG_TX_MAX 4          /* NMT, RPDO1, RPDO2, SYNC */
 #define PAM_RIG_RX_BUDGET 8       /* recvmmsg batches per rx call (8 x 32 frames) */
+#define PAM_RIG_SYNC_QUEUE 256    /* unanswered SYNCs remembered (pdo_stale_syncs, capped) */
+#define PAM_RIG_SAMPLE_RING 64    /* decoded TPDO2 samples kept for pam_rig_master_samples() */
 
 /* What the RT loop commands this period (after the safety override). */
 struct pam_rig_command {
@@ -49,7 +51,8 @@ struct pam_rig_command {
 struct pam_rig_measurement {
 	bool valid;               /* at least one TPDO2 decoded since start */
 	uint64_t samples;         /* TPDO2 decoded */
-	int64_t sample_sync_ns;   /* time of the SYNC this sample answers */
+	int64_t sample_sync_ns;   /* time of the SYNC this sample answers: the oldest
+				   * unanswered one of the last pdo_stale_syncs */
 	int64_t received_ns;      /* rx call that decoded it */
 	double p_Pa;              /* absolute bladder pressure */
 	double x_m;               /* muscle contraction */
@@ -60,6 +63,15 @@ struct pam_rig_measurement {
 	bool di_valid;            /* a TPDO1 decoded */
 	uint64_t digital_inputs;
 	bool lower_stop, upper_stop, damper_feedback;
+};
+
+/* One decoded TPDO2, for consumers that want every sample, not only the
+ * newest (logging, tests): see pam_rig_master_samples(). */
+struct pam_rig_sample {
+	uint64_t seq;           /* 1, 2, ... (= measurement.samples when it was decoded) */
+	int64_t sync_ns;        /* the SYNC it answers */
+	int64_t received_ns;
+	double p_Pa, x_m, v_m_s;
 };
 
 enum pam_can_error_state {
@@ -132,6 +144,11 @@ int pam_rig_master_tx(struct pam_rig_master *m, const struct pam_rig_command *cm
 const struct pam_rig_measurement *pam_rig_master_measurement(const struct pam_rig_master *m);
 const struct pam_rig_status *pam_rig_master_status(const struct pam_rig_master *m);
 const struct pam_can_config *pam_rig_master_config(const struct pam_rig_master *m);
+/* RT-SAFE. Copy the samples decoded after *cursor (a seq; start with 0),
+ * oldest first, at most max; advances *cursor. Returns the count; if more
+ * than PAM_RIG_SAMPLE_RING arrived since, the oldest are gone (seq shows it). */
+unsigned pam_rig_master_samples(const struct pam_rig_master *m, uint64_t *cursor,
+				struct pam_rig_sample *out, unsigned max);
 
 /* ---- the same master without a socket (host tests, replay) ----
  * rx = handle_frame for each received frame, then update; tx = build_tx,

@@ -58,7 +58,9 @@ int pam_can_open(struct pam_can_socket *s, const struct pam_can_open_opts *o, ch
 	/* the kernel reports its cumulative receive-queue drop count per message */
 	if (setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on))
 		goto out_close_fd_err_ovfl;
+	/* beyond net.core.rmem_max needs CAP_NET_ADMIN (SO_RCVBUFFORCE) */
 	if (o->rcvbuf_bytes > 0 &&
+	    setsockopt(fd, SOL_SOCKET, SO_RCVBUFFORCE, &o->rcvbuf_bytes, sizeof o->rcvbuf_bytes) &&
 	    setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &o->rcvbuf_bytes, sizeof o->rcvbuf_bytes))
 		goto out_close_fd_err_rcvbuf;
 
@@ -174,8 +176,8 @@ int pam_can_send(struct pam_can_socket *s, const struct canfd_frame *f, bool as_
 		return -EMSGSIZE;
 	}
 	tmp = *f;
-	if (!as_fd)
-		tmp.flags = 0;
+	/* FD frames switch to the data bit rate for the payload */
+	tmp.flags = as_fd ? (uint8_t)((f->flags & ~CANFD_FDF) | CANFD_BRS) : 0;
 	ssize_t n = send(s->fd, &tmp, mtu, MSG_DONTWAIT);
 	if (n == (ssize_t)mtu) {
 		s->st.tx_frames++;

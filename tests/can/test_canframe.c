@@ -691,6 +691,45 @@ static void test_master_measurement(void **state)
 	pam_rig_master_destroy(m);
 }
 
+/* a node that answers late: two TPDO2 drained in one rx call still get the
+ * times of the SYNCs they answer (the oldest unanswered first) */
+static void test_master_late_answers(void **state)
+{
+	(void)state;
+	struct pam_can_config c = cfg5();
+	struct pam_rig_master *m;
+	char msg[200], out[PAM_RIG_TX_MAX][64];
+	int bad;
+	assert_int_equal(pam_can_config_set(&c, "velocity_filter_ms", "0", msg, sizeof msg), 0);
+	assert_int_equal(pam_can_config_set(&c, "pdo_stale_syncs", "4", msg, sizeof msg), 0);
+	assert_int_equal(pam_rig_master_create(&c, &m, msg, sizeof msg), 0);
+	const struct pam_rig_measurement *ms = pam_rig_master_measurement(m);
+	struct pam_rig_command hold = { .valve_mode = PAM_CO_VALVE_HOLD };
+	pam_rig_master_start(m, 0);
+	tx_text(m, &hold, 1 * MS, out, &bad);
+	feed(m, "285#004B606D", 1 * MS + 100000); /* x = 0.35 for SYNC 1 */
+	tx_text(m, &hold, 2 * MS, out, &bad);
+	tx_text(m, &hold, 3 * MS, out, &bad);
+	feed(m, "285#004B286E", 3 * MS + 100000); /* x = 0.3525 for SYNC 2 */
+	assert_int_equal(ms->sample_sync_ns, 2 * MS);
+	assert_true(fabs(ms->v_m_s - 2.5) < 1e-9);
+	feed(m, "285#004BF06E", 3 * MS + 200000); /* x = 0.355 for SYNC 3 */
+	assert_int_equal(ms->sample_sync_ns, 3 * MS);
+	assert_true(fabs(ms->v_m_s - 2.5) < 1e-9);
+	/* an answer lost: SYNCs 4..9 unanswered; only the last 4 are remembered */
+	for (int k = 4; k <= 9; k++)
+		tx_text(m, &hold, k * MS, out, &bad);
+	feed(m, "285#004BF06E", 9 * MS + 100000);
+	assert_int_equal(ms->sample_sync_ns, 6 * MS);
+	/* a duplicate answer (no SYNC left): the newest SYNC's time, no velocity step */
+	for (int i = 0; i < 3; i++)
+		feed(m, "285#004BF06E", 9 * MS + 200000);
+	feed(m, "285#004BF06E", 9 * MS + 300000);
+	assert_int_equal(ms->sample_sync_ns, 9 * MS);
+	assert_true(fabs(ms->v_m_s) < 1e-9);
+	pam_rig_master_destroy(m);
+}
+
 static void test_master_flags(void **state)
 {
 	(void)state;
@@ -742,6 +781,14 @@ static void test_master_flags(void **state)
 	pam_rig_master_update(m, 1609 * MS);
 	assert_true(st->error_passive);
 	assert_int_equal(st->error_state, PAM_CAN_ERROR_PASSIVE);
+	e.data[1] = CAN_ERR_CRTL_TX_WARNING; /* back down to warning */
+	pam_rig_master_handle_frame(m, &e, 1610 * MS);
+	pam_rig_master_update(m, 1610 * MS);
+	assert_true(st->error_warning && !st->error_passive);
+	e.data[1] = CAN_ERR_CRTL_RX_OVERFLOW; /* no state change */
+	pam_rig_master_handle_frame(m, &e, 1610 * MS);
+	pam_rig_master_update(m, 1610 * MS);
+	assert_true(st->error_warning && !st->error_passive);
 	e.data[1] = CAN_ERR_CRTL_ACTIVE;
 	pam_rig_master_handle_frame(m, &e, 1610 * MS);
 	pam_rig_master_update(m, 1610 * MS);
@@ -757,7 +804,7 @@ static void test_master_flags(void **state)
 	pam_rig_master_update(m, 1612 * MS);
 	assert_false(st->bus_off);
 	assert_int_equal(st->c.bus_offs, 1);
-	assert_int_equal(st->c.error_frames, 5);
+	assert_int_equal(st->c.error_frames, 7);
 	/* link down counts as bus off */
 	pam_rig_master_link(m, true);
 	pam_rig_master_update(m, 1613 * MS);
@@ -938,6 +985,7 @@ int main(void)
 		cmocka_unit_test(test_master_nmt_and_tx),
 		cmocka_unit_test(test_master_sync_counter),
 		cmocka_unit_test(test_master_measurement),
+		cmocka_unit_test(test_master_late_answers),
 		cmocka_unit_test(test_master_flags),
 		cmocka_unit_test(test_master_create_rejects_bad_config),
 		cmocka_unit_test(test_node),

@@ -1,0 +1,62 @@
+# candump.sh (guest) - candump -L of a short rig run on vcan0 (classic) and
+# vcan1 (CAN FD) must contain the frames docs/can.md describes, byte for
+# byte where they are fixed (node 5, default mapping and scaling).
+command -v candump >/dev/null || { echo "SKIP: no candump (can-utils) in the guest"; exit 77; }
+NODE="--can node_id=5"
+candump -L -D vcan0,0:0,#FFFFFFFF > /tmp/dump0.log &
+dump=$!
+sleep 0.3
+pamrig-emu -i vcan0 $NODE --no-stdin --log /tmp/emu.log \
+  --fault 0.3:emcy:0x8130 --fault 0.35:emcy:0 --fault 0.6:bus-off:0.05 \
+  --fault 0.9:garbage --fault 1.0:preop &
+emu=$!
+pamcan-testmaster -i vcan0 $NODE --cycle 0:0.5:1.5 --expect-count nmt_starts:2
+rc=$?
+kill $emu; wait $emu
+sleep 0.2; kill $dump; wait $dump
+echo "--- CAN FD on vcan1"
+candump -L vcan1 > /tmp/dump1.log &
+dump=$!
+sleep 0.3
+pamrig-emu -i vcan1 $NODE --can fd=true --no-stdin --log /tmp/emu1.log &
+emu=$!
+pamcan-testmaster -i vcan1 $NODE --can fd=true --hold 0.3 || rc=1
+kill $emu; wait $emu
+sleep 0.2; kill $dump; wait $dump
+
+expect() { # file, pattern (grep -E), what
+  n=$(grep -cE "$2" "$1")
+  if [ "$n" -gt 0 ]; then echo "PASS: $3: $n x $(grep -m1 -E "$2" "$1" | cut -d' ' -f2-)"
+  else echo "FAIL: $3: no line matching '$2'"; rc=1; fi
+}
+D=/tmp/dump0.log
+expect $D ' vcan0 705#00$'           "boot-up (heartbeat 0x700+n, state 0x00)"
+expect $D ' vcan0 000#0105$'         "NMT start node 5"
+expect $D ' vcan0 705#7F$'           "heartbeat pre-operational"
+expect $D ' vcan0 705#05$'           "heartbeat operational"
+expect $D ' vcan0 080#$'             "SYNC without counter"
+expect $D ' vcan0 205#00$'           "RPDO1 HOLD"
+expect $D ' vcan0 205#01$'           "RPDO1 FILL"
+expect $D ' vcan0 205#02$'           "RPDO1 EXHAUST"
+expect $D ' vcan0 305#803E$'         "RPDO2 u = 0 (raw 16000)"
+expect $D ' vcan0 185#01$'           "TPDO1 lower stop"
+expect $D ' vcan0 285#00000000$'     "TPDO2 at rest (0 MPa gauge, x = 0)"
+expect $D ' vcan0 285#[0-9A-F]{2}[4-7][0-9A-F]{5}$' "TPDO2 during the lift (pressure raw >= 0x4000: > 0.5 MPa gauge)"
+expect $D ' vcan0 085#3081010000000000$' "EMCY 0x8130 register 0x01"
+expect $D ' vcan0 085#0000000000000000$' "EMCY error reset"
+expect $D ' vcan0 20000240#'         "error frame BUSOFF (+CNT)"
+expect $D ' vcan0 20000300#'         "error frame RESTARTED (+CNT)"
+expect $D ' vcan0 123#00$'           "garbage: unknown id"
+expect $D ' vcan0 285#000000$'       "garbage: short TPDO2"
+expect $D ' vcan0 285#FF7F0000$'     "garbage: TPDO2 pressure out of range"
+expect $D ' vcan0 705#03$'           "garbage: heartbeat with no NMT state"
+expect $D ' vcan0 185#R'             "garbage: TPDO1 remote request"
+expect /tmp/dump1.log ' vcan1 285##[15][0-9A-F]{8}$' "CAN FD TPDO2"
+expect /tmp/dump1.log ' vcan1 205##[15][0-9A-F]{2}$' "CAN FD RPDO1"
+expect /tmp/dump1.log ' vcan1 080##[15]$'    "CAN FD SYNC"
+echo "--- $(wc -l < $D) frames on vcan0; the first 24, then 15 from the lift:"
+head -24 $D
+sed -n '1500,1514p' $D
+echo "--- CAN FD, first 12 of $(wc -l < /tmp/dump1.log)"
+head -12 /tmp/dump1.log
+exit $rc
