@@ -50,6 +50,7 @@ void *realloc(void *p, size_t n)
 #define PERIODS 6000     /* lift-lower: 6 s at 1 kHz */
 #define LIFT_PERIODS 4000 /* the lift: 0-4 s */
 #define DT 1e-3
+#define MAX_REPS 20
 
 static inline long long now_ns(void)
 {
@@ -228,12 +229,14 @@ int main(int argc, char **argv)
 	}
 	if (reps < 1)
 		reps = 1;
+	if (reps > MAX_REPS)
+		reps = MAX_REPS;
 	pin(cpu, fifo);
 
 	struct pam_params p;
 	pam_params_table5(&p);
 	static double ref[PERIODS], bdf[PERIODS], X[PERIODS];
-	static long long ns[PERIODS * 50], one[PERIODS];
+	static long long one[PERIODS];
 
 	/* the reference and its cross-check */
 	if (run_plant(&p, PAM_INTEG_ERK_ADAPTIVE, 1e-10, ref, NULL, NULL, NULL) ||
@@ -289,39 +292,45 @@ int main(int argc, char **argv)
 		{"CVODE Adams, rtol 1e-6", PAM_INTEG_CVODE_ADAMS, 1e-6},
 	};
 	const int nsetups = (int)(sizeof setups / sizeof setups[0]);
-	struct stats floor_st = {0};
+	enum { MAX_SETUPS = 8 };
+	static long long samples[MAX_SETUPS][PERIODS * MAX_REPS];
+	double err[MAX_SETUPS] = {0}, wall_best[MAX_SETUPS];
+	long allocs[MAX_SETUPS] = {0};
+
+	/* round robin over the setups, so that a disturbance of the machine hits
+	 * them all alike and the ratios to the floor stay meaningful */
+	for (int s = 0; s < nsetups; s++)
+		wall_best[s] = INFINITY;
+	for (int r = 0; r < reps; r++) {
+		for (int s = 0; s < nsetups; s++) {
+			double wall = 0;
+			long al = 0;
+			if (setups[s].kind < 0) {
+				run_rk4(&p, X, one, NULL);
+			} else if (run_plant(&p, setups[s].kind, setups[s].rtol, X, one, &al,
+					     NULL) != 0) {
+				return 1;
+			}
+			memcpy(samples[s] + (size_t)r * PERIODS, one, sizeof one);
+			err[s] = max_err(X, ref, LIFT_PERIODS);
+			allocs[s] = al;
+			/* untimed run for the offline speed (no clock reads per step) */
+			if (setups[s].kind < 0)
+				run_rk4(&p, X, NULL, &wall);
+			else
+				run_plant(&p, setups[s].kind, setups[s].rtol, X, NULL, NULL, &wall);
+			wall_best[s] = fmin(wall_best[s], wall);
+		}
+	}
+	struct stats floor_st = summarize(samples[0], (size_t)reps * PERIODS);
 	printf("%-38s %9s %9s %10s %9s %9s %12s %10s %11s\n", "setup", "median", "p99", "worst",
 	       "x floor", "p99 x fl", "max err [m]", "x realtime", "allocs/1k");
 	for (int s = 0; s < nsetups; s++) {
-		double wall_best = INFINITY;
-		long allocs = 0;
-		size_t n = 0;
-		for (int r = 0; r < reps; r++) {
-			double wall = 0;
-			if (setups[s].kind < 0) {
-				run_rk4(&p, X, one, &wall);
-			} else if (run_plant(&p, setups[s].kind, setups[s].rtol, X, one, &allocs,
-					     &wall) != 0) {
-				return 1;
-			}
-			memcpy(ns + n, one, sizeof one);
-			n += PERIODS;
-			wall_best = fmin(wall_best, wall);
-		}
-		/* untimed run for the offline speed (no clock reads per step) */
-		double wall = 0;
-		if (setups[s].kind < 0)
-			run_rk4(&p, X, NULL, &wall);
-		else
-			run_plant(&p, setups[s].kind, setups[s].rtol, X, NULL, NULL, &wall);
-		const struct stats st = summarize(ns, n);
-		if (s == 0)
-			floor_st = st;
-		const double err = max_err(X, ref, LIFT_PERIODS);
+		const struct stats st = summarize(samples[s], (size_t)reps * PERIODS);
 		printf("%-38s %6.0f ns %6.0f ns %7.0f ns %8.2fx %8.2fx %12.2e %9.0fx %11.1f\n",
 		       setups[s].name, st.median, st.p99, st.worst, st.median / floor_st.median,
-		       st.p99 / floor_st.p99, err, (PERIODS * DT) / wall,
-		       setups[s].kind < 0 ? 0.0 : 1000.0 * (double)allocs / PERIODS);
+		       st.p99 / floor_st.p99, err[s], (PERIODS * DT) / wall_best[s],
+		       setups[s].kind < 0 ? 0.0 : 1000.0 * (double)allocs[s] / PERIODS);
 	}
 	printf("\nmax err: max |X_M - X_M,ref| over the lift (0-4 s, 1 kHz samples). "
 	       "x floor: median / median of the hand RK4.\n"
