@@ -1,6 +1,7 @@
 /* integrator.c - pam_plant_step(): advances the plant by exactly one period
  * with SUNDIALS. Default (real time): ARKODE ERKStep Dormand-Prince 5(4) at a
- * fixed step h = dt / ceil(dt / h_max), restarted at every period boundary
+ * fixed step h = dt / ceil(dt / h_max) (smaller while the hydraulic damper
+ * makes the motion stiff, see stable_step()), restarted at every period boundary
  * (inputs are held over a period, so each boundary is a potential
  * discontinuity). The stops (landing on x = 0, hitting x_max) and lift-off /
  * leaving the upper stop are root functions inside the period: at a root the
@@ -348,6 +349,27 @@ static bool inputs_differ(const struct pam_inputs *a, const struct pam_inputs *b
 
 /* ---- the step ---- */
 
+/* The largest fixed step that keeps the explicit method stable. The
+ * hydraulic damper makes the motion stiff: d(P_D)/dx' = 2 k1 c^2 |x'| (c = 1
+ * on the muscle, K on the arm) over the moved mass mu (m_M + m), e.g. about
+ * 7700 1/s right after a separation with the damper on X_M'. Dormand-Prince
+ * is stable to h lambda ~ 3.3 on the negative real axis; keep h lambda <= 2,
+ * with |x'| taken 50 % above its value at the period start (the arm may
+ * still accelerate within the period). Without the damper h_max rules. */
+static double stable_step(const struct pam_plant *pl, const struct pam_inputs *in)
+{
+	const struct pam_manipulator *mp = &pl->model.p.manip;
+	double h = pl->cfg.h_max_s;
+	if (!in->damper_engaged || mp->k1_N_s2_per_m2 <= 0.0)
+		return h;
+	const double c = mp->damper_velocity == PAM_DAMPER_ON_ARM ? mp->K : 1.0;
+	const double mass = pl->model.inertia_mu * (mp->moving_kg + in->load_kg);
+	const double v = 1.5 * fabs(pl->state.v_m_s) + 0.01;
+	const double lambda = (mp->h_N_s_per_m + 2.0 * mp->k1_N_s2_per_m2 * c * c * v) / mass;
+	const double h_stable = 2.0 / lambda;
+	return h_stable < h ? h_stable : h;
+}
+
 int pam_plant_step(struct pam_plant *pl, const struct pam_inputs *in, double dt_s,
 		   struct pam_error *err)
 {
@@ -371,7 +393,7 @@ int pam_plant_step(struct pam_plant *pl, const struct pam_inputs *in, double dt_
 	pl->have_inputs = true;
 	bool restart = settle_contact(pl) || changed || pl->need_reset;
 	if (pl->cfg.kind == PAM_INTEG_ERK_FIXED) {
-		const double h = dt_s / ceil(dt_s / pl->cfg.h_max_s - 1e-9);
+		const double h = dt_s / ceil(dt_s / stable_step(pl, in) - 1e-9);
 		if (h != pl->h_fixed_s) {
 			flag = ERKStepSetFixedStep(pl->mem, h);
 			if (flag < 0)

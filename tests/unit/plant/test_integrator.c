@@ -382,6 +382,51 @@ static void test_solver_failure_restores(void **state)
 	pam_plant_destroy(pl);
 }
 
+/* The damper makes the motion stiff (d P_D / dx' = 2 k1 K^2 |x'| with the
+ * damper on X_M'): engaged late, at full separation speed, a fixed 1 ms or
+ * 10 ms Dormand-Prince step would diverge. The step shrinks while the damper
+ * acts, so the run stays finite and the damper slows the arm. */
+static void test_damper_engaged_late_stays_stable(void **state)
+{
+	(void)state;
+	const double rates[] = {100.0, 250.0, 1000.0};
+	for (unsigned r = 0; r < sizeof rates / sizeof rates[0]; r++) {
+		struct pam_params p;
+		struct pam_plant *pl;
+		struct pam_inputs in;
+		struct pam_outputs o;
+		struct pam_error err;
+		const double dt = 1.0 / rates[r];
+		pam_params_table5(&p);
+		p.manip.damper_velocity = PAM_DAMPER_ON_ARM;
+		assert_int_equal(pam_plant_create(&p, NULL, &pl, &err), PAM_OK);
+		pam_inputs_default(&p, &in);
+		in.valve = PAM_VALVE_FILL;
+		double peak = 0.0, peak_after_engage = 0.0;
+		const int n = (int)(3.5 / dt + 0.5), sep = (int)(3.0 / dt + 0.5);
+		const int engage = sep + (int)(0.004 / dt + 1.0); /* >= 4 ms late */
+		for (int k = 0; k < n; k++) {
+			if (k == sep)
+				in.load_kg = 0.0;
+			if (k == engage)
+				in.damper_engaged = true;
+			assert_int_equal(pam_plant_step(pl, &in, dt, &err), PAM_OK);
+			pam_plant_outputs(pl, &o);
+			assert_true(isfinite(o.arm_velocity_m_s) && isfinite(o.p_Pa));
+			if (o.arm_velocity_m_s > peak)
+				peak = o.arm_velocity_m_s;
+			if (k > engage + (int)(0.05 / dt) && o.arm_velocity_m_s > peak_after_engage)
+				peak_after_engage = o.arm_velocity_m_s;
+		}
+		printf("# damper on X_M' engaged %.0f ms after separation at %.0f Hz: peak %.3f m/s, "
+		       "50 ms later <= %.3f m/s\n", (engage - sep) * dt * 1e3, rates[r], peak,
+		       peak_after_engage);
+		assert_true(peak < 5.95);             /* the undamped peak is 5.905 m/s */
+		assert_true(peak_after_engage < 1.0); /* the damper holds the arm slow */
+		pam_plant_destroy(pl);
+	}
+}
+
 static void test_outputs(void **state)
 {
 	struct pam_params p;
@@ -423,6 +468,7 @@ int main(void)
 		cmocka_unit_test(test_reset_validation),
 		cmocka_unit_test(test_solver_failure_restores),
 		cmocka_unit_test(test_outputs),
+		cmocka_unit_test(test_damper_engaged_late_stays_stable),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
