@@ -730,6 +730,45 @@ static void test_master_late_answers(void **state)
 	pam_rig_master_destroy(m);
 }
 
+/* every sample, not only the newest: the ring keeps the last 64 */
+static void test_master_sample_ring(void **state)
+{
+	(void)state;
+	struct pam_can_config c = cfg5();
+	struct pam_rig_master *m;
+	char msg[200], out[PAM_RIG_TX_MAX][64];
+	int bad;
+	assert_int_equal(pam_can_config_set(&c, "pdo_stale_syncs", "200", msg, sizeof msg), 0);
+	assert_int_equal(pam_rig_master_create(&c, &m, msg, sizeof msg), 0);
+	struct pam_rig_command hold = { .valve_mode = PAM_CO_VALVE_HOLD };
+	struct pam_rig_sample got[PAM_RIG_SAMPLE_RING];
+	uint64_t cursor = 0;
+	pam_rig_master_start(m, 0);
+	for (int k = 1; k <= 3; k++)
+		tx_text(m, &hold, k * MS, out, &bad);
+	feed(m, "285#004B606D", 4 * MS);
+	feed(m, "285#004B286E", 4 * MS);
+	assert_int_equal(pam_rig_master_samples(m, &cursor, got, PAM_RIG_SAMPLE_RING), 2);
+	assert_int_equal(cursor, 2);
+	assert_int_equal(got[0].seq, 1);
+	assert_int_equal(got[0].sync_ns, 1 * MS);
+	assert_int_equal(got[1].sync_ns, 2 * MS);
+	assert_true(fabs(got[1].x_m - 0.3525) < 1e-12);
+	assert_true(fabs(got[1].p_Pa - 7e5) < 1e-6);
+	assert_int_equal(pam_rig_master_samples(m, &cursor, got, PAM_RIG_SAMPLE_RING), 0);
+	/* 100 more: only the newest 64 are left, in order */
+	for (int k = 0; k < 100; k++) {
+		tx_text(m, &hold, (10 + k) * MS, out, &bad);
+		feed(m, "285#00000000", (10 + k) * MS + 1);
+	}
+	unsigned n = pam_rig_master_samples(m, &cursor, got, PAM_RIG_SAMPLE_RING);
+	assert_int_equal(n, PAM_RIG_SAMPLE_RING);
+	assert_int_equal(got[0].seq, 102 - PAM_RIG_SAMPLE_RING + 1);
+	assert_int_equal(got[n - 1].seq, 102);
+	assert_int_equal(cursor, 102);
+	pam_rig_master_destroy(m);
+}
+
 static void test_master_flags(void **state)
 {
 	(void)state;
@@ -986,6 +1025,7 @@ int main(void)
 		cmocka_unit_test(test_master_sync_counter),
 		cmocka_unit_test(test_master_measurement),
 		cmocka_unit_test(test_master_late_answers),
+		cmocka_unit_test(test_master_sample_ring),
 		cmocka_unit_test(test_master_flags),
 		cmocka_unit_test(test_master_create_rejects_bad_config),
 		cmocka_unit_test(test_node),
