@@ -76,7 +76,7 @@ void pam_integrator_cfg_default(struct pam_integrator_cfg *out)
 	out->h_max_s = 1e-3;
 	out->rtol = 1e-6;
 	out->atol_scale = 1.0;
-	out->erk_table = PAM_ERK_DORMAND_PRINCE;
+	out->erk_table = PAM_ERK_CLASSIC_RK4;
 }
 
 void pam_inputs_default(const struct pam_params *params, struct pam_inputs *out)
@@ -474,9 +474,6 @@ static int check_cfg(const struct pam_integrator_cfg *c, struct pam_error *err)
 		return set_err(err, PAM_ERR_PARAM,
 			       "erk_table = %d: must be 0 (Dormand-Prince) or 1 (classic RK4)",
 			       (int)c->erk_table);
-	if (c->erk_table == PAM_ERK_CLASSIC_RK4 && c->kind != PAM_INTEG_ERK_FIXED)
-		return set_err(err, PAM_ERR_PARAM,
-			       "erk_table = classic RK4: has no error estimate, fixed step only");
 	if (!(c->atol_scale > 0.0 && c->atol_scale <= 1e6))
 		return set_err(err, PAM_ERR_PARAM, "atol_scale = %g: must be in (0, 1e+06]",
 			       c->atol_scale);
@@ -486,6 +483,9 @@ static int check_cfg(const struct pam_integrator_cfg *c, struct pam_error *err)
 static int setup_erk(struct pam_plant *pl)
 {
 	const bool fixed = pl->cfg.kind == PAM_INTEG_ERK_FIXED;
+	/* the table applies to the fixed step; adaptive stepping needs the
+	 * embedded error estimate of Dormand-Prince */
+	const enum pam_erk_table table = fixed ? pl->cfg.erk_table : PAM_ERK_DORMAND_PRINCE;
 	int flag;
 
 	pl->mem = ERKStepCreate(rhs_cb, 0.0, pl->y, pl->ctx);
@@ -493,7 +493,7 @@ static int setup_erk(struct pam_plant *pl)
 		return -1;
 	if ((flag = ERKStepSetErrHandlerFn(pl->mem, err_cb, pl)) < 0 ||
 	    (flag = ERKStepSetUserData(pl->mem, pl)) < 0 ||
-	    (pl->cfg.erk_table == PAM_ERK_DORMAND_PRINCE &&
+	    (table == PAM_ERK_DORMAND_PRINCE &&
 	     (flag = ERKStepSetTableNum(pl->mem, ARKODE_DORMAND_PRINCE_7_4_5)) < 0) ||
 	    (flag = ERKStepSVtolerances(pl->mem, pl->cfg.rtol, pl->atol)) < 0 ||
 	    (flag = ERKStepSetMaxNumSteps(pl->mem, MAX_STEPS_PER_CALL)) < 0 ||
@@ -509,7 +509,7 @@ static int setup_erk(struct pam_plant *pl)
 		if ((flag = ERKStepSetFixedStep(pl->mem, pl->h_fixed_s)) < 0)
 			return flag;
 	}
-	if (pl->cfg.erk_table == PAM_ERK_CLASSIC_RK4) {
+	if (table == PAM_ERK_CLASSIC_RK4) {
 		/* classic RK4 as a custom Butcher table (no embedding: fixed step only) */
 		static const sunrealtype c4[4] = {0.0, 0.5, 0.5, 1.0};
 		static const sunrealtype A4[16] = {0, 0, 0, 0, 0.5, 0, 0, 0,

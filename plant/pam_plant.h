@@ -147,18 +147,21 @@ struct pam_outputs {
 };
 
 enum pam_integrator_kind {
-	PAM_INTEG_ERK_FIXED = 0,    /* ARKODE ERKStep Dormand-Prince, fixed step: the RT default */
+	PAM_INTEG_ERK_FIXED = 0,    /* ARKODE ERKStep, fixed step (erk_table): the RT default */
 	PAM_INTEG_ERK_ADAPTIVE = 1, /* same method, adaptive (offline, reference) */
 	PAM_INTEG_CVODE_BDF = 2,    /* offline / reference only: allocates per Jacobian */
 	PAM_INTEG_CVODE_ADAMS = 3,
 };
 
-/* Addition: the Butcher table of the ERK kinds. Dormand-Prince 5(4) is the
- * default (ode45, the paper's solver); classic RK4 as a custom ARKODE table
- * is the cheaper fixed-step alternative the benchmark compares. */
+/* The Butcher table of the fixed ERK step. pam_integrator_cfg_default()
+ * picks classic RK4 as a custom ARKODE table: it meets the real-time cost
+ * target (within 5x a hand-written RK4) with an error of 5e-7 m over a lift;
+ * Dormand-Prince 5(4) (ode45, the paper's solver) costs 1.5x more for an
+ * error the plant does not need (docs/model.md). Adaptive ERK always runs
+ * Dormand-Prince (it needs the embedded error estimate). */
 enum pam_erk_table {
 	PAM_ERK_DORMAND_PRINCE = 0,
-	PAM_ERK_CLASSIC_RK4 = 1, /* no embedding: PAM_INTEG_ERK_FIXED only */
+	PAM_ERK_CLASSIC_RK4 = 1,
 };
 
 struct pam_integrator_cfg {
@@ -166,7 +169,7 @@ struct pam_integrator_cfg {
 	double h_max_s; /* fixed step = dt / ceil(dt / h_max_s); default 1e-3 */
 	double rtol;    /* adaptive kinds */
 	double atol_scale; /* multiplies the per-component absolute tolerances */
-	enum pam_erk_table erk_table; /* addition; 0 = Dormand-Prince */
+	enum pam_erk_table erk_table; /* fixed kind only; default classic RK4 */
 };
 
 void pam_integrator_cfg_default(struct pam_integrator_cfg *out);

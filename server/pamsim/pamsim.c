@@ -33,7 +33,7 @@
 static const char usage_text[] =
 	"usage: pamsim COMMAND ...\n"
 	"  scenario NAME [--csv FILE] [--plot FILE.png] [--json] [--set k=v]... [--rate HZ]\n"
-	"                [--integrator erk-fixed|erk-rk4|erk-adaptive|cvode-bdf|cvode-adams]\n"
+	"                [--integrator erk-fixed|erk-rk4|erk-dp|erk-adaptive|cvode-bdf|cvode-adams]\n"
 	"                [--rtol R]"
 	"                [--verbose]\n"
 	"      NAME: lift-lower, separation, separation-damped, operator-force, table6\n"
@@ -102,21 +102,26 @@ static void add_set(struct run_opts *o, const char *kv)
 
 static void parse_integrator(struct run_opts *o, const char *name)
 {
-	static const char *const names[] = {"erk-fixed", "erk-adaptive", "cvode-bdf",
-					    "cvode-adams"};
-	for (int i = 0; i < 4; i++) {
-		if (strcmp(name, names[i]) == 0) {
-			o->integ.kind = (enum pam_integrator_kind)i;
-			o->integ.erk_table = PAM_ERK_DORMAND_PRINCE;
+	static const struct {
+		const char *name;
+		enum pam_integrator_kind kind;
+		enum pam_erk_table table;
+	} kinds[] = {
+		{"erk-fixed", PAM_INTEG_ERK_FIXED, PAM_ERK_CLASSIC_RK4}, /* the default */
+		{"erk-rk4", PAM_INTEG_ERK_FIXED, PAM_ERK_CLASSIC_RK4},
+		{"erk-dp", PAM_INTEG_ERK_FIXED, PAM_ERK_DORMAND_PRINCE},
+		{"erk-adaptive", PAM_INTEG_ERK_ADAPTIVE, PAM_ERK_DORMAND_PRINCE},
+		{"cvode-bdf", PAM_INTEG_CVODE_BDF, PAM_ERK_DORMAND_PRINCE},
+		{"cvode-adams", PAM_INTEG_CVODE_ADAMS, PAM_ERK_DORMAND_PRINCE},
+	};
+	for (size_t i = 0; i < sizeof kinds / sizeof kinds[0]; i++) {
+		if (strcmp(name, kinds[i].name) == 0) {
+			o->integ.kind = kinds[i].kind;
+			o->integ.erk_table = kinds[i].table;
 			return;
 		}
 	}
-	if (strcmp(name, "erk-rk4") == 0) { /* fixed step, classic RK4 Butcher table */
-		o->integ.kind = PAM_INTEG_ERK_FIXED;
-		o->integ.erk_table = PAM_ERK_CLASSIC_RK4;
-		return;
-	}
-	die("--integrator '%s': must be erk-fixed, erk-rk4, erk-adaptive, cvode-bdf or "
+	die("--integrator '%s': must be erk-fixed (= erk-rk4), erk-dp, erk-adaptive, cvode-bdf or "
 	    "cvode-adams",
 	    name);
 }

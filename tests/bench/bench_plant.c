@@ -285,8 +285,8 @@ int main(int argc, char **argv)
 		double rtol;
 	} setups[] = {
 		{"hand RK4, 1 step/period (floor)", -1, 0},
-		{"ERKStep DP 5(4), fixed 1 ms (default)", PAM_INTEG_ERK_FIXED, 1e-6},
-		{"ERKStep classic RK4 table, fixed 1 ms", KIND_RK4_TABLE, 1e-6},
+		{"ERKStep DP 5(4), fixed 1 ms", PAM_INTEG_ERK_FIXED, 1e-6},
+		{"ERKStep classic RK4 table, fixed 1 ms (default)", KIND_RK4_TABLE, 1e-6},
 		{"ERKStep DP 5(4), adaptive rtol 1e-6", PAM_INTEG_ERK_ADAPTIVE, 1e-6},
 		{"CVODE BDF, rtol 1e-6", PAM_INTEG_CVODE_BDF, 1e-6},
 		{"CVODE Adams, rtol 1e-6", PAM_INTEG_CVODE_ADAMS, 1e-6},
