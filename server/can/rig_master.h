@@ -37,7 +37,7 @@ extern "C" {
 
 #define PAM_RIG_TX_MAX 4          /* NMT, RPDO1, RPDO2, SYNC */
 #define PAM_RIG_RX_BUDGET 8       /* recvmmsg batches per rx call (8 x 32 frames) */
-#define PAM_RIG_SYNC_QUEUE 256    /* unanswered SYNCs remembered (pdo_stale_syncs, capped) */
+#define PAM_RIG_SYNC_QUEUE 1024   /* unanswered SYNCs remembered (pdo_stale_syncs, capped) */
 #define PAM_RIG_SAMPLE_RING 64    /* decoded TPDO2 samples kept for pam_rig_master_samples() */
 
 /* What the RT loop commands this period (after the safety override). */

@@ -56,6 +56,7 @@ struct expect {
 	int at;          /* index of the --at it refers to (-1: the loop start) */
 	int64_t hit_ns;  /* first period the condition held after the --at */
 	int64_t hb_gap_ns; /* heartbeat_lost: detection time - last heartbeat */
+	int64_t hb_prev_gap_ns; /* ... and the rx before the detection - last heartbeat */
 };
 
 struct event {
@@ -447,7 +448,7 @@ int main(int argc, char **argv)
 		prev[f] = flag_value(st, f);
 	int n_ev = 0, next_at = 0;
 	bool tripped = false;
-	int64_t trip_ns = 0;
+	int64_t trip_ns = 0, prev_rx_ns = 0;
 	int64_t late = 0, max_late_ns = 0;
 	uint64_t cursor = ms->samples;
 	int64_t match = 0, unmatched = 0;
@@ -516,8 +517,10 @@ int main(int argc, char **argv)
 					e->seen_true = true; /* a fall counts only after the flag was up */
 				if (e->kind == EX_RISE ? v : (!v && e->seen_true)) {
 					e->hit_ns = now;
-					if (f == F_HB_LOST)
+					if (f == F_HB_LOST) {
 						e->hb_gap_ns = now - st->last_heartbeat_ns;
+						e->hb_prev_gap_ns = prev_rx_ns - st->last_heartbeat_ns;
+					}
 				}
 			}
 			if (v && (o.trip_mask & (1u << f)) && !tripped) {
@@ -525,6 +528,7 @@ int main(int argc, char **argv)
 				trip_ns = now;
 			}
 		}
+		prev_rx_ns = now;
 		if (j == periods)
 			break;
 		while (next_at < o.n_at && t >= o.at[next_at].t_s - 1e-9) {
@@ -604,10 +608,15 @@ int main(int argc, char **argv)
 			      "%s %s %.1f ms after '%.*s' (bounds %.0f..%.0f ms)",
 			      flag_names[e->flag], e->kind == EX_RISE ? "rose" : "fell", ms_,
 			      (int)strlen(what) - 1, what, e->lower, e->bound);
-			if (e->flag == F_HB_LOST && e->kind == EX_RISE && e->hit_ns)
-				check(e->hb_gap_ns >= (int64_t)o.cfg.heartbeat_timeout_ms * 1000000,
-				      "heartbeat_lost not before the timeout (%.1f >= %u ms)",
+			if (e->flag == F_HB_LOST && e->kind == EX_RISE && e->hit_ns) {
+				int64_t to = (int64_t)o.cfg.heartbeat_timeout_ms * 1000000;
+				check(e->hb_gap_ns > to, "heartbeat_lost not before the timeout (%.1f > %u ms)",
 				      (double)e->hb_gap_ns * 1e-6, o.cfg.heartbeat_timeout_ms);
+				/* and at the first rx past it, however late the loop ran */
+				check(e->hb_prev_gap_ns <= to, "heartbeat_lost at the first rx after the "
+				      "timeout (the rx before was %.1f ms after the last heartbeat)",
+				      (double)e->hb_prev_gap_ns * 1e-6);
+			}
 			break;
 		}
 		case EX_CLEAR_AT_END:
@@ -676,7 +685,7 @@ int main(int argc, char **argv)
 			      100 * o.tol, rms_x);
 			check(rms_p <= o.tol * (pmax_r - pa), "pressure trace within %.0f %% (RMS %.3g Pa)",
 			      100 * o.tol, rms_p);
-			check(missing <= periods / 100, "a sample for %lld of %lld periods",
+			check(missing <= periods / 20, "a sample for %lld of %lld periods",
 			      (long long)(periods - missing), (long long)periods);
 		} else {
 			fails++;

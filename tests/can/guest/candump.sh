@@ -18,9 +18,24 @@ echo "--- CAN FD on vcan1"
 candump -L vcan1 > /tmp/dump1.log &
 dump=$!
 sleep 0.3
-pamrig-emu -i vcan1 $NODE --can fd=true --no-stdin --log /tmp/emu1.log &
+# the emulator reads the same INI file pamhild would (sections other than [can]
+# and [plant] are pamhild's); plant time follows the measured SYNC period and
+# TPDOs carry the state at the SYNC, as a real node samples
+cat > /tmp/rig.ini <<INI
+[server]
+mode = rig
+[can]
+iface = vcan1
+node_id = 5
+fd = true
+sync_counter = 16
+[plant]
+m = 20
+INI
+pamrig-emu --config /tmp/rig.ini --period-ms measured --sample at-sync --no-stdin \
+  --log /tmp/emu1.log &
 emu=$!
-pamcan-testmaster -i vcan1 $NODE --can fd=true --hold 0.3 || rc=1
+pamcan-testmaster -i vcan1 $NODE --can fd=true --can sync_counter=16 --hold 0.3 || rc=1
 kill $emu; wait $emu
 sleep 0.2; kill $dump; wait $dump
 
@@ -53,7 +68,11 @@ expect $D ' vcan0 705#03$'           "garbage: heartbeat with no NMT state"
 expect $D ' vcan0 185#R'             "garbage: TPDO1 remote request"
 expect /tmp/dump1.log ' vcan1 285##[15][0-9A-F]{8}$' "CAN FD TPDO2"
 expect /tmp/dump1.log ' vcan1 205##[15][0-9A-F]{2}$' "CAN FD RPDO1"
-expect /tmp/dump1.log ' vcan1 080##[15]$'    "CAN FD SYNC"
+expect /tmp/dump1.log ' vcan1 080##[15]01$'  "CAN FD SYNC, counter 1"
+expect /tmp/dump1.log ' vcan1 080##[15]10$'  "CAN FD SYNC, counter 16 (then 1 again)"
+grep -q 'START iface=vcan1 node=5 fd=1 period=measured sample=at-sync' /tmp/emu1.log \
+  && echo "PASS: pamrig-emu took iface, node and fd from --config" \
+  || { echo "FAIL: pamrig-emu --config"; cat /tmp/emu1.log; rc=1; }
 echo "--- $(wc -l < $D) frames on vcan0; the first 24, then 15 from the lift:"
 head -24 $D
 sed -n '1500,1514p' $D

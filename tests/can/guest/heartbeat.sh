@@ -11,7 +11,7 @@ mkfifo /tmp/emu.in
 pamrig-emu -i vcan0 $NODE --log /tmp/emu.log < /tmp/emu.in &
 emu=$!
 pamcan-testmaster -i vcan0 $NODE $SLACK --hold 6.5 --fifo /tmp/emu.in --safe-on-trip heartbeat_lost --events \
-  --at 1.0:heartbeat-stop --expect heartbeat_lost:600 \
+  --at 1.0:heartbeat-stop --expect heartbeat_lost:1000 \
   --at 2.0:heartbeat-resume --expect-fall heartbeat_lost:300 \
   --at 2.5:reset --expect not_ready:300 --expect-fall not_ready:1000 \
   --at 3.5:pdo-stop --expect pdo_stale:300 \

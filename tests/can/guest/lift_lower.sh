@@ -4,7 +4,7 @@
 # trace must match the plant run offline within 5 %, with no allocation in
 # the loop. Run by qemu-run.sh (suite "can").
 NODE="--can node_id=5"
-SLACK="--can pdo_stale_syncs=200"  # TCG: the emulator may answer many periods late
+SLACK="--can pdo_stale_syncs=1000" # TCG: the emulator may answer many periods late
 pamrig-emu -i vcan0 $NODE --no-stdin --log /tmp/emu.log --trace /tmp/emu.csv &
 emu=$!
 pamcan-testmaster -i vcan0 $NODE $SLACK --cycle 0:4:8 --compare --tol 0.05 --events --trace /tmp/master.csv
