@@ -337,22 +337,6 @@ static int apply_pass(const struct config_builder *b, struct server_config *c, c
 	return 0;
 }
 
-/* The safety monitors need to know the machine they guard. */
-static void safety_model_from_params(struct pam_safety_config *s, const struct pam_params *p)
-{
-	const struct pam_manipulator *m = &p->manip;
-	s->model.K = m->K;
-	s->model.moving_kg = m->moving_kg;
-	s->model.nominal_load_kg = m->load_kg;
-	s->model.h_N_s_per_m = m->h_N_s_per_m;
-	s->model.inertia_factor = m->inertia == PAM_INERTIA_PAPER ? 1.0
-				  : m->inertia == PAM_INERTIA_PRINTED ? m->K : m->K * m->K;
-	s->model.g_m_s2 = m->g_m_s2;
-	s->model.x_max_m = p->muscle.max_contraction * p->muscle.L0_m;
-	s->p_atm_Pa = p->pneu.p_atm_Pa;
-	s->model.p_supply_Pa = p->pneu.p_supply_Pa;
-}
-
 int config_build(const struct config_builder *b, struct server_config *c, char *msg, size_t len)
 {
 	set_defaults(c);
@@ -361,8 +345,7 @@ int config_build(const struct config_builder *b, struct server_config *c, char *
 	if (apply_pass(b, c, "plant", msg, len) != 0)
 		return -1;
 	/* safety defaults depend on the rate and the plant */
-	pam_safety_config_default(&c->safety, 1.0 / c->rate_hz);
-	safety_model_from_params(&c->safety, &c->params);
+	hil_core_safety_defaults(&c->safety, &c->params, 1.0 / c->rate_hz);
 	if (apply_pass(b, c, "safety", msg, len) != 0)
 		return -1;
 	if (pam_safety_config_validate(&c->safety, msg, len) != 0)

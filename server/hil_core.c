@@ -24,6 +24,28 @@ static double plant_time(const struct hil_core *c)
 	return pam_plant_state(c->plant)->t_s;
 }
 
+void hil_core_safety_model(struct pam_safety_config *s, const struct pam_params *p)
+{
+	const struct pam_manipulator *m = &p->manip;
+	s->model.K = m->K;
+	s->model.moving_kg = m->moving_kg;
+	s->model.nominal_load_kg = m->load_kg;
+	s->model.h_N_s_per_m = m->h_N_s_per_m;
+	s->model.inertia_factor = m->inertia == PAM_INERTIA_PAPER ? 1.0
+				  : m->inertia == PAM_INERTIA_PRINTED ? m->K : m->K * m->K;
+	s->model.g_m_s2 = m->g_m_s2;
+	s->model.x_max_m = p->muscle.max_contraction * p->muscle.L0_m;
+	s->model.p_supply_Pa = p->pneu.p_supply_Pa;
+	s->p_atm_Pa = p->pneu.p_atm_Pa;
+}
+
+void hil_core_safety_defaults(struct pam_safety_config *s, const struct pam_params *p,
+			      double period_s)
+{
+	pam_safety_config_default(s, period_s);
+	hil_core_safety_model(s, p);
+}
+
 int hil_core_init(struct hil_core *c, const struct hil_core_config *cfg,
 		  const struct pam_params *params, struct pam_error *err)
 {

@@ -151,6 +151,14 @@ struct hil_core {
 	struct pam_error err;                /* last plant error (not on the hot path's happy path) */
 };
 
+/* The safety defaults for a rate, told about the machine they guard (the
+ * force balance of eq. (5) needs K, the masses, h, mu, g and the stops). */
+void hil_core_safety_defaults(struct pam_safety_config *s, const struct pam_params *p,
+			      double period_s);
+/* Tell the safety config about the machine (after its keys were set, the
+ * model must still describe these params). */
+void hil_core_safety_model(struct pam_safety_config *s, const struct pam_params *p);
+
 /* Creates the plant (allocates); everything after is allocation-free. */
 int hil_core_init(struct hil_core *c, const struct hil_core_config *cfg,
 		  const struct pam_params *params, struct pam_error *err);

@@ -24,6 +24,8 @@
 #include "pam_presets.h"
 #include "pam_statics.h"
 #include "plot.h"
+#include "safety_run.h"
+#include "safety_run.h"
 #include "scenario.h"
 
 #define EXIT_BAD_INPUT 2
@@ -36,7 +38,8 @@ static const char usage_text[] =
 	"                [--integrator erk-fixed|erk-rk4|erk-dp|erk-adaptive|cvode-bdf|cvode-adams]\n"
 	"                [--rtol R]"
 	"                [--verbose]\n"
-	"      NAME: lift-lower, separation, separation-damped, operator-force, table6\n"
+	"      NAME: lift-lower, separation, separation-damped, separation-triggered,\n"
+	"            operator-force, table6\n"
 	"  force --muscle DMSP-10|20|40 --length L0_m [--r R_m --q Q_N_per_m --alpha0 DEG]\n"
 	"      stdin: contraction_m,pressure_MPa (gauge) -> contraction_m,pressure_MPa,force_N\n"
 	"  equilibrium --muscle M --length L0_m --load KG --pressures P1,P2,... (gauge MPa)\n"
@@ -199,6 +202,23 @@ static const char *scratch_dir(void)
 
 static struct pam_headline g_headline; /* large: static storage */
 
+/* Table 5, then the scenario's own sets, then the user's, then extra_set. */
+static void scenario_params(const struct pam_scenario *sc, const struct run_opts *o,
+			    const char *extra_set, struct pam_params *params)
+{
+	struct pam_error err = {0};
+	pam_params_table5(params);
+	if (pam_scenario_apply_sets(sc, params, &err) != PAM_OK)
+		die("scenario %s: %s", sc->name, err.msg);
+	apply_sets(o, params);
+	if (extra_set) {
+		struct run_opts one;
+		run_opts_init(&one);
+		add_set(&one, extra_set);
+		apply_sets(&one, params);
+	}
+}
+
 static int run_dynamic(const struct pam_scenario *sc, const struct run_opts *o,
 		       const char *extra_set, const char *csv_path, struct pam_run_result *res)
 {
@@ -206,16 +226,7 @@ static int run_dynamic(const struct pam_scenario *sc, const struct run_opts *o,
 	struct pam_run_cfg cfg;
 	struct pam_error err = {0};
 
-	pam_params_table5(&params);
-	if (pam_scenario_apply_sets(sc, &params, &err) != PAM_OK)
-		die("scenario %s: %s", sc->name, err.msg);
-	apply_sets(o, &params);
-	if (extra_set) {
-		struct run_opts one;
-		run_opts_init(&one);
-		add_set(&one, extra_set);
-		apply_sets(&one, &params);
-	}
+	scenario_params(sc, o, extra_set, &params);
 	pam_run_cfg_default(&cfg);
 	cfg.rate_hz = o->rate_hz;
 	cfg.integ = o->integ;
@@ -607,6 +618,55 @@ static void muscle_from_cli(const struct cli *c, struct pam_muscle *mu)
 		mu->alpha0_rad = c->alpha0_deg * DEG;
 }
 
+/* separation-triggered: the server's period logic with the safety layer */
+static int run_with_safety(const struct pam_scenario *sc, const struct cli *c)
+{
+	static struct pam_safety_run_result r;
+	struct pam_params params;
+	struct pam_error err = {0};
+	scenario_params(sc, &c->run, NULL, &params);
+	if (c->run.integ.kind != PAM_INTEG_ERK_FIXED)
+		die("scenario %s: runs the real-time integrator only (no --integrator)", sc->name);
+	char tmp_csv[4096];
+	const char *csv_path = c->csv;
+	if (c->plot && csv_path == NULL) {
+		snprintf(tmp_csv, sizeof tmp_csv, "%s/%s.csv", scratch_dir(), sc->name);
+		csv_path = tmp_csv;
+	}
+	FILE *csv = csv_path ? open_out(csv_path) : NULL;
+	const int rc = pam_safety_run(sc, &params, c->run.rate_hz, NULL, csv, &g_headline, &r, &err);
+	if (csv)
+		fclose(csv);
+	if (rc != PAM_OK) {
+		fprintf(stderr, "pamsim: scenario %s: %s\n", sc->name, err.msg);
+		return 1;
+	}
+	if (c->json) {
+		pam_safety_run_write_json(stdout, &r);
+	} else {
+		char actions[64];
+		pam_safety_actions_format(r.actions, actions, sizeof actions);
+		printf("%s - %s\n", sc->name, sc->figure);
+		printf("  damper reading %s, k1 = %g, %g Hz\n",
+		       params.manip.damper_velocity == PAM_DAMPER_ON_ARM ? "X_M' (arm)" : "x' (muscle)",
+		       params.manip.k1_N_s2_per_m2, c->run.rate_hz);
+		printf("  trip: %s at t = %.4f s, %lu period(s) = %.3g ms after the separation; actions %s\n",
+		       pam_trip_cause_name(r.trip_cause), r.t_trip_s, r.latency_periods,
+		       r.detection_latency_ms, actions);
+		printf("  peak X_M' after the separation: %.3f m/s (no damper 5.905, always-on damper "
+		       "3.52 on x' / 0.98 on X_M')\n",
+		       r.fig.peak_arm_velocity_after_separation_m_s);
+		printf("  lift before it: max X_M %.4f m, lift time %.4f s (undamped 1.3288 s)\n",
+		       r.fig.max_arm_position_m, r.fig.lift_time_s);
+	}
+	if (c->plot) {
+		const char *labels[1] = {sc->figure};
+		const char *csvs[1] = {csv_path};
+		return pamsim_plot_separation(c->plot, csvs, labels, 1) != 0;
+	}
+	return 0;
+}
+
 static int cmd_scenario(int argc, char **argv)
 {
 	static const int allowed[] = {OPT_CSV, OPT_PLOT, OPT_JSON, OPT_SET, OPT_RATE,
@@ -616,6 +676,7 @@ static int cmd_scenario(int argc, char **argv)
 	const int first = parse_cli(&c, argc, argv);
 	if (first >= argc)
 		die("scenario: NAME is missing (lift-lower, separation, separation-damped, "
+		    "separation-triggered, "
 		    "operator-force, table6)");
 	if (argc - first > 1)
 		die("scenario: one NAME expected, got '%s' too", argv[first + 1]);
@@ -623,9 +684,12 @@ static int cmd_scenario(int argc, char **argv)
 	const struct pam_scenario *sc = pam_scenario_find(name);
 	if (sc == NULL)
 		die("unknown scenario '%s' (lift-lower, separation, separation-damped, "
+		    "separation-triggered, "
 		    "operator-force, table6)",
 		    name);
 
+	if (sc->kind == PAM_SCN_DYNAMIC && sc->safety_layer)
+		return run_with_safety(sc, &c);
 	if (sc->kind == PAM_SCN_DYNAMIC) {
 		struct pam_run_result r;
 		char tmp_csv[4096];

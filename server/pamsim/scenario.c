@@ -9,17 +9,22 @@
 
 const struct pam_scenario pam_scenarios[] = {
 	{"lift-lower", "Figs. 4-5 (Table 5): lift and lower", PAM_SCN_DYNAMIC, 6.0, 0.0, 4.0,
-	 NAN, 0.0, false, {NULL}},
+	 NAN, 0.0, false, {NULL}, false},
 	{"separation", "Fig. 6 (red): load separation at 3 s, no damper", PAM_SCN_DYNAMIC, 4.0,
-	 0.0, NAN, 3.0, 0.0, false, {NULL}},
+	 0.0, NAN, 3.0, 0.0, false, {NULL}, false},
 	/* eq. (9) literally: P_D = k1 x'^2 sign x' on the muscle's x' */
 	{"separation-damped", "Fig. 6 (blue): load separation at 3 s, damper k1 = 1300",
 	 PAM_SCN_DYNAMIC, 4.0, 0.0, NAN, 3.0, 0.0, true,
-	 {"k1=1300", "damper_velocity=muscle", NULL}},
+	 {"k1=1300", "damper_velocity=muscle", NULL}, false},
+	/* the safety layer's answer to Fig. 6: the damper engages when the
+	 * separation is detected (docs/safety.md) */
+	{"separation-triggered", "Fig. 6 with the safety layer: damper engaged on detection",
+	 PAM_SCN_DYNAMIC, 4.0, 0.0, NAN, 3.0, 0.0, false,
+	 {"k1=1300", NULL}, true},
 	{"operator-force", "Figs. 8-10: operator force vs position error",
-	 PAM_SCN_OPERATOR_FORCE, 0, NAN, NAN, NAN, 0, false, {NULL}},
+	 PAM_SCN_OPERATOR_FORCE, 0, NAN, NAN, NAN, 0, false, {NULL}, false},
 	{"table6", "Table 6: contraction vs pressure, DMSP-10-400", PAM_SCN_TABLE6, 0, NAN, NAN,
-	 NAN, 0, false, {NULL}},
+	 NAN, 0, false, {NULL}, false},
 };
 const int pam_scenario_count = (int)(sizeof pam_scenarios / sizeof pam_scenarios[0]);
 

@@ -33,6 +33,9 @@ struct pam_scenario {
 	/* the scenario's own parameter overrides ("k1=1300"), applied before
 	 * the user's --set */
 	const char *sets[PAM_SCENARIO_MAX_SETS];
+	/* run through the server's period logic with the safety layer
+	 * (safety_run.h): the damper is engaged only when it trips */
+	bool safety_layer;
 };
 
 extern const struct pam_scenario pam_scenarios[];

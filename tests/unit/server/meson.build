@@ -4,3 +4,6 @@ foreach t : ['spsc_ring', 'timing_hist', 'validate', 'config']
     dependencies : [pamhild_parts_dep, cmocka_dep, thread_dep, m_dep])
   test(t, exe, suite : ['server', 'unit'], timeout : 60)
 endforeach
+
+test('pamsim_safety', find_program('python3'), args : [files('test_pamsim_safety.py')],
+  env : test_env, depends : [pamsim_exe], suite : ['server', 'safety'], timeout : 120)
