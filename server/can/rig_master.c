@@ -29,6 +29,8 @@ struct pam_rig_master {
 	int64_t last_sync_ns;
 	int64_t sync_q[PAM_RIG_SYNC_QUEUE];
 	unsigned sync_q_head, sync_q_len;
+	uint64_t drops_seen;  /* socket receive-queue drops already acted on */
+	bool resync_pending;
 	uint8_t sync_counter;
 	bool have_prev_x;
 	double prev_x_m;
@@ -75,6 +77,8 @@ int pam_rig_master_open(struct pam_rig_master *m, char *msg, size_t msglen)
 		.iface = m->cfg.iface,
 		.fd_frames = m->cfg.fd,
 		.err_mask = PAM_CAN_ERR_MASK_DEFAULT,
+		/* seconds of traffic: a stalled loop must not lose the node's answers */
+		.rcvbuf_bytes = PAM_RIG_RCVBUF_BYTES,
 	};
 	if (!m->cfg.rx_all) {
 		canid_t n = m->map.node_id;
@@ -393,6 +397,18 @@ int pam_rig_master_rx(struct pam_rig_master *m, int64_t now_ns)
 	}
 	if (b == PAM_RIG_RX_BUDGET)
 		m->st.c.rx_budget_hits++;
+	/* The kernel dropped frames (receive queue full): answers may be lost, and
+	 * the SYNC queue would credit every later sample to too old a SYNC. Once
+	 * the backlog is drained, start over: later answers belong to later SYNCs. */
+	if (m->sock.st.rx_queue_drops != m->drops_seen) {
+		m->drops_seen = m->sock.st.rx_queue_drops;
+		m->resync_pending = true;
+	}
+	if (m->resync_pending && b < PAM_RIG_RX_BUDGET) {
+		m->resync_pending = false;
+		m->sync_q_len = 0;
+		m->st.c.sample_resyncs++;
+	}
 	pam_rig_master_update(m, now_ns);
 	return rc ? rc : total;
 }

@@ -39,6 +39,7 @@ extern "C" {
 #define PAM_RIG_RX_BUDGET 8       /* recvmmsg batches per rx call (8 x 32 frames) */
 #define PAM_RIG_SYNC_QUEUE 1024   /* unanswered SYNCs remembered (pdo_stale_syncs, capped) */
 #define PAM_RIG_SAMPLE_RING 64    /* decoded TPDO2 samples kept for pam_rig_master_samples() */
+#define PAM_RIG_RCVBUF_BYTES (4 << 20) /* socket receive buffer (SO_RCVBUFFORCE as root) */
 
 /* What the RT loop commands this period (after the safety override). */
 struct pam_rig_command {
@@ -87,6 +88,7 @@ struct pam_rig_counters {
 	uint64_t rx_rejected_total;
 	uint64_t rx_unexpected;    /* well-formed but not for a master (NMT, SYNC, RPDO) */
 	uint64_t rx_budget_hits;   /* rx stopped at PAM_RIG_RX_BUDGET: more next period */
+	uint64_t sample_resyncs;   /* SYNC answer queue restarted after kernel rx drops */
 	uint64_t error_frames, bus_errors;
 	uint64_t heartbeats, bootups, tpdo1, tpdo2, emcys;
 	uint64_t syncs, rpdo1, rpdo2, nmt_starts;

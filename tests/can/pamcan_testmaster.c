@@ -232,7 +232,7 @@ static void usage(FILE *out)
 		"  --compare              compare with the plant run offline (needs --cycle)\n"
 		"  --tol X                relative tolerance of --compare (0.05)\n"
 		"  --fifo PATH            pamrig-emu's stdin (a fifo) for --at\n"
-		"  --at T:LINE            write LINE to the fifo at loop time T s\n"
+		"  --at T:LINE            write LINE to the fifo T s (guest clock) after the loop start\n"
 		"  --expect FLAG:MS       FLAG rises within MS after the preceding --at\n"
 		"  --expect-fall FLAG:MS  FLAG falls (after being up) within MS after it\n"
 		"                         (both take MIN-MAX too: not before MIN ms)\n"
@@ -531,7 +531,9 @@ int main(int argc, char **argv)
 		prev_rx_ns = now;
 		if (j == periods)
 			break;
-		while (next_at < o.n_at && t >= o.at[next_at].t_s - 1e-9) {
+		/* injections on the guest's wall clock: a stalled, catching-up loop
+		 * must not squeeze them together */
+		while (next_at < o.n_at && now - loop_start >= (int64_t)(o.at[next_at].t_s * 1e9)) {
 			if (fifo >= 0 && write(fifo, o.at[next_at].line, strlen(o.at[next_at].line)) < 0)
 				o.at[next_at].done_ns = -1;
 			else
@@ -560,7 +562,8 @@ int main(int argc, char **argv)
 	       (double)max_late_ns * 1e-6);
 	printf("INFO: rx frames %llu, tpdo2 %llu, heartbeats %llu, syncs %llu, nmt starts %llu, "
 	       "rejected %llu (unknown %llu format %llu length %llu range %llu value %llu), "
-	       "unexpected %llu, error frames %llu, tx drops %llu, tx errors %llu, rx queue drops %llu\n",
+	       "unexpected %llu, error frames %llu, tx drops %llu, tx errors %llu, rx queue drops %llu, "
+	       "sample resyncs %llu\n",
 	       (unsigned long long)st->c.rx_frames, (unsigned long long)st->c.tpdo2,
 	       (unsigned long long)st->c.heartbeats, (unsigned long long)st->c.syncs,
 	       (unsigned long long)st->c.nmt_starts, (unsigned long long)st->c.rx_rejected_total,
@@ -571,7 +574,7 @@ int main(int argc, char **argv)
 	       (unsigned long long)st->c.rx_rejected[PAM_CO_REJECT_VALUE],
 	       (unsigned long long)st->c.rx_unexpected, (unsigned long long)st->c.error_frames,
 	       (unsigned long long)st->c.tx_drops, (unsigned long long)st->c.tx_errors,
-	       (unsigned long long)st->sock.rx_queue_drops);
+	       (unsigned long long)st->sock.rx_queue_drops, (unsigned long long)st->c.sample_resyncs);
 	printf("INFO: the rig master's own |X_M'| peak (over SYNC send times): %.3f m/s\n",
 	       master_v_max);
 	if (tripped)

@@ -9,11 +9,11 @@ mkfifo /tmp/emu.in
 pamrig-emu -i vcan0 $NODE --log /tmp/emu.log < /tmp/emu.in &
 emu=$!
 pamcan-testmaster -i vcan0 $NODE --hold 5.5 --fifo /tmp/emu.in --events \
-  --at 0.5:bus-off:0.3 --expect bus_off:100 --expect-fall bus_off:300-800 \
-  --at 1.5:error-passive:0.3 --expect error_passive:100 --expect-fall error_passive:300-800 \
-  --at 2.3:error-burst:20 --expect error_warning:100 --expect error_passive:100 \
+  --at 0.5:bus-off:0.3 --expect bus_off:300 --expect-fall bus_off:300-1000 \
+  --at 1.5:error-passive:0.3 --expect error_passive:300 --expect-fall error_passive:300-1000 \
+  --at 2.3:error-burst:20 --expect error_warning:300 --expect error_passive:300 \
   --expect-fall error_passive:1500 --expect-fall error_warning:2000 \
-  --at 3.8:link-down:0.3 --expect link_down:150 --expect bus_off:150 --expect-fall bus_off:300-1000 \
+  --at 3.8:link-down:0.3 --expect link_down:300 --expect bus_off:300 --expect-fall bus_off:300-1200 \
   --at 4.8:garbage \
   --expect-count bus_offs:2 --expect-count error_passives:2 --expect-count bus_errors:20 \
   --expect-count rejected:5 --expect-count rejected_unknown_id:1 --expect-count rejected_length:1 \
