@@ -87,6 +87,9 @@ static const struct key_def keys[] = {
 	  "0: SYNC without data; 2..240: SYNC carries a counter 1..this" },
 	{ "velocity_filter_ms", T_DOUBLE, OFF(velocity_filter_ms), 0, 1000, NULL, "ms",
 	  "time constant of the low pass on the differentiated position; 0: raw difference" },
+	{ "velocity_period_ms", T_DOUBLE, OFF(velocity_period_ms), 0, 100, NULL, "ms",
+	  "0: differentiate over the SYNC send times (a real rig); > 0: this much time per SYNC "
+	  "(pamrig-emu with a fixed --period-ms)" },
 	{ "p_atm", T_DOUBLE, OFF(p_atm_Pa), 5.0e4, 1.2e5, NULL, "Pa",
 	  "atmospheric pressure for a gauge sensor (the plant's p_A)" },
 	{ "lever_K", T_DOUBLE, OFF(lever_K), 0.01, 100, NULL, "",

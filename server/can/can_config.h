@@ -45,6 +45,7 @@ struct pam_can_config {
 	unsigned nmt_retry_ms;         /* min. interval between NMT starts to a pre-op node */
 	unsigned sync_counter;         /* 0: SYNC without counter; 2..240: overflow value */
 	double velocity_filter_ms;     /* first-order low pass on d(position)/dt; 0: none */
+	double velocity_period_ms;     /* > 0: time per SYNC for d/dt; 0: the SYNCs' send times */
 	double p_atm_Pa;               /* gauge -> absolute */
 	double lever_K;                /* X_M = K x: arm <-> contraction */
 	unsigned do_bytes, di_bytes, ao_channels, ai_channels;

@@ -28,6 +28,7 @@ struct pam_rig_master {
 	 * most pdo_stale_syncs are kept; older ones count as lost. */
 	int64_t last_sync_ns;
 	int64_t sync_q[PAM_RIG_SYNC_QUEUE];
+	uint64_t sync_q_seq[PAM_RIG_SYNC_QUEUE]; /* 1, 2, ...: the SYNC's number */
 	unsigned sync_q_head, sync_q_len;
 	uint64_t drops_seen;  /* socket receive-queue drops already acted on */
 	bool resync_pending;
@@ -35,6 +36,7 @@ struct pam_rig_master {
 	bool have_prev_x;
 	double prev_x_m;
 	int64_t prev_sample_sync_ns;
+	uint64_t prev_sample_seq;
 	struct pam_rig_sample ring[PAM_RIG_SAMPLE_RING];
 	/* error state from error frames */
 	bool err_bus_off, err_passive, err_warning;
@@ -178,15 +180,23 @@ static void handle_tpdo2(struct pam_rig_master *m, const struct canfd_frame *f, 
 	struct pam_rig_measurement *ms = &m->meas;
 	double x = pam_can_position_to_contraction_m(&m->cfg, in.position_m);
 	int64_t t;
+	uint64_t seq;
 	if (m->sync_q_len) {
 		t = m->sync_q[m->sync_q_head];
+		seq = m->sync_q_seq[m->sync_q_head];
 		m->sync_q_head = (m->sync_q_head + 1) % PAM_RIG_SYNC_QUEUE;
 		m->sync_q_len--;
 	} else { /* an answer to no SYNC we know of: the newest one's time */
 		t = m->last_sync_ns ? m->last_sync_ns : now_ns;
+		seq = m->st.c.syncs;
 	}
-	if (m->have_prev_x && t > m->prev_sample_sync_ns) {
-		double dt = (double)(t - m->prev_sample_sync_ns) * 1e-9;
+	/* the time step: between the SYNCs' send times (a real node samples when
+	 * the SYNC arrives), or a fixed one per SYNC (velocity_period_ms, e.g.
+	 * against pamrig-emu stepping its plant by a fixed period per SYNC) */
+	double dt = m->cfg.velocity_period_ms > 0
+			    ? (double)(seq - m->prev_sample_seq) * m->cfg.velocity_period_ms * 1e-3
+			    : (double)(t - m->prev_sample_sync_ns) * 1e-9;
+	if (m->have_prev_x && t > m->prev_sample_sync_ns && seq > m->prev_sample_seq) {
 		double raw_v = (x - m->prev_x_m) / dt;
 		double tau = m->cfg.velocity_filter_ms * 1e-3;
 		double a = dt / (tau + dt);
@@ -195,8 +205,10 @@ static void handle_tpdo2(struct pam_rig_master *m, const struct canfd_frame *f, 
 	/* a second sample for the same SYNC replaces the first as the base of
 	 * the next difference (else the next one would span two steps) */
 	m->prev_x_m = x;
-	if (!m->have_prev_x || t > m->prev_sample_sync_ns)
+	if (!m->have_prev_x || (t > m->prev_sample_sync_ns && seq > m->prev_sample_seq)) {
 		m->prev_sample_sync_ns = t;
+		m->prev_sample_seq = seq;
+	}
 	m->have_prev_x = true;
 	ms->valid = true;
 	ms->samples++;
@@ -367,7 +379,9 @@ void pam_rig_master_sync_sent(struct pam_rig_master *m, int64_t now_ns)
 		m->sync_q_head = (m->sync_q_head + 1) % PAM_RIG_SYNC_QUEUE;
 		m->sync_q_len--;
 	}
-	m->sync_q[(m->sync_q_head + m->sync_q_len) % PAM_RIG_SYNC_QUEUE] = now_ns;
+	unsigned tail = (m->sync_q_head + m->sync_q_len) % PAM_RIG_SYNC_QUEUE;
+	m->sync_q[tail] = now_ns;
+	m->sync_q_seq[tail] = m->st.c.syncs + 1; /* this SYNC's number */
 	m->sync_q_len++;
 	m->last_sync_ns = now_ns;
 	m->st.syncs_since_tpdo2++;

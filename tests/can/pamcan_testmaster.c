@@ -455,7 +455,7 @@ int main(int argc, char **argv)
 	const double K = o.cfg.lever_K;
 	const double tau = o.cfg.velocity_filter_ms * 1e-3;
 	int64_t prev_i = -1;
-	double prev_X = 0, v_f = 0, master_v_max = 0;
+	double prev_X = 0, v_f = 0, own_v_max = 0;
 	if (o.cycle) {
 		pam_headline_command(&hl_meas, PAM_HL_FILL, o.fill_s);
 		pam_headline_command(&hl_meas, PAM_HL_EXHAUST, o.exhaust_s);
@@ -484,20 +484,19 @@ int main(int argc, char **argv)
 				continue;
 			}
 			match = i;
-			/* X_M' from the positions on the plant's time base (one period per
-			 * SYNC): the rig master differentiates over SYNC send times, which
-			 * under TCG jitter far more than the emulator's fixed plant step */
+			/* X_M' is the rig master's; a cross-check differentiates the
+			 * positions on the plant's time base (one period per SYNC) here */
 			double X = K * got[g].x_m;
 			if (prev_i >= 0 && i > prev_i) {
 				double dt = (double)(i - prev_i) * T;
 				v_f += dt / (tau + dt) * ((X - prev_X) / dt - v_f);
 			}
-			if (fabs(got[g].v_m_s * K) > master_v_max)
-				master_v_max = fabs(got[g].v_m_s * K);
+			if (v_f > own_v_max)
+				own_v_max = v_f;
 			prev_i = i;
 			prev_X = X;
 			struct sample *s = &meas[i + 1];
-			*s = (struct sample){ (double)(i + 1) * T, X, v_f, got[g].p_Pa, true };
+			*s = (struct sample){ (double)(i + 1) * T, X, K * got[g].v_m_s, got[g].p_Pa, true };
 			if (o.cycle)
 				pam_headline_sample(&hl_meas, s->t_s, s->arm_m, s->arm_v_m_s);
 		}
@@ -575,8 +574,9 @@ int main(int argc, char **argv)
 	       (unsigned long long)st->c.rx_unexpected, (unsigned long long)st->c.error_frames,
 	       (unsigned long long)st->c.tx_drops, (unsigned long long)st->c.tx_errors,
 	       (unsigned long long)st->sock.rx_queue_drops, (unsigned long long)st->c.sample_resyncs);
-	printf("INFO: the rig master's own |X_M'| peak (over SYNC send times): %.3f m/s\n",
-	       master_v_max);
+	if (o.cycle)
+		printf("INFO: X_M' peak differentiated here on the plant's time base: %.4f m/s "
+		       "(velocity_period_ms = %g)\n", own_v_max, o.cfg.velocity_period_ms);
 	if (tripped)
 		printf("INFO: safe output (HOLD + damper) commanded from %.3f s of the loop on\n",
 		       (double)(trip_ns - loop_start) * 1e-9);

@@ -730,6 +730,40 @@ static void test_master_late_answers(void **state)
 	pam_rig_master_destroy(m);
 }
 
+/* velocity on a fixed time per SYNC: jitter of the SYNC send times is ignored */
+static void test_master_velocity_period(void **state)
+{
+	(void)state;
+	struct pam_can_config c = cfg5();
+	struct pam_rig_master *m;
+	char msg[200], out[PAM_RIG_TX_MAX][64];
+	int bad;
+	assert_int_equal(pam_can_config_set(&c, "velocity_filter_ms", "0", msg, sizeof msg), 0);
+	assert_int_equal(pam_can_config_set(&c, "velocity_period_ms", "1", msg, sizeof msg), 0);
+	assert_int_equal(pam_can_config_set(&c, "pdo_stale_syncs", "10", msg, sizeof msg), 0);
+	assert_int_equal(pam_rig_master_create(&c, &m, msg, sizeof msg), 0);
+	const struct pam_rig_measurement *ms = pam_rig_master_measurement(m);
+	struct pam_rig_command hold = { .valve_mode = PAM_CO_VALVE_HOLD };
+	pam_rig_master_start(m, 0);
+	/* SYNCs 0.1 ms apart (a loop catching up): still 1 ms of plant time each */
+	tx_text(m, &hold, 5 * MS, out, &bad);
+	tx_text(m, &hold, 5 * MS + 100000, out, &bad);
+	tx_text(m, &hold, 5 * MS + 200000, out, &bad);
+	feed(m, "285#004B606D", 6 * MS); /* 0.35 */
+	feed(m, "285#004B286E", 6 * MS); /* 0.3525 */
+	assert_true(fabs(ms->v_m_s - 2.5) < 1e-9);
+	feed(m, "285#004BF06E", 6 * MS); /* 0.355 */
+	assert_true(fabs(ms->v_m_s - 2.5) < 1e-9);
+	/* 5 mm in one SYNC period: 5 m/s */
+	tx_text(m, &hold, 7 * MS, out, &bad);
+	tx_text(m, &hold, 8 * MS, out, &bad);
+	feed(m, "285#004B8070", 9 * MS); /* answers SYNC 4: 0.36 */
+	assert_true(fabs(ms->v_m_s - 5.0) < 1e-9);
+	feed(m, "285#004B8070", 9 * MS); /* SYNC 5: no motion */
+	assert_true(fabs(ms->v_m_s) < 1e-9);
+	pam_rig_master_destroy(m);
+}
+
 /* every sample, not only the newest: the ring keeps the last 64 */
 static void test_master_sample_ring(void **state)
 {
@@ -1025,6 +1059,7 @@ int main(void)
 		cmocka_unit_test(test_master_sync_counter),
 		cmocka_unit_test(test_master_measurement),
 		cmocka_unit_test(test_master_late_answers),
+		cmocka_unit_test(test_master_velocity_period),
 		cmocka_unit_test(test_master_sample_ring),
 		cmocka_unit_test(test_master_flags),
 		cmocka_unit_test(test_master_create_rejects_bad_config),

@@ -5,9 +5,11 @@
 # the loop. Run by qemu-run.sh (suite "can").
 NODE="--can node_id=5"
 SLACK="--can pdo_stale_syncs=1000" # TCG: the emulator may answer many periods late
+# the emulator steps its plant 1 ms per SYNC: differentiate on that time base
+VEL="--can velocity_period_ms=1"
 pamrig-emu -i vcan0 $NODE --no-stdin --log /tmp/emu.log --trace /tmp/emu.csv &
 emu=$!
-pamcan-testmaster -i vcan0 $NODE $SLACK --cycle 0:4:8 --compare --tol 0.05 --events --trace /tmp/master.csv
+pamcan-testmaster -i vcan0 $NODE $SLACK $VEL --cycle 0:4:8 --compare --tol 0.05 --events --trace /tmp/master.csv
 rc=$?
 kill $emu; wait $emu
 echo "--- emulator log"; cat /tmp/emu.log
