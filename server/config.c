@@ -284,6 +284,8 @@ static int apply_key(struct server_config *c, const struct key_desc *k, const st
 	return -1;
 }
 
+static bool can_given; /* a [can] value (or --can) was set */
+
 static int apply_pass(const struct config_builder *b, struct server_config *c, const char *only,
 		      char *msg, size_t len)
 {
@@ -325,13 +327,12 @@ static int apply_pass(const struct config_builder *b, struct server_config *c, c
 				return -1;
 			}
 		} else if (!strcmp(only, "can")) {
-			if (c->n_can >= sizeof c->can / sizeof c->can[0]) {
-				snprintf(msg, len, "%s: too many [can] values", e->origin);
+			char m[200];
+			if (pam_can_config_set(&c->can, e->key, e->value, m, sizeof m) != 0) {
+				snprintf(msg, len, "%s: [can] %s", e->origin, m);
 				return -1;
 			}
-			c->can[c->n_can++] = *e;
-			if (!strcmp(e->key, "iface"))
-				snprintf(c->can_iface, sizeof c->can_iface, "%s", e->value);
+			can_given = true;
 		}
 	}
 	return 0;
@@ -350,7 +351,14 @@ int config_build(const struct config_builder *b, struct server_config *c, char *
 		return -1;
 	if (pam_safety_config_validate(&c->safety, msg, len) != 0)
 		return -1;
+	/* the CAN scaling needs p_A and K of the plant unless [can] says otherwise */
+	pam_can_config_default(&c->can);
+	c->can.p_atm_Pa = c->params.pneu.p_atm_Pa;
+	c->can.lever_K = c->params.manip.K;
+	can_given = false;
 	if (apply_pass(b, c, "can", msg, len) != 0)
+		return -1;
+	if ((c->mode == HIL_MODE_RIG || can_given) && pam_can_config_validate(&c->can, msg, len) != 0)
 		return -1;
 
 	long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
@@ -359,7 +367,7 @@ int config_build(const struct config_builder *b, struct server_config *c, char *
 			 c->cpu, c->comms_cpu, ncpu - 1);
 		return -1;
 	}
-	if (c->mode == HIL_MODE_RIG && c->can_iface[0] == '\0') {
+	if (c->mode == HIL_MODE_RIG && !can_given) {
 		snprintf(msg, len, "mode rig needs a CAN interface: --can IFACE or [can] iface");
 		return -1;
 	}
@@ -418,6 +426,8 @@ void config_describe(FILE *out)
 	static char buf[16384];
 	pam_safety_config_describe(1.0 / d.rate_hz, buf, sizeof buf);
 	fputs(buf, out);
+	fprintf(out, "\n[can] keys (rig mode, docs/can.md):\n");
+	pam_can_config_describe(out);
 }
 
 void config_print(const struct server_config *c, FILE *out)
@@ -440,9 +450,8 @@ void config_print(const struct server_config *c, FILE *out)
 		p->manip.K, p->manip.h_N_s_per_m, p->manip.k1_N_s2_per_m2,
 		(p->pneu.p_supply_Pa - p->pneu.p_atm_Pa) / 1e6);
 	fprintf(out, "\n[safety]\nenabled = %s\n", c->safety_enabled ? "true" : "false");
-	if (c->n_can) {
-		fprintf(out, "\n[can]\n");
-		for (unsigned i = 0; i < c->n_can; i++)
-			fprintf(out, "%s = %s\n", c->can[i].key, c->can[i].value);
+	if (c->mode == HIL_MODE_RIG) {
+		fprintf(out, "\n");
+		pam_can_config_write(&c->can, out);
 	}
 }

@@ -12,6 +12,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "can_config.h"
 #include "hil_core.h"
 #include "pam_plant.h"
 #include "pam_safety.h"
@@ -59,10 +60,8 @@ struct server_config {
 	/* [safety] */
 	bool safety_enabled;
 	struct pam_safety_config safety;
-	/* [can]: handed to the CAN layer as they are */
-	struct config_entry can[CONFIG_MAX_ENTRIES / 4];
-	unsigned n_can;
-	char can_iface[32];
+	/* [can]: rig mode (server/can, docs/can.md) */
+	struct pam_can_config can;
 };
 
 struct config_builder {

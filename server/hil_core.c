@@ -176,14 +176,18 @@ static void measure_sim(const struct hil_core *c, struct measurement *m)
 		m->p_Pa = fs->stuck_value[HIL_SENSOR_PRESSURE];
 }
 
-/* Rig: only x and p are measured; x' by a backward difference, x'' left to
- * the safety layer (accel_valid false). */
+/* Rig: only x and p are measured; x' from the CAN side (differentiated over
+ * the SYNC times of the samples) or else a backward difference here; x''
+ * is left to the safety layer (accel_valid false). */
 static void measure_rig(struct hil_core *c, const struct hil_rig_inputs *rig, struct measurement *m)
 {
 	double dt = c->cfg.period_s;
 	m->x_m = rig->x_m;
 	m->p_Pa = rig->p_Pa;
-	m->v_m_s = c->meas_have_prev ? (rig->x_m - c->meas_x_prev_m) / dt : 0.0;
+	if (rig->v_valid)
+		m->v_m_s = rig->v_m_s;
+	else
+		m->v_m_s = c->meas_have_prev ? (rig->x_m - c->meas_x_prev_m) / dt : 0.0;
 	m->a_m_s2 = c->meas_have_prev ? (m->v_m_s - c->meas_v_prev_m_s) / dt : 0.0;
 	m->accel_valid = false;
 	if (rig->valid) {

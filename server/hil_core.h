@@ -70,6 +70,8 @@ struct hil_rig_inputs {
 	bool valid;              /* a fresh TPDO arrived */
 	double x_m;              /* measured contraction */
 	double p_Pa;             /* measured absolute pressure */
+	bool v_valid;            /* the CAN side differentiated x itself (over SYNC times) */
+	double v_m_s;
 	bool heartbeat_lost, bus_off, error_passive, pdo_stale;
 };
 

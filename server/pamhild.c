@@ -259,17 +259,28 @@ int main(int argc, char **argv)
 	s.core.cmd.damper_engaged = s.cfg.damper_always_on;
 	if (init_rings(&s) != 0) {
 		server_log(0, "out of memory for the rings");
-		goto out_core;
+		goto out_rings;
 	}
 	timing_hist_init(&s.stats.wake);
 	timing_hist_init(&s.stats.compute);
 	s.start_mono_ns = server_now_ns();
 	s.alloc_probe = (void (*)(void))dlsym(RTLD_DEFAULT, "pamhil_alloc_probe_rt_steady");
 
+	if (s.cfg.mode == HIL_MODE_RIG) {
+		char msg[256];
+		if (pam_rig_master_create(&s.cfg.can, &s.rig, msg, sizeof msg) != 0 ||
+		    pam_rig_master_open(s.rig, msg, sizeof msg) != 0) {
+			server_log(0, "rig mode: %s", msg);
+			goto out_rig;
+		}
+		server_log(1, "rig mode: CANopen node %u on %s", s.cfg.can.node_id, s.cfg.can.iface);
+		pam_rig_master_start(s.rig, server_now_ns());
+	}
+
 	/* DDS's own threads inherit this affinity: keep them off the RT core */
 	pin_self(s.cfg.comms_cpu);
 	if (comms_start(&s) != 0)
-		goto out_rings;
+		goto out_rig;
 	if (publisher_start(&s) != 0) {
 		server_log(0, "cannot start the publisher thread");
 		goto out_comms;
@@ -304,9 +315,10 @@ int main(int argc, char **argv)
 	status = 0;
 out_comms:
 	comms_stop(&s);
+out_rig:
+	pam_rig_master_destroy(s.rig);
 out_rings:
 	fini_rings(&s);
-out_core:
 	hil_core_fini(&s.core);
 	return status;
 }

@@ -94,6 +94,28 @@ static void publish(struct server *s, const struct rt_msg *m, _Atomic uint64_t *
 		count(drops, 1);
 }
 
+/* Rig mode: drain the CAN socket and hand the newest measurement and the
+ * bus / node state to hil_core. Non-blocking (rig_master.h). */
+static void rig_rx(struct server *s, int64_t now_ns, struct hil_rig_inputs *r)
+{
+	pam_rig_master_rx(s->rig, now_ns);
+	const struct pam_rig_measurement *m = pam_rig_master_measurement(s->rig);
+	const struct pam_rig_status *st = pam_rig_master_status(s->rig);
+	r->valid = m->valid && m->samples != s->rig_samples_seen;
+	s->rig_samples_seen = m->samples;
+	r->x_m = m->x_m;
+	r->p_Pa = m->p_Pa;
+	r->v_valid = m->valid;
+	r->v_m_s = m->v_m_s;
+	r->heartbeat_lost = st->heartbeat_lost;
+	r->bus_off = st->bus_off;
+	r->error_passive = st->error_passive;
+	r->pdo_stale = st->pdo_stale;
+	/* malformed and unexpected frames: the RT thread is this counter's only writer */
+	atomic_store_explicit(&s->rejected[pamhil_REJECT_CAN_FRAME],
+			      st->c.rx_rejected_total + st->c.rx_unexpected, memory_order_relaxed);
+}
+
 static void run_period(struct server *s, int64_t now_ns, uint64_t valve_limit, uint64_t op_limit)
 {
 	static struct hil_fault faults[HIL_FAULT_QUEUE]; /* RT thread only */
@@ -120,8 +142,17 @@ static void run_period(struct server *s, int64_t now_ns, uint64_t valve_limit, u
 			in.plant_reset = true;
 	}
 	in.deadline_missed = atomic_load_explicit(&s->deadline_missed, memory_order_relaxed);
+	if (s->rig != NULL)
+		rig_rx(s, now_ns, &in.rig);
 
 	hil_core_period(&s->core, &in, &out);
+
+	if (s->rig != NULL) {
+		const struct pam_inputs *a = hil_core_applied(&s->core);
+		struct pam_rig_command rc = {.valve_mode = a->valve, .valve_u = a->valve_u,
+					     .damper = a->damper_engaged};
+		pam_rig_master_tx(s->rig, &rc, now_ns);
+	}
 
 	struct rt_stats *st = &s->stats;
 	if (in.valve != NULL) {

@@ -18,6 +18,7 @@
 
 #include "config.h"
 #include "hil_core.h"
+#include "rig_master.h"
 #include "spsc_ring.h"
 #include "timing_hist.h"
 
@@ -113,6 +114,8 @@ struct server {
 
 	pthread_t rt_thread, comms_thread, pub_thread;
 	struct comms *comms;
+	struct pam_rig_master *rig;   /* rig mode: the CANopen master, RT thread only after start */
+	uint64_t rig_samples_seen;    /* RT: TPDO2 samples already used */
 };
 
 int64_t server_now_ns(void);
