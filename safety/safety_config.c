@@ -58,7 +58,7 @@ void pam_safety_config_default(struct pam_safety_config *cfg, double period_s)
 	cfg->separation_rest_time_s = 0.5;
 
 	cfg->watchdog_enabled = true;
-	cfg->watchdog_timeout_s = fmax(0.05, 5.0 * period_s);
+	cfg->watchdog_timeout_s = fmax(0.1, 5.0 * period_s);
 
 	cfg->limits_enabled = true;
 	cfg->p_max_Pa = NAN; /* auto: p_S + 0.05 MPa (0.65 MPa gauge for Table 5) */

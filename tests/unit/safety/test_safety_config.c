@@ -35,7 +35,7 @@ static void test_defaults_by_rate(void **state)
 		assert_int_equal(cfg.overspeed_debounce, overspeed_debounce[i]);
 		assert_int_equal(cfg.residual_debounce, residual_debounce[i]);
 		assert_int_equal(cfg.separation_debounce, 1);
-		assert_true(fabs(cfg.watchdog_timeout_s - 0.05) < 1e-12);
+		assert_true(fabs(cfg.watchdog_timeout_s - 0.1) < 1e-12);
 		assert_int_equal(cfg.actions[PAM_CAUSE_LOAD_SEPARATION],
 				 PAM_ACTION_DAMPER | PAM_ACTION_VALVE_HOLD);
 		assert_int_equal(cfg.actions[PAM_CAUSE_OVERSPEED], PAM_ACTION_DAMPER);

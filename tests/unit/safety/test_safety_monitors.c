@@ -378,8 +378,8 @@ static void test_watchdog(void **state)
 			break;
 		}
 	}
-	/* first period with age > 50 ms: 51 ms */
-	assert_int_equal(tripped_at, 51);
+	/* first period with age > 100 ms: 101 ms */
+	assert_int_equal(tripped_at, 101);
 	assert_int_equal(r.out.cause, PAM_CAUSE_WATCHDOG);
 	assert_true(r.out.event.value > r.out.event.bound);
 	assert_true(r.out.override_valve);
@@ -414,7 +414,7 @@ static void test_watchdog(void **state)
 	assert_int_equal(pam_safety_config_set(&r.cfg, "safe_valve", "prop:-0.25", msg, sizeof msg), 0);
 	in.command_age_s = 0.0;
 	rig_step(&r, &in);
-	in.command_age_s = 0.06;
+	in.command_age_s = 0.11;
 	assert_int_equal(rig_step(&r, &in), 1);
 	assert_true(r.out.override_valve);
 	assert_int_equal(r.out.valve_mode, PAM_SAFETY_VALVE_PROPORTIONAL);
@@ -673,7 +673,7 @@ static void test_configured_actions(void **state)
 
 /* the whole normal cycle with a controller that keeps sending, at 100 Hz
  * with a 10 Hz controller (age up to 0.1 s): the default watchdog at
- * 100 Hz is 0.05 s, so it must trip; with 0.15 s it must not */
+ * 100 Hz is 0.1 s, on the edge; with 0.15 s it must not trip */
 static void test_watchdog_slow_controller(void **state)
 {
 	(void)state;
@@ -681,7 +681,7 @@ static void test_watchdog_slow_controller(void **state)
 	struct pam_safety_inputs in;
 	char msg[200];
 	rig_init(&r, 100);
-	assert_true(fabs(r.cfg.watchdog_timeout_s - 0.05) < 1e-12);
+	assert_true(fabs(r.cfg.watchdog_timeout_s - 0.1) < 1e-12);
 	assert_int_equal(pam_safety_config_set(&r.cfg, "watchdog_timeout_s", "0.15", msg, sizeof msg), 0);
 	for (int k = 0; k <= 700; k++) {
 		synthetic_lift_lower(&r.cfg.model, 30.0, k * 0.01, &in);

@@ -329,14 +329,14 @@ static void test_watchdog_in_loop(void **state)
 		double dt = 1.0 / rates[i];
 		double after_s = r.trip_t_s - (2.0 - dt); /* since the last command */
 		printf("# controller gone after 2 s at %5.0f Hz: watchdog trip %.4f s after the last command "
-		       "(timeout 0.05 s + %.1f periods), valve %s, commands blocked %s, X_M %.4f -> %.4f m\n",
-		       rates[i], after_s, (after_s - 0.05) / dt,
+		       "(timeout 0.1 s + %.1f periods), valve %s, commands blocked %s, X_M %.4f -> %.4f m\n",
+		       rates[i], after_s, (after_s - 0.1) / dt,
 		       r.valve_after == PAM_VALVE_HOLD ? "HOLD" : "?", r.blocked_after ? "yes" : "no",
 		       5.0 * r.x_at_trip_m, 5.0 * r.x_end_m);
 		assert_int_equal(r.cause, PAM_CAUSE_WATCHDOG);
 		assert_int_equal(r.trips, 1);
-		assert_true(after_s <= 0.05 + 2.0 * dt + 1e-9);
-		assert_true(after_s > 0.05);
+		assert_true(after_s <= 0.1 + 2.0 * dt + 1e-9);
+		assert_true(after_s > 0.1);
 		assert_int_equal(r.valve_after, PAM_VALVE_HOLD);
 		assert_true(r.blocked_after);
 		assert_false(r.damper_engaged_after);
