@@ -301,7 +301,7 @@ static void compose_inputs(struct hil_core *c, struct pam_inputs *pin)
 		pin->valve = (enum pam_valve_mode)so->valve_mode;
 		pin->valve_u = so->valve_u;
 	}
-	pin->damper_engaged = c->cmd.damper_engaged || so->engage_damper;
+	pin->damper_engaged = c->cfg.damper_always_on || so->engage_damper;
 	if (c->faults.valve_stuck) {
 		pin->valve = c->faults.stuck_mode;
 		pin->valve_u = c->faults.stuck_u;

@@ -81,6 +81,7 @@ struct hil_core_config {
 	bool safety_enabled;
 	struct pam_safety_config safety;
 	int shutdown_valve_mode;     /* pam_valve_mode applied by hil_core_safe_stop */
+	bool damper_always_on;       /* comparison runs: the damper in every period */
 	uint32_t warmup_periods;     /* informative: periods before the steady state */
 };
 

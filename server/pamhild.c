@@ -249,6 +249,7 @@ int main(int argc, char **argv)
 		.safety_enabled = s.cfg.safety_enabled,
 		.safety = s.cfg.safety,
 		.shutdown_valve_mode = s.cfg.safety.safe_valve_mode,
+		.damper_always_on = s.cfg.damper_always_on,
 		.warmup_periods = s.cfg.warmup_periods,
 	};
 	struct pam_error err;
@@ -256,7 +257,6 @@ int main(int argc, char **argv)
 		server_log(0, "plant: %s", err.msg);
 		return 2;
 	}
-	s.core.cmd.damper_engaged = s.cfg.damper_always_on;
 	if (init_rings(&s) != 0) {
 		server_log(0, "out of memory for the rings");
 		goto out_rings;

@@ -34,10 +34,10 @@ int pam_safety_run(const struct pam_scenario *sc, const struct pam_params *param
 	else
 		hil_core_safety_defaults(&cc.safety, params, cc.period_s);
 	cc.shutdown_valve_mode = cc.safety.safe_valve_mode;
+	cc.damper_always_on = sc->damper_always;
 	int rc = hil_core_init(&core, &cc, params, err);
 	if (rc != PAM_OK)
 		return rc;
-	core.cmd.damper_engaged = sc->damper_always;
 
 	struct pam_headline_cfg hc;
 	pam_headline_cfg_default(&hc);
