@@ -1,6 +1,8 @@
 /* control_laws.c - bang-bang with hysteresis and PID with anti-windup
  * (control_laws.h).
  */
+#include <math.h>
+
 #include "control_laws.h"
 #include "pamhil.h"
 
@@ -47,6 +49,7 @@ void pid_init(struct pid *p, double setpoint_m, double kp, double ki, double kd)
 	p->ki = ki;
 	p->kd = kd;
 	p->integral_m_s = 0.0;
+	p->integral_band_m = 0.05;
 	p->u_min = -1.0;
 	p->u_max = 1.0;
 	p->saturated = false;
@@ -57,8 +60,9 @@ double pid_update(struct pid *p, double x_m, double v_m_s, double dt_s)
 	double e = p->setpoint_m - x_m;
 	double u_free = p->kp * e + p->ki * p->integral_m_s - p->kd * v_m_s;
 	bool high = u_free > p->u_max, low = u_free < p->u_min;
-	/* integrate unless that would push a saturated output further */
-	if (dt_s > 0.0 && !(high && e > 0.0) && !(low && e < 0.0))
+	/* integrate near the set point, unless that would push a saturated
+	 * output further */
+	if (dt_s > 0.0 && fabs(e) <= p->integral_band_m && !(high && e > 0.0) && !(low && e < 0.0))
 		p->integral_m_s += e * dt_s;
 	double u = p->kp * e + p->ki * p->integral_m_s - p->kd * v_m_s;
 	p->saturated = u > p->u_max || u < p->u_min;

@@ -26,14 +26,19 @@ void bangbang_init(struct bangbang *b, double setpoint_m, double band_m, double 
 int32_t bangbang_update(struct bangbang *b, double x_m, double v_m_s);
 
 /* PID with derivative on the measured velocity (no kick on a set-point
- * change) and conditional integration: the integral is frozen while the
- * output saturates in the direction the error pushes (anti-windup). */
+ * change) and two anti-windup measures: the integral is frozen while the
+ * output saturates in the direction the error pushes, and it integrates
+ * only within integral_band_m of the set point (the valve is an integrator
+ * of flow into pressure, so P alone already holds a leak-free plant; the
+ * integral is there for leaks and must not carry the rise into an
+ * overshoot). */
 struct pid {
 	double setpoint_m;
 	double kp;    /* 1/m */
 	double ki;    /* 1/(m s) */
 	double kd;    /* s/m, on X_M' */
 	double integral_m_s;
+	double integral_band_m; /* integrate only while |error| <= this */
 	double u_min, u_max;
 	bool saturated;
 };

@@ -47,7 +47,7 @@ int main(int argc, char **argv)
 {
 	struct pamhil_client_opts opts;
 	pamhil_client_opts_default(&opts);
-	double setpoint = -1.0, band = 0.01, lead = 0.06;
+	double setpoint = -1.0, band = 0.01, lead = 0.1;
 	bool json = false, have_setpoint = false;
 	for (int i = 1; i < argc; i++) {
 		int r = pamhil_client_parse_opt(&opts, argc, argv, &i);

@@ -23,7 +23,15 @@ struct client {
 	pamhil_PlantState state; /* the newest */
 	bool have_reply;
 	pamhil_StepReply reply;  /* the newest */
+	uint64_t first_valve_seq; /* the HOLD written before the loop */
+	int32_t last_mode;        /* the newest command written, */
+	double last_u;            /* re-sent while we wait */
+	int64_t last_write_ns;
+	uint64_t last_valve_seq;
+	uint64_t *sent_counter;   /* res->commands_sent */
 };
+
+#define RESEND_NS DDS_MSECS(5) /* within the 10 ms deadline we offer */
 
 void pamhil_client_opts_default(struct pamhil_client_opts *o)
 {
@@ -241,7 +249,67 @@ static int send_valve(struct client *c, int32_t mode, double u, uint64_t *seq_ou
 	if (rc < 0)
 		return fail("writing ValveCommand", rc);
 	*seq_out = cmd.seq;
+	c->last_mode = mode;
+	c->last_u = u;
+	c->last_write_ns = cmd.source_time_ns;
+	c->last_valve_seq = cmd.seq;
+	if (c->sent_counter != NULL)
+		(*c->sent_counter)++;
 	return PAMHIL_EXIT_OK;
+}
+
+/* Re-send the newest command if RESEND_NS passed: while a controller waits
+ * (for an acknowledgement, a plant reset) the server's watchdog must still
+ * see it alive. Never while a lockstep step is pending (see step()). */
+static int keep_alive(struct client *c)
+{
+	uint64_t seq;
+	if (now_ns() - c->last_write_ns < RESEND_NS)
+		return PAMHIL_EXIT_OK;
+	return send_valve(c, c->last_mode, c->last_u, &seq);
+}
+
+/* Wait for the samples of a writer (not the ValveCommand writer: keeping
+ * alive writes on it) to be acknowledged, keeping alive. Acknowledgements
+ * come with the writer's heartbeats: up to ~200 ms here. */
+static int wait_acks(struct client *c, dds_entity_t wr, const char *what)
+{
+	int64_t give_up = now_ns() + timeout_ns(c);
+	for (;;) {
+		dds_return_t rc = dds_wait_for_acks(wr, RESEND_NS);
+		if (rc == DDS_RETCODE_OK)
+			return PAMHIL_EXIT_OK;
+		if (rc != DDS_RETCODE_TIMEOUT || now_ns() >= give_up)
+			return no_server(c, what);
+		int k = keep_alive(c);
+		if (k != PAMHIL_EXIT_OK)
+			return k;
+	}
+}
+
+/* wait_data, but never longer than the next keep-alive. */
+static bool wait_data_alive(struct client *c, int64_t until_ns, int *rc)
+{
+	int64_t next = c->last_write_ns + RESEND_NS;
+	bool got = wait_data(c, until_ns < next ? until_ns : next);
+	*rc = keep_alive(c);
+	return got;
+}
+
+/* Write HOLD every 5 ms for `span_ns` (once if 0). */
+static int hold_for(struct client *c, int64_t span_ns, uint64_t *seq_out,
+		    struct pamhil_client_result *res)
+{
+	int64_t end = now_ns() + span_ns;
+	for (;;) {
+		int rc = send_valve(c, pamhil_VALVE_HOLD, 0.0, seq_out);
+		if (rc != PAMHIL_EXIT_OK)
+			return rc;
+		(void)res;
+		if (now_ns() >= end)
+			return PAMHIL_EXIT_OK;
+		dds_sleepfor(DDS_MSECS(5));
+	}
 }
 
 /* Lockstep: step `periods` periods once command valve_seq (0: none) is in;
@@ -260,6 +328,10 @@ static int step(struct client *c, uint32_t periods, uint64_t valve_seq,
 	if (rc < 0)
 		return fail("writing StepRequest", rc);
 	res->steps++;
+	/* No keep-alive copies while the step is pending: the server's
+	 * ValveCommand reader keeps the newest sample only, so a copy (seq
+	 * beyond the one named) arriving before the named one is taken would
+	 * replace it, and the step would run with the previous command. */
 	int64_t give_up = now_ns() + timeout_ns(c);
 	while (!(c->have_reply && c->reply.seq == req.seq))
 		if (!wait_data(c, give_up))
@@ -275,6 +347,36 @@ static int step(struct client *c, uint32_t periods, uint64_t valve_seq,
 			res->states_missing++;
 			break;
 		}
+	return PAMHIL_EXIT_OK;
+}
+
+/* After PLANT_RESET: until a state shows it applied (plant time restarts
+ * at 0). Lockstep: one HOLD period per step, so the run starts from the
+ * same state every time even if the server takes the reset a step late. */
+static int await_reset(struct client *c, struct pamhil_client_result *res)
+{
+	double bound_s = 0.25;
+	c->have_state = false;
+	if (c->status.mode == pamhil_MODE_LOCKSTEP) {
+		for (int k = 0; k < 20; k++) {
+			int rc = step(c, 1, c->last_valve_seq, res);
+			if (rc != PAMHIL_EXIT_OK)
+				return rc;
+			if (c->have_state && c->state.t_sim_s <= 1.5 / c->status.rate_hz)
+				return PAMHIL_EXIT_OK;
+		}
+		return no_server(c, "PLANT_RESET never applied");
+	}
+	int64_t give_up = now_ns() + timeout_ns(c);
+	int rc = PAMHIL_EXIT_OK;
+	while (!(c->have_state && c->state.t_sim_s < bound_s)) {
+		c->have_state = false; /* only states that arrive from now on */
+		wait_data_alive(c, give_up, &rc);
+		if (rc != PAMHIL_EXIT_OK)
+			return rc;
+		if (now_ns() >= give_up)
+			return no_server(c, "PLANT_RESET never applied");
+	}
 	return PAMHIL_EXIT_OK;
 }
 
@@ -309,14 +411,17 @@ static int run_loop(struct client *c, const struct pamhil_controller *ctl,
 	double t_last_control = 0.0;
 	int rc;
 
-	if (lockstep) { /* one period without a command: the state to start from */
-		if ((rc = step(c, 1, 0, res)) != PAMHIL_EXIT_OK)
+	if (lockstep) { /* one period under the first HOLD: the state to start from */
+		if ((rc = step(c, 1, c->first_valve_seq, res)) != PAMHIL_EXIT_OK)
 			return rc;
 	}
 	int64_t give_up = now_ns() + timeout_ns(c);
 	for (;;) {
 		if (!c->have_state) {
-			if (!wait_data(c, give_up))
+			wait_data_alive(c, give_up, &rc);
+			if (rc != PAMHIL_EXIT_OK)
+				return rc;
+			if (!c->have_state && now_ns() >= give_up)
 				return no_server(c, "no PlantState");
 			continue;
 		}
@@ -342,7 +447,6 @@ static int run_loop(struct client *c, const struct pamhil_controller *ctl,
 			last_act = st.seq;
 			if ((rc = send_valve(c, mode, u, &valve_seq)) != PAMHIL_EXIT_OK)
 				return rc;
-			res->commands_sent++;
 		}
 		if (lockstep) {
 			uint64_t left = total - (st.seq - seq_start);
@@ -353,9 +457,13 @@ static int run_loop(struct client *c, const struct pamhil_controller *ctl,
 			/* next state; the 200 ms bound keeps the loop live if the state
 			 * stream pauses, the outer give_up ends it */
 			uint64_t seen = c->state.seq;
-			while (c->state.seq == seen)
-				if (!wait_data(c, now_ns() + DDS_MSECS(200)) && now_ns() >= give_up)
+			while (c->state.seq == seen) {
+				wait_data_alive(c, give_up, &rc);
+				if (rc != PAMHIL_EXIT_OK)
+					return rc;
+				if (c->state.seq == seen && now_ns() >= give_up)
 					return no_server(c, "no PlantState");
+			}
 		}
 	}
 	return PAMHIL_EXIT_OK;
@@ -378,24 +486,33 @@ int pamhil_client_run(const struct pamhil_client_opts *opts, const struct pamhil
 		rc = PAMHIL_EXIT_NO_SERVER;
 		goto out_delete;
 	}
+	/* HOLD for a few comms periods of the server first: that also clears a
+	 * DDS deadline a previous controller left missed (it would trip the
+	 * watchdog as soon as the plant reset re-arms it) */
+	uint64_t hold_seq = 0;
+	c.sent_counter = &res->commands_sent;
+	if ((rc = hold_for(&c, DDS_MSECS(30), &hold_seq, res)) != PAMHIL_EXIT_OK)
+		goto out_delete;
 	if (opts->reset_plant) {
 		pamhil_ServerCommand cmd = {.rig_id = opts->rig_id,
 					    .seq = c.next_seq++,
 					    .kind = pamhil_SERVER_PLANT_RESET};
 		dds_return_t w = dds_write(c.wr_server, &cmd);
-		if (w < 0 || dds_wait_for_acks(c.wr_server, timeout_ns(&c)) != DDS_RETCODE_OK) {
-			rc = no_server(&c, "PLANT_RESET not acknowledged");
+		if (w < 0) {
+			rc = fail("writing ServerCommand", w);
 			goto out_delete;
 		}
-		/* sim: let it act, then start from fresh states (seq keeps counting) */
-		if (c.status.mode != pamhil_MODE_LOCKSTEP)
-			dds_sleepfor(DDS_MSECS(50));
-		c.have_state = false;
+		if ((rc = wait_acks(&c, c.wr_server, "PLANT_RESET not acknowledged")) != PAMHIL_EXIT_OK)
+			goto out_delete;
+		if ((rc = await_reset(&c, res)) != PAMHIL_EXIT_OK)
+			goto out_delete;
 	}
+	c.first_valve_seq = c.last_valve_seq;
 	rc = run_loop(&c, ctl, res);
 	/* leave the valve closed rather than in the last command */
 	if (rc == PAMHIL_EXIT_OK) {
 		uint64_t seq;
+		c.sent_counter = NULL; /* not part of the run's count */
 		if (send_valve(&c, pamhil_VALVE_HOLD, 0.0, &seq) == PAMHIL_EXIT_OK)
 			dds_wait_for_acks(c.wr_valve, DDS_MSECS(500));
 	}

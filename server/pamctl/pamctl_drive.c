@@ -13,6 +13,7 @@
  * the reset was acknowledged, so that the reset has surely been applied. */
 #define REST_PERIODS 20
 #define SAFETY_RESET_EVERY_NS DDS_MSECS(250)
+#define RESET_TIME_BOUND_S 1.0
 
 static int write_command(struct pamctl_drive *d)
 {
@@ -22,8 +23,16 @@ static int write_command(struct pamctl_drive *d)
 		return PAMCTL_EXIT_NO_SERVER;
 	d->last_write_ns = d->cmd.source_time_ns;
 	d->commands_sent++;
+	if (d->cmd_changed)
+		d->cmd_first_seq = d->cmd.seq;
 	d->cmd_changed = false;
 	return PAMCTL_EXIT_OK;
+}
+
+bool pamctl_drive_applied(const struct pamctl_drive *d, const pamhil_PlantState *st)
+{
+	return !d->cmd_changed && st->valve_mode == d->cmd.mode &&
+	       st->last_valve_seq >= d->cmd_first_seq;
 }
 
 int pamctl_drive_start(struct pamctl_drive *d, struct pamctl_session *s)
@@ -194,6 +203,9 @@ static int next_lockstep(struct pamctl_drive *d, pamhil_PlantState *out)
 				print_stopped(d, "no StepReply");
 				return PAMCTL_EXIT_NO_SERVER;
 			}
+			/* no keep-alive copies while the step is pending: the server's
+			 * ValveCommand reader keeps the newest sample only, so a copy
+			 * could replace the command the step names before it is taken */
 			int n = pamctl_session_poll(d->s, (have_reply ? state_give_up : give_up) - now);
 			if (n < 0) {
 				fprintf(stderr, "pamctl: DDS error: %s\n", dds_strretcode(n));
@@ -208,6 +220,26 @@ int pamctl_drive_next(struct pamctl_drive *d, pamhil_PlantState *out)
 	return d->lockstep ? next_lockstep(d, out) : next_sim(d, out);
 }
 
+/* An acknowledgement comes with the writer's next heartbeat, up to ~200 ms
+ * here: keep the current command streaming meanwhile, so the server's
+ * watchdog (and the DDS deadline our ValveCommand writer offers) sees no gap.
+ * Not for the ValveCommand writer itself: the stream would never be all
+ * acknowledged. */
+static int wait_acks_streaming(struct pamctl_drive *d, enum pamhil_topic_id id)
+{
+	int64_t give_up = pamhil_monotonic_ns() + pamctl_session_timeout_ns(d->s);
+	for (;;) {
+		dds_return_t rc = dds_wait_for_acks(d->s->writer[id], STREAM_PERIOD_NS);
+		if (rc == DDS_RETCODE_OK)
+			return PAMCTL_EXIT_OK;
+		if (rc != DDS_RETCODE_TIMEOUT || pamhil_monotonic_ns() >= give_up)
+			return pamctl_session_wait_acks(d->s, id); /* says why, once */
+		int wrc = write_command(d);
+		if (wrc != PAMCTL_EXIT_OK)
+			return wrc;
+	}
+}
+
 int pamctl_drive_server_command(struct pamctl_drive *d, int32_t kind, const char *arg)
 {
 	pamhil_ServerCommand cmd = {
@@ -219,7 +251,7 @@ int pamctl_drive_server_command(struct pamctl_drive *d, int32_t kind, const char
 		snprintf(cmd.arg, sizeof cmd.arg, "%s", arg);
 	if (pamctl_session_write(d->s, PAMHIL_TOPIC_SERVER_COMMAND, &cmd) < 0)
 		return PAMCTL_EXIT_NO_SERVER;
-	return pamctl_session_wait_acks(d->s, PAMHIL_TOPIC_SERVER_COMMAND);
+	return wait_acks_streaming(d, PAMHIL_TOPIC_SERVER_COMMAND);
 }
 
 int pamctl_drive_disturb(struct pamctl_drive *d, pamhil_Disturbance *dist)
@@ -229,7 +261,7 @@ int pamctl_drive_disturb(struct pamctl_drive *d, pamhil_Disturbance *dist)
 	dist->source_time_ns = pamhil_monotonic_ns();
 	if (pamctl_session_write(d->s, PAMHIL_TOPIC_DISTURBANCE, dist) < 0)
 		return PAMCTL_EXIT_NO_SERVER;
-	return pamctl_session_wait_acks(d->s, PAMHIL_TOPIC_DISTURBANCE);
+	return wait_acks_streaming(d, PAMHIL_TOPIC_DISTURBANCE);
 }
 
 static bool at_rest(const pamhil_PlantState *st)
@@ -240,26 +272,34 @@ static bool at_rest(const pamhil_PlantState *st)
 
 int pamctl_drive_reset_to_rest(struct pamctl_drive *d, pamhil_PlantState *rest)
 {
+	/* HOLD, written now in both modes (the reset's acknowledgement wait
+	 * streams it) */
 	int rc = pamctl_drive_set_valve(d, pamhil_VALVE_HOLD, 0.0);
+	if (rc == PAMCTL_EXIT_OK && d->cmd_changed)
+		rc = write_command(d);
 	if (rc != PAMCTL_EXIT_OK)
 		return rc;
-	rc = pamctl_drive_server_command(d, pamhil_SERVER_PLANT_RESET, NULL);
-	if (rc != PAMCTL_EXIT_OK)
-		return rc;
+	/* rig mode: a real rig cannot be reset (pamhild refuses PLANT_RESET);
+	 * the run starts from the rest the rig is in, with HOLD applied */
+	bool rig = d->s->status.mode == pamhil_MODE_RIG;
+	if (!rig) {
+		rc = pamctl_drive_server_command(d, pamhil_SERVER_PLANT_RESET, NULL);
+		if (rc != PAMCTL_EXIT_OK)
+			return rc;
+	}
 	int64_t give_up = pamhil_monotonic_ns() + pamctl_session_timeout_ns(d->s);
 	int64_t last_safety_reset = 0;
 	int resting = 0;
-	uint64_t hold_seq = d->cmd.seq;
 	while (resting < REST_PERIODS) {
 		pamhil_PlantState st;
 		rc = pamctl_drive_next(d, &st);
 		if (rc != PAMCTL_EXIT_OK)
 			return rc;
-		if (d->lockstep)
-			hold_seq = d->cmd.seq; /* every step writes a new one */
 		bool normal = st.safety_state == pamhil_SAFETY_NORMAL;
-		bool applied = st.last_valve_seq >= hold_seq && st.valve_mode == pamhil_VALVE_HOLD;
-		if (normal && applied && at_rest(&st)) {
+		/* plant time restarts at 0 with the reset: a state of the old run
+		 * that happens to be at rest does not count */
+		bool reset_seen = rig || st.t_sim_s < RESET_TIME_BOUND_S;
+		if (normal && reset_seen && pamctl_drive_applied(d, &st) && at_rest(&st)) {
 			resting++;
 			*rest = st;
 			continue;
@@ -276,15 +316,13 @@ int pamctl_drive_reset_to_rest(struct pamctl_drive *d, pamhil_PlantState *rest)
 			return PAMCTL_EXIT_NO_SERVER;
 		}
 		if (!normal && now - last_safety_reset >= SAFETY_RESET_EVERY_NS) {
-			/* a latched trip (e.g. the watchdog of an earlier controller) */
+			/* a latched trip (e.g. the watchdog of an earlier controller);
+			 * the HOLD streaming on refreshes the command age, so the cause
+			 * goes away and the reset is accepted */
 			rc = pamctl_drive_server_command(d, pamhil_SERVER_SAFETY_RESET, NULL);
 			if (rc != PAMCTL_EXIT_OK)
 				return rc;
 			last_safety_reset = pamhil_monotonic_ns();
-			/* a blocked HOLD may have been dropped: send a fresh one */
-			if (!d->lockstep && (rc = write_command(d)) != PAMCTL_EXIT_OK)
-				return rc;
-			hold_seq = d->cmd.seq;
 		}
 	}
 	return PAMCTL_EXIT_OK;

@@ -22,7 +22,8 @@ struct pamctl_drive {
 	bool lockstep;
 	double rate_hz;         /* the server's period rate */
 	pamhil_ValveCommand cmd; /* the current command; seq of its newest write */
-	bool cmd_changed;       /* lockstep: not yet written */
+	bool cmd_changed;       /* not yet written */
+	uint64_t cmd_first_seq; /* seq of the first write of the current command */
 	int64_t last_write_ns;
 	uint64_t commands_sent;
 	uint64_t steps;
@@ -36,6 +37,9 @@ struct pamctl_drive {
 int pamctl_drive_start(struct pamctl_drive *d, struct pamctl_session *s);
 /* Make (mode, u) the current command. Sim: written at once. */
 int pamctl_drive_set_valve(struct pamctl_drive *d, int32_t mode, double u);
+/* True once st shows the current command applied (its mode, and a
+ * last_valve_seq at or after the command's first write). */
+bool pamctl_drive_applied(const struct pamctl_drive *d, const pamhil_PlantState *st);
 /* The next PlantState (exit code; PAMCTL_EXIT_NO_SERVER after one line if
  * the server stops answering within --timeout). */
 int pamctl_drive_next(struct pamctl_drive *d, pamhil_PlantState *out);

@@ -67,15 +67,12 @@ static int start_lift(struct scenario_run *r)
 	rc = pamctl_drive_set_valve(&r->d, pamhil_VALVE_FILL, 0.0);
 	if (rc != PAMCTL_EXIT_OK)
 		return rc;
-	uint64_t fill_seq = r->d.cmd.seq; /* sim: the first FILL write */
 	pamhil_PlantState prev = rest;
 	for (;;) {
 		rc = pamctl_drive_next(&r->d, &st);
 		if (rc != PAMCTL_EXIT_OK)
 			return rc;
-		if (r->d.lockstep)
-			fill_seq = r->d.cmd.seq;
-		if (st.valve_mode == pamhil_VALVE_FILL && st.last_valve_seq >= fill_seq)
+		if (pamctl_drive_applied(&r->d, &st))
 			break;
 		if (st.safety_state != pamhil_SAFETY_NORMAL) {
 			fprintf(stderr, "pamctl: scenario: safety tripped (%s) before the lift began\n",
@@ -98,7 +95,6 @@ static int run_lift_lower(struct scenario_run *r)
 	if (rc != PAMCTL_EXIT_OK)
 		return rc;
 	bool exhaust_sent = false, exhaust_applied = false;
-	uint64_t exhaust_seq = 0;
 	pamhil_PlantState st, prev;
 	prev.t_sim_s = r->t_fill_s;
 	for (;;) {
@@ -111,16 +107,12 @@ static int run_lift_lower(struct scenario_run *r)
 			if (rc != PAMCTL_EXIT_OK)
 				return rc;
 			exhaust_sent = true;
-			exhaust_seq = r->d.cmd.seq;
 		}
 		prev = r->d.last;
 		rc = pamctl_drive_next(&r->d, &st);
 		if (rc != PAMCTL_EXIT_OK)
 			return rc;
-		if (r->d.lockstep)
-			exhaust_seq = exhaust_sent ? r->d.cmd.seq : 0;
-		if (exhaust_sent && !exhaust_applied && st.valve_mode == pamhil_VALVE_EXHAUST &&
-		    st.last_valve_seq >= exhaust_seq) {
+		if (exhaust_sent && !exhaust_applied && pamctl_drive_applied(&r->d, &st)) {
 			/* it acted from the start of this period: the previous state's time,
 			 * exact unless states were lost in between */
 			r->t_exhaust_s = st.seq == prev.seq + 1 ? prev.t_sim_s
