@@ -7,7 +7,8 @@
  * lift-lower: plant reset, FILL at t = 0, EXHAUST at t = 4 s, run to 8 s.
  * separation: plant reset, FILL at t = 0, the load separated at t = 3 s by
  * a Disturbance (issue 4), run to 5 s; the safety layer's reaction is read
- * from PlantState (damper) and SafetyEvent (cause, time).
+ * from PlantState (damper) and SafetyEvent (cause, time); --json prints the
+ * members of `pamsim scenario separation-triggered --json`.
  * t is plant time from the period in which the FILL was first applied.
  */
 #include <inttypes.h>
@@ -17,6 +18,7 @@
 #include <string.h>
 
 #include "pam_headline.h"
+#include "pam_safety.h"
 #include "pamctl_args.h"
 #include "pamctl_drive.h"
 #include "pamctl_json.h"
@@ -247,15 +249,26 @@ static void print_separation(const struct scenario_run *r, const pamhil_SafetyEv
 								  : r->t_separation_s;
 	double latency_ms = trip != NULL ? (trip->t_sim_s - t_fault) * 1e3 : NAN;
 	const char *cause = pamctl_cause_name(trip != NULL ? trip->cause : pamhil_CAUSE_NONE);
+	long latency_periods = trip != NULL ? lround((trip->t_sim_s - t_fault) * r->d.rate_hz) : 0;
+	char actions[64] = "";
+	if (trip != NULL)
+		pam_safety_actions_format((uint32_t)trip->actions, actions, sizeof actions);
 	if (json) {
-		struct pamctl_json j;
-		pamctl_json_begin(&j, stdout);
-		pamctl_json_double(&j, "peak_arm_velocity_after_separation_m_s",
-				   f.peak_arm_velocity_after_separation_m_s);
-		pamctl_json_string(&j, "trip_cause", cause);
-		pamctl_json_double(&j, "detection_latency_ms", latency_ms);
-		pamctl_json_bool(&j, "damper_engaged", r->damper_after_separation);
-		pamctl_json_end(&j);
+		/* the members of `pamsim scenario separation-triggered --json`, in its
+		 * order; times from the start of the fill, as pamsim counts them */
+		fputc('{', stdout);
+		pam_headline_write_json_members(stdout, &f);
+		printf(", \"trip_cause\": \"%s\"", cause);
+		if (trip != NULL)
+			printf(", \"detection_latency_ms\": %.6g, \"detection_latency_periods\": %ld, "
+			       "\"t_trip_s\": %.6f",
+			       latency_ms, latency_periods, trip->t_sim_s - r->t_fill_s);
+		else
+			printf(", \"detection_latency_ms\": null, \"detection_latency_periods\": null, "
+			       "\"t_trip_s\": null");
+		printf(", \"damper_engaged\": %s, \"actions\": \"%s\"}\n",
+		       r->damper_after_separation ? "true" : "false", actions);
+		fflush(stdout);
 		return;
 	}
 	printf("separation on pamhild rig %u (%s, %.0f Hz)\n", r->d.s->opt.rig_id,
