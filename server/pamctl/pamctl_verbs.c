@@ -362,11 +362,12 @@ static void watch_header(void)
 	       "p_MPa_g", "T_N", "valve", "u", "load", "damper", "safety");
 }
 
+/* + 0.0 turns -0.0 into 0.0: "-0.0 N" at rest reads like a fault */
 static void watch_line(const pamhil_PlantState *st)
 {
 	printf("%10.3f %9.4f %9.4f %10.5f %9.1f %12s %+6.2f %6.1f %6s %s%s%s\n", st->t_sim_s,
-	       st->arm_position_m, st->arm_velocity_m_s, st->pressure_MPa_gauge, st->force_N,
-	       pamctl_valve_name(st->valve_mode), st->valve_u, st->load_kg,
+	       st->arm_position_m + 0.0, st->arm_velocity_m_s + 0.0, st->pressure_MPa_gauge + 0.0,
+	       st->force_N + 0.0, pamctl_valve_name(st->valve_mode), st->valve_u + 0.0, st->load_kg,
 	       st->damper_engaged ? "on" : "off", pamctl_safety_state_name(st->safety_state),
 	       st->safety_state != pamhil_SAFETY_NORMAL ? ":" : "",
 	       st->safety_state != pamhil_SAFETY_NORMAL ? pamctl_cause_name(st->safety_cause) : "");
