@@ -362,12 +362,19 @@ static void watch_header(void)
 	       "p_MPa_g", "T_N", "valve", "u", "load", "damper", "safety");
 }
 
-/* + 0.0 turns -0.0 into 0.0: "-0.0 N" at rest reads like a fault */
+/* A value as printed with that resolution, without a sign on zero:
+ * "-0.0 N" at rest reads like a fault. */
+static double shown(double v, double resolution)
+{
+	return fabs(v) < 0.5 * resolution ? 0.0 : v;
+}
+
 static void watch_line(const pamhil_PlantState *st)
 {
 	printf("%10.3f %9.4f %9.4f %10.5f %9.1f %12s %+6.2f %6.1f %6s %s%s%s\n", st->t_sim_s,
-	       st->arm_position_m + 0.0, st->arm_velocity_m_s + 0.0, st->pressure_MPa_gauge + 0.0,
-	       st->force_N + 0.0, pamctl_valve_name(st->valve_mode), st->valve_u + 0.0, st->load_kg,
+	       shown(st->arm_position_m, 1e-4), shown(st->arm_velocity_m_s, 1e-4),
+	       shown(st->pressure_MPa_gauge, 1e-5), shown(st->force_N, 0.1),
+	       pamctl_valve_name(st->valve_mode), shown(st->valve_u, 0.01), st->load_kg,
 	       st->damper_engaged ? "on" : "off", pamctl_safety_state_name(st->safety_state),
 	       st->safety_state != pamhil_SAFETY_NORMAL ? ":" : "",
 	       st->safety_state != pamhil_SAFETY_NORMAL ? pamctl_cause_name(st->safety_cause) : "");
