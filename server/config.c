@@ -338,8 +338,10 @@ static int apply_pass(const struct config_builder *b, struct server_config *c, c
 	return 0;
 }
 
-int config_build(const struct config_builder *b, struct server_config *c, char *msg, size_t len)
+int config_build(const struct config_builder *b, struct server_config *out, char *msg, size_t len)
 {
+	/* built aside: the caller's config is written only if every check passes */
+	struct server_config built, *c = &built;
 	set_defaults(c);
 	if (apply_pass(b, c, NULL, msg, len) != 0)
 		return -1;
@@ -371,6 +373,7 @@ int config_build(const struct config_builder *b, struct server_config *c, char *
 		snprintf(msg, len, "mode rig needs a CAN interface: --can IFACE or [can] iface");
 		return -1;
 	}
+	*out = built;
 	return 0;
 }
 
