@@ -6,9 +6,10 @@ alloc_probe = shared_library('pamhil_alloc_probe', 'alloc_probe.c',
   c_args : ['-fno-builtin'])
 
 python3 = find_program('python3')
-integration_deps = [pamhild, pamhil_testclient, alloc_probe]
+integration_deps = [pamhild, pamhil_testclient, alloc_probe, pamctl_exe, pamsim_exe,
+                    pamhil_pid_exe]
 foreach t : [['sigterm', 11], ['bad_samples', 12], ['lockstep_repro', 13],
-             ['rt_alloc', 14], ['rt_syscalls', 15]]
+             ['rt_alloc', 14], ['rt_syscalls', 15], ['safety_dds', 16]]
   test(t[0], python3,
     args : [files('test_' + t[0] + '.py'), t[1].to_string()],
     env : test_env, depends : integration_deps,
