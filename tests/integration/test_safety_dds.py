@@ -52,8 +52,9 @@ for reading, mode, rate in (("muscle", "sim", 1000), ("arm", "sim", 1000),
                     "--json")["peak_arm_velocity_after_separation_m_s"]
     offline = pamsim("scenario", "separation-triggered", "--set", f"damper_velocity={reading}", "--rate", rate,
                      "--json")
+    rec = os.path.join(tmp, f"sep-{reading}-{mode}.csv")
     srv = Server(["--mode", mode, "--rate", str(rate), "--set", f"plant.damper_velocity={reading}",
-                  "--set", "safety.watchdog_timeout_s=0.5"], domain)
+                  "--set", "safety.watchdog_timeout_s=0.5", "--record", rec], domain)
     if not check(srv.wait_ready(), f"{tag}: pamhild started"):
         continue
     got = pamctl("scenario", "separation", "--json")
@@ -70,6 +71,17 @@ for reading, mode, rate in (("muscle", "sim", 1000), ("arm", "sim", 1000),
     check(sf["state"] == "tripped" and ev.get("cause") == "load_separation",
           f"{tag}: SafetyEvent {ev.get('from')} -> {ev.get('to')} cause {ev.get('cause')}")
     check(ev.get("damper") is True and ev.get("valve_hold") is True, f"{tag}: the trip engaged damper + HOLD")
+    check(ev.get("faults", 0) & 1 and ev.get("fault_time_s") is not None,
+          f"{tag}: the SafetyEvent names the injected separation (faults {ev.get('faults')}, "
+          f"at {ev.get('fault_time_s')} s)")
+    rows = read_csv(rec)
+    first_fault = next(i for i, r in enumerate(rows) if int(r["faults"]) & 1)
+    first_trip = next(i for i, r in enumerate(rows) if r["safety_state"] == "1")
+    check(first_trip - first_fault == 1 and rows[first_trip]["safety_cause"] == "2",
+          f"{tag}: recording: fault from period {rows[first_fault]['period']} (t {rows[first_fault]['t_s']} s), "
+          f"load_separation trip in the next ({rows[first_trip]['period']})")
+    check(abs(float(rows[first_fault]["t_s"]) - 1.0 / rate - ev["fault_time_s"]) < 1e-9,
+          f"{tag}: the event's fault time is the recording's")
     check(got["damper_engaged"] is True, f"{tag}: PlantState shows the damper engaged")
     check(peak <= 1.10 * always, f"{tag}: peak {peak:.3f} <= 1.1 x always-on {always:.3f}")
     check(rel(peak, offline["peak_arm_velocity_after_separation_m_s"]) <= 0.05,
