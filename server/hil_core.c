@@ -194,6 +194,7 @@ static void measure_rig(struct hil_core *c, const struct hil_rig_inputs *rig, st
 		c->meas_x_prev_m = m->x_m;
 		c->meas_v_prev_m_s = m->v_m_s;
 		c->meas_have_prev = true;
+		c->meas_t_s = plant_time(c);
 	}
 }
 
@@ -257,9 +258,16 @@ static void plant_reset(struct hil_core *c, struct hil_period_out *out)
 static void run_safety(struct hil_core *c, const struct hil_period_in *in,
 		       const struct measurement *m, struct hil_period_out *out)
 {
+	/* Rig: the monitors differentiate v over the time of the measurement,
+	 * which advances only when a sample arrives. Samples that come late and
+	 * together (a node that missed SYNCs, then answers them all) then span
+	 * their true time (or more than the load estimate's gap limit), instead
+	 * of one period: several periods of velocity change in one period read
+	 * as a jump in acceleration, a false load drop. Events keep plant time. */
+	bool rig = c->cfg.mode == HIL_MODE_RIG;
 	struct pam_safety_inputs si = {
 		.period = c->period,
-		.t_s = plant_time(c),
+		.t_s = rig ? c->meas_t_s : plant_time(c),
 		.x_m = m->x_m,
 		.v_m_s = m->v_m_s,
 		.a_m_s2 = m->a_m_s2,
@@ -277,11 +285,14 @@ static void run_safety(struct hil_core *c, const struct hil_period_in *in,
 		.residual_x_m = c->cfg.mode == HIL_MODE_RIG ? m->x_m - c->plant_out.x_m : 0.0,
 	};
 	struct pam_safety_output so;
-	if (pam_safety_step(&c->safety, &c->cfg.safety, &si, &so) > 0 && out->n_events < 2)
+	if (pam_safety_step(&c->safety, &c->cfg.safety, &si, &so) > 0 && out->n_events < 2) {
+		so.event.t_s = plant_time(c);
 		out->safety_event[out->n_events++] = so.event;
+	}
 	if (in->safety_reset) {
 		struct pam_safety_output ro;
 		if (pam_safety_reset(&c->safety, &c->cfg.safety, &si, &ro) > 0) {
+			ro.event.t_s = plant_time(c);
 			if (out->n_events < 2)
 				out->safety_event[out->n_events++] = ro.event;
 			so = ro;

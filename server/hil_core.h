@@ -148,6 +148,7 @@ struct hil_core {
 	uint64_t last_command_period;
 	double meas_x_prev_m, meas_v_prev_m_s; /* rig: differentiation */
 	bool meas_have_prev;
+	double meas_t_s;                     /* rig: plant time of the newest sample's arrival */
 	double damper_force_prev_N;
 	uint64_t plant_errors;
 	bool shutting_down;                  /* hil_core_safe_stop(): the safe valve wins */
