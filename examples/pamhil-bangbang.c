@@ -4,7 +4,7 @@
  * lockstep modes; prints a summary at the end.
  *
  *   pamhil-bangbang SETPOINT_M [--band M] [--lead S] [--json]
- *                   [--rig-id N] [--domain N] [--rate HZ] [--duration S] [--reset]
+ *                   [--rig-id N] [--domain N] [--rate HZ] [--duration S] [--priority N] [--reset]
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -38,7 +38,7 @@ static void observe(void *ctx, const pamhil_PlantState *st)
 static int usage(const char *prog)
 {
 	fprintf(stderr, "usage: %s SETPOINT_M [--band M] [--lead S] [--json] [--rig-id N] "
-			"[--domain N] [--rate HZ] [--duration S] [--timeout S] [--reset]\n",
+			"[--domain N] [--rate HZ] [--duration S] [--timeout S] [--priority N] [--reset]\n",
 		prog);
 	return PAMHIL_EXIT_USAGE;
 }

@@ -3,6 +3,7 @@
  */
 #include <errno.h>
 #include <math.h>
+#include <sched.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -41,6 +42,7 @@ void pamhil_client_opts_default(struct pamhil_client_opts *o)
 	o->duration_s = 5.0;
 	o->timeout_s = 5.0;
 	o->reset_plant = false;
+	o->priority = 0;
 }
 
 int pamhil_parse_number(const char *prog, const char *name, const char *text, double lo,
@@ -97,6 +99,11 @@ int pamhil_client_parse_opt(struct pamhil_client_opts *o, int argc, char **argv,
 		rc = pamhil_parse_number(argv[0], "--duration S", v, 0.01, 86400, &o->duration_s);
 	else if (strcmp(a, "--timeout") == 0)
 		rc = pamhil_parse_number(argv[0], "--timeout S", v, 0.1, 3600, &o->timeout_s);
+	else if (strcmp(a, "--priority") == 0) {
+		uint32_t prio;
+		rc = parse_integer(argv[0], "--priority", v, 1, 99, &prio);
+		o->priority = (int)prio;
+	}
 	else
 		return 0;
 	if (rc < 0)
@@ -181,8 +188,20 @@ static int no_server(const struct client *c, const char *what)
 	return PAMHIL_EXIT_NO_SERVER;
 }
 
+/* A controller reacts to every period: SCHED_FIFO keeps a loaded machine
+ * from making it miss them. Before DDS starts, so that its receive threads
+ * inherit it. Without the right to it: one line, and on at normal priority. */
+static void set_priority(int priority)
+{
+	struct sched_param sp = {.sched_priority = priority};
+	if (priority > 0 && sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
+		fprintf(stderr, "pamhil client: SCHED_FIFO priority %d refused (%s): normal priority\n",
+			priority, strerror(errno));
+}
+
 static int setup(struct client *c)
 {
+	set_priority(c->opts->priority);
 	c->participant = dds_create_participant((dds_domainid_t)c->opts->domain, NULL, NULL);
 	if (c->participant < 0)
 		return fail("cannot start DDS", c->participant);
@@ -340,8 +359,9 @@ static int step(struct client *c, uint32_t periods, uint64_t valve_seq,
 		fprintf(stderr, "pamhil client: StepRequest rejected (status %d)\n", (int)c->reply.status);
 		return PAMHIL_EXIT_NO_SERVER;
 	}
-	/* the state of that period travels best effort beside the reply */
-	int64_t state_give_up = now_ns() + DDS_MSECS(100);
+	/* the state of that period travels best effort beside the reply: it may
+	 * be lost, or late on a loaded machine (1 s) */
+	int64_t state_give_up = now_ns() + DDS_SECS(1);
 	while (!(c->have_state && c->state.seq >= c->reply.period))
 		if (!wait_data(c, state_give_up)) {
 			res->states_missing++;
@@ -350,34 +370,58 @@ static int step(struct client *c, uint32_t periods, uint64_t valve_seq,
 	return PAMHIL_EXIT_OK;
 }
 
-/* After PLANT_RESET: until a state shows it applied (plant time restarts
- * at 0). Lockstep: one HOLD period per step, so the run starts from the
- * same state every time even if the server takes the reset a step late. */
-static int await_reset(struct client *c, struct pamhil_client_result *res)
+/* The period index at which plant time last restarted: PlantState.seq
+ * counts the server's periods, t_sim_s those since the last plant reset. */
+static int64_t reset_period(const struct client *c, const pamhil_PlantState *st)
 {
-	double bound_s = 0.25;
-	c->have_state = false;
+	return (int64_t)st->seq - (int64_t)llround(st->t_sim_s * c->status.rate_hz);
+}
+
+/* The newest state, one from before the reset is sent (lockstep: one HOLD
+ * period). */
+static int state_before_reset(struct client *c, struct pamhil_client_result *res,
+			      uint64_t *seq_out)
+{
 	if (c->status.mode == pamhil_MODE_LOCKSTEP) {
-		for (int k = 0; k < 20; k++) {
-			int rc = step(c, 1, c->last_valve_seq, res);
-			if (rc != PAMHIL_EXIT_OK)
-				return rc;
-			if (c->have_state && c->state.t_sim_s <= 1.5 / c->status.rate_hz)
-				return PAMHIL_EXIT_OK;
-		}
-		return no_server(c, "PLANT_RESET never applied");
+		int rc = step(c, 1, c->last_valve_seq, res);
+		if (rc != PAMHIL_EXIT_OK)
+			return rc;
 	}
 	int64_t give_up = now_ns() + timeout_ns(c);
 	int rc = PAMHIL_EXIT_OK;
-	while (!(c->have_state && c->state.t_sim_s < bound_s)) {
-		c->have_state = false; /* only states that arrive from now on */
+	while (!c->have_state) {
 		wait_data_alive(c, give_up, &rc);
 		if (rc != PAMHIL_EXIT_OK)
 			return rc;
-		if (now_ns() >= give_up)
-			return no_server(c, "PLANT_RESET never applied");
+		if (!c->have_state && now_ns() >= give_up)
+			return no_server(c, "no PlantState");
 	}
+	*seq_out = c->state.seq;
 	return PAMHIL_EXIT_OK;
+}
+
+/* After PLANT_RESET: until a state shows it applied, i.e. plant time
+ * restarted at a period at or after `before` (an acknowledged reset may
+ * still act a few periods later on a loaded machine). Lockstep: one HOLD
+ * period per step, so the run starts from the same state every time. */
+static int await_reset(struct client *c, uint64_t before, struct pamhil_client_result *res)
+{
+	bool lockstep = c->status.mode == pamhil_MODE_LOCKSTEP;
+	int64_t give_up = now_ns() + timeout_ns(c);
+	int rc = PAMHIL_EXIT_OK;
+	for (int k = 0; !lockstep || k < 20; k++) {
+		if (lockstep && (rc = step(c, 1, c->last_valve_seq, res)) != PAMHIL_EXIT_OK)
+			return rc;
+		if (!lockstep)
+			wait_data_alive(c, give_up, &rc);
+		if (rc != PAMHIL_EXIT_OK)
+			return rc;
+		if (c->have_state && reset_period(c, &c->state) >= (int64_t)before)
+			return PAMHIL_EXIT_OK;
+		if (!lockstep && now_ns() >= give_up)
+			break;
+	}
+	return no_server(c, "PLANT_RESET never applied");
 }
 
 static void observe(const struct pamhil_controller *ctl, const pamhil_PlantState *st,
@@ -494,6 +538,9 @@ int pamhil_client_run(const struct pamhil_client_opts *opts, const struct pamhil
 	if ((rc = hold_for(&c, DDS_MSECS(30), &hold_seq, res)) != PAMHIL_EXIT_OK)
 		goto out_delete;
 	if (opts->reset_plant) {
+		uint64_t before;
+		if ((rc = state_before_reset(&c, res, &before)) != PAMHIL_EXIT_OK)
+			goto out_delete;
 		pamhil_ServerCommand cmd = {.rig_id = opts->rig_id,
 					    .seq = c.next_seq++,
 					    .kind = pamhil_SERVER_PLANT_RESET};
@@ -504,7 +551,7 @@ int pamhil_client_run(const struct pamhil_client_opts *opts, const struct pamhil
 		}
 		if ((rc = wait_acks(&c, c.wr_server, "PLANT_RESET not acknowledged")) != PAMHIL_EXIT_OK)
 			goto out_delete;
-		if ((rc = await_reset(&c, res)) != PAMHIL_EXIT_OK)
+		if ((rc = await_reset(&c, before, res)) != PAMHIL_EXIT_OK)
 			goto out_delete;
 	}
 	c.first_valve_seq = c.last_valve_seq;

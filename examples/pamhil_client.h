@@ -29,6 +29,7 @@ struct pamhil_client_opts {
 	double duration_s;  /* plant time to run */
 	double timeout_s;   /* discovery, and the longest silence of the server */
 	bool reset_plant;   /* start with ServerCommand PLANT_RESET (also resets safety) */
+	int priority;       /* SCHED_FIFO priority of the controller, 0: normal scheduling */
 };
 
 struct pamhil_controller {
@@ -60,7 +61,7 @@ int pamhil_client_run(const struct pamhil_client_opts *opts, const struct pamhil
 		      struct pamhil_client_result *res);
 
 /* Parse the options every example takes (--rig-id --domain --rate
- * --duration --timeout --reset); argv[i] is consumed if it is one of them.
+ * --duration --timeout --priority --reset); argv[i] is consumed if it is one of them.
  * Returns 1 if consumed (i advanced past its value), 0 if not ours, -1 on a
  * bad value (one line printed). */
 int pamhil_client_parse_opt(struct pamhil_client_opts *opts, int argc, char **argv, int *i);

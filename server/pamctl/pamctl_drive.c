@@ -13,7 +13,6 @@
  * the reset was acknowledged, so that the reset has surely been applied. */
 #define REST_PERIODS 20
 #define SAFETY_RESET_EVERY_NS DDS_MSECS(250)
-#define RESET_TIME_BOUND_S 1.0
 
 static int write_command(struct pamctl_drive *d)
 {
@@ -186,8 +185,10 @@ static int next_lockstep(struct pamctl_drive *d, pamhil_PlantState *out)
 						pamctl_reject_name(-reply.status - 1));
 					return PAMCTL_EXIT_NO_SERVER;
 				}
-				/* the state is published with the reply: allow 100 ms */
-				state_give_up = pamhil_monotonic_ns() + DDS_MSECS(100);
+				/* the state is published with the reply; it travels best
+				 * effort and may be lost: allow 1 s (a loaded machine delays
+				 * it; a reproducible run needs it) */
+				state_give_up = pamhil_monotonic_ns() + DDS_SECS(1);
 			}
 			if (have_reply && have_state &&
 			    (newest.t_sim_s == reply.t_sim_s || newest.seq == reply.period)) {
@@ -270,6 +271,13 @@ static bool at_rest(const pamhil_PlantState *st)
 	       fabs(st->pressure_MPa_gauge) < 1e-9;
 }
 
+/* The period index at which plant time last restarted: PlantState.seq
+ * counts the server's periods, t_sim_s those since the last plant reset. */
+static int64_t reset_period(const struct pamctl_drive *d, const pamhil_PlantState *st)
+{
+	return (int64_t)st->seq - (int64_t)llround(st->t_sim_s * d->rate_hz);
+}
+
 int pamctl_drive_reset_to_rest(struct pamctl_drive *d, pamhil_PlantState *rest)
 {
 	/* HOLD, written now in both modes (the reset's acknowledgement wait
@@ -277,6 +285,14 @@ int pamctl_drive_reset_to_rest(struct pamctl_drive *d, pamhil_PlantState *rest)
 	int rc = pamctl_drive_set_valve(d, pamhil_VALVE_HOLD, 0.0);
 	if (rc == PAMCTL_EXIT_OK && d->cmd_changed)
 		rc = write_command(d);
+	if (rc != PAMCTL_EXIT_OK)
+		return rc;
+	/* a state from before the reset is sent: the reset acts in a period at
+	 * or after its seq, while an earlier reset acted before it. Counting the
+	 * rest from an acknowledged reset is not enough: on a loaded machine the
+	 * server may apply it after states that merely look like rest. */
+	pamhil_PlantState before;
+	rc = pamctl_drive_next(d, &before);
 	if (rc != PAMCTL_EXIT_OK)
 		return rc;
 	/* rig mode: a real rig cannot be reset (pamhild refuses PLANT_RESET);
@@ -296,9 +312,7 @@ int pamctl_drive_reset_to_rest(struct pamctl_drive *d, pamhil_PlantState *rest)
 		if (rc != PAMCTL_EXIT_OK)
 			return rc;
 		bool normal = st.safety_state == pamhil_SAFETY_NORMAL;
-		/* plant time restarts at 0 with the reset: a state of the old run
-		 * that happens to be at rest does not count */
-		bool reset_seen = rig || st.t_sim_s < RESET_TIME_BOUND_S;
+		bool reset_seen = rig || reset_period(d, &st) >= (int64_t)before.seq;
 		if (normal && reset_seen && pamctl_drive_applied(d, &st) && at_rest(&st)) {
 			resting++;
 			*rest = st;
@@ -309,10 +323,11 @@ int pamctl_drive_reset_to_rest(struct pamctl_drive *d, pamhil_PlantState *rest)
 		if (now >= give_up) {
 			fprintf(stderr,
 				"pamctl: the plant did not come to rest under HOLD within %.1f s "
-				"(X_M %.4f m, p %.4f MPa, safety %s, cause %s)\n",
+				"(X_M %.4f m, p %.4f MPa, safety %s, cause %s%s)\n",
 				d->s->opt.timeout_s, st.arm_position_m, st.pressure_MPa_gauge,
 				pamctl_safety_state_name(st.safety_state),
-				pamctl_cause_name(st.safety_cause));
+				pamctl_cause_name(st.safety_cause),
+				reset_seen ? "" : ", the plant reset not applied");
 			return PAMCTL_EXIT_NO_SERVER;
 		}
 		if (!normal && now - last_safety_reset >= SAFETY_RESET_EVERY_NS) {

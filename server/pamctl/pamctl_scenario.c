@@ -332,6 +332,10 @@ int pamctl_verb_scenario(const struct pamctl_opts *opt, int argc, char **argv)
 	if (rc == PAMCTL_EXIT_OK) {
 		if (r.verbose)
 			print_verbose(&r);
+		if (r.d.states_missing > 0)
+			fprintf(stderr, "pamctl: warning: %" PRIu64 " PlantStates of the run were lost "
+					"(best effort; a loaded machine drops UDP): the figures may be off\n",
+				r.d.states_missing);
 		if (lift_lower && r.tripped_states > 0)
 			fprintf(stderr, "pamctl: warning: the safety layer was tripped in %" PRIu64
 					" periods of the run (see pamctl safety status)\n",

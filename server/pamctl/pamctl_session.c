@@ -344,12 +344,6 @@ bool pamctl_session_pop_state(struct pamctl_session *s, pamhil_PlantState *out)
 	return true;
 }
 
-void pamctl_session_drop_states(struct pamctl_session *s)
-{
-	s->state_head = 0;
-	s->state_count = 0;
-}
-
 bool pamctl_session_take_reply(struct pamctl_session *s, uint64_t seq, pamhil_StepReply *out)
 {
 	for (size_t i = 0; i < s->reply_count; i++) {

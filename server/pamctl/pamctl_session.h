@@ -96,7 +96,6 @@ int pamctl_session_send_once(struct pamctl_session *s, enum pamhil_topic_id id, 
 
 /* Oldest queued PlantState into *out; false if none. */
 bool pamctl_session_pop_state(struct pamctl_session *s, pamhil_PlantState *out);
-void pamctl_session_drop_states(struct pamctl_session *s);
 /* The StepReply with this seq, removed from the queue; false if not there. */
 bool pamctl_session_take_reply(struct pamctl_session *s, uint64_t seq, pamhil_StepReply *out);
 /* The newest SafetyEvent received (NULL if none). */

@@ -7,6 +7,7 @@ test environment), and checks that fail with one clear line.
 import argparse
 import json
 import os
+import random
 import signal
 import subprocess
 import sys
@@ -19,13 +20,24 @@ import time
 TEST_WATCHDOG = ["--set", "safety.watchdog_timeout_s=0.5"]
 
 
+# Another build directory (or checkout) may run these same tests at the
+# same time, on the same domain ids: each run takes a rig id of its own, so
+# that its pamhild and clients ignore the other run's samples (rig_id is the
+# key every pamhil sample carries and every party checks).
+def own_rig_id():
+    return random.SystemRandom().randint(1000, 65000)
+
+
 def parse_args():
     ap = argparse.ArgumentParser()
     ap.add_argument("--domain", type=int, required=True)
     ap.add_argument("--mode", default="sim")
     for exe in ("pamctl", "pamhild", "pamsim", "bangbang", "pid"):
         ap.add_argument("--" + exe)
-    return ap.parse_args()
+    args = ap.parse_args()
+    args.rig = own_rig_id()
+    print(f"domain {args.domain}, rig {args.rig}", flush=True)
+    return args
 
 
 def fail(msg):
@@ -72,24 +84,43 @@ class Server:
 
     def __init__(self, args, pamhild, pamctl, mode="sim", extra=(), duration=600):
         self.domain = args.domain
+        self.rig = args.rig
         self.pamctl = pamctl
         self.log = tempfile.NamedTemporaryFile(prefix="pamhild-ctl-", suffix=".log", delete=False)
-        cmd = [pamhild, "--mode", mode, "--domain", str(args.domain), "--duration", str(duration)]
+        cmd = [pamhild, "--mode", mode, "--domain", str(args.domain), "--rig-id", str(args.rig),
+               "--duration", str(duration)]
         cmd += TEST_WATCHDOG + list(extra)
         print("server: " + " ".join(cmd), flush=True)
         self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT)
         # ready once pamctl gets its ServerStatus
-        p = run([pamctl, "--domain", self.domain, "--timeout", "20", "status", "--json"], 60)
+        p = run([pamctl, "--domain", self.domain, "--rig-id", self.rig, "--timeout", "20",
+                 "status", "--json"], 60)
         if p.returncode != 0:
             self.stop(check_rc=False)
             fail(f"pamhild did not come up on domain {self.domain}: {p.stderr.strip()}; "
                  f"log: {self.log_text()}")
 
     def ctl(self, *words, timeout=120):
-        return run([self.pamctl, "--domain", self.domain] + list(words), timeout)
+        return run([self.pamctl, "--domain", self.domain, "--rig-id", self.rig] + list(words),
+                   timeout)
 
     def ctl_json(self, *words, timeout=120):
-        return run_json([self.pamctl, "--domain", self.domain] + list(words), timeout)
+        return run_json([self.pamctl, "--domain", self.domain, "--rig-id", self.rig] + list(words),
+                        timeout)
+
+    def scenario(self, name, attempts=3):
+        """`pamctl scenario NAME --json --verbose`, again (up to `attempts`)
+        while pamctl reports PlantStates lost: they travel best effort and a
+        loaded machine drops UDP; figures are compared on a complete run."""
+        for attempt in range(1, attempts + 1):
+            p = self.ctl("scenario", name, "--json", "--verbose", timeout=180)
+            if p.returncode != 0:
+                fail(f"pamctl scenario {name}: exit {p.returncode}: {p.stderr.strip()}")
+            print(f"pamctl: {p.stderr.strip()}")
+            if "were lost" not in p.stderr:
+                return json.loads(p.stdout), p.stdout.strip()
+            print(f"attempt {attempt}: states lost, the run is not complete", flush=True)
+        fail(f"pamctl scenario {name}: PlantStates lost in all {attempts} runs")
 
     def log_text(self):
         self.log.flush()

@@ -4,7 +4,8 @@ server on the domain they exit 1 with one line, within their --timeout."""
 from ctl_harness import parse_args, run, check
 
 args = parse_args()
-D = str(args.domain)  # nobody serves this domain
+D = str(args.domain)  # nobody serves our rig there
+R = str(args.rig)
 
 bad = [
     (["valve", "prop", "1.5"], ["valve prop U", "[-1, 1]"]),
@@ -45,7 +46,7 @@ bad = [
     (["fly"], ["unknown verb 'fly'"]),
 ]
 for words, needles in bad:
-    p = run([args.pamctl, "--domain", D, "--timeout", "0.5"] + words, 30)
+    p = run([args.pamctl, "--domain", D, "--rig-id", R, "--timeout", "0.5"] + words, 30)
     lines = p.stderr.strip().splitlines()
     check(p.returncode == 2 and len(lines) == 1 and all(n in lines[0] for n in needles),
           f"pamctl {' '.join(words)} -> exit 2, one line naming {needles} "
@@ -74,12 +75,12 @@ for prog, words, needle in [
 for words in (["status"], ["status", "--json"], ["valve", "fill"], ["safety", "status"],
               ["scenario", "lift-lower", "--json"], ["record", "/dev/null", "--for", "1s"],
               ["watch", "--for", "2s"], ["step"]):
-    p = run([args.pamctl, "--domain", D, "--timeout", "0.5"] + words, 30)
+    p = run([args.pamctl, "--domain", D, "--rig-id", R, "--timeout", "0.5"] + words, 30)
     lines = p.stderr.strip().splitlines()
     check(p.returncode == 1 and len(lines) == 1 and "no pamhild" in lines[0] and p.elapsed < 10,
           f"no server: pamctl {' '.join(words)} -> exit 1 with one line in "
           f"{p.elapsed:.2f} s (got {p.returncode}: {p.stderr.strip()!r})")
 for prog in (args.pid, args.bangbang):
-    p = run([prog, "0.6", "--domain", D, "--timeout", "0.5"], 30)
+    p = run([prog, "0.6", "--domain", D, "--rig-id", R, "--timeout", "0.5"], 30)
     check(p.returncode == 1 and "no pamhild" in p.stderr and p.elapsed < 10,
           f"no server: {prog.split('/')[-1]} -> exit 1 (got {p.returncode}: {p.stderr.strip()!r})")

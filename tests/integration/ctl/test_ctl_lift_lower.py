@@ -8,7 +8,7 @@ args = parse_args()
 ref, _ = run_json([args.pamsim, "scenario", "lift-lower", "--json"])
 print(f"pamsim: {ref}")
 with Server(args, args.pamhild, args.pamctl, mode=args.mode) as srv:
-    got, text = srv.ctl_json("scenario", "lift-lower", "--json", timeout=180)
+    got, text = srv.scenario("lift-lower")
     print(f"pamctl ({args.mode}): {got}")
     check(set(got) == set(ref), f"the same keys as pamsim: {sorted(ref)}")
     for k, v in ref.items():
@@ -19,7 +19,7 @@ with Server(args, args.pamhild, args.pamctl, mode=args.mode) as srv:
         check(got[k] is not None and d <= 0.02,
               f"{k}: pamctl {got[k]} vs pamsim {v} ({100 * d:.3f} % <= 2 %)")
     if args.mode == "lockstep":
-        again, text2 = srv.ctl_json("scenario", "lift-lower", "--json", timeout=180)
+        again, text2 = srv.scenario("lift-lower")
         check(text2 == text, f"lockstep: a second run prints the same figures ({text2})")
     sf, _ = srv.ctl_json("safety", "status", "--json")
     print(f"after the run: safety {sf['state']} ({sf['cause']})")

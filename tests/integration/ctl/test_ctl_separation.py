@@ -15,7 +15,7 @@ print(f"pamsim separation-triggered: {offline}")
 print(f"pamsim separation-damped (always-on): peak {v_damped} m/s")
 with Server(args, args.pamhild, args.pamctl, mode=args.mode) as srv:
     rate = srv.ctl_json("status", "--json")[0]["rate_hz"]
-    got, text = srv.ctl_json("scenario", "separation", "--json", timeout=180)
+    got, text = srv.scenario("separation")
     print(f"pamctl ({args.mode}): {got}")
     check(set(got) == set(offline), f"the keys of pamsim separation-triggered: {sorted(offline)}")
     for k, v in offline.items():
@@ -35,5 +35,5 @@ with Server(args, args.pamhild, args.pamctl, mode=args.mode) as srv:
     check(sf["state"] == "tripped" and sf["cause"] == "load_separation",
           f"safety status after it: {sf['state']} ({sf['cause']})")
     if args.mode == "lockstep":
-        again, text2 = srv.ctl_json("scenario", "separation", "--json", timeout=180)
+        again, text2 = srv.scenario("separation")
         check(text2 == text, "lockstep: a second run prints the same figures")

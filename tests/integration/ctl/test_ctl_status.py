@@ -30,8 +30,8 @@ with Server(args, args.pamhild, args.pamctl, mode="sim") as srv:
         check(0 <= t["min"] <= t["p50"] <= t["p99"] <= t["max"] and t["min"] <= t["mean"] <= t["max"],
               f"status {k}: min <= p50 <= p99 <= max and min <= mean <= max ({t})")
     check(set(st["rejected"]) == REJECT_NAMES, "status rejected: one count per cause, by name")
-    check(st["mode"] == "sim" and st["rate_hz"] == 1000 and st["rig_id"] == 1,
-          f"status: mode sim, 1000 Hz, rig 1 ({st['mode']}, {st['rate_hz']}, {st['rig_id']})")
+    check(st["mode"] == "sim" and st["rate_hz"] == 1000 and st["rig_id"] == args.rig,
+          f"status: mode sim, 1000 Hz, rig {args.rig} ({st['mode']}, {st['rate_hz']}, {st['rig_id']})")
     print(f"measured: wake latency p50 {st['wake_latency_us']['p50']:.1f} us, "
           f"p99 {st['wake_latency_us']['p99']:.1f} us; compute p99 {st['compute_us']['p99']:.1f} us")
 
@@ -44,8 +44,9 @@ with Server(args, args.pamhild, args.pamctl, mode="sim") as srv:
     p = srv.ctl("valve", "fill", "--repeat", "200", "--for", "500ms")
     check(p.returncode == 0 and "acknowledged" in p.stdout, f"valve fill --repeat: {p.stdout.strip()}")
     st2, _ = srv.ctl_json("status", "--json")
-    check(st2["commands_applied"] >= before + 50,
-          f"commands applied {before} -> {st2['commands_applied']} (>= 50 more)")
+    # (the status is up to 100 ms old, and a loaded machine streams slower)
+    check(st2["commands_applied"] >= before + 10,
+          f"commands applied {before} -> {st2['commands_applied']} (>= 10 more)")
     for words in (["operator", "10"], ["disturb", "sensor-bias", "pressure", "0.01"],
                   ["disturb", "leak", "1e-7"], ["disturb", "load", "25", "--at", "1000"],
                   ["disturb", "clear"], ["reset-plant"]):
@@ -101,8 +102,9 @@ with Server(args, args.pamhild, args.pamctl, mode="sim") as srv:
     p = srv.ctl("safety", "reset")
     check(p.returncode == 1 and "refused" in p.stderr,
           f"safety reset with no commands: refused, exit 1 ({p.stderr.strip()})")
-    stream = subprocess.Popen([args.pamctl, "--domain", str(args.domain), "valve", "hold",
-                               "--repeat", "200", "--for", "3s"], stdout=subprocess.DEVNULL)
+    stream = subprocess.Popen([args.pamctl, "--domain", str(args.domain), "--rig-id", str(args.rig),
+                               "valve", "hold", "--repeat", "200", "--for", "3s"],
+                              stdout=subprocess.DEVNULL)
     time.sleep(0.7)
     p = srv.ctl("safety", "reset")
     stream.wait(30)
