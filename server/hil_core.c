@@ -194,7 +194,7 @@ static void measure_rig(struct hil_core *c, const struct hil_rig_inputs *rig, st
 		c->meas_x_prev_m = m->x_m;
 		c->meas_v_prev_m_s = m->v_m_s;
 		c->meas_have_prev = true;
-		c->meas_t_s = plant_time(c);
+		c->meas_t_s = rig->t_sample_s;
 	}
 }
 
@@ -258,12 +258,12 @@ static void plant_reset(struct hil_core *c, struct hil_period_out *out)
 static void run_safety(struct hil_core *c, const struct hil_period_in *in,
 		       const struct measurement *m, struct hil_period_out *out)
 {
-	/* Rig: the monitors differentiate v over the time of the measurement,
-	 * which advances only when a sample arrives. Samples that come late and
-	 * together (a node that missed SYNCs, then answers them all) then span
-	 * their true time (or more than the load estimate's gap limit), instead
-	 * of one period: several periods of velocity change in one period read
-	 * as a jump in acceleration, a false load drop. Events keep plant time. */
+	/* Rig: the monitors differentiate v over the samples' own times (the
+	 * base the CAN side differentiated x on), not over periods: answers
+	 * that come late and several in one period (a node that lags, then
+	 * catches up) would read as a jump in acceleration, a false load drop.
+	 * A period without a new sample has dt = 0 (no estimate). Events keep
+	 * plant time. */
 	bool rig = c->cfg.mode == HIL_MODE_RIG;
 	struct pam_safety_inputs si = {
 		.period = c->period,

@@ -72,6 +72,7 @@ struct hil_rig_inputs {
 	double p_Pa;             /* measured absolute pressure */
 	bool v_valid;            /* the CAN side differentiated x itself (over SYNC times) */
 	double v_m_s;
+	double t_sample_s;       /* the sample's time on the base v was differentiated on */
 	bool heartbeat_lost, bus_off, error_passive, pdo_stale;
 };
 
@@ -148,7 +149,7 @@ struct hil_core {
 	uint64_t last_command_period;
 	double meas_x_prev_m, meas_v_prev_m_s; /* rig: differentiation */
 	bool meas_have_prev;
-	double meas_t_s;                     /* rig: plant time of the newest sample's arrival */
+	double meas_t_s;                     /* rig: the newest sample's t_sample_s */
 	double damper_force_prev_N;
 	uint64_t plant_errors;
 	bool shutting_down;                  /* hil_core_safe_stop(): the safe valve wins */

@@ -107,6 +107,7 @@ static void rig_rx(struct server *s, int64_t now_ns, struct hil_rig_inputs *r)
 	r->p_Pa = m->p_Pa;
 	r->v_valid = m->valid;
 	r->v_m_s = m->v_m_s;
+	r->t_sample_s = m->sample_t_s;
 	r->heartbeat_lost = st->heartbeat_lost;
 	r->bus_off = st->bus_off;
 	r->error_passive = st->error_passive;

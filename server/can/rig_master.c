@@ -213,6 +213,9 @@ static void handle_tpdo2(struct pam_rig_master *m, const struct canfd_frame *f, 
 	ms->valid = true;
 	ms->samples++;
 	ms->sample_sync_ns = t;
+	ms->sample_t_s = m->cfg.velocity_period_ms > 0
+				 ? (double)seq * m->cfg.velocity_period_ms * 1e-3
+				 : (double)t * 1e-9;
 	ms->received_ns = now_ns;
 	ms->p_Pa = pam_can_pressure_to_abs_Pa(&m->cfg, in.pressure_Pa);
 	ms->x_m = x;

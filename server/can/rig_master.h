@@ -55,6 +55,9 @@ struct pam_rig_measurement {
 	int64_t sample_sync_ns;   /* time of the SYNC this sample answers: the oldest
 				   * unanswered one of the last pdo_stale_syncs */
 	int64_t received_ns;      /* rx call that decoded it */
+	double sample_t_s;        /* its time on the base v is differentiated on: the
+				   * answered SYNC's number x velocity_period_ms, or
+				   * (velocity_period_ms = 0) the SYNC's send time [s] */
 	double p_Pa;              /* absolute bladder pressure */
 	double x_m;               /* muscle contraction */
 	double arm_m;             /* X_M = K x */
