@@ -448,9 +448,16 @@ void config_print(const struct server_config *c, FILE *out)
 	fprintf(out, "\n[dds]\ndomain = %u\n\n[log]\nrecord = %s\nverbosity = %d\n", c->domain,
 		c->record_path, c->verbosity);
 	const struct pam_params *p = &c->params;
-	fprintf(out, "\n[plant]\nmuscle = %s\nL0 = %g\nm = %g\nm_M = %g\nK = %g\nh = %g\nk1 = %g\n"
-		"p_S = %g\n", p->muscle.name, p->muscle.L0_m, p->manip.load_kg, p->manip.moving_kg,
-		p->manip.K, p->manip.h_N_s_per_m, p->manip.k1_N_s2_per_m2,
+	fprintf(out, "\n[plant]\n");
+	if (strcmp(p->muscle.name, "custom") != 0)
+		fprintf(out, "muscle = %s\n", p->muscle.name);
+	else /* no preset has this shape: print the shape (exactly: alpha0's bound is open) */
+		fprintf(out, "D0 = %.17g\nalpha0 = %.17g\nr = %.17g\nq = %.17g\nmax_contraction = %.17g\n",
+			p->muscle.D0_m, p->muscle.alpha0_rad / (M_PI / 180.0), p->muscle.r_m,
+			p->muscle.q_N_per_m, p->muscle.max_contraction);
+	fprintf(out, "L0 = %g\nm = %g\nm_M = %g\nK = %g\nh = %g\nk1 = %g\np_S = %g\n",
+		p->muscle.L0_m, p->manip.load_kg, p->manip.moving_kg, p->manip.K,
+		p->manip.h_N_s_per_m, p->manip.k1_N_s2_per_m2,
 		(p->pneu.p_supply_Pa - p->pneu.p_atm_Pa) / 1e6);
 	fprintf(out, "\n[safety]\nenabled = %s\n", c->safety_enabled ? "true" : "false");
 	if (c->mode == HIL_MODE_RIG) {
