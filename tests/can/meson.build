@@ -18,6 +18,13 @@ test('emu_faults',
     dependencies : [pamemu_faults_dep, cmocka_dep, m_dep]),
   suite : 'canframe', env : test_env)
 
+# pamhild's rig path (hil_core + safety on the socket-free master and a node
+# with a plant), with the node's answers punctual, late and in bursts
+test('rig_core',
+  executable('test_rig_core', 'test_rig_core.c',
+    dependencies : [pamcan_dep, hil_core_dep, cmocka_dep, m_dep]),
+  suite : 'canframe', env : test_env)
+
 # ---- suite "can": inside qemu on the real SocketCAN stack ----
 pamcan_testmaster = executable('pamcan-testmaster', 'pamcan_testmaster.c', can_alloc_count,
   dependencies : [pamcan_dep, pamplant_dep, m_dep])
@@ -35,6 +42,27 @@ if not get_option('can_qemu_tests').disabled()
     test(name, qemu_run,
       args : ['-t', '240', '-g', files(script), '-b', pamrig_emu, '-b', pamcan_testmaster],
       depends : [pamrig_emu, pamcan_testmaster],
+      suite : 'can', env : test_env, timeout : 300, is_parallel : false)
+  endforeach
+
+  # pamhild --mode rig in the guest with pamrig-emu and pamctl as the DDS
+  # controller (Cyclone pinned to the guest's lo); dynamic binaries bring
+  # their libraries (qemu-run.sh copies what ldd names)
+  rig_guest_files = [
+    '-f', meson.project_source_root() / 'tests' / 'cyclonedds-loopback.xml' + ':/etc/pamhil/cyclonedds-loopback.xml',
+    '-f', meson.current_source_dir() / 'guest' / 'rig_common.sh' + ':/etc/pamhil/rig_common.sh',
+    '-e', 'CYCLONEDDS_URI=file:///etc/pamhil/cyclonedds-loopback.xml',
+  ]
+  rig_guest_tests = {
+    'can_rig_lift_lower' : 'guest/rig_lift_lower.sh',
+    'can_rig_faults' : 'guest/rig_faults.sh',
+    'can_rig_candump' : 'guest/rig_candump.sh',
+  }
+  foreach name, script : rig_guest_tests
+    test(name, qemu_run,
+      args : ['-t', '240', '-g', files(script), '-b', pamrig_emu, '-b', pamhild,
+              '-b', pamctl_exe, '-b', pamsim_exe] + rig_guest_files,
+      depends : [pamrig_emu, pamhild, pamctl_exe, pamsim_exe],
       suite : 'can', env : test_env, timeout : 300, is_parallel : false)
   endforeach
 endif
