@@ -283,12 +283,14 @@ static void *comms_main(void *arg)
 			server_log(0, "DDS waitset: %s", dds_strretcode(n));
 			break;
 		}
+		/* the deadline status first: a miss left from before must not set
+		 * the flag again after a fresh command has cleared it */
+		check_valve_status(s);
 		drain(s, c->rd_valve, fn_valve);
 		drain(s, c->rd_operator, fn_operator);
 		drain(s, c->rd_disturbance, fn_disturbance);
 		drain(s, c->rd_server_cmd, fn_server_cmd);
 		drain(s, c->rd_step, fn_step);
-		check_valve_status(s);
 		if (c->n_pending > 0)
 			release_steps(s);
 	}

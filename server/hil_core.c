@@ -213,6 +213,7 @@ static void take_commands(struct hil_core *c, const struct hil_period_in *in,
 		}
 		c->have_command = true;
 		c->last_command_ns = in->now_ns;
+		c->stalled_since_command_ns = 0;
 		c->last_command_period = c->period;
 	}
 	if (in->op != NULL) {
@@ -221,13 +222,18 @@ static void take_commands(struct hil_core *c, const struct hil_period_in *in,
 	}
 }
 
+/* The watchdog judges the controller's silence, not the server's: time in
+ * which the server itself did not run (a late wake: a hypervisor stall of the
+ * whole machine freezes the controller too, and its next command is just
+ * behind) does not count. A dead controller's age still grows at wall-clock
+ * speed. */
 static double command_age_s(const struct hil_core *c, int64_t now_ns)
 {
 	if (!c->have_command)
 		return -1.0;
 	if (c->cfg.mode == HIL_MODE_LOCKSTEP) /* plant time: reproducible */
 		return (double)(c->period - c->last_command_period) * c->cfg.period_s;
-	return (double)(now_ns - c->last_command_ns) * 1e-9;
+	return (double)(now_ns - c->last_command_ns - c->stalled_since_command_ns) * 1e-9;
 }
 
 static void plant_reset(struct hil_core *c, struct hil_period_out *out)
@@ -252,12 +258,15 @@ static void plant_reset(struct hil_core *c, struct hil_period_out *out)
 		e->from = was;
 		e->to = PAM_SAFETY_NORMAL;
 		e->cause = cause;
+		e->p_Pa = c->plant_out.p_Pa; /* the rest state the reset produced */
+		e->load_estimate_kg = c->cmd.load_kg;
 	}
 }
 
 static void run_safety(struct hil_core *c, const struct hil_period_in *in,
 		       const struct measurement *m, struct hil_period_out *out)
 {
+	const double age = command_age_s(c, in->now_ns);
 	/* Rig: the monitors differentiate v over the samples' own times (the
 	 * base the CAN side differentiated x on), not over periods: answers
 	 * that come late and several in one period (a node that lags, then
@@ -276,8 +285,12 @@ static void run_safety(struct hil_core *c, const struct hil_period_in *in,
 		.muscle_force_N = pam_force(&c->params.muscle, m->x_m, m->p_Pa, c->params.pneu.p_atm_Pa),
 		.damper_force_N = c->plant_out.damper_force_N,
 		.operator_force_N = c->cmd.operator_force_N,
-		.command_age_s = command_age_s(c, in->now_ns),
-		.deadline_missed = in->deadline_missed && c->cfg.mode != HIL_MODE_LOCKSTEP,
+		.command_age_s = age,
+		/* DDS's deadline timer runs on wall-clock time too: after a stall of
+		 * the server it fires although the controller is alive; it counts
+		 * once half the timeout has passed by the stall-corrected age */
+		.deadline_missed = in->deadline_missed && c->cfg.mode != HIL_MODE_LOCKSTEP &&
+				   age > 0.5 * c->cfg.safety.watchdog_timeout_s,
 		.can_heartbeat_lost = in->rig.heartbeat_lost,
 		.can_bus_off = in->rig.bus_off,
 		.can_error_passive = in->rig.error_passive,
@@ -375,6 +388,8 @@ int hil_core_period(struct hil_core *c, const struct hil_period_in *in, struct h
 
 	if (in->plant_reset && c->cfg.mode != HIL_MODE_RIG)
 		plant_reset(c, out);
+	if (in->stall_ns > 0)
+		c->stalled_since_command_ns += in->stall_ns;
 	take_commands(c, in, out);
 	faults_take(c, in);
 

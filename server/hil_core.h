@@ -110,6 +110,8 @@ struct hil_sample {
 
 struct hil_period_in {
 	int64_t now_ns;                      /* CLOCK_MONOTONIC at the period start */
+	int64_t stall_ns;                    /* how late this period woke beyond one period
+					      * (the server itself was not running) */
 	const struct hil_valve_cmd *valve;   /* newest new command, or NULL */
 	const struct hil_operator_cmd *op;   /* or NULL */
 	const struct hil_fault *faults;      /* new faults this period */
@@ -146,6 +148,7 @@ struct hil_core {
 	uint64_t last_valve_seq, last_operator_seq;
 	bool have_command;
 	int64_t last_command_ns;
+	int64_t stalled_since_command_ns;    /* the server's own stalls since that command */
 	uint64_t last_command_period;
 	double meas_x_prev_m, meas_v_prev_m_s; /* rig: differentiation */
 	bool meas_have_prev;

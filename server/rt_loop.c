@@ -117,7 +117,8 @@ static void rig_rx(struct server *s, int64_t now_ns, struct hil_rig_inputs *r)
 			      st->c.rx_rejected_total + st->c.rx_unexpected, memory_order_relaxed);
 }
 
-static void run_period(struct server *s, int64_t now_ns, uint64_t valve_limit, uint64_t op_limit)
+static void run_period(struct server *s, int64_t now_ns, int64_t stall_ns, uint64_t valve_limit,
+		       uint64_t op_limit)
 {
 	static struct hil_fault faults[HIL_FAULT_QUEUE]; /* RT thread only */
 	static struct rt_msg msg;
@@ -129,6 +130,7 @@ static void run_period(struct server *s, int64_t now_ns, uint64_t valve_limit, u
 
 	memset(&in, 0, sizeof in);
 	in.now_ns = now_ns;
+	in.stall_ns = stall_ns;
 	if (take_valve(s, valve_limit, &vc))
 		in.valve = &vc;
 	if (take_operator(s, op_limit, &oc))
@@ -212,7 +214,7 @@ static void loop_timed(struct server *s)
 		while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, NULL) == EINTR)
 			;
 		int64_t wake = mono_ns();
-		run_period(s, wake, 0, 0);
+		run_period(s, wake, wake - next > period ? wake - next - period : 0, 0, 0);
 		int64_t end = mono_ns();
 		timing_hist_add(&st->wake, wake - next);
 		timing_hist_add(&st->compute, end - wake);
@@ -248,7 +250,7 @@ static void loop_lockstep(struct server *s)
 			int64_t t0 = mono_ns();
 			for (uint32_t i = 0; i < req.periods; i++) {
 				int64_t w = mono_ns();
-				run_period(s, w, req.valve_seq, req.operator_seq);
+				run_period(s, w, 0, req.valve_seq, req.operator_seq);
 				timing_hist_add(&st->compute, mono_ns() - w);
 				if (++done == s->cfg.warmup_periods)
 					mark_steady(s);
@@ -278,7 +280,7 @@ static void *rt_main(void *arg)
 	/* the last word: one more period with the safe valve state, so that
 	 * the actuators (rig) and the recording end in it */
 	hil_core_safe_stop(&s->core);
-	run_period(s, mono_ns(), 0, 0);
+	run_period(s, mono_ns(), 0, 0, 0);
 	sem_post(&s->out_sem);
 	atomic_store(&s->rt_done, true);
 	return NULL;

@@ -99,6 +99,13 @@ dds_entity_t pamhil_create_reader(dds_entity_t participant, const struct pamhil_
 	dds_qos_t *qos = pamhil_topic_qos(id, deadline);
 	if (qos == NULL)
 		return DDS_RETCODE_BAD_PARAMETER;
+	/* A reader's history is its own business (not matched against the
+	 * writer's): commands keep a few samples so that two written between
+	 * two takes both reach the server's validation and seq check instead
+	 * of the newer silently replacing the older (lockstep applies exactly
+	 * the commands a step names). */
+	if (id == PAMHIL_TOPIC_VALVE_COMMAND || id == PAMHIL_TOPIC_OPERATOR_INPUT)
+		dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, PAMHIL_COMMAND_READER_DEPTH);
 	dds_entity_t rd = dds_create_reader(participant, t->topic[id], qos, NULL);
 	dds_delete_qos(qos);
 	return rd;

@@ -32,6 +32,7 @@ enum pamhil_topic_id {
 
 /* Depths of the KEEP_LAST histories (docs/topics.md). */
 #define PAMHIL_SAFETY_EVENT_DEPTH 64
+#define PAMHIL_COMMAND_READER_DEPTH 64 /* ValveCommand / OperatorInput readers */
 
 struct pamhil_topics {
 	dds_entity_t topic[PAMHIL_TOPIC_COUNT];

@@ -113,18 +113,19 @@ for extra, label in (([], "safety layer on"), (["--set", "server.damper_always_o
 
 # 3. the controller killed mid-run
 rec = os.path.join(tmp, "watchdog.csv")
-srv = Server(["--rate", "1000", "--record", rec], domain)  # default watchdog
+# 0.3 s: on a loaded two-core machine a normal-priority DDS path can pause for
+# 100 ms now and then; the controller runs SCHED_FIFO for the same reason
+timeout_s = 0.3
+srv = Server(["--rate", "1000", "--record", rec, "--set", f"safety.watchdog_timeout_s={timeout_s}"], domain)
 check(srv.wait_ready(), "watchdog: pamhild started")
-timeout_s = 0.1
-ctl = subprocess.Popen([PID, "0.8", "--domain", str(domain), "--duration", "60"], stdout=subprocess.DEVNULL,
-                       stderr=subprocess.DEVNULL)
+PID_CMD = [PID, "0.8", "--domain", str(domain), "--duration", "60", "--priority", "20"]
+ctl = subprocess.Popen(PID_CMD, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 time.sleep(4.0)
 ctl.send_signal(signal.SIGKILL)
 ctl.wait()
 time.sleep(1.0)
 before = pamctl("status", "--json")
-ctl = subprocess.Popen([PID, "0.8", "--domain", str(domain), "--duration", "60"], stdout=subprocess.DEVNULL,
-                       stderr=subprocess.DEVNULL)
+ctl = subprocess.Popen(PID_CMD, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 time.sleep(2.0)
 during = pamctl("status", "--json")
 sf_blocked = pamctl("safety", "status", "--json")
@@ -136,6 +137,7 @@ ctl.wait()
 srv.stop()
 rows = read_csv(rec)
 trip = next(i for i, r in enumerate(rows) if r["safety_state"] == "1")
+check(float(rows[trip]["t_s"]) > 3.5, f"watchdog: no trip while the controller ran (first at {rows[trip]['t_s']} s)")
 last_cmd = max(i for i in range(trip) if rows[i]["last_valve_seq"] != rows[i - 1]["last_valve_seq"])
 age_ms = (float(rows[trip]["t_s"]) - float(rows[last_cmd]["t_s"])) * 1e3
 print(f"# watchdog: last command applied at t = {rows[last_cmd]['t_s']} s, trip at {rows[trip]['t_s']} s: "
