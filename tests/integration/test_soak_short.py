@@ -96,8 +96,10 @@ check(real_unexpected == 0, f"no unexpected safety trip ({s['unexpected_trips']}
 if s["unexpected_trips_after_stall"]:
     print("WARNING: the machine stalled long enough to trip the watchdog; see the trips above")
 causes = sorted(t["cause"] for t in s["trips"] if t["kind"].startswith("expected"))
-check("load_separation" in causes and "watchdog" in causes,
-      f"the expected trips came: separation and controller pause ({causes})")
+masked = sorted(m["cause"] for m in s["expectations_masked"])
+check(all(c in causes or c in masked for c in ("load_separation", "watchdog")),
+      f"the expected trips came: separation and controller pause ({causes}; masked by an earlier trip "
+      f"still in force: {masked})")
 check(not s["expectations_missed"], f"no expected trip missing ({s['expectations_missed']})")
 check(s["safety_trips_server"] == s["safety_trips_recording"],
       f"trips: server counter {s['safety_trips_server']} = recording {s['safety_trips_recording']}")

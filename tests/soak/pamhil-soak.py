@@ -466,6 +466,11 @@ class Netns:
         r = subprocess.run(["ip", "netns", "list"], capture_output=True, text=True)
         if r.returncode != 0:
             return "ip netns unavailable: " + r.stderr.strip()
+        probe = f"pamhil-probe-{os.getpid()}"  # listing may work where creating does not (a container)
+        r = subprocess.run(["ip", "netns", "add", probe], capture_output=True, text=True)
+        if r.returncode != 0:
+            return "cannot create a network namespace: " + r.stderr.strip()
+        subprocess.run(["ip", "netns", "del", probe], capture_output=True)
         return None
 
     @staticmethod
@@ -569,7 +574,6 @@ class Soak:
         self.netns = None
         self.threads = []
         self.final_stop_ns = None
-        self.reports = 0
         self.fifo = os.path.join(self.workdir, "recording.fifo")
         self.send_log = os.path.join(self.workdir, "commands.log")
         self.loss_schedule = parse_loss(a.loss) if a.loss else []
@@ -676,6 +680,8 @@ class Soak:
             self.expect.append([ev["cause"], ev["t_ns"], ev["until_ns"], True, "controller", False])
         elif kind == "end":
             c["end"] = ev
+        elif kind == "progress":
+            c["progress"] = ev
         elif kind in ("trip", "fault", "server_cmd", "recovered", "server_restart", "reset_gave_up", "start"):
             c["events"].append(ev)
 
@@ -763,6 +769,7 @@ class Soak:
         errlog = open(os.path.join(self.workdir, f"controller-{n}.err"), "w")
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=errlog, text=True, env=self.env_for("ctl"))
         c = {"index": n, "proc": proc, "start_ns": mono_ns(), "killed_ns": None, "end": None, "events": [],
+             "progress": None,
              "log": os.path.join(self.workdir, f"controller-{n}.jsonl")}
         self.controllers.append(c)
         t = threading.Thread(target=self.read_controller, args=(c,), daemon=True)
@@ -822,6 +829,8 @@ class Soak:
         h.min = float(mn.group(1)) if mn else None
         h.sum = sum(k * v for k, v in h.b.items())
         d = h.summary()
+        d.pop("over_100ms", None)
+        d["over_5ms"] = h.over  # cyclictest's histogram overflows (-h 5000)
         d.update({"mode": mode, "priority": prio, "cpu": self.a.rt_cpu,
                   "interval_us": int(round(self.period_ns / 1000)),
                   "over_period": sum(v for k, v in h.b.items() if k >= self.period_ns / 1000) + h.over})
@@ -976,13 +985,13 @@ class Soak:
 
     def finish(self):
         a = self.a
+        self.rss_end = self.sample_rss()  # the soak's end, before anything is torn down
         self.final_stop_ns = mono_ns()
         for c in self.controllers:
             self.stop_controller(c)
         time.sleep(max(0.3, 3 * a.watchdog))  # the last commands' window W, recorded
         self.cyclictest_stop_alongside()
-        rss_end = self.sample_rss()
-        self.rss_end = rss_end
+        self.rss_after_stop = self.sample_rss()
         srv = self.servers[-1]
         self.stop_server(srv)
         self.stop_event.set()
@@ -1059,7 +1068,8 @@ class Soak:
             out.append(d)
         return out
 
-    def classify_trips(self):
+    def classify_trips(self, attach=True):
+        """trips with their kind; attach: also list them in their segments (once, at the end)"""
         trips = []
         for w in self.expect:
             w[5] = False
@@ -1080,11 +1090,17 @@ class Soak:
             trips.append(dict(tr, t_s=round((t - self.t0) / 1e9, 3), kind=kind,
                               controller_stall_ms=round(ctl / 1e6, 1),
                               cleared_s=None if cl is None else round((cl - self.t0) / 1e9, 3)))
-            seg = self.ledger.segment_at(t)
+            seg = self.ledger.segment_at(t) if attach else None
             if seg is not None:
                 seg.trips.append({"t_s": round((t - self.t0) / 1e9, 3), "cause": tr["cause"], "kind": kind})
-        missed = [{"cause": w[0], "source": w[4], "from_s": round((w[1] - self.t0) / 1e9, 3)}
-                  for w in self.expect if w[3] and not w[5]]
+        # a window that opened while the plant was already tripped (by a stall,
+        # say) cannot see its trip: the safety layer adds the cause, no new trip
+        missed, masked = [], []
+        for w in self.expect:
+            if w[3] and not w[5]:
+                d = {"cause": w[0], "source": w[4], "from_s": round((w[1] - self.t0) / 1e9, 3)}
+                (masked if self.rec.tripped_within(w[1] - self.period_ns, w[1] + self.period_ns) else missed).append(d)
+        self.expectations_masked = masked
         return trips, missed
 
     def build_summary(self):
@@ -1122,6 +1138,8 @@ class Soak:
             end_all_overruns += c["derived_overruns"]
         self.end_lat_hist = end_lat
         ctl_end = [c["end"] for c in self.controllers if c["end"]]
+        # a killed controller has no end: its last progress (at most 1 s old) stands in
+        ctl_last = [c["end"] or c["progress"] for c in self.controllers if c["end"] or c["progress"]]
         rejected = [0] * len(REJECTS)
         for f in valid:
             for i, v in enumerate(f["rejected"]):
@@ -1169,8 +1187,8 @@ class Soak:
             "commands_sent_by_controllers": sum(e["commands_sent"] for e in ctl_end),
             "apply_latency_us": L.lat.summary(),
             "lost_examples": L.lost_examples,
-            "states_received": sum(e["states"] for e in ctl_end),
-            "states_lost": sum(e["states_lost"] for e in ctl_end),
+            "states_received": sum(e["states"] for e in ctl_last),
+            "states_lost": sum(e["states_lost"] for e in ctl_last),
             "states_dropped": sum(f["states_dropped"] for f in valid),
             "expected_trips": expected,
             "unexpected_trips": unexpected,
@@ -1180,6 +1198,7 @@ class Soak:
             "server_stalls": {"over_5ms": len(rec.stalls),
                               "max_ms": round(max((g for _, g in rec.stalls), default=0) / 1e6, 1)},
             "expectations_missed": missed,
+            "expectations_masked": self.expectations_masked,
             "safety_trips_server": sum(f["safety_trips"] for f in valid),
             "safety_trips_recording": len(trips),
             "trips": trips,
@@ -1187,6 +1206,7 @@ class Soak:
             "rss_first_kib": self.rss_first,
             "rss_start_kib": self.rss_start,
             "rss_end_kib": self.rss_end,
+            "rss_after_controller_stop_kib": self.rss_after_stop,
             "rss_max_kib": max((r for _, r, _ in self.rss_series), default=None),
             "rss_growth_kib": rss_growth,
             "rss_series": [[round(t, 1), r, i] for t, r, i in self.rss_series],
@@ -1265,12 +1285,19 @@ class Soak:
                              f"applied {L.n['stale_applied']}")
             if lat["samples"]:
                 lines.append(f"   send -> applied p50/p99/max {lat['p50']:.0f}/{lat['p99']:.0f}/{lat['max']:.0f} us")
-            ctl = [c["end"] for c in self.controllers if c["end"]]
+            ctl = [c["end"] or c["progress"] for c in self.controllers if c["end"] or c["progress"]]
             rss_now = self.rss_series[-1][1] if self.rss_series else None
-            lines.append(f"   trips seen in the recording {trips_known}"
-                         + (f"  expected {self.summary['expected_trips']}  unexpected {self.summary['unexpected_trips']}"
-                            if final else "")
+            if final:
+                n_exp, n_unexp = self.summary["expected_trips"], self.summary["unexpected_trips"]
+            else:
+                tl, _ = self.classify_trips(attach=False)
+                n_exp = sum(1 for x in tl if x["kind"].startswith("expected"))
+                n_unexp = sum(1 for x in tl if x["kind"] == "unexpected")
+            lines.append(f"   trips seen in the recording {trips_known}  expected {n_exp}  unexpected {n_unexp}"
                          + f"  |  RSS pamhild {rss_now} KiB (first {self.rss_first}, after warm-up {self.rss_start})")
+            if not final and ctl:
+                lines.append(f"   states received {sum(e['states'] for e in ctl)}  lost (seq gaps) "
+                             f"{sum(e['states_lost'] for e in ctl)}")
             if final:
                 s = self.summary
                 lines.append(f"   states received {s['states_received']}  lost (seq gaps) {s['states_lost']}  "
@@ -1294,8 +1321,6 @@ class Soak:
                                      f"{seg['commands_unobserved']} late {seg['commands_late']} lost "
                                      f"{seg['commands_lost']} reordered "
                                      f"{seg['commands_reordered']} trips {[t['cause'] + ' ' + t['kind'] for t in seg['trips']]}")
-            elif ctl:
-                pass
         log("\n".join(lines))
 
     def plot(self, outdir):
@@ -1311,6 +1336,22 @@ class Soak:
             f.write("# us pamhild_period_end_count cyclictest_count\n")
             for k in keys:
                 f.write(f"{k} {h.b.get(k, 0)} {ct.b.get(k, 0) if ct else 0}\n")
+        logdata = os.path.join(outdir, "latency-hist-log.dat")
+        with open(logdata, "w") as f:  # 16 bins a decade, counts per bin (the whole range, overflows too)
+            f.write("# bin_low_us bin_high_us pamhild_count cyclictest_count\n")
+            edges = [10 ** (i / 16) for i in range(0, 16 * 6)]
+            lo_counts = collections.Counter()
+            for src, hist in ((0, h), (1, ct)):
+                if hist is None:
+                    continue
+                for us, n in hist.b.items():
+                    lo_counts[(bisect.bisect_right(edges, max(us, 1)) - 1, src)] += n
+                if hist.over and hist.max:
+                    lo_counts[(bisect.bisect_right(edges, hist.max) - 1, src)] += hist.over
+            for i in range(len(edges) - 1):
+                a_, b_ = lo_counts[(i, 0)], lo_counts[(i, 1)]
+                if a_ or b_:
+                    f.write(f"{edges[i]:.2f} {edges[i + 1]:.2f} {a_} {b_}\n")
         rss = os.path.join(outdir, "rss.dat")
         with open(rss, "w") as f:
             f.write("# t_s rss_kib server\n")
@@ -1324,16 +1365,18 @@ class Soak:
         title = f"pamhil-soak {self.summary['duration_s']:.0f} s, {self.a.rate:g} Hz, stress {self.a.stress}"
         gp = f"""set terminal pngcairo size 1000,600 font ',10'
 set output '{outdir}/latency-hist.png'
-set title '{title}: latency histograms (1 us bins)'
-set logscale y
-set xlabel 'latency [us]'
-set ylabel 'periods / samples'
-set xrange [0:*]
+set title '{title}: latency histograms'
+set logscale xy
+set xlabel 'latency [us] (16 bins a decade)'
+set ylabel 'periods / samples per bin'
+plot '{logdata}' using (sqrt($1*$2)):($3>0?$3:1/0) with histeps lw 2 title 'pamhild wake + compute (recording)', \\
+     '{logdata}' using (sqrt($1*$2)):($4>0?$4:1/0) with histeps lw 2 title 'cyclictest ({self.cyclic["mode"] if self.cyclic else "none"})'
+set output '{outdir}/latency-hist-zoom.png'
+unset logscale x
+set xlabel 'latency [us] (1 us bins)'
+set xrange [0:200]
 plot '{data}' using 1:($2>0?$2:1/0) with impulses lw 2 title 'pamhild wake + compute (recording)', \\
      '{data}' using ($1+0.4):($3>0?$3:1/0) with impulses lw 2 title 'cyclictest ({self.cyclic["mode"] if self.cyclic else "none"})'
-set output '{outdir}/latency-hist-zoom.png'
-set xrange [0:200]
-replot
 set output '{outdir}/rss.png'
 unset logscale y
 set xrange [*:*]

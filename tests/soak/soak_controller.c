@@ -5,7 +5,7 @@
  * keep-alive copy when no state comes for --keepalive-ms), and reports:
  *   stdout        one JSON object per line: start, step, expect, fault,
  *                 server_cmd, trip, recovered, server_restart, status (every
- *                 ServerStatus), end (its counters);
+ *                 ServerStatus), progress (counters, every second), end;
  *   --send-log F  one line per command written: "SEQ T_SEND_NS FLAG"
  *                 (FLAG n normal, s deliberately stale), appended with one
  *                 write(2) each so a SIGKILL loses at most the line of the
@@ -449,9 +449,18 @@ static void print_end(const struct controller *c)
 	       p->recoveries);
 }
 
+/* the counters so far, once a second: a killed controller leaves its last */
+static void print_progress(const struct controller *c)
+{
+	printf("{\"ev\":\"progress\",\"t_ns\":%" PRId64 ",\"commands_sent\":%" PRIu64 ",\"states\":%" PRIu64
+	       ",\"states_lost\":%" PRIu64 ",\"server_restarts\":%" PRIu64 "}\n",
+	       pamhil_monotonic_ns(), c->commands_sent, c->states, c->states_lost, c->server_restarts);
+}
+
 static void run(struct controller *c)
 {
 	int64_t t0 = pamhil_monotonic_ns();
+	int64_t next_progress = t0 + DDS_SECS(1);
 	int64_t t_end = t0 + (int64_t)(c->o.duration_s * 1e9);
 	int64_t keepalive_ns = (int64_t)(c->o.keepalive_s * 1e9);
 	soak_program_init(&c->prog, &c->o.prog, mono_s());
@@ -468,6 +477,10 @@ static void run(struct controller *c)
 		take_states(c, &fresh);
 		take_statuses(c);
 		now = pamhil_monotonic_ns();
+		if (now >= next_progress) {
+			print_progress(c);
+			next_progress += DDS_SECS(1);
+		}
 		if (!fresh && now - c->last_send_ns < keepalive_ns)
 			continue;
 		struct soak_request rq;

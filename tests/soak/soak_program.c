@@ -88,6 +88,7 @@ static unsigned next_fault(struct soak_program *p)
 	for (unsigned i = 0; i < 3; i++) {
 		unsigned f = order[(p->next_fault + i) % 3];
 		if (p->cfg.faults & f) {
+			p->cycle_fault = (p->next_fault + i) % 3;
 			p->next_fault = (p->next_fault + i + 1) % 3;
 			return f;
 		}
@@ -107,6 +108,8 @@ static void build_cycle(struct soak_program *p, double now_s)
 	}
 	for (int i = 0; i < SOAK_SETPOINTS_PER_CYCLE; i++)
 		add_setpoint(p, soak_random_setpoint(&p->rng), c->setpoint_hold_s);
+	p->fault_first = p->n_steps;
+	p->fault_fired = false;
 	if (c->faults == 0 || now_s - p->last_fault_s < c->fault_every_s)
 		return;
 	switch (next_fault(p)) {
@@ -199,7 +202,15 @@ static void watch_safety(struct soak_program *p, double now_s, const pamhil_Plan
 			p->trip_cause = st->safety_cause;
 			p->rest_since_s = -1.0;
 			p->recover_t0_s = now_s;
-			advance(p); /* after recovery: the step after the one that tripped */
+			/* after recovery: the step after the one that tripped; but a fault
+			 * script is not resumed half way (its approach put the arm where the
+			 * fault's trip is expected at once): the cycle ends there */
+			if (p->cur >= p->fault_first) {
+				p->cur = p->n_steps;
+				if (!p->fault_fired)
+					p->next_fault = p->cycle_fault; /* it never went out: the same fault next time */
+			} else
+				advance(p);
 		}
 	}
 	if (!tripped && p->tripped_seen)
@@ -331,6 +342,7 @@ void soak_program_tick(struct soak_program *p, double now_s, const pamhil_PlantS
 			rq->fault_channel = s->channel;
 			p->faults_injected++;
 			p->last_fault_s = now_s;
+			p->fault_fired = true;
 			advance(p);
 			continue;
 		case SOAK_STEP_EXPECT:
@@ -342,6 +354,9 @@ void soak_program_tick(struct soak_program *p, double now_s, const pamhil_PlantS
 			continue;
 		case SOAK_STEP_PAUSE:
 			rq->send = false;
+			if (!p->fault_fired)
+				p->last_fault_s = now_s; /* the pause is this slot's fault */
+			p->fault_fired = true;
 			if (age >= s->dur_s)
 				advance(p);
 			return;

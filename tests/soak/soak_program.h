@@ -90,10 +90,12 @@ struct soak_program {
 	uint64_t rng;
 	struct soak_step steps[SOAK_MAX_STEPS];
 	unsigned n_steps, cur;
+	unsigned fault_first;      /* index of the cycle's first fault-script step (n_steps: none) */
 	double step_t0_s;
 	bool step_started;
 	unsigned cycles;
 	unsigned next_fault;       /* rotation index over the enabled faults */
+	unsigned cycle_fault;      /* the rotation index this cycle's fault script came from */
 	double last_fault_s;
 	struct pid pid;
 	double pid_last_t_sim_s;   /* plant time of the last PID update, < 0: none */
@@ -109,6 +111,7 @@ struct soak_program {
 	/* counts */
 	uint64_t trips_expected, trips_unexpected, expectations_missed, resets_sent;
 	uint64_t plant_resets, faults_injected, recoveries;
+	bool fault_fired;          /* this cycle's fault went out (Disturbance sent, pause begun) */
 };
 
 /* Random set point in [SOAK_SETPOINT_MIN_M, SOAK_SETPOINT_MAX_M] (xorshift64*). */

@@ -287,6 +287,36 @@ static void test_bias_then_clear_and_rotation(void **state)
 	assert_int_equal(s.p.trips_expected, s.trips);
 }
 
+static void test_trip_in_fault_approach_abandons_the_script(void **state)
+{
+	(void)state;
+	struct soak_program_config cfg;
+	soak_program_config_default(&cfg);
+	cfg.faults = SOAK_FAULT_SEPARATION;
+	cfg.fault_every_s = 0.0;
+	cfg.lift_lower = false;
+	cfg.setpoint_hold_s = 0.5;
+	static struct sim s;
+	sim_init(&s, &cfg);
+	sim_run(&s, 3.0); /* 2.5 s of set points, then 0.5 s into the 1.5 s approach */
+	assert_true(s.p.cur >= s.p.fault_first && s.p.cur < s.p.n_steps);
+	trip(&s, pamhil_CAUSE_WATCHDOG); /* a stall trips the watchdog there */
+	sim_run(&s, SOAK_REST_TIME_S + 0.01);
+	s.st.safety_state = pamhil_SAFETY_NORMAL;
+	s.st.safety_cause = pamhil_CAUSE_NONE;
+	sim_run(&s, 0.01);
+	assert_int_equal(s.p.recovery, SOAK_RUNNING);
+	/* the separation is not injected without its approach: the next cycle's set points come first */
+	assert_int_equal(s.faults[pamhil_FAULT_LOAD_SEPARATION], 0);
+	assert_int_equal(s.p.steps[s.p.cur].kind, SOAK_STEP_SETPOINT);
+	assert_true(s.p.cur < s.p.fault_first);
+	sim_run(&s, 2.0);
+	assert_int_equal(s.faults[pamhil_FAULT_LOAD_SEPARATION], 0);
+	sim_run(&s, 3.0); /* then the slot comes again, approach and all */
+	assert_int_equal(s.faults[pamhil_FAULT_LOAD_SEPARATION], 1);
+	assert_int_equal(s.expects[pamhil_CAUSE_LOAD_SEPARATION], 1);
+}
+
 static void test_server_restart_drops_recovery(void **state)
 {
 	(void)state;
@@ -318,6 +348,7 @@ int main(void)
 		cmocka_unit_test(test_pause_trips_watchdog_no_plant_reset),
 		cmocka_unit_test(test_unexpected_and_missed),
 		cmocka_unit_test(test_bias_then_clear_and_rotation),
+		cmocka_unit_test(test_trip_in_fault_approach_abandons_the_script),
 		cmocka_unit_test(test_server_restart_drops_recovery),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
