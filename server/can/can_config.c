@@ -88,8 +88,8 @@ static const struct key_def keys[] = {
 	{ "velocity_filter_ms", T_DOUBLE, OFF(velocity_filter_ms), 0, 1000, NULL, "ms",
 	  "time constant of the low pass on the differentiated position; 0: raw difference" },
 	{ "velocity_period_ms", T_DOUBLE, OFF(velocity_period_ms), 0, 100, NULL, "ms",
-	  "0: differentiate over the SYNC send times (a real rig); > 0: this much time per SYNC "
-	  "(pamrig-emu with a fixed --period-ms)" },
+	  "0: differentiate over the SYNC send times (a real rig); 0.01..100: this much time per "
+	  "SYNC (pamrig-emu with a fixed --period-ms)" },
 	{ "p_atm", T_DOUBLE, OFF(p_atm_Pa), 5.0e4, 1.2e5, NULL, "Pa",
 	  "atmospheric pressure for a gauge sensor (the plant's p_A)" },
 	{ "lever_K", T_DOUBLE, OFF(lever_K), 0.01, 100, NULL, "",
@@ -261,6 +261,12 @@ int pam_can_config_set(struct pam_can_config *cfg, const char *key, const char *
 	case T_DOUBLE:
 		if (parse_number(k, value, &v, msg, msglen))
 			return -1;
+		if (k->off == OFF(velocity_period_ms) && v > 0 && v < 0.01) {
+			/* dx / (seq steps x this) overflows to inf for a tiny period */
+			snprintf(msg, msglen, "[can] velocity_period_ms = %s: must be 0 (SYNC times) "
+				 "or 0.01..100 ms", value);
+			return -1;
+		}
 		*(double *)p = v;
 		return 0;
 	}
