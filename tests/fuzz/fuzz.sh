@@ -2,19 +2,19 @@
 # tests/fuzz/fuzz.sh - build and run pamhil's libFuzzer targets (docs/fuzzing.md).
 #
 #   fuzz.sh build [TARGET...]          compile with clang (-fsanitize=fuzzer,address,undefined)
-#   fuzz.sh run TARGET SECONDS [ARGS]  fuzz; ARGS go to libFuzzer (e.g. -jobs=2 -workers=2)
+#   fuzz.sh run TARGET SECONDS [ARGS]  fuzz; ARGS go to libFuzzer (-jobs=2: two at once)
 #   fuzz.sh smoke                      every target for PAMHIL_FUZZ_SMOKE_S (25) s; non-zero on
 #                                      a crash, leak, timeout or broken invariant; 77 without clang
 #   fuzz.sh replay TARGET FILE...      run inputs once (a crash, a corpus file)
 #   fuzz.sh minimize TARGET CRASH      shrink a crashing input (writes CRASH.min)
-#   fuzz.sh cmin TARGET                merge the working corpus into the seed corpus (minimal set)
+#   fuzz.sh cmin TARGET                seeds + working corpus -> a minimal set (to review)
 #   fuzz.sh dict                       rewrite fuzz_config.dict from pamhild --describe-config
 #
 # Meson cannot mix compilers in one build, so this script compiles each target
 # straight from the sources it tests (lists below) with clang. The IDL header
 # is generated here with idlc, so a clean clone needs nothing else. Output goes
 # to PAMHIL_FUZZ_OUT (default build-fuzz/tests/fuzz): binaries, the working
-# corpus (corpus/TARGET), crashes (artifacts/TARGET/crash-*), logs.
+# corpus (work/TARGET/corpus), crashes (work/TARGET/artifacts/crash-*), logs.
 set -uo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
@@ -176,8 +176,20 @@ cmd_run() {
 	shift 2
 	is_target "$t" || die "unknown target '$t' (${targets[*]})"
 	cmd_build "$t" || exit 1
+	# libFuzzer runs -jobs=N on N/2... of the cores (one worker on two): N jobs
+	# in parallel unless -workers says otherwise
+	local a jobs="" workers=""
+	for a in "$@"; do
+		case $a in
+		-jobs=*) jobs=${a#-jobs=} ;;
+		-workers=*) workers=$a ;;
+		esac
+	done
+	local extra=()
+	if [ -n "$jobs" ] && [ -z "$workers" ]; then extra=(-workers="$jobs"); fi
 	echo "fuzz.sh: $t for $secs s; corpus $out/work/$t/corpus, crashes $out/work/$t/artifacts/"
-	run_target "$t" "$secs" "$out/work/$t" "$@"
+	[ -n "$jobs" ] && echo "fuzz.sh: $jobs jobs, logs in $out/work/$t/fuzz-*.log"
+	run_target "$t" "$secs" "$out/work/$t" "${extra[@]}" "$@"
 }
 
 cmd_smoke() {

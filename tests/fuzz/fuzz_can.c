@@ -273,8 +273,9 @@ static void check_measurement(const struct pam_rig_master *m, const struct expec
 	FUZZ_CHECK(within(ms->x_m, e->x_lo, e->x_hi), "x %.17g m outside [%g, %g]", ms->x_m, e->x_lo,
 		   e->x_hi);
 	FUZZ_CHECK(ms->arm_m == c->lever_K * ms->x_m, "arm %g != K x", ms->arm_m);
-	FUZZ_CHECK(isfinite(ms->v_m_s) && isfinite(ms->arm_v_m_s), "velocity %g, arm %g", ms->v_m_s,
-		   ms->arm_v_m_s);
+	FUZZ_CHECK(isfinite(ms->v_m_s) && isfinite(ms->arm_v_m_s) && isfinite(ms->sample_t_s),
+		   "velocity %g, arm %g, sample time %g (velocity_period_ms %g)", ms->v_m_s,
+		   ms->arm_v_m_s, ms->sample_t_s, c->velocity_period_ms);
 	FUZZ_CHECK(ms->di_valid == (st->c.tpdo1 > 0), "di_valid %d after %llu TPDO1", ms->di_valid,
 		   (unsigned long long)st->c.tpdo1);
 }
@@ -542,6 +543,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	struct pam_rig_master *m;
 	char msg[256];
 	FUZZ_CHECK(pam_rig_master_create(&cfg, &m, msg, sizeof msg) == 0, "create: %s", msg);
+	if (trace)
+		pam_can_config_write(&cfg, stderr);
 	struct pam_co_map map;
 	pam_can_config_to_map(&cfg, &map);
 	struct expect e;
