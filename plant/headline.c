@@ -1,6 +1,7 @@
 /* headline.c - incremental headline figures of a trace (pam_headline.h) and
- * their JSON. pam_headline_sample() is RT-SAFE (no allocation, no I/O);
- * the JSON writers are not. */
+ * their JSON, for pamsim and pamctl; not on the server's real-time path.
+ * pam_headline_sample() allocates nothing and does no I/O, so a client may
+ * call it per sample; the JSON writers print. */
 #include <math.h>
 #include <string.h>
 
