@@ -25,6 +25,10 @@ test('rig_core',
     dependencies : [pamcan_dep, hil_core_dep, cmocka_dep, m_dep]),
   suite : 'canframe', env : test_env)
 
+# the CAN-path latency probe of bench_can_latency.sh (runs in the guest)
+pamcan_latency = executable('pamcan-latency', 'pamcan_latency.c',
+  dependencies : [pamcan_dep, pamhil_common_dep, thread_dep, m_dep])
+
 # ---- suite "can": inside qemu on the real SocketCAN stack ----
 pamcan_testmaster = executable('pamcan-testmaster', 'pamcan_testmaster.c', can_alloc_count,
   dependencies : [pamcan_dep, pamplant_dep, m_dep])
