@@ -96,6 +96,10 @@ int pam_params_set(struct pam_params *p, const char *name, const char *value,
 		   struct pam_error *err);
 /* Print the settable names, units, defaults and bounds. */
 void pam_params_describe(FILE *out);
+/* Every parameter as "name = value" lines (user units, exact) in an order
+ * that pam_params_set() reads back to the same params: a config [plant]
+ * section or pamsim --set arguments. */
+void pam_params_write(const struct pam_params *p, FILE *out);
 
 /* ---- static force (eq. 1 / 5 as read in docs/model.md) ---- */
 double pam_force(const struct pam_muscle *mu, double x_m, double p_abs_Pa,

@@ -277,6 +277,56 @@ int pam_params_set(struct pam_params *p, const char *name, const char *value,
 	return PAM_OK;
 }
 
+/* The shortest %g text that reads back to exactly v. */
+static void exact_text(double v, char *buf, size_t len)
+{
+	for (int digits = 6; digits <= 17; digits++) {
+		snprintf(buf, len, "%.*g", digits, v);
+		if (strtod(buf, NULL) == v)
+			return;
+	}
+}
+
+/* One entry as "name = value" in user units, exact so that the text reads
+ * back to the same double. */
+static void write_entry(const struct pam_params *p, const struct param_entry *e, FILE *out)
+{
+	char v[40];
+	switch (e->kind) {
+	case PK_DOUBLE:
+	case PK_PS_GAUGE:
+		exact_text(user_value(p, e), v, sizeof v);
+		fprintf(out, "%s = %s\n", e->name, v);
+		break;
+	case PK_INERTIA:
+		fprintf(out, "%s = %s\n", e->name, inertia_names[p->manip.inertia]);
+		break;
+	case PK_DAMPER_VEL:
+		fprintf(out, "%s = %s\n", e->name, damper_names[p->manip.damper_velocity]);
+		break;
+	case PK_MUSCLE:
+		break; /* written first, by pam_params_write */
+	}
+}
+
+void pam_params_write(const struct pam_params *p, FILE *out)
+{
+	const bool preset = strcmp(p->muscle.name, "custom") != 0;
+	/* the preset first (it sets the shape), p_A before p_S (p_S is gauge
+	 * relative to p_A), the shape keys only for a custom muscle */
+	if (preset)
+		fprintf(out, "muscle = %s\n", p->muscle.name);
+	for (size_t i = 0; i < TABLE_LEN; i++)
+		if (strcmp(table[i].name, "p_A") == 0)
+			write_entry(p, &table[i], out);
+	for (size_t i = 0; i < TABLE_LEN; i++) {
+		const struct param_entry *e = &table[i];
+		if (strcmp(e->name, "p_A") == 0 || (preset && e->muscle_shape))
+			continue;
+		write_entry(p, e, out);
+	}
+}
+
 void pam_params_describe(FILE *out)
 {
 	struct pam_params def;

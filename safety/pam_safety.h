@@ -212,6 +212,10 @@ int pam_safety_config_set(struct pam_safety_config *cfg, const char *key,
 /* The value of a key as pam_safety_config_set() would take it back. 0 or -1. */
 int pam_safety_config_get(const struct pam_safety_config *cfg, const char *key,
 			  char *buf, size_t buflen);
+/* The i-th settable key (0, 1, ...; NULL past the end), so a caller can
+ * write the whole configuration back with pam_safety_config_get(). The
+ * per-cause action keys are "actions." + pam_trip_cause_name(cause). */
+const char *pam_safety_config_key(unsigned i);
 /* Every key with its default at this rate, unit and bound, one per line,
  * into buf (no I/O here). Returns the length the whole text needs, like
  * snprintf (so a buffer of that + 1 holds it). */

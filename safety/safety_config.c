@@ -391,6 +391,15 @@ int pam_safety_config_get(const struct pam_safety_config *cfg, const char *key, 
 	return n < 0 ? -1 : 0;
 }
 
+const char *pam_safety_config_key(unsigned i)
+{
+	if (i < KEY_COUNT)
+		return keys[i].name;
+	if (i == KEY_COUNT)
+		return "safe_valve";
+	return NULL; /* the actions.<cause> keys: pam_trip_cause_name() */
+}
+
 /* Appends like snprintf into buf at *len, counting what it would need. */
 static void append_line(char *buf, size_t buflen, size_t *len, const char *key,
 			const char *value, const char *bound, const char *help)

@@ -121,6 +121,20 @@ int config_builder_add(struct config_builder *b, const char *section, const char
 	return 0;
 }
 
+int config_builder_add_set(struct config_builder *b, const char *arg, char *msg, size_t len)
+{
+	char sec[32], key[64];
+	const char *dot = strchr(arg, '.'), *eq = strchr(arg, '=');
+	if (dot == NULL || eq == NULL || dot > eq || (size_t)(dot - arg) >= sizeof sec ||
+	    (size_t)(eq - dot - 1) >= sizeof key || dot == arg || eq == dot + 1) {
+		snprintf(msg, len, "--set '%s': expected SECTION.KEY=VALUE (e.g. plant.m=20)", arg);
+		return -1;
+	}
+	snprintf(sec, sizeof sec, "%.*s", (int)(dot - arg), arg);
+	snprintf(key, sizeof key, "%.*s", (int)(eq - dot - 1), dot + 1);
+	return config_builder_add(b, sec, key, eq + 1, "--set", msg, len);
+}
+
 struct ini_ctx {
 	struct config_builder *b;
 	const char *path;
@@ -447,21 +461,18 @@ void config_print(const struct server_config *c, FILE *out)
 		c->require_rt ? "true" : "false", c->lock_memory ? "true" : "false", c->warmup_periods);
 	fprintf(out, "\n[dds]\ndomain = %u\n\n[log]\nrecord = %s\nverbosity = %d\n", c->domain,
 		c->record_path, c->verbosity);
-	const struct pam_params *p = &c->params;
 	fprintf(out, "\n[plant]\n");
-	if (strcmp(p->muscle.name, "custom") != 0)
-		fprintf(out, "muscle = %s\n", p->muscle.name);
-	else /* no preset has this shape: print the shape (exactly: alpha0's bound is open) */
-		fprintf(out, "D0 = %.17g\nalpha0 = %.17g\nr = %.17g\nq = %.17g\nmax_contraction = %.17g\n",
-			p->muscle.D0_m, p->muscle.alpha0_rad / (M_PI / 180.0), p->muscle.r_m,
-			p->muscle.q_N_per_m, p->muscle.max_contraction);
-	fprintf(out, "L0 = %g\nm = %g\nm_M = %g\nK = %g\nh = %g\nk1 = %g\np_S = %g\n",
-		p->muscle.L0_m, p->manip.load_kg, p->manip.moving_kg, p->manip.K,
-		p->manip.h_N_s_per_m, p->manip.k1_N_s2_per_m2,
-		(p->pneu.p_supply_Pa - p->pneu.p_atm_Pa) / 1e6);
+	pam_params_write(&c->params, out);
 	fprintf(out, "\n[safety]\nenabled = %s\n", c->safety_enabled ? "true" : "false");
-	if (c->mode == HIL_MODE_RIG) {
-		fprintf(out, "\n");
-		pam_can_config_write(&c->can, out);
+	char v[64], key[64];
+	for (unsigned i = 0; pam_safety_config_key(i) != NULL; i++)
+		if (pam_safety_config_get(&c->safety, pam_safety_config_key(i), v, sizeof v) == 0)
+			fprintf(out, "%s = %s\n", pam_safety_config_key(i), v);
+	for (int cause = PAM_CAUSE_NONE + 1; cause < PAM_CAUSE_COUNT; cause++) {
+		snprintf(key, sizeof key, "actions.%s", pam_trip_cause_name((enum pam_trip_cause)cause));
+		if (pam_safety_config_get(&c->safety, key, v, sizeof v) == 0)
+			fprintf(out, "%s = %s\n", key, v);
 	}
+	fprintf(out, "\n");
+	pam_can_config_write(&c->can, out);
 }

@@ -75,6 +75,8 @@ int config_builder_read_file(struct config_builder *b, const char *path, char *m
 /* Add one value from the command line (section.key=value or a named flag). */
 int config_builder_add(struct config_builder *b, const char *section, const char *key,
 		       const char *value, const char *origin, char *msg, size_t len);
+/* Add one --set argument, SECTION.KEY=VALUE. 0, or -1 with msg. */
+int config_builder_add_set(struct config_builder *b, const char *arg, char *msg, size_t len);
 /* Defaults, then every entry in order, then cross-checks. 0, or -1 with msg
  * and *cfg untouched. */
 int config_build(const struct config_builder *b, struct server_config *cfg, char *msg, size_t len);

@@ -68,20 +68,6 @@ static int add_flag(struct config_builder *b, const char *section, const char *k
 	return 0;
 }
 
-static int add_set(struct config_builder *b, const char *arg)
-{
-	char sec[32], key[64];
-	const char *dot = strchr(arg, '.'), *eq = strchr(arg, '=');
-	if (dot == NULL || eq == NULL || dot > eq || (size_t)(dot - arg) >= sizeof sec ||
-	    (size_t)(eq - dot - 1) >= sizeof key || dot == arg || eq == dot + 1) {
-		fprintf(stderr, "pamhild: --set '%s': expected SECTION.KEY=VALUE (e.g. plant.m=20)\n", arg);
-		return -1;
-	}
-	snprintf(sec, sizeof sec, "%.*s", (int)(dot - arg), arg);
-	snprintf(key, sizeof key, "%.*s", (int)(eq - dot - 1), dot + 1);
-	return add_flag(b, sec, key, eq + 1, "--set");
-}
-
 static int parse_args(int argc, char **argv, struct server_config *cfg, bool *print_config)
 {
 	static struct config_builder b; /* big: off the stack */
@@ -136,7 +122,11 @@ static int parse_args(int argc, char **argv, struct server_config *cfg, bool *pr
 		case 'R': rc = add_flag(&b, "log", "record", optarg, "--record"); break;
 		case 'n': rc = add_flag(&b, "can", "iface", optarg, "--can"); break;
 		case 'T': rc = add_flag(&b, "rt", "require_rt", "true", "--require-rt"); break;
-		case 's': rc = add_set(&b, optarg); break;
+		case 's':
+			rc = config_builder_add_set(&b, optarg, msg, sizeof msg);
+			if (rc != 0)
+				fprintf(stderr, "pamhild: %s\n", msg);
+			break;
 		case 'q': rc = add_flag(&b, "log", "verbosity", "0", "--quiet"); break;
 		case 'v': rc = add_flag(&b, "log", "verbosity", "2", "--verbose"); break;
 		case 'D': config_describe(stdout); exit(0);

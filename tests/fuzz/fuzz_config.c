@@ -133,17 +133,17 @@ static void check_build_error(const char *msg, const struct config_builder *b)
 	FUZZ_CHECK(0, "config_build error names no key: '%s'", msg);
 }
 
-/* pamhild.c's --set SECTION.KEY=VALUE split (static there; same rules). */
+/* pamhild's --set split: 1 if the argument is not SECTION.KEY=VALUE
+ * (pamhild prints usage, nothing added), else what adding it gives. */
 static int add_set(struct config_builder *b, const char *arg, char *msg)
 {
-	char sec[32], key[64];
 	const char *dot = strchr(arg, '.'), *eq = strchr(arg, '=');
-	if (dot == NULL || eq == NULL || dot > eq || (size_t)(dot - arg) >= sizeof sec ||
-	    (size_t)(eq - dot - 1) >= sizeof key || dot == arg || eq == dot + 1)
-		return 1; /* pamhild: usage error, nothing added */
-	snprintf(sec, sizeof sec, "%.*s", (int)(dot - arg), arg);
-	snprintf(key, sizeof key, "%.*s", (int)(eq - dot - 1), dot + 1);
-	return config_builder_add(b, sec, key, eq + 1, "--set", msg, MSG_CAP);
+	if (dot == NULL || eq == NULL || dot > eq || dot == arg || eq == dot + 1)
+		return 1;
+	unsigned before = b->n;
+	int rc = config_builder_add_set(b, arg, msg, MSG_CAP);
+	FUZZ_CHECK(rc == 0 || b->n == before, "a refused --set added an entry");
+	return rc;
 }
 
 /* pamhild.c's named flags: flag, section, key, fixed value (no-argument flags). */
