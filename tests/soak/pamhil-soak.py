@@ -162,6 +162,8 @@ class Recording:
         self.bad_rows = 0
 
     def header(self, line):
+        if self.cur is not None:  # the next server opened the FIFO before we saw the last one's EOF
+            self.end_incarnation()
         cols = line.strip().split(",")
         self.col = {c: i for i, c in enumerate(cols)}
         self.cur = {"index": len(self.incarnations), "rows": 0, "first_t": None, "last_t": None,
@@ -175,6 +177,9 @@ class Recording:
         if c is None:
             return
         f = line.split(",")
+        if len(f) != len(self.col) or not line.endswith("\n"):
+            self.bad_rows += 1  # a SIGKILLed server's last row, cut in the middle
+            return
         try:
             period = int(f[self.col["period"]])
             t = int(f[self.col["t_mono_ns"]])

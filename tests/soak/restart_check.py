@@ -37,11 +37,13 @@ def applied_transitions(workdir):
         prev = 0
         with open(path) as f:
             for row in csv.DictReader(f):
+                if None in row.values() or None in row:
+                    continue  # a SIGKILLed server's last row, cut in the middle
                 try:
                     seq = int(row["last_valve_seq"])
                     t = int(row["t_mono_ns"])
                 except (TypeError, ValueError):
-                    continue  # a SIGKILLed server's last, cut row
+                    continue
                 if seq != prev and seq != 0:
                     out.append((k, t, seq))
                 prev = seq
