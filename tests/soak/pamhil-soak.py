@@ -1417,18 +1417,26 @@ def parse_loss(text):
     return steps
 
 
+def duration(text):
+    """seconds from '60', '60s', '500ms', '10min', '4h' (argparse type)"""
+    m = re.fullmatch(r"\s*([\d.]+(?:e[+-]?\d+)?)\s*(ms|s|min|m|h|)\s*", text)
+    if not m:
+        raise argparse.ArgumentTypeError(f"'{text}': expected a duration like 60, 90s, 10min, 4h")
+    return float(m.group(1)) * {"ms": 1e-3, "s": 1.0, "": 1.0, "min": 60.0, "m": 60.0, "h": 3600.0}[m.group(2)]
+
+
 def parse_args(argv):
     ap = argparse.ArgumentParser(prog="pamhil-soak", description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog="Every figure is explained in docs/realtime.md.")
-    ap.add_argument("--duration", type=float, default=60.0, help="seconds of soak (default 60)")
+    ap.add_argument("--duration", type=duration, default=60.0, help="length of the soak: 60, 90s, 10min, 4h (default 60 s)")
     ap.add_argument("--rate", type=float, default=1000.0, help="pamhild rate_hz (default 1000)")
     ap.add_argument("--stress", type=int, default=0, help="stress-ng --cpu N beside the soak (default 0: none)")
     ap.add_argument("--json", help="write the JSON summary here")
     ap.add_argument("--plot", help="write gnuplot PNGs (latency histograms, RSS, apply latency) into this directory")
     ap.add_argument("--faults", default="separation,bias,pause",
                     help="fault slots between cycles: separation,bias,pause or none")
-    ap.add_argument("--fault-every", type=float, default=60.0, help="seconds between fault slots (default 60)")
+    ap.add_argument("--fault-every", type=duration, default=60.0, help="seconds between fault slots (default 60)")
     ap.add_argument("--pause", type=float, default=0.3, help="controller pause of the pause fault [s] (> --watchdog)")
     ap.add_argument("--setpoint-hold", type=float, default=2.0, help="seconds per random set point")
     ap.add_argument("--no-lift-lower", action="store_true", help="set points only, no FILL/EXHAUST in the cycle")
@@ -1443,7 +1451,7 @@ def parse_args(argv):
                     help="baseline: cyclictest on the RT core one priority below pamhild for the whole soak "
                          "after warm-up (default), or before the soak for --cyclictest-s at pamhild's priority")
     ap.add_argument("--cyclictest-s", type=float, default=20.0, help="seconds of cyclictest in 'before' mode")
-    ap.add_argument("--report-every", type=float, default=60.0, help="seconds between progress reports")
+    ap.add_argument("--report-every", type=duration, default=60.0, help="seconds between progress reports")
     ap.add_argument("--warmup", type=float, default=None,
                     help="seconds before RSS start and the post-warm-up figures (default min(10, duration/6))")
     ap.add_argument("--rt-cpu", type=int, default=1, help="pamhild's RT core (default 1)")
@@ -1452,9 +1460,9 @@ def parse_args(argv):
     ap.add_argument("--ctl-priority", type=int, default=0, help="controller SCHED_FIFO priority (0: normal)")
     ap.add_argument("--domain", type=int, default=60, help="DDS domain (default 60)")
     ap.add_argument("--rig-id", type=int, default=1)
-    ap.add_argument("--kill-controller-every", type=float, default=0.0,
+    ap.add_argument("--kill-controller-every", type=duration, default=0.0,
                     help="SIGKILL the controller every S seconds and start a new one")
-    ap.add_argument("--restart-server-every", type=float, default=0.0,
+    ap.add_argument("--restart-server-every", type=duration, default=0.0,
                     help="stop pamhild every S seconds and start a new one")
     ap.add_argument("--restart-server-signal", choices=["term", "kill", "alternate"], default="term",
                     help="how pamhild is stopped for a restart (alternate: SIGTERM, SIGKILL, ...)")
