@@ -182,6 +182,13 @@ static void measure_sim(const struct hil_core *c, struct measurement *m)
 static void measure_rig(struct hil_core *c, const struct hil_rig_inputs *rig, struct measurement *m)
 {
 	double dt = c->cfg.period_s;
+	if (!rig->valid && !c->meas_have_prev) {
+		/* no sensor sample yet: the twin's rest, and the sample says it is
+		 * not measured (else it would read 0 Pa absolute) */
+		measure_sim(c, m);
+		m->accel_valid = false;
+		return;
+	}
 	m->x_m = rig->x_m;
 	m->p_Pa = rig->p_Pa;
 	if (rig->v_valid)
@@ -364,7 +371,7 @@ static void fill_sample(const struct hil_core *c, const struct measurement *m, s
 	s->last_valve_seq = c->last_valve_seq;
 	s->last_operator_seq = c->last_operator_seq;
 	s->faults = c->faults.active;
-	s->measured = c->cfg.mode == HIL_MODE_RIG;
+	s->measured = c->cfg.mode == HIL_MODE_RIG && c->meas_have_prev;
 	s->residual_x_m = s->measured ? m->x_m - o->x_m : 0.0;
 	s->residual_p_Pa = s->measured ? m->p_Pa - o->p_Pa : 0.0;
 }

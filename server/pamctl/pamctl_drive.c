@@ -265,10 +265,13 @@ int pamctl_drive_disturb(struct pamctl_drive *d, pamhil_Disturbance *dist)
 	return wait_acks_streaming(d, PAMHIL_TOPIC_DISTURBANCE);
 }
 
-static bool at_rest(const pamhil_PlantState *st)
+/* The simulated plant rests exactly (x = 0 on the stop, p = p_A); a real
+ * rig's sensors read noise around it: 1 mm, 5 mm/s, 5 kPa. */
+static bool at_rest(const pamhil_PlantState *st, bool rig)
 {
-	return fabs(st->x_m) < 1e-9 && fabs(st->v_m_s) < 1e-9 &&
-	       fabs(st->pressure_MPa_gauge) < 1e-9;
+	const double x_tol = rig ? 1e-3 : 1e-9, v_tol = rig ? 5e-3 : 1e-9, p_tol = rig ? 5e-3 : 1e-9;
+	return fabs(st->x_m) < x_tol && fabs(st->v_m_s) < v_tol &&
+	       fabs(st->pressure_MPa_gauge) < p_tol;
 }
 
 /* The period index at which plant time last restarted: PlantState.seq
@@ -313,7 +316,7 @@ int pamctl_drive_reset_to_rest(struct pamctl_drive *d, pamhil_PlantState *rest)
 			return rc;
 		bool normal = st.safety_state == pamhil_SAFETY_NORMAL;
 		bool reset_seen = rig || reset_period(d, &st) >= (int64_t)before.seq;
-		if (normal && reset_seen && pamctl_drive_applied(d, &st) && at_rest(&st)) {
+		if (normal && reset_seen && pamctl_drive_applied(d, &st) && at_rest(&st, rig)) {
 			resting++;
 			*rest = st;
 			continue;

@@ -211,7 +211,7 @@ static void print_verbose(const struct scenario_run *r)
 	fprintf(stderr,
 		"pamctl: scenario on rig %u (%s, %.0f Hz): fill at %.6f s, %" PRIu64
 		" states, %" PRIu64 " missing, %" PRIu64 " commands, %" PRIu64 " steps",
-		r->d.s->opt.rig_id, r->d.lockstep ? "lockstep" : "sim", r->d.rate_hz, r->t_fill_s,
+		r->d.s->opt.rig_id, pamctl_mode_name(r->d.s->status.mode), r->d.rate_hz, r->t_fill_s,
 		r->samples, r->d.states_missing, r->d.commands_sent, r->d.steps);
 	if (!isnan(r->t_exhaust_s))
 		fprintf(stderr, ", exhaust applied at %.6f s (t = %.4f s)", r->t_exhaust_s,
@@ -232,7 +232,7 @@ static void print_lift_lower(const struct scenario_run *r, bool json)
 		return;
 	}
 	printf("lift-lower on pamhild rig %u (%s, %.0f Hz)\n", r->d.s->opt.rig_id,
-	       r->d.lockstep ? "lockstep" : "sim", r->d.rate_hz);
+	       pamctl_mode_name(r->d.s->status.mode), r->d.rate_hz);
 	printf("  max arm position   %.4f m\n", f.max_arm_position_m);
 	printf("  max arm velocity   %.4f m/s\n", f.max_arm_velocity_m_s);
 	printf("  lift time (2 %%)    %.4f s\n", f.lift_time_s);
@@ -272,7 +272,7 @@ static void print_separation(const struct scenario_run *r, const pamhil_SafetyEv
 		return;
 	}
 	printf("separation on pamhild rig %u (%s, %.0f Hz)\n", r->d.s->opt.rig_id,
-	       r->d.lockstep ? "lockstep" : "sim", r->d.rate_hz);
+	       pamctl_mode_name(r->d.s->status.mode), r->d.rate_hz);
 	printf("  peak arm velocity after separation  %.4f m/s\n",
 	       f.peak_arm_velocity_after_separation_m_s);
 	printf("  trip cause                          %s\n", cause);

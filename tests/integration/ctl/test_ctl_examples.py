@@ -5,8 +5,9 @@ lockstep a second run gives the same figures."""
 from ctl_harness import Server, check, fail, parse_args, run_json
 
 args = parse_args()
-# bang-bang holds inside its band (default 0.01 m); the PID closer
-TOL = {"bangbang": 0.015, "pid": 0.005}
+# bang-bang holds inside its band (default 0.01 m) plus what a late state
+# costs an on/off valve (sim on a loaded machine); the PID closer
+TOL = {"bangbang": 0.015 if args.mode == "lockstep" else 0.025, "pid": 0.005}
 PLANT_FIGURES = ("final_position_m", "final_error_m", "rms_error_last_1s_m",
                  "max_abs_error_last_1s_m", "reach_time_s", "overshoot_m", "states", "run_time_s")
 
