@@ -367,6 +367,7 @@ int comms_start(struct server *s)
 		rc = DDS_RETCODE_ERROR;
 		goto out_delete_participant;
 	}
+	server_comms_priority(s, s->comms_thread, "comms");
 	atomic_store(&s->comms_ready, true);
 	return 0;
 

@@ -42,6 +42,7 @@ static const struct key_desc keys[] = {
 	{"rt", "priority", K_INT, OFF(priority), 1, 99, NULL, "", "SCHED_FIFO priority of the RT thread"},
 	{"rt", "cpu", K_INT, OFF(cpu), -1, 1023, NULL, "", "core of the RT thread, -1: not pinned"},
 	{"rt", "comms_cpu", K_INT, OFF(comms_cpu), -1, 1023, NULL, "", "core of the DDS threads, -1: not pinned"},
+	{"rt", "comms_priority", K_INT, OFF(comms_priority), 0, 98, NULL, "", "SCHED_FIFO priority of the comms and publisher threads, 0: normal (below the RT thread's)"},
 	{"rt", "require_rt", K_BOOL, OFF(require_rt), 0, 1, NULL, "", "fail instead of running without SCHED_FIFO"},
 	{"rt", "lock_memory", K_BOOL, OFF(lock_memory), 0, 1, NULL, "", "mlockall(MCL_CURRENT|MCL_FUTURE)"},
 	{"rt", "warmup_periods", K_U32, OFF(warmup_periods), 1, 100000, NULL, "", "periods before the loop counts as steady (allocation probe)"},
@@ -378,6 +379,11 @@ int config_build(const struct config_builder *b, struct server_config *out, char
 		return -1;
 
 	long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+	if (c->comms_priority >= c->priority) {
+		snprintf(msg, len, "[rt] comms_priority = %d: must be below the RT thread's priority %d",
+			 c->comms_priority, c->priority);
+		return -1;
+	}
 	if (c->cpu >= ncpu || c->comms_cpu >= ncpu) {
 		snprintf(msg, len, "[rt] cpu = %d, comms_cpu = %d: this machine has cores 0..%ld",
 			 c->cpu, c->comms_cpu, ncpu - 1);
@@ -457,8 +463,9 @@ void config_print(const struct server_config *c, FILE *out)
 		c->command_max_age_s * 1000.0, c->operator_force_max_N,
 		c->damper_always_on ? "true" : "false");
 	fprintf(out, "\n[rt]\npriority = %d\ncpu = %d\ncomms_cpu = %d\nrequire_rt = %s\n"
-		"lock_memory = %s\nwarmup_periods = %u\n", c->priority, c->cpu, c->comms_cpu,
-		c->require_rt ? "true" : "false", c->lock_memory ? "true" : "false", c->warmup_periods);
+		"lock_memory = %s\nwarmup_periods = %u\ncomms_priority = %d\n", c->priority, c->cpu, c->comms_cpu,
+		c->require_rt ? "true" : "false", c->lock_memory ? "true" : "false", c->warmup_periods,
+		c->comms_priority);
 	fprintf(out, "\n[dds]\ndomain = %u\n\n[log]\nrecord = %s\nverbosity = %d\n", c->domain,
 		c->record_path, c->verbosity);
 	fprintf(out, "\n[plant]\n");

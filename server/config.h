@@ -47,6 +47,7 @@ struct server_config {
 	int priority;                 /* SCHED_FIFO 1..99 */
 	int cpu;                      /* RT thread core, -1: not pinned */
 	int comms_cpu;                /* comms and publisher threads, -1: not pinned */
+	int comms_priority;           /* their SCHED_FIFO priority, 0: SCHED_OTHER */
 	bool require_rt;
 	bool lock_memory;
 	uint32_t warmup_periods;

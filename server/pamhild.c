@@ -43,6 +43,17 @@ void server_log(int level, const char *fmt, ...)
 	fprintf(stderr, "pamhild: %s\n", line);
 }
 
+void server_comms_priority(struct server *s, pthread_t t, const char *name)
+{
+	if (s->cfg.comms_priority <= 0)
+		return;
+	struct sched_param sp = {.sched_priority = s->cfg.comms_priority};
+	int rc = pthread_setschedparam(t, SCHED_FIFO, &sp);
+	if (rc != 0)
+		server_log(0, "%s thread: no SCHED_FIFO %d (%s): normal priority", name,
+			   s->cfg.comms_priority, strerror(rc));
+}
+
 static void usage(FILE *out)
 {
 	fprintf(out,

@@ -219,7 +219,10 @@ static void *publisher_main(void *arg)
 
 int publisher_start(struct server *s)
 {
-	return pthread_create(&s->pub_thread, NULL, publisher_main, s) == 0 ? 0 : -1;
+	if (pthread_create(&s->pub_thread, NULL, publisher_main, s) != 0)
+		return -1;
+	server_comms_priority(s, s->pub_thread, "publisher");
+	return 0;
 }
 
 void publisher_join(struct server *s)

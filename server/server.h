@@ -119,6 +119,9 @@ struct server {
 };
 
 int64_t server_now_ns(void);
+/* [rt] comms_priority > 0: SCHED_FIFO for a comms-side thread (the DDS path
+ * of a loaded machine); one line if refused, the thread runs on. */
+void server_comms_priority(struct server *s, pthread_t t, const char *name);
 void server_log(int level, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 extern int server_verbosity;
 

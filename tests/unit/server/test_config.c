@@ -96,6 +96,8 @@ static void test_bad_values(void **state)
 	EXPECT_ERROR("[plant]\nm = nan\n", "[plant] ");
 	EXPECT_ERROR("[safety]\nno_such_key = 1\n", "[safety] ");
 	EXPECT_ERROR("[rt]\ncpu = 512\n", "cores 0..");
+	EXPECT_ERROR("[rt]\npriority = 50\ncomms_priority = 60\n", "must be below the RT thread's priority 50");
+	EXPECT_ERROR("[rt]\ncomms_priority = 99\n", "comms_priority = 99: must be an integer in [0, 98]");
 	EXPECT_ERROR("[server]\nmode = rig\n", "needs a CAN interface");
 	EXPECT_ERROR("this is not ini\n", "not an INI line");
 	EXPECT_ERROR("rate_hz = 100\n", "outside any [section]");
