@@ -13,22 +13,10 @@
 #include <gsl/gsl_vector.h>
 
 #include "pam_fit.h"
+#include "pam_model.h"
 
 #define ALPHA_MAX_RAD (54.7 * M_PI / 180.0)
 
-static int set_err(struct pam_error *err, int code, const char *fmt, ...)
-	__attribute__((format(printf, 3, 4)));
-static int set_err(struct pam_error *err, int code, const char *fmt, ...)
-{
-	if (err) {
-		va_list ap;
-		va_start(ap, fmt);
-		err->code = code;
-		vsnprintf(err->msg, sizeof err->msg, fmt, ap);
-		va_end(ap);
-	}
-	return code;
-}
 
 struct fit_data {
 	struct pam_muscle mu;
@@ -80,12 +68,12 @@ int pam_fit_force_map(const struct pam_muscle *start, double p_atm_Pa,
 	int info = 0;
 
 	if (n < np + 1)
-		return set_err(err, PAM_ERR_INPUT, "fit: %zu points: need at least %zu", n,
+		return pam_set_error(err, PAM_ERR_INPUT, "fit: %zu points: need at least %zu", n,
 			       np + 1);
 	for (size_t i = 0; i < n; i++) {
 		const double xmax = start->max_contraction * start->L0_m;
 		if (!(pts[i].x_m >= 0.0 && pts[i].x_m <= xmax))
-			return set_err(err, PAM_ERR_INPUT,
+			return pam_set_error(err, PAM_ERR_INPUT,
 				       "fit point %zu: contraction %g m outside [0, %g] m", i + 1,
 				       pts[i].x_m, xmax);
 	}
@@ -96,7 +84,7 @@ int pam_fit_force_map(const struct pam_muscle *start, double p_atm_Pa,
 		gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &fp, n, np);
 	gsl_vector *th = gsl_vector_alloc(np);
 	if (w == NULL || th == NULL) {
-		rc = set_err(err, PAM_ERR_NOMEM, "fit: out of memory");
+		rc = pam_set_error(err, PAM_ERR_NOMEM, "fit: out of memory");
 		goto out_free;
 	}
 	gsl_vector_set(th, 0, start->r_m * 1e3);
@@ -110,7 +98,7 @@ int pam_fit_force_map(const struct pam_muscle *start, double p_atm_Pa,
 	if (status == GSL_SUCCESS)
 		status = gsl_multifit_nlinear_driver(500, 1e-12, 1e-12, 0.0, NULL, NULL, &info, w);
 	if (status != GSL_SUCCESS) {
-		rc = set_err(err, PAM_ERR_SOLVER, "fit: Levenberg-Marquardt failed: %s",
+		rc = pam_set_error(err, PAM_ERR_SOLVER, "fit: Levenberg-Marquardt failed: %s",
 			     gsl_strerror(status));
 		goto out_free;
 	}

@@ -56,19 +56,6 @@ struct pam_plant {
 	char solver_msg[160];
 };
 
-static int set_err(struct pam_error *err, int code, const char *fmt, ...)
-	__attribute__((format(printf, 3, 4)));
-static int set_err(struct pam_error *err, int code, const char *fmt, ...)
-{
-	if (err) {
-		va_list ap;
-		va_start(ap, fmt);
-		err->code = code;
-		vsnprintf(err->msg, sizeof err->msg, fmt, ap);
-		va_end(ap);
-	}
-	return code;
-}
 
 void pam_integrator_cfg_default(struct pam_integrator_cfg *out)
 {
@@ -313,28 +300,28 @@ static int check_inputs(const struct pam_plant *pl, const struct pam_inputs *in,
 			double dt, struct pam_error *err)
 {
 	if (!(dt >= DT_MIN_S && dt <= DT_MAX_S))
-		return set_err(err, PAM_ERR_INPUT, "dt = %g s: must be in [%g, %g] s", dt,
+		return pam_set_error(err, PAM_ERR_INPUT, "dt = %g s: must be in [%g, %g] s", dt,
 			       DT_MIN_S, DT_MAX_S);
 	if ((unsigned)in->valve >= PAM_VALVE_MODE_COUNT)
-		return set_err(err, PAM_ERR_INPUT,
+		return pam_set_error(err, PAM_ERR_INPUT,
 			       "valve = %d: must be EXHAUST, HOLD, FILL or PROPORTIONAL (0..3)",
 			       (int)in->valve);
 	if (!(in->valve_u >= -1.0 && in->valve_u <= 1.0))
-		return set_err(err, PAM_ERR_INPUT, "valve_u = %g: must be in [-1, 1]",
+		return pam_set_error(err, PAM_ERR_INPUT, "valve_u = %g: must be in [-1, 1]",
 			       in->valve_u);
 	if (!(in->load_kg >= 0.0 && in->load_kg <= LOAD_MAX_KG))
-		return set_err(err, PAM_ERR_INPUT, "load_kg = %g kg: must be in [0, %g] kg",
+		return pam_set_error(err, PAM_ERR_INPUT, "load_kg = %g kg: must be in [0, %g] kg",
 			       in->load_kg, LOAD_MAX_KG);
 	if (!(in->load_kg + pl->model.p.manip.moving_kg > 0.0))
-		return set_err(err, PAM_ERR_INPUT,
+		return pam_set_error(err, PAM_ERR_INPUT,
 			       "load_kg = %g kg with m_M = %g kg: the moving mass must be > 0 kg",
 			       in->load_kg, pl->model.p.manip.moving_kg);
 	if (!(fabs(in->operator_force_N) <= Q_MAX_N))
-		return set_err(err, PAM_ERR_INPUT,
+		return pam_set_error(err, PAM_ERR_INPUT,
 			       "operator_force_N = %g N: must be in [-%g, %g] N",
 			       in->operator_force_N, Q_MAX_N, Q_MAX_N);
 	if (!(in->leak_area_m2 >= 0.0 && in->leak_area_m2 <= LEAK_MAX_M2))
-		return set_err(err, PAM_ERR_INPUT,
+		return pam_set_error(err, PAM_ERR_INPUT,
 			       "leak_area_m2 = %g m^2: must be in [0, %g] m^2",
 			       in->leak_area_m2, LEAK_MAX_M2);
 	return PAM_OK;
@@ -374,7 +361,7 @@ int pam_plant_step(struct pam_plant *pl, const struct pam_inputs *in, double dt_
 		   struct pam_error *err)
 {
 	if (pl == NULL || in == NULL)
-		return set_err(err, PAM_ERR_INPUT, "plant or inputs: NULL");
+		return pam_set_error(err, PAM_ERR_INPUT, "plant or inputs: NULL");
 	int rc = check_inputs(pl, in, dt_s, err);
 	if (rc != PAM_OK) {
 		pl->stats.rejected_inputs++;
@@ -451,7 +438,7 @@ out_restore:
 	pl->in = start_in;
 	pl->have_inputs = start_have;
 	pl->need_reset = true;
-	return set_err(err, PAM_ERR_SOLVER, "plant step at t = %.6f s failed (flag %d): %s",
+	return pam_set_error(err, PAM_ERR_SOLVER, "plant step at t = %.6f s failed (flag %d): %s",
 		       t0, flag, pl->solver_msg[0] ? pl->solver_msg : "solver error");
 }
 
@@ -460,22 +447,22 @@ out_restore:
 static int check_cfg(const struct pam_integrator_cfg *c, struct pam_error *err)
 {
 	if ((unsigned)c->kind > PAM_INTEG_CVODE_ADAMS)
-		return set_err(err, PAM_ERR_PARAM,
+		return pam_set_error(err, PAM_ERR_PARAM,
 			       "integrator kind = %d: must be 0..3 (erk-fixed, erk-adaptive, "
 			       "cvode-bdf, cvode-adams)",
 			       (int)c->kind);
 	if (!(c->h_max_s >= 1e-6 && c->h_max_s <= 0.1))
-		return set_err(err, PAM_ERR_PARAM, "h_max = %g s: must be in [1e-06, 0.1] s",
+		return pam_set_error(err, PAM_ERR_PARAM, "h_max = %g s: must be in [1e-06, 0.1] s",
 			       c->h_max_s);
 	if (!(c->rtol >= 1e-14 && c->rtol <= 1e-2))
-		return set_err(err, PAM_ERR_PARAM, "rtol = %g: must be in [1e-14, 0.01]",
+		return pam_set_error(err, PAM_ERR_PARAM, "rtol = %g: must be in [1e-14, 0.01]",
 			       c->rtol);
 	if ((unsigned)c->erk_table > PAM_ERK_CLASSIC_RK4)
-		return set_err(err, PAM_ERR_PARAM,
+		return pam_set_error(err, PAM_ERR_PARAM,
 			       "erk_table = %d: must be 0 (Dormand-Prince) or 1 (classic RK4)",
 			       (int)c->erk_table);
 	if (!(c->atol_scale > 0.0 && c->atol_scale <= 1e6))
-		return set_err(err, PAM_ERR_PARAM, "atol_scale = %g: must be in (0, 1e+06]",
+		return pam_set_error(err, PAM_ERR_PARAM, "atol_scale = %g: must be in (0, 1e+06]",
 			       c->atol_scale);
 	return PAM_OK;
 }
@@ -564,7 +551,7 @@ int pam_plant_create(const struct pam_params *params,
 	int rc;
 
 	if (out == NULL)
-		return set_err(err, PAM_ERR_PARAM, "out: NULL");
+		return pam_set_error(err, PAM_ERR_PARAM, "out: NULL");
 	*out = NULL;
 	rc = pam_params_validate(params, err);
 	if (rc != PAM_OK)
@@ -579,19 +566,19 @@ int pam_plant_create(const struct pam_params *params,
 
 	struct pam_plant *pl = calloc(1, sizeof *pl);
 	if (pl == NULL)
-		return set_err(err, PAM_ERR_NOMEM, "plant: out of memory");
+		return pam_set_error(err, PAM_ERR_NOMEM, "plant: out of memory");
 	pam_model_init(&pl->model, params);
 	pl->cfg = *cfg;
 	pam_inputs_default(params, &pl->in);
 
 	if (SUNContext_Create(NULL, &pl->ctx) != 0) {
-		rc = set_err(err, PAM_ERR_NOMEM, "SUNContext_Create failed");
+		rc = pam_set_error(err, PAM_ERR_NOMEM, "SUNContext_Create failed");
 		goto out_free_plant;
 	}
 	pl->y = N_VNew_Serial(3, pl->ctx);
 	pl->atol = N_VNew_Serial(3, pl->ctx);
 	if (pl->y == NULL || pl->atol == NULL) {
-		rc = set_err(err, PAM_ERR_NOMEM, "N_VNew_Serial failed");
+		rc = pam_set_error(err, PAM_ERR_NOMEM, "N_VNew_Serial failed");
 		goto out_free_solver;
 	}
 	/* Fused vector operations: without them every Runge-Kutta stage
@@ -599,7 +586,7 @@ int pam_plant_create(const struct pam_params *params,
 	 * costs several times the right-hand side. The solver clones y, so this
 	 * must come before ERKStepCreate / CVodeInit. */
 	if (N_VEnableFusedOps_Serial(pl->y, SUNTRUE) != 0) {
-		rc = set_err(err, PAM_ERR_SOLVER, "N_VEnableFusedOps_Serial failed");
+		rc = pam_set_error(err, PAM_ERR_SOLVER, "N_VEnableFusedOps_Serial failed");
 		goto out_free_solver;
 	}
 	/* absolute tolerances: rtol times a scale of each component */
@@ -616,7 +603,7 @@ int pam_plant_create(const struct pam_params *params,
 				 ? setup_cvode(pl)
 				 : setup_erk(pl);
 	if (flag < 0) {
-		rc = set_err(err, PAM_ERR_SOLVER, "SUNDIALS setup failed (flag %d): %s", flag,
+		rc = pam_set_error(err, PAM_ERR_SOLVER, "SUNDIALS setup failed (flag %d): %s", flag,
 			     pl->solver_msg);
 		goto out_free_solver;
 	}
@@ -673,7 +660,7 @@ int pam_plant_reset(struct pam_plant *pl, const struct pam_state *s,
 		    struct pam_error *err)
 {
 	if (pl == NULL)
-		return set_err(err, PAM_ERR_INPUT, "plant: NULL");
+		return pam_set_error(err, PAM_ERR_INPUT, "plant: NULL");
 	const double xmax = pl->model.x_max_m;
 	struct pam_state rest = {
 		.t_s = 0.0,
@@ -685,25 +672,25 @@ int pam_plant_reset(struct pam_plant *pl, const struct pam_state *s,
 	if (s == NULL)
 		s = &rest;
 	if (!isfinite(s->t_s))
-		return set_err(err, PAM_ERR_INPUT, "state t = %g s: must be finite", s->t_s);
+		return pam_set_error(err, PAM_ERR_INPUT, "state t = %g s: must be finite", s->t_s);
 	if (!(s->x_m >= 0.0 && s->x_m <= xmax))
-		return set_err(err, PAM_ERR_INPUT, "state x = %g m: must be in [0, %g] m",
+		return pam_set_error(err, PAM_ERR_INPUT, "state x = %g m: must be in [0, %g] m",
 			       s->x_m, xmax);
 	if (!(fabs(s->v_m_s) <= 1e3))
-		return set_err(err, PAM_ERR_INPUT, "state x' = %g m/s: must be in [-1000, 1000]",
+		return pam_set_error(err, PAM_ERR_INPUT, "state x' = %g m/s: must be in [-1000, 1000]",
 			       s->v_m_s);
 	if (!(s->p_Pa > 0.0 && s->p_Pa <= 10.0 * pl->model.p.pneu.p_supply_Pa))
-		return set_err(err, PAM_ERR_INPUT, "state p = %g Pa: must be in (0, %g] Pa",
+		return pam_set_error(err, PAM_ERR_INPUT, "state p = %g Pa: must be in (0, %g] Pa",
 			       s->p_Pa, 10.0 * pl->model.p.pneu.p_supply_Pa);
 	if ((unsigned)s->contact > PAM_CONTACT_UPPER)
-		return set_err(err, PAM_ERR_INPUT, "state contact = %d: must be 0..2",
+		return pam_set_error(err, PAM_ERR_INPUT, "state contact = %d: must be 0..2",
 			       (int)s->contact);
 	if (s->contact == PAM_CONTACT_LOWER && (s->x_m != 0.0 || s->v_m_s != 0.0))
-		return set_err(err, PAM_ERR_INPUT,
+		return pam_set_error(err, PAM_ERR_INPUT,
 			       "state contact = LOWER needs x = 0 and x' = 0 (x %g, x' %g)",
 			       s->x_m, s->v_m_s);
 	if (s->contact == PAM_CONTACT_UPPER && (s->x_m != xmax || s->v_m_s != 0.0))
-		return set_err(err, PAM_ERR_INPUT,
+		return pam_set_error(err, PAM_ERR_INPUT,
 			       "state contact = UPPER needs x = %g m and x' = 0 (x %g, x' %g)",
 			       xmax, s->x_m, s->v_m_s);
 	pl->state = *s;

@@ -20,6 +20,11 @@ struct pam_muscle_consts {
 };
 void pam_muscle_consts_init(const struct pam_muscle *mu, struct pam_muscle_consts *mc);
 
+/* Fill *err (if not NULL) with code and a printf message; returns code. The
+ * one way the library's modules report an error (params.c). */
+int pam_set_error(struct pam_error *err, int code, const char *fmt, ...)
+	__attribute__((format(printf, 3, 4)));
+
 /* Parameters plus everything derived from them that the RHS needs. */
 struct pam_model {
 	struct pam_params p;

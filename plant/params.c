@@ -11,6 +11,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "pam_model.h"
 #include "pam_plant.h"
 
 #define DEG (M_PI / 180.0)
@@ -103,10 +104,7 @@ static double user_value(const struct pam_params *p, const struct param_entry *e
 	return si / e->scale;
 }
 
-static int fail(struct pam_error *err, int code, const char *fmt, ...)
-	__attribute__((format(printf, 3, 4)));
-
-static int fail(struct pam_error *err, int code, const char *fmt, ...)
+int pam_set_error(struct pam_error *err, int code, const char *fmt, ...)
 {
 	if (err) {
 		va_list ap;
@@ -140,7 +138,7 @@ int pam_params_validate(const struct pam_params *p, struct pam_error *err)
 	char bounds[64];
 
 	if (p == NULL)
-		return fail(err, PAM_ERR_PARAM, "params: NULL");
+		return pam_set_error(err, PAM_ERR_PARAM, "params: NULL");
 	/* p_A first: the gauge value of p_S is relative to it */
 	for (size_t i = 0; i < TABLE_LEN; i++) {
 		const struct param_entry *e = &table[i];
@@ -152,25 +150,25 @@ int pam_params_validate(const struct pam_params *p, struct pam_error *err)
 		if (!in_bounds(e, v)) {
 			bound_text(e, bounds, sizeof bounds);
 			if (e->kind == PK_PS_GAUGE)
-				return fail(err, PAM_ERR_PARAM,
+				return pam_set_error(err, PAM_ERR_PARAM,
 					    "p_S = %g MPa gauge (%g MPa abs): must be in %s, "
 					    "i.e. above p_A = %g MPa abs",
 					    v, p->pneu.p_supply_Pa / MPA, bounds,
 					    p->pneu.p_atm_Pa / MPA);
-			return fail(err, PAM_ERR_PARAM, "%s = %g %s: must be in %s", e->name, v,
+			return pam_set_error(err, PAM_ERR_PARAM, "%s = %g %s: must be in %s", e->name, v,
 				    e->unit, bounds);
 		}
 	}
 	if (!(p->manip.load_kg + p->manip.moving_kg > 0.0))
-		return fail(err, PAM_ERR_PARAM,
+		return pam_set_error(err, PAM_ERR_PARAM,
 			    "m + m_M = %g kg: the moving mass must be > 0 kg",
 			    p->manip.load_kg + p->manip.moving_kg);
 	if ((unsigned)p->manip.inertia > PAM_INERTIA_LEVER)
-		return fail(err, PAM_ERR_PARAM,
+		return pam_set_error(err, PAM_ERR_PARAM,
 			    "inertia = %d: must be paper, printed or lever (0..2)",
 			    (int)p->manip.inertia);
 	if ((unsigned)p->manip.damper_velocity > PAM_DAMPER_ON_ARM)
-		return fail(err, PAM_ERR_PARAM,
+		return pam_set_error(err, PAM_ERR_PARAM,
 			    "damper_velocity = %d: must be muscle or arm (0..1)",
 			    (int)p->manip.damper_velocity);
 	return PAM_OK;
@@ -194,7 +192,7 @@ static int parse_number(const char *name, const char *text, double *out,
 	errno = 0;
 	const double v = strtod(text, &end);
 	if (end == text || *end != '\0' || errno == ERANGE)
-		return fail(err, PAM_ERR_PARAM, "%s = '%s': not a number", name, text);
+		return pam_set_error(err, PAM_ERR_PARAM, "%s = '%s': not a number", name, text);
 	*out = v;
 	return PAM_OK;
 }
@@ -209,9 +207,9 @@ static int parse_choice(const char *name, const char *text, const char *const *n
 		}
 	}
 	if (count == 3)
-		return fail(err, PAM_ERR_PARAM, "%s = '%s': must be one of %s, %s, %s", name,
+		return pam_set_error(err, PAM_ERR_PARAM, "%s = '%s': must be one of %s, %s, %s", name,
 			    text, names[0], names[1], names[2]);
-	return fail(err, PAM_ERR_PARAM, "%s = '%s': must be one of %s, %s", name, text,
+	return pam_set_error(err, PAM_ERR_PARAM, "%s = '%s': must be one of %s, %s", name, text,
 		    names[0], names[1]);
 }
 
@@ -219,10 +217,10 @@ int pam_params_set(struct pam_params *p, const char *name, const char *value,
 		   struct pam_error *err)
 {
 	if (p == NULL || name == NULL || value == NULL)
-		return fail(err, PAM_ERR_PARAM, "parameter: NULL name or value");
+		return pam_set_error(err, PAM_ERR_PARAM, "parameter: NULL name or value");
 	const struct param_entry *e = find_entry(name);
 	if (e == NULL)
-		return fail(err, PAM_ERR_NOTFOUND,
+		return pam_set_error(err, PAM_ERR_NOTFOUND,
 			    "unknown parameter '%s' (pamsim params lists them)", name);
 
 	struct pam_params tmp = *p;
@@ -239,7 +237,7 @@ int pam_params_set(struct pam_params *p, const char *name, const char *value,
 		if (!in_bounds(e, v)) {
 			char bounds[64];
 			bound_text(e, bounds, sizeof bounds);
-			return fail(err, PAM_ERR_PARAM, "%s = %g %s: must be in %s", e->name, v,
+			return pam_set_error(err, PAM_ERR_PARAM, "%s = %g %s: must be in %s", e->name, v,
 				    e->unit, bounds);
 		}
 		if (e->kind == PK_PS_GAUGE)

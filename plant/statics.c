@@ -12,19 +12,6 @@
 #include "pam_model.h"
 #include "pam_statics.h"
 
-static int set_err(struct pam_error *err, int code, const char *fmt, ...)
-	__attribute__((format(printf, 3, 4)));
-static int set_err(struct pam_error *err, int code, const char *fmt, ...)
-{
-	if (err) {
-		va_list ap;
-		va_start(ap, fmt);
-		err->code = code;
-		vsnprintf(err->msg, sizeof err->msg, fmt, ap);
-		va_end(ap);
-	}
-	return code;
-}
 
 struct force_eq {
 	const struct pam_muscle *mu;
@@ -48,7 +35,7 @@ static int brent(struct force_eq *fe, double lo, double hi, double *root,
 	int status;
 
 	if (s == NULL)
-		return set_err(err, PAM_ERR_NOMEM, "gsl_root_fsolver_alloc failed");
+		return pam_set_error(err, PAM_ERR_NOMEM, "gsl_root_fsolver_alloc failed");
 	status = gsl_root_fsolver_set(s, &F, lo, hi);
 	for (int iter = 0; status == GSL_SUCCESS && iter < 200; iter++) {
 		status = gsl_root_fsolver_iterate(s);
@@ -64,7 +51,7 @@ static int brent(struct force_eq *fe, double lo, double hi, double *root,
 	*root = gsl_root_fsolver_root(s);
 	gsl_root_fsolver_free(s);
 	if (status != GSL_SUCCESS)
-		return set_err(err, PAM_ERR_SOLVER, "Brent root failed: %s", gsl_strerror(status));
+		return pam_set_error(err, PAM_ERR_SOLVER, "Brent root failed: %s", gsl_strerror(status));
 	return PAM_OK;
 }
 
@@ -118,7 +105,7 @@ int pam_operator_range(const struct pam_muscle *mu, double p_atm_Pa, double p_ab
 	int rc;
 
 	if (!(x0_m >= 0.0 && x0_m <= xmax))
-		return set_err(err, PAM_ERR_PARAM, "x0 = %g m: must be in [0, %g] m", x0_m, xmax);
+		return pam_set_error(err, PAM_ERR_PARAM, "x0 = %g m: must be in [0, %g] m", x0_m, xmax);
 	/* Q(dx) = +Q_max  <=>  T(x0 + dx) = load - Q_max, dx in [0, xmax - x0] */
 	fe.target_N = load_N - Q_max_N;
 	out->hi_at_stop = force_residual(xmax - x0_m, &fe) >= 0.0;
@@ -166,7 +153,7 @@ int pam_opforce_case_eval(const struct pam_opforce_case *c, const struct pam_par
 		out->p_abs_Pa = pam_holding_pressure(&mu, pA, c->x0_m, c->load_kg * g);
 	}
 	if (!(out->load_kg > 0.0 && out->p_abs_Pa > pA))
-		return set_err(err, PAM_ERR_PARAM,
+		return pam_set_error(err, PAM_ERR_PARAM,
 			       "%s %s: no positive load / pressure holds x0 = %g m "
 			       "(load %g kg, p %g MPa abs)",
 			       c->figure, c->label, c->x0_m, out->load_kg, out->p_abs_Pa / 1e6);

@@ -30,7 +30,7 @@ static void count_reject(struct server *s, const struct validate_result *r)
 	uint64_t n = atomic_fetch_add(&s->rejected[r->cause], 1) + 1;
 	/* the first few of each cause, then every 1000th: a flood must not drown the log */
 	if (n <= 10 || n % 1000 == 0)
-		server_log(1, "rejected (%s, %llu so far): %s", validate_reject_name(r->cause),
+		server_log(1, "rejected (%s, %llu so far): %s", pamhil_reject_name(r->cause),
 			   (unsigned long long)n, r->msg);
 	c->reject_logged[r->cause] = n;
 }

@@ -13,10 +13,10 @@ subdir('can')
 # pieces of pamhild that unit tests and fuzz targets link on their own
 pamhild_parts_lib = static_library('pamhild_parts',
   'spsc_ring.c', 'timing_hist.c', 'validate.c', 'config.c', 'recorder.c',
-  dependencies : [hil_core_dep, pamhil_idl_dep, inih_dep, pamcan_dep])
+  dependencies : [hil_core_dep, pamhil_common_dep, inih_dep, pamcan_dep])
 pamhild_parts_dep = declare_dependency(link_with : pamhild_parts_lib,
   include_directories : include_directories('.'),
-  dependencies : [hil_core_dep, pamhil_idl_dep, inih_dep, pamcan_dep])
+  dependencies : [hil_core_dep, pamhil_common_dep, inih_dep, pamcan_dep])
 
 pamhild = executable('pamhild',
   'pamhild.c', 'rt_loop.c', 'comms.c', 'publisher.c',

@@ -9,28 +9,6 @@
 
 #include "validate.h"
 
-static const char *const reject_names[pamhil_REJECT_COUNT] = {
-	[pamhil_REJECT_NOT_FINITE] = "not_finite",
-	[pamhil_REJECT_MODE_RANGE] = "mode_range",
-	[pamhil_REJECT_U_RANGE] = "u_range",
-	[pamhil_REJECT_FORCE_RANGE] = "force_range",
-	[pamhil_REJECT_UNKNOWN_RIG] = "unknown_rig",
-	[pamhil_REJECT_STALE] = "stale",
-	[pamhil_REJECT_OUT_OF_ORDER] = "out_of_order",
-	[pamhil_REJECT_BLOCKED] = "blocked",
-	[pamhil_REJECT_FAULT_RANGE] = "fault_range",
-	[pamhil_REJECT_MAILBOX_FULL] = "mailbox_full",
-	[pamhil_REJECT_LOCKSTEP] = "lockstep",
-	[pamhil_REJECT_CAN_FRAME] = "can_frame",
-};
-
-const char *validate_reject_name(int cause)
-{
-	if (cause < 0 || cause >= pamhil_REJECT_COUNT)
-		return "unknown";
-	return reject_names[cause];
-}
-
 void validate_limits_default(struct validate_limits *l)
 {
 	l->rig_id = 1;

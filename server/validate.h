@@ -32,7 +32,6 @@ struct validate_result {
 };
 
 void validate_limits_default(struct validate_limits *l);
-const char *validate_reject_name(int cause); /* "not_finite", "u_range", ... */
 
 bool validate_valve_command(const pamhil_ValveCommand *s, const struct validate_limits *l,
 			    struct validate_result *r);

@@ -54,6 +54,10 @@ dds_entity_t pamhil_create_reader(dds_entity_t participant, const struct pamhil_
 dds_entity_t pamhil_create_writer(dds_entity_t participant, const struct pamhil_topics *t,
 				  enum pamhil_topic_id id, dds_duration_t deadline);
 
+/* The name of a REJECT_* cause ("not_finite", "u_range", ...): the keys of
+ * ServerStatus.rejected[] in pamhild's log and pamctl's JSON; "unknown" else. */
+const char *pamhil_reject_name(int cause);
+
 /* Current CLOCK_MONOTONIC in ns (the clock of source_time_ns fields). */
 int64_t pamhil_monotonic_ns(void);
 

@@ -7,6 +7,7 @@
 
 #include "pamctl_drive.h"
 #include "pamctl_names.h"
+#include "pamhil_topics.h"
 
 #define STREAM_PERIOD_NS ((int64_t)(1e9 / PAMCTL_STREAM_HZ))
 /* Settling of a plant reset: this many HOLD periods at rest in a row, after
@@ -182,7 +183,7 @@ static int next_lockstep(struct pamctl_drive *d, pamhil_PlantState *out)
 				if (reply.status < 0) {
 					fprintf(stderr, "pamctl: pamhild rejected step request %llu (%s)\n",
 						(unsigned long long)req.seq,
-						pamctl_reject_name(-reply.status - 1));
+						pamhil_reject_name(-reply.status - 1));
 					return PAMCTL_EXIT_NO_SERVER;
 				}
 				/* the state is published with the reply; it travels best

@@ -7,6 +7,7 @@
 
 #include "pamctl_json.h"
 #include "pamctl_names.h"
+#include "pamhil_topics.h"
 
 static void json_key(struct pamctl_json *j, const char *key)
 {
@@ -127,7 +128,7 @@ void pamctl_status_json(FILE *f, const pamhil_ServerStatus *st)
 	uint64_t total = 0;
 	pamctl_json_object(&j, "rejected");
 	for (int32_t i = 0; i < pamhil_REJECT_COUNT; i++) {
-		pamctl_json_u64(&j, pamctl_reject_name(i), st->rejected[i]);
+		pamctl_json_u64(&j, pamhil_reject_name(i), st->rejected[i]);
 		total += st->rejected[i];
 	}
 	pamctl_json_close(&j);
@@ -164,7 +165,7 @@ void pamctl_status_text(FILE *f, const pamhil_ServerStatus *st)
 	for (int32_t i = 0; i < pamhil_REJECT_COUNT; i++) {
 		total += st->rejected[i];
 		if (st->rejected[i] != 0)
-			fprintf(f, " %s %" PRIu64, pamctl_reject_name(i), st->rejected[i]);
+			fprintf(f, " %s %" PRIu64, pamhil_reject_name(i), st->rejected[i]);
 	}
 	fprintf(f, "%s\n", total == 0 ? " none" : "");
 	fprintf(f, "safety        %s", pamctl_safety_state_name(st->safety_state));

@@ -34,20 +34,6 @@ static const char *const valve_names[] = {
 	[pamhil_VALVE_PROPORTIONAL] = "proportional",
 };
 
-static const char *const reject_names[pamhil_REJECT_COUNT] = {
-	[pamhil_REJECT_NOT_FINITE] = "not_finite",
-	[pamhil_REJECT_MODE_RANGE] = "mode_range",
-	[pamhil_REJECT_U_RANGE] = "u_range",
-	[pamhil_REJECT_FORCE_RANGE] = "force_range",
-	[pamhil_REJECT_UNKNOWN_RIG] = "unknown_rig",
-	[pamhil_REJECT_STALE] = "stale",
-	[pamhil_REJECT_OUT_OF_ORDER] = "out_of_order",
-	[pamhil_REJECT_BLOCKED] = "blocked",
-	[pamhil_REJECT_FAULT_RANGE] = "fault_range",
-	[pamhil_REJECT_MAILBOX_FULL] = "mailbox_full",
-	[pamhil_REJECT_LOCKSTEP] = "lockstep",
-	[pamhil_REJECT_CAN_FRAME] = "can_frame",
-};
 
 static const char *const fault_names[pamhil_FAULT_KIND_COUNT] = {
 	[pamhil_FAULT_LOAD_SEPARATION] = "load_separation",
@@ -106,10 +92,6 @@ int32_t pamctl_valve_from_name(const char *name)
 	return -1;
 }
 
-const char *pamctl_reject_name(int32_t cause)
-{
-	return lookup(reject_names, COUNT_OF(reject_names), cause);
-}
 
 const char *pamctl_fault_name(int32_t kind)
 {

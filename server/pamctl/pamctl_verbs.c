@@ -17,6 +17,7 @@
 #include "pamctl_args.h"
 #include "pamctl_json.h"
 #include "pamctl_names.h"
+#include "pamhil_topics.h"
 #include "pamctl_verbs.h"
 
 /* pamhild's default input bounds (server/validate.c validate_limits_default) */
@@ -828,7 +829,7 @@ int pamctl_verb_step(const struct pamctl_opts *opt, int argc, char **argv)
 	}
 	if (reply.status < 0) {
 		fprintf(stderr, "pamctl: step: pamhild rejected the request (%s)\n",
-			pamctl_reject_name(-reply.status - 1));
+			pamhil_reject_name(-reply.status - 1));
 		rc = PAMCTL_EXIT_NO_SERVER;
 		goto out_close;
 	}

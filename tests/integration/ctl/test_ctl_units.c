@@ -17,6 +17,7 @@
 #include "pamctl_args.h"
 #include "pamctl_json.h"
 #include "pamctl_names.h"
+#include "pamhil_topics.h"
 #include "validate.h"
 
 static void test_parse_double_bounds(void **state)
@@ -123,8 +124,8 @@ static void test_names_match_libraries(void **state)
 	assert_string_equal(pamctl_safety_state_name(pamhil_SAFETY_TRIPPED), "tripped");
 	assert_string_equal(pamctl_safety_state_name(7), "unknown");
 	for (int r = 0; r < pamhil_REJECT_COUNT; r++)
-		assert_string_equal(pamctl_reject_name(r), validate_reject_name(r));
-	assert_string_equal(pamctl_reject_name(pamhil_REJECT_COUNT), "unknown");
+		assert_string_not_equal(pamhil_reject_name(r), "unknown");
+	assert_string_equal(pamhil_reject_name(pamhil_REJECT_COUNT), "unknown");
 	assert_string_equal(pamctl_mode_name(pamhil_MODE_LOCKSTEP), "lockstep");
 	assert_string_equal(pamctl_mode_name(99), "unknown");
 	assert_int_equal(pamctl_valve_from_name("fill"), pamhil_VALVE_FILL);

@@ -10,6 +10,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "pamhil_topics.h"
 #include "validate.h"
 
 static struct validate_limits lim;
@@ -116,9 +117,9 @@ static void test_reject_names(void **state)
 {
 	(void)state;
 	for (int i = 0; i < pamhil_REJECT_COUNT; i++)
-		assert_string_not_equal(validate_reject_name(i), "unknown");
-	assert_string_equal(validate_reject_name(pamhil_REJECT_U_RANGE), "u_range");
-	assert_string_equal(validate_reject_name(99), "unknown");
+		assert_string_not_equal(pamhil_reject_name(i), "unknown");
+	assert_string_equal(pamhil_reject_name(pamhil_REJECT_U_RANGE), "u_range");
+	assert_string_equal(pamhil_reject_name(99), "unknown");
 }
 
 static void test_seq_tracker(void **state)
