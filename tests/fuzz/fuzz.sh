@@ -36,7 +36,7 @@ src_fuzz_config=(tests/fuzz/fuzz_config.c server/config.c server/hil_core.c
 libs_fuzz_config="inih gsl"
 extra_fuzz_config="-lsundials_arkode -lsundials_cvode -lsundials_nvecserial -lsundials_sunmatrixdense -lsundials_sunlinsoldense"
 
-src_fuzz_validate=(tests/fuzz/fuzz_validate.c server/validate.c @IDL@/pamhil.c)
+src_fuzz_validate=(tests/fuzz/fuzz_validate.c server/validate.c server/common/pamhil_topics.c @IDL@/pamhil.c)
 libs_fuzz_validate="CycloneDDS"
 extra_fuzz_validate=""
 
@@ -44,7 +44,7 @@ src_fuzz_can=(tests/fuzz/fuzz_can.c server/can/rig_master.c server/can/socketcan
 libs_fuzz_can=""
 extra_fuzz_can=""
 
-incs=(-I"$top/tests/fuzz" -I"$top/server" -I"$top/server/can" -I"$top/plant" -I"$top/safety")
+incs=(-I"$top/tests/fuzz" -I"$top/server" -I"$top/server/common" -I"$top/server/can" -I"$top/plant" -I"$top/safety")
 
 # libFuzzer's defaults exit 77 (= skipped for meson) on a crash and 70 on a timeout
 fuzz_opts=(-error_exitcode=1 -timeout_exitcode=1 -timeout=10 -rss_limit_mb=2048

@@ -43,6 +43,7 @@
 #include "fuzz_bytes.h"
 #include "fuzz_check.h"
 #include "pamhil.h"
+#include "pamhil_topics.h"
 #include "validate.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
@@ -205,7 +206,7 @@ static void check_rejection(enum topic t, const struct validate_result *r)
 {
 	FUZZ_CHECK(r->cause >= 0 && r->cause < pamhil_REJECT_COUNT, "%s: cause %d", topic_names[t],
 		   r->cause);
-	FUZZ_CHECK(strcmp(validate_reject_name(r->cause), "unknown") != 0, "cause %d has no name",
+	FUZZ_CHECK(strcmp(pamhil_reject_name(r->cause), "unknown") != 0, "cause %d has no name",
 		   r->cause);
 	FUZZ_CHECK(fuzz_msg_is_one_line(r->msg, sizeof r->msg), "%s: message not one line: '%.*s'",
 		   topic_names[t], (int)sizeof r->msg, r->msg);
