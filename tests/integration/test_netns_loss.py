@@ -111,9 +111,16 @@ check(s["commands_stale_sent"] > 0 and s["commands_stale_applied"] == 0
       f"deliberately stale commands all refused ({s['commands_stale_rejected']} of {s['commands_stale_sent']}, "
       f"applied {s['commands_stale_applied']})")
 stale_server = s["commands_rejected"]["stale"]
-check(stale_server >= s["commands_stale_sent"],
-      f"the server counted {stale_server} stale commands: {s['commands_stale_sent']} on purpose, "
-      f"{stale_server - s['commands_stale_sent']} retransmitted too late")
+# A stale command sent under loss may be dropped and then superseded by a newer
+# sample before the reliable writer retransmits it (history depth 1), so it
+# never reaches the server. Those sent with no loss must all arrive and be
+# counted as stale (the age check comes first in comms, before any trip block).
+stale_no_loss = sum(seg["commands_stale_rejected"] for seg in s["segments"]
+                    if seg["name"].startswith("loss 0%"))
+check(stale_no_loss > 0 and stale_server >= stale_no_loss,
+      f"the server counted {stale_server} stale commands: {s['commands_stale_sent']} sent on purpose, "
+      f"{stale_no_loss} of them with no loss (all must arrive); the rest dropped under loss, or "
+      f"retransmitted too late")
 
 heavy = [t for t in s["trips"] if t["kind"].startswith("expected (loss 100%")]
 if check(len(heavy) == 1 and heavy[0]["cause"] == "watchdog",
