@@ -475,7 +475,12 @@ class Netns:
         r = subprocess.run(["ip", "netns", "add", probe], capture_output=True, text=True)
         if r.returncode != 0:
             return "cannot create a network namespace: " + r.stderr.strip()
+        # entering it remounts / as a slave, which fails where / is not a
+        # mount point (a chroot): then nothing can run inside a namespace
+        r = subprocess.run(["ip", "-n", probe, "link", "set", "lo", "up"], capture_output=True, text=True)
         subprocess.run(["ip", "netns", "del", probe], capture_output=True)
+        if r.returncode != 0:
+            return "cannot enter a network namespace (ip -n): " + r.stderr.strip()
         return None
 
     @staticmethod
