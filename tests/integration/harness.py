@@ -120,3 +120,44 @@ def read_csv(path):
     import csv
     with open(path) as f:
         return list(csv.DictReader(f))
+
+
+# ---- the soak tests (tests/integration/test_soak_short.py, test_netns_loss.py,
+# test_restart_*.py): one pamhil-soak run each, judged from its JSON summary
+
+def soak_cli(default_domain, *extra):
+    """--domain and --soak (the pamhil-soak to run), plus extra (name, type, default)
+    options; skips (77) without root: the soak pins SCHED_FIFO threads."""
+    import argparse
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--domain", type=int, default=default_domain)
+    ap.add_argument("--soak", default=os.path.join(BUILD, "tests", "soak", "pamhil-soak"))
+    for name, kind, default in extra:
+        ap.add_argument(name, type=kind, default=default)
+    a = ap.parse_args()
+    if os.geteuid() != 0:
+        print("SKIP: the soak pins SCHED_FIFO threads to cores (needs root)")
+        sys.exit(77)
+    return a
+
+
+def run_soak(a, prefix, duration_s, args, skip_on_77=None):
+    """Run pamhil-soak for duration_s with args (--duration, --domain, --json and
+    --keep are added); check its exit status; return (summary dict, workdir).
+    On a failed run the test ends here. skip_on_77: the SKIP line when
+    pamhil-soak says it cannot run here (exit 77)."""
+    import json
+    out = tempfile.mkdtemp(prefix=prefix)
+    work = os.path.join(out, "work")
+    js = os.path.join(out, "summary.json")
+    cmd = [sys.executable, a.soak, "--duration", f"{duration_s:g}", "--domain", str(a.domain)] + list(args) + \
+          ["--json", js, "--keep", work]
+    print("+ " + " ".join(cmd), flush=True)
+    r = subprocess.run(cmd, timeout=duration_s + 150)
+    if r.returncode == 77 and skip_on_77:
+        print("SKIP: " + skip_on_77)
+        sys.exit(77)
+    check(r.returncode == 0, f"pamhil-soak exit status {r.returncode}")
+    if r.returncode != 0 or not os.path.exists(js):
+        return None, work
+    return json.load(open(js)), work

@@ -19,27 +19,18 @@ when the soak fails. Skips (77) without root or ip netns.
 
 usage: test_netns_loss.py [--domain N] [--soak PATH]
 """
-import argparse
-import json
 import os
 import re
 import shutil
 import subprocess
 import sys
-import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import harness  # noqa: E402
 from harness import check  # noqa: E402
 
-ap = argparse.ArgumentParser()
-ap.add_argument("--domain", type=int, default=41)
-ap.add_argument("--soak", default=os.path.join(harness.BUILD, "tests", "soak", "pamhil-soak"))
-a = ap.parse_args()
+a = harness.soak_cli(41)
 
-if os.geteuid() != 0:
-    print("SKIP: network namespaces, veth and nftables need root")
-    sys.exit(77)
 if shutil.which("ip") is None or shutil.which("nft") is None:
     print("SKIP: ip (iproute2) or nft (nftables) is not installed")
     sys.exit(77)
@@ -55,23 +46,14 @@ def our_namespaces():
 
 before = our_namespaces()
 LOSS_START, BLACKOUT, BLACKOUT_END, DURATION = 6.0, 22.0, 24.0, 40.0
-out = tempfile.mkdtemp(prefix="pamhil-netns-test-")
-js = os.path.join(out, "netns.json")
-cmd = [sys.executable, a.soak, "--netns", "--duration", f"{DURATION:g}", "--domain", str(a.domain),
-       "--faults", "none", "--no-lift-lower", "--setpoint-hold", "1", "--watchdog", "0.5",
-       "--max-age-ms", "30", "--stale-every", "500", "--report-every", "100", "--cyclictest", "none",
-       "--loss", f"{LOSS_START:g}:10,14:30,{BLACKOUT:g}:100!,{BLACKOUT_END:g}:0", "--json", js,
-       "--keep", os.path.join(out, "work")]
-print("+ " + " ".join(cmd), flush=True)
-r = subprocess.run(cmd, timeout=DURATION + 150)
-if r.returncode == 77:
-    print("SKIP: pamhil-soak cannot make network namespaces here")
-    sys.exit(77)
-check(r.returncode == 0, f"pamhil-soak --netns exit status {r.returncode}")
+s, work = harness.run_soak(a, "pamhil-netns-test-", DURATION, [
+    "--netns", "--faults", "none", "--no-lift-lower", "--setpoint-hold", "1", "--watchdog", "0.5",
+    "--max-age-ms", "30", "--stale-every", "500", "--report-every", "100", "--cyclictest", "none",
+    "--loss", f"{LOSS_START:g}:10,14:30,{BLACKOUT:g}:100!,{BLACKOUT_END:g}:0"],
+    skip_on_77="pamhil-soak cannot make network namespaces here")
 check(our_namespaces() <= before, f"the namespaces are gone ({sorted(our_namespaces() - before)})")
-if r.returncode != 0 or not os.path.exists(js):
+if s is None:
     harness.finish()
-s = json.load(open(js))
 segs = {seg["name"]: seg for seg in s["segments"]}
 print("# segments:")
 for seg in s["segments"]:

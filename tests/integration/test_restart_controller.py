@@ -20,12 +20,8 @@ follows a stall of the machine) and is cleared by the next controller.
 
 usage: test_restart_controller.py [--domain N] [--soak PATH]
 """
-import argparse
-import json
 import os
-import subprocess
 import sys
-import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import harness  # noqa: E402
@@ -34,28 +30,15 @@ from harness import check  # noqa: E402
 sys.path.insert(0, os.path.join(harness.SOURCE, "tests", "soak"))
 from restart_check import check_restarts  # noqa: E402
 
-ap = argparse.ArgumentParser()
-ap.add_argument("--domain", type=int, default=42)
-ap.add_argument("--soak", default=os.path.join(harness.BUILD, "tests", "soak", "pamhil-soak"))
-a = ap.parse_args()
-if os.geteuid() != 0:
-    print("SKIP: the soak pins SCHED_FIFO threads to cores (needs root)")
-    sys.exit(77)
+a = harness.soak_cli(42)
 
 KILLS, EVERY, DURATION = 3, 8.0, 32.0
-out = tempfile.mkdtemp(prefix="pamhil-restart-ctl-")
-work = os.path.join(out, "work")
-js = os.path.join(out, "restart.json")
-cmd = [sys.executable, a.soak, "--duration", f"{DURATION:g}", "--domain", str(a.domain), "--faults", "none",
-       "--no-lift-lower", "--setpoint-hold", "1", "--watchdog", "0.5", "--cyclictest", "none",
-       "--kill-controller-every", f"{EVERY:g}", "--restart-delay", "0.5", "--report-every", "100",
-       "--json", js, "--keep", work, "--keep-recording"]
-print("+ " + " ".join(cmd), flush=True)
-r = subprocess.run(cmd, timeout=DURATION + 150)
-check(r.returncode == 0, f"pamhil-soak exit status {r.returncode}")
-if r.returncode != 0 or not os.path.exists(js):
+s, work = harness.run_soak(a, "pamhil-restart-ctl-", DURATION, [
+    "--faults", "none", "--no-lift-lower", "--setpoint-hold", "1", "--watchdog", "0.5", "--cyclictest", "none",
+    "--kill-controller-every", f"{EVERY:g}", "--restart-delay", "0.5", "--report-every", "100",
+    "--keep-recording"])
+if s is None:
     harness.finish()
-s = json.load(open(js))
 print(f"# trips: {[(t['t_s'], t['cause'], t['kind'], t['cleared_s']) for t in s['trips']]}")
 for seg in s["segments"]:
     print(f"#   {seg['name']:16} {seg['from_s']:6.1f}-{seg['to_s']:6.1f} s  sent {seg['commands_sent']:5}  applied "

@@ -21,12 +21,8 @@ command was sent, nothing lost (commands sent while no server ran are
 
 usage: test_restart_server.py [--domain N] [--soak PATH]
 """
-import argparse
-import json
 import os
-import subprocess
 import sys
-import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import harness  # noqa: E402
@@ -35,28 +31,15 @@ from harness import check  # noqa: E402
 sys.path.insert(0, os.path.join(harness.SOURCE, "tests", "soak"))
 from restart_check import check_restarts  # noqa: E402
 
-ap = argparse.ArgumentParser()
-ap.add_argument("--domain", type=int, default=43)
-ap.add_argument("--soak", default=os.path.join(harness.BUILD, "tests", "soak", "pamhil-soak"))
-a = ap.parse_args()
-if os.geteuid() != 0:
-    print("SKIP: the soak pins SCHED_FIFO threads to cores (needs root)")
-    sys.exit(77)
+a = harness.soak_cli(43)
 
 RESTARTS, EVERY, DURATION = 2, 12.0, 36.0
-out = tempfile.mkdtemp(prefix="pamhil-restart-srv-")
-work = os.path.join(out, "work")
-js = os.path.join(out, "restart.json")
-cmd = [sys.executable, a.soak, "--duration", f"{DURATION:g}", "--domain", str(a.domain), "--faults", "none",
-       "--no-lift-lower", "--setpoint-hold", "1", "--watchdog", "0.5", "--cyclictest", "none",
-       "--restart-server-every", f"{EVERY:g}", "--restart-server-signal", "alternate", "--restart-delay", "0.5",
-       "--report-every", "100", "--json", js, "--keep", work, "--keep-recording"]
-print("+ " + " ".join(cmd), flush=True)
-r = subprocess.run(cmd, timeout=DURATION + 150)
-check(r.returncode == 0, f"pamhil-soak exit status {r.returncode}")
-if r.returncode != 0 or not os.path.exists(js):
+s, work = harness.run_soak(a, "pamhil-restart-srv-", DURATION, [
+    "--faults", "none", "--no-lift-lower", "--setpoint-hold", "1", "--watchdog", "0.5", "--cyclictest", "none",
+    "--restart-server-every", f"{EVERY:g}", "--restart-server-signal", "alternate", "--restart-delay", "0.5",
+    "--report-every", "100", "--keep-recording"])
+if s is None:
     harness.finish()
-s = json.load(open(js))
 print(f"# server stops: {[x['by'] for x in s['server_stops']]}")
 print(f"# server recordings: {s['server_recordings']}")
 print(f"# trips: {[(t['t_s'], t['cause'], t['kind']) for t in s['trips']]}")

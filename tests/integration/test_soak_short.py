@@ -12,38 +12,20 @@ never asserted.
 
 usage: test_soak_short.py [--domain N] [--soak PATH] [--duration S]
 """
-import argparse
-import json
 import os
-import subprocess
 import sys
-import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import harness  # noqa: E402
 from harness import check  # noqa: E402
 
-ap = argparse.ArgumentParser()
-ap.add_argument("--domain", type=int, default=40)
-ap.add_argument("--soak", default=os.path.join(harness.BUILD, "tests", "soak", "pamhil-soak"))
-ap.add_argument("--duration", type=float, default=60.0)
-a = ap.parse_args()
+a = harness.soak_cli(40, ("--duration", float, 60.0))
 
-if os.geteuid() != 0:
-    print("SKIP: the soak pins SCHED_FIFO threads to cores (needs root)")
-    sys.exit(77)
-
-out = tempfile.mkdtemp(prefix="pamhil-soak-test-")
-js = os.path.join(out, "soak.json")
-cmd = [sys.executable, a.soak, "--duration", f"{a.duration:g}", "--domain", str(a.domain), "--json", js,
-       "--fault-every", "0", "--setpoint-hold", "1", "--report-every", "30", "--warmup", "10",
-       "--max-age-ms", "50", "--stale-every", "500", "--keep", os.path.join(out, "work")]
-print("+ " + " ".join(cmd), flush=True)
-r = subprocess.run(cmd, timeout=a.duration + 150)
-check(r.returncode == 0, f"pamhil-soak exit status {r.returncode}")
-if r.returncode != 0 or not os.path.exists(js):
+s, work = harness.run_soak(a, "pamhil-soak-test-", a.duration, [
+    "--fault-every", "0", "--setpoint-hold", "1", "--report-every", "30", "--warmup", "10",
+    "--max-age-ms", "50", "--stale-every", "500"])
+if s is None:
     harness.finish()
-s = json.load(open(js))
 
 keys = ["periods", "overruns", "commands_sent", "commands_applied", "commands_lost", "commands_reordered",
         "unexpected_trips", "rss_start_kib", "rss_end_kib", "wake_latency_us", "compute_us", "states_lost",
@@ -115,10 +97,13 @@ check(s["safety_trips_server"] == s["safety_trips_recording"],
 # timing: every period recorded, every overrun counted and reported
 check(s["recording_rows"] == s["periods"], f"every period recorded ({s['recording_rows']} rows, "
       f"{s['periods']} periods)")
+# a period that ended within 50 us of the next wake may be judged either way from the
+# recording (its times are known to a few us): those bound the difference
 diff = abs(s["overruns_from_recording"] - s["overruns"])
-check(diff <= max(2, 0.02 * s["overruns"]),
+check(diff <= 2 + s["overruns_from_recording_borderline"],
       f"overruns counted by pamhild ({s['overruns']}) match the recording's late periods "
-      f"({s['overruns_from_recording']})")
+      f"({s['overruns_from_recording']}, {s['overruns_from_recording_borderline']} of them or others "
+      f"within 50 us of the next wake)")
 check(s["cyclictest"] is not None and s["cyclictest"]["samples"] > 0, "cyclictest ran beside the soak")
 print(f"# PlantStates lost (seq gaps, best effort: reported, not asserted) {s['states_lost']} of {s['states_received']}")
 

@@ -63,6 +63,7 @@ EXIT_OK, EXIT_FAIL, EXIT_USAGE, EXIT_SKIP = 0, 1, 2, 77
 F_SETPIPE_SZ = 1031
 CAUSES = ["none", "overspeed", "load_separation", "watchdog", "pressure_limit", "stroke_limit",
           "position_limit", "can_heartbeat", "can_bus_off", "can_error_passive", "can_stale_pdo", "residual"]
+OVERRUN_BORDER_NS = 50_000  # periods ending within 50 us of the next wake: either way
 REJECTS = ["not_finite", "mode_range", "u_range", "force_range", "unknown_rig", "stale", "out_of_order",
            "blocked", "fault_range", "mailbox_full", "lockstep", "can_frame"]
 CLASSIFY_MARGIN_NS = 2_000_000_000  # classify a command once the recording is this far past sent + W
@@ -169,7 +170,7 @@ class Recording:
         self.cur = {"index": len(self.incarnations), "rows": 0, "first_t": None, "last_t": None,
                     "last_seq": 0, "state": 0, "transitions": 0, "trips": 0, "grid_t0": None,
                     "end_lat": Hist(), "end_lat_all": Hist(), "derived_overruns": 0,
-                    "derived_missed": 0, "first_period": None, "last_period": None}
+                    "derived_borderline": 0, "derived_missed": 0, "first_period": None, "last_period": None}
         self.incarnations.append(self.cur)
 
     def row(self, line):
@@ -212,6 +213,11 @@ class Recording:
             c["end_lat_all"].add(us)
             if t >= self.warmup_end_ns:
                 c["end_lat"].add(us)
+            # the grid's phase is known to a few us only, and the row's time is
+            # taken a little before the period really ends: a period this close
+            # to the next wake may be judged either way (counted, to bound the diff)
+            if abs(t - planned - P) < OVERRUN_BORDER_NS:
+                c["derived_borderline"] += 1
             if t > planned + P:
                 c["derived_overruns"] += 1
                 c["derived_missed"] += (t - planned - P) // P + 1
@@ -1125,7 +1131,7 @@ class Soak:
             seg.reordered = sum(1 for (t, _, _) in rec.reorder_events
                                 if seg.t0 <= t and (seg.t1 is None or t < seg.t1))
         end_lat = Hist()
-        end_all_overruns = 0
+        end_all_overruns = end_all_borderline = 0
         shifts = []
         for c, f in zip(rec.incarnations, figs + [None] * (len(rec.incarnations) - len(figs))):
             h = c["end_lat"]
@@ -1146,6 +1152,7 @@ class Soak:
             end_lat.max = hs.max if end_lat.max is None else max(end_lat.max, hs.max)
             end_lat.min = hs.min if end_lat.min is None else min(end_lat.min, hs.min)
             end_all_overruns += c["derived_overruns"]
+            end_all_borderline += c["derived_borderline"]
         self.end_lat_hist = end_lat
         ctl_end = [c["end"] for c in self.controllers if c["end"]]
         # a killed controller has no end: its last progress (at most 1 s old) stands in
@@ -1174,6 +1181,7 @@ class Soak:
             "overruns": sum(f["overruns"] for f in valid),
             "missed_periods": sum(f["missed_periods"] for f in valid),
             "overruns_from_recording": end_all_overruns,
+            "overruns_from_recording_borderline": end_all_borderline,
             "wake_latency_us": main["wake_us"] if main else None,
             "compute_us": main["compute_us"] if main else None,
             "period_end_latency_us": dict(end_lat.summary(), anchor_shift_us=shifts,
