@@ -144,7 +144,7 @@ def soak_cli(default_domain, *extra):
 def run_soak(a, prefix, duration_s, args, skip_on_77=None):
     """Run pamhil-soak for duration_s with args (--duration, --domain, --json and
     --keep are added); check its exit status; return (summary dict, workdir).
-    On a failed run the test ends here. skip_on_77: the SKIP line when
+    (None, workdir) when it failed. skip_on_77: the SKIP line when
     pamhil-soak says it cannot run here (exit 77)."""
     import json
     out = tempfile.mkdtemp(prefix=prefix)
