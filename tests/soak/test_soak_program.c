@@ -28,6 +28,18 @@ struct sim {
 	double first_pause_s, last_pause_s;
 };
 
+/* a program that goes straight to its fault slots: no lift-lower, the given
+ * faults (0: the default rotation) every cycle, set points held hold_s */
+static void fault_slot_config(struct soak_program_config *cfg, unsigned faults, double hold_s)
+{
+	soak_program_config_default(cfg);
+	if (faults != 0)
+		cfg->faults = faults;
+	cfg->fault_every_s = 0.0;
+	cfg->lift_lower = false;
+	cfg->setpoint_hold_s = hold_s;
+}
+
 static void sim_init(struct sim *s, const struct soak_program_config *cfg)
 {
 	memset(s, 0, sizeof *s);
@@ -148,11 +160,7 @@ static void test_separation_expected_reset_then_plant_reset(void **state)
 {
 	(void)state;
 	struct soak_program_config cfg;
-	soak_program_config_default(&cfg);
-	cfg.faults = SOAK_FAULT_SEPARATION;
-	cfg.fault_every_s = 0.0;
-	cfg.lift_lower = false;
-	cfg.setpoint_hold_s = 0.5;
+	fault_slot_config(&cfg, SOAK_FAULT_SEPARATION, 0.5);
 	static struct sim s;
 	sim_init(&s, &cfg);
 	/* 5 x 0.5 s set points, then the approach (1.5 s): the fault by 4.1 s */
@@ -196,11 +204,7 @@ static void test_pause_trips_watchdog_no_plant_reset(void **state)
 {
 	(void)state;
 	struct soak_program_config cfg;
-	soak_program_config_default(&cfg);
-	cfg.faults = SOAK_FAULT_PAUSE;
-	cfg.fault_every_s = 0.0;
-	cfg.lift_lower = false;
-	cfg.setpoint_hold_s = 0.5;
+	fault_slot_config(&cfg, SOAK_FAULT_PAUSE, 0.5);
 	cfg.pause_s = 0.3;
 	static struct sim s;
 	sim_init(&s, &cfg);
@@ -229,11 +233,7 @@ static void test_unexpected_and_missed(void **state)
 {
 	(void)state;
 	struct soak_program_config cfg;
-	soak_program_config_default(&cfg);
-	cfg.faults = SOAK_FAULT_PAUSE;
-	cfg.fault_every_s = 0.0;
-	cfg.lift_lower = false;
-	cfg.setpoint_hold_s = 0.5;
+	fault_slot_config(&cfg, SOAK_FAULT_PAUSE, 0.5);
 	static struct sim s;
 	sim_init(&s, &cfg);
 	sim_run(&s, 1.0);
@@ -261,10 +261,7 @@ static void test_bias_then_clear_and_rotation(void **state)
 {
 	(void)state;
 	struct soak_program_config cfg;
-	soak_program_config_default(&cfg);
-	cfg.fault_every_s = 0.0;
-	cfg.lift_lower = false;
-	cfg.setpoint_hold_s = 0.2;
+	fault_slot_config(&cfg, 0, 0.2);
 	cfg.bias_m = 0.004;
 	static struct sim s;
 	sim_init(&s, &cfg);
@@ -291,11 +288,7 @@ static void test_trip_in_fault_approach_abandons_the_script(void **state)
 {
 	(void)state;
 	struct soak_program_config cfg;
-	soak_program_config_default(&cfg);
-	cfg.faults = SOAK_FAULT_SEPARATION;
-	cfg.fault_every_s = 0.0;
-	cfg.lift_lower = false;
-	cfg.setpoint_hold_s = 0.5;
+	fault_slot_config(&cfg, SOAK_FAULT_SEPARATION, 0.5);
 	static struct sim s;
 	sim_init(&s, &cfg);
 	sim_run(&s, 3.0); /* 2.5 s of set points, then 0.5 s into the 1.5 s approach */
