@@ -66,6 +66,39 @@ double pam_rest_force(const struct pam_model *m, const struct pam_inputs *in,
 	return pam_net_force(&m->p.manip, in, T, 0.0);
 }
 
+bool pam_contact_settle(const struct pam_model *m, const struct pam_inputs *in,
+			double y[3], enum pam_contact *contact)
+{
+	const enum pam_contact before = *contact;
+	const double xmax = m->x_max_m;
+
+	switch (*contact) {
+	case PAM_CONTACT_NONE:
+		if (y[0] <= 0.0 && y[1] <= 0.0) { /* on the lower stop, moving down */
+			y[0] = 0.0, y[1] = 0.0;
+			if (pam_rest_force(m, in, 0.0, y[2]) <= 0.0)
+				*contact = PAM_CONTACT_LOWER;
+			return true;
+		}
+		if (y[0] >= xmax && y[1] >= 0.0) { /* at the contraction limit, contracting */
+			y[0] = xmax, y[1] = 0.0;
+			if (pam_rest_force(m, in, xmax, y[2]) >= 0.0)
+				*contact = PAM_CONTACT_UPPER;
+			return true;
+		}
+		return false;
+	case PAM_CONTACT_LOWER:
+		if (pam_rest_force(m, in, 0.0, y[2]) > 0.0)
+			*contact = PAM_CONTACT_NONE;
+		break;
+	case PAM_CONTACT_UPPER:
+		if (pam_rest_force(m, in, xmax, y[2]) < 0.0)
+			*contact = PAM_CONTACT_NONE;
+		break;
+	}
+	return *contact != before;
+}
+
 void pam_rhs(const struct pam_model *m, const struct pam_inputs *in,
 	       enum pam_contact contact, const double y[3], double ydot[3])
 {

@@ -107,6 +107,12 @@ void pam_rhs(const struct pam_model *m, const struct pam_inputs *in,
 double pam_rest_force(const struct pam_model *m, const struct pam_inputs *in,
 		      double x_m, double p_abs_Pa);
 
+/* Make the contact mode consistent with y = (x, x', p) and the inputs (a
+ * load drop lifts the arm off, an exhaust releases the upper stop; reaching
+ * a stop while moving into it clamps x and x'). true if anything changed. */
+bool pam_contact_settle(const struct pam_model *m, const struct pam_inputs *in,
+			double y[3], enum pam_contact *contact);
+
 #ifdef __cplusplus
 }
 #endif

@@ -10,6 +10,7 @@
 #define PAM_PLANT_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 
@@ -94,6 +95,15 @@ int pam_params_validate(const struct pam_params *p, struct pam_error *err);
  * set; on error leaves *p unchanged. */
 int pam_params_set(struct pam_params *p, const char *name, const char *value,
 		   struct pam_error *err);
+/* The i-th numeric parameter's name, user unit and bound (what
+ * pam_params_set() accepts); false past the last. */
+struct pam_param_info {
+	const char *name;
+	const char *unit;
+	double lo, hi;        /* in user units */
+	bool lo_open, hi_open;
+};
+bool pam_params_numeric(size_t i, struct pam_param_info *out);
 /* Print the settable names, units, defaults and bounds. */
 void pam_params_describe(FILE *out);
 /* Every parameter as "name = value" lines (user units, exact) in an order
@@ -151,29 +161,25 @@ struct pam_outputs {
 };
 
 enum pam_integrator_kind {
-	PAM_INTEG_ERK_FIXED = 0,    /* ARKODE ERKStep, fixed step (erk_table): the RT default */
-	PAM_INTEG_ERK_ADAPTIVE = 1, /* same method, adaptive (offline, reference) */
-	PAM_INTEG_CVODE_BDF = 2,    /* offline / reference only: allocates per Jacobian */
-	PAM_INTEG_CVODE_ADAMS = 3,
-};
-
-/* The Butcher table of the fixed ERK step. pam_integrator_cfg_default()
- * picks classic RK4 as a custom ARKODE table: it meets the real-time cost
- * target (within 5x a hand-written RK4) with an error of 5e-7 m over a lift;
- * Dormand-Prince 5(4) (ode45, the paper's solver) costs 1.5x more for an
- * error the plant does not need (docs/model.md). Adaptive ERK always runs
- * Dormand-Prince (it needs the embedded error estimate). */
-enum pam_erk_table {
-	PAM_ERK_DORMAND_PRINCE = 0,
-	PAM_ERK_CLASSIC_RK4 = 1,
+	/* the real-time default: a fixed base step, classic RK4 where an
+	 * explicit step is stable, backward Euler where the plant is stiff;
+	 * finite for every valid configuration (docs/model.md, "The step") */
+	PAM_INTEG_RT = 0,
+	/* offline, SUNDIALS 6.4.1: explicit fixed steps are not stable for every
+	 * configuration (a divergence is reported as PAM_ERR_SOLVER) */
+	PAM_INTEG_ERK_RK4 = 1,      /* ARKODE ERKStep, fixed step, classic RK4 table */
+	PAM_INTEG_ERK_DP = 2,       /* ARKODE ERKStep, fixed step, Dormand-Prince 5(4) */
+	PAM_INTEG_ERK_ADAPTIVE = 3, /* Dormand-Prince adaptive: the tight reference */
+	PAM_INTEG_CVODE_BDF = 4,    /* allocates per Jacobian */
+	PAM_INTEG_CVODE_ADAMS = 5,
+	PAM_INTEG_KIND_COUNT = 6,
 };
 
 struct pam_integrator_cfg {
 	enum pam_integrator_kind kind;
-	double h_max_s; /* fixed step = dt / ceil(dt / h_max_s); default 1e-3 */
+	double h_max_s; /* fixed kinds: base step = dt / ceil(dt / h_max_s); default 1e-3 */
 	double rtol;    /* adaptive kinds */
 	double atol_scale; /* multiplies the per-component absolute tolerances */
-	enum pam_erk_table erk_table; /* fixed kind only; default classic RK4 */
 };
 
 void pam_integrator_cfg_default(struct pam_integrator_cfg *out);
@@ -184,6 +190,8 @@ struct pam_plant_stats {
 	uint64_t rhs_evals;
 	uint64_t stop_events; /* lift-off, landing, hitting / leaving the upper stop */
 	uint64_t rejected_inputs;
+	uint64_t implicit_steps; /* real-time kind: backward Euler steps (stiff) */
+	uint64_t split_steps;    /* real-time kind: RK4 steps shortened for stability */
 };
 
 struct pam_plant; /* opaque */
@@ -212,8 +220,8 @@ void pam_plant_get_stats(const struct pam_plant *plant, struct pam_plant_stats *
 void pam_inputs_default(const struct pam_params *params, struct pam_inputs *out);
 const char *pam_valve_mode_name(enum pam_valve_mode m);
 
-/* ---- additions (plant work) ---- */
-/* SUNDIALS' own statistics of the plant's solver (offline tools, --verbose). */
+/* The integrator's own statistics (SUNDIALS' for its kinds; offline tools,
+ * --verbose). */
 void pam_plant_print_solver_stats(const struct pam_plant *plant, FILE *out);
 /* The integrator configuration the plant was created with. */
 const struct pam_integrator_cfg *pam_plant_integrator(const struct pam_plant *plant);

@@ -174,6 +174,26 @@ int pam_params_validate(const struct pam_params *p, struct pam_error *err)
 	return PAM_OK;
 }
 
+bool pam_params_numeric(size_t i, struct pam_param_info *out)
+{
+	size_t k = 0;
+	for (size_t j = 0; j < TABLE_LEN; j++) {
+		const struct param_entry *e = &table[j];
+		if (e->kind != PK_DOUBLE && e->kind != PK_PS_GAUGE)
+			continue;
+		if (k++ != i)
+			continue;
+		out->name = e->name;
+		out->unit = e->unit;
+		out->lo = e->lo;
+		out->hi = e->hi;
+		out->lo_open = e->lo_open;
+		out->hi_open = e->hi_open;
+		return true;
+	}
+	return false;
+}
+
 static const struct param_entry *find_entry(const char *name)
 {
 	for (size_t i = 0; i < TABLE_LEN; i++) {

@@ -35,7 +35,7 @@
 static const char usage_text[] =
 	"usage: pamsim COMMAND ...\n"
 	"  scenario NAME [--csv FILE] [--plot FILE.png] [--json] [--set k=v]... [--rate HZ]\n"
-	"                [--integrator erk-fixed|erk-rk4|erk-dp|erk-adaptive|cvode-bdf|cvode-adams]\n"
+	"                [--integrator rt|erk-rk4|erk-dp|erk-adaptive|cvode-bdf|cvode-adams]\n"
 	"                [--rtol R]"
 	"                [--verbose]\n"
 	"      NAME: lift-lower, separation, separation-damped, separation-triggered,\n"
@@ -108,23 +108,21 @@ static void parse_integrator(struct run_opts *o, const char *name)
 	static const struct {
 		const char *name;
 		enum pam_integrator_kind kind;
-		enum pam_erk_table table;
 	} kinds[] = {
-		{"erk-fixed", PAM_INTEG_ERK_FIXED, PAM_ERK_CLASSIC_RK4}, /* the default */
-		{"erk-rk4", PAM_INTEG_ERK_FIXED, PAM_ERK_CLASSIC_RK4},
-		{"erk-dp", PAM_INTEG_ERK_FIXED, PAM_ERK_DORMAND_PRINCE},
-		{"erk-adaptive", PAM_INTEG_ERK_ADAPTIVE, PAM_ERK_DORMAND_PRINCE},
-		{"cvode-bdf", PAM_INTEG_CVODE_BDF, PAM_ERK_DORMAND_PRINCE},
-		{"cvode-adams", PAM_INTEG_CVODE_ADAMS, PAM_ERK_DORMAND_PRINCE},
+		{"rt", PAM_INTEG_RT}, /* the default */
+		{"erk-rk4", PAM_INTEG_ERK_RK4},
+		{"erk-dp", PAM_INTEG_ERK_DP},
+		{"erk-adaptive", PAM_INTEG_ERK_ADAPTIVE},
+		{"cvode-bdf", PAM_INTEG_CVODE_BDF},
+		{"cvode-adams", PAM_INTEG_CVODE_ADAMS},
 	};
 	for (size_t i = 0; i < sizeof kinds / sizeof kinds[0]; i++) {
 		if (strcmp(name, kinds[i].name) == 0) {
 			o->integ.kind = kinds[i].kind;
-			o->integ.erk_table = kinds[i].table;
 			return;
 		}
 	}
-	die("--integrator '%s': must be erk-fixed (= erk-rk4), erk-dp, erk-adaptive, cvode-bdf or "
+	die("--integrator '%s': must be rt, erk-rk4, erk-dp, erk-adaptive, cvode-bdf or "
 	    "cvode-adams",
 	    name);
 }
@@ -625,7 +623,7 @@ static int run_with_safety(const struct pam_scenario *sc, const struct cli *c)
 	struct pam_params params;
 	struct pam_error err = {0};
 	scenario_params(sc, &c->run, NULL, &params);
-	if (c->run.integ.kind != PAM_INTEG_ERK_FIXED)
+	if (c->run.integ.kind != PAM_INTEG_RT)
 		die("scenario %s: runs the real-time integrator only (no --integrator)", sc->name);
 	char tmp_csv[4096];
 	const char *csv_path = c->csv;

@@ -1,7 +1,8 @@
 /* bench_plant.c - what one plant period costs (not a test: it asserts
- * nothing, it measures). For each integrator setup, over the lift-lower
- * scenario at 1 kHz (Table 5): the cost of one 1 ms pam_plant_step()
- * (median, p99, worst, ns), its max error on X_M over the lift (0-4 s)
+ * nothing, it measures). For each integrator kind, over two scenarios at
+ * 1 kHz (Table 5): the lift-lower (damper off) and the damped separation
+ * (the damper engaged in every period, the load lost at 3 s): the cost of
+ * one 1 ms pam_plant_step() (median, p99, worst, ns), its max error on X_M
  * against a tight-tolerance run (ERKStep adaptive, rtol 1e-10, cross-checked
  * with CVODE BDF at rtol 1e-10), the offline speed as a multiple of real
  * time, and the allocations per 1000 steps; beside a hand-written RK4 (one
@@ -46,9 +47,9 @@ void *realloc(void *p, size_t n)
 	return __libc_realloc(p, n);
 }
 
-#define KIND_RK4_TABLE 100 /* ERKStep fixed with the classic RK4 table */
 #define PERIODS 6000     /* lift-lower: 6 s at 1 kHz */
 #define LIFT_PERIODS 4000 /* the lift: 0-4 s */
+#define SEP_PERIODS 4000  /* damped separation: 4 s, the load lost at 3 s */
 #define DT 1e-3
 #define MAX_REPS 20
 
@@ -83,9 +84,28 @@ static struct stats summarize(long long *v, size_t n)
 	return s;
 }
 
-static enum pam_valve_mode valve_at(long k)
+/* the scenario's inputs at period k */
+struct scenario {
+	const char *name;
+	long periods;
+	long err_periods; /* the error is taken over periods [0, err_periods) */
+	bool damper;      /* engaged in every period */
+	long separation;  /* period of the load loss, or -1 */
+};
+
+static const struct scenario *g_sc;
+
+static void inputs_at(const struct pam_params *p, long k, struct pam_inputs *in)
 {
-	return k < 4000 ? PAM_VALVE_FILL : PAM_VALVE_EXHAUST;
+	pam_inputs_default(p, in);
+	if (g_sc->separation < 0) {
+		in->valve = k < 4000 ? PAM_VALVE_FILL : PAM_VALVE_EXHAUST;
+	} else {
+		in->valve = PAM_VALVE_FILL;
+		if (k >= g_sc->separation)
+			in->load_kg = 0.0;
+	}
+	in->damper_engaged = g_sc->damper;
 }
 
 /* X_M trace of one lift-lower run with a SUNDIALS setup; timings optional. */
@@ -98,20 +118,18 @@ static int run_plant(const struct pam_params *p, int kind, double rtol,
 	struct pam_inputs in;
 
 	pam_integrator_cfg_default(&cfg);
-	cfg.kind = kind == KIND_RK4_TABLE ? PAM_INTEG_ERK_FIXED : (enum pam_integrator_kind)kind;
-	cfg.erk_table = kind == KIND_RK4_TABLE ? PAM_ERK_CLASSIC_RK4 : PAM_ERK_DORMAND_PRINCE;
+	cfg.kind = (enum pam_integrator_kind)kind;
 	cfg.rtol = rtol;
 	if (pam_plant_create(p, &cfg, &pl, &err) != PAM_OK) {
 		fprintf(stderr, "bench: %s\n", err.msg);
 		return -1;
 	}
-	pam_inputs_default(p, &in);
 	allocations = 0;
 	const long long t0 = now_ns();
 	counting = 1;
-	for (long k = 0; k < PERIODS; k++) {
+	for (long k = 0; k < g_sc->periods; k++) {
 		X[k] = p->manip.K * pam_plant_state(pl)->x_m;
-		in.valve = valve_at(k);
+		inputs_at(p, k, &in);
 		const long long a = ns ? now_ns() : 0;
 		const int rc = pam_plant_step(pl, &in, DT, &err);
 		if (ns)
@@ -174,11 +192,10 @@ static void run_rk4(const struct pam_params *p, double *X, long long *ns, double
 	enum pam_contact c = PAM_CONTACT_LOWER;
 
 	pam_model_init(&m, p);
-	pam_inputs_default(p, &in);
 	const long long t0 = now_ns();
-	for (long k = 0; k < PERIODS; k++) {
+	for (long k = 0; k < g_sc->periods; k++) {
 		X[k] = p->manip.K * y[0];
-		in.valve = valve_at(k);
+		inputs_at(p, k, &in);
 		const long long a = ns ? now_ns() : 0;
 		rk4_step(&m, &in, &c, y, DT);
 		if (ns)
@@ -238,11 +255,6 @@ int main(int argc, char **argv)
 	static double ref[PERIODS], bdf[PERIODS], X[PERIODS];
 	static long long one[PERIODS];
 
-	/* the reference and its cross-check */
-	if (run_plant(&p, PAM_INTEG_ERK_ADAPTIVE, 1e-10, ref, NULL, NULL, NULL) ||
-	    run_plant(&p, PAM_INTEG_CVODE_BDF, 1e-10, bdf, NULL, NULL, NULL))
-		return 1;
-
 	/* clock overhead, subtracted from nothing, printed for scale */
 	long long ov[1000];
 	for (int i = 0; i < 1000; i++) {
@@ -269,24 +281,27 @@ int main(int argc, char **argv)
 	const double rhs_ns = (double)(now_ns() - a) / (double)nrhs;
 	(void)sink;
 
-	printf("bench_plant: one 1 ms plant period, lift-lower (Table 5) at 1 kHz, %d x %d "
+	printf("bench_plant: one 1 ms plant period at 1 kHz (Table 5), %d x the scenario's "
 	       "periods per setup, CPU %d%s\n",
-	       reps, PERIODS, cpu, fifo ? ", SCHED_FIFO 50" : "");
+	       reps, cpu, fifo ? ", SCHED_FIFO 50" : "");
 	printf("right-hand side: %.0f ns per evaluation; clock_gettime overhead %.0f ns "
 	       "(included below)\n",
 	       rhs_ns, clk.median);
-	printf("reference: ERKStep DP adaptive rtol 1e-10; CVODE BDF rtol 1e-10 differs from it "
-	       "by %.2g m on X_M over the lift\n\n",
-	       max_err(bdf, ref, LIFT_PERIODS));
 
+	static const struct scenario scenarios[] = {
+		{"lift-lower (fill 0-4 s, exhaust 4-6 s), damper off", PERIODS, LIFT_PERIODS, false, -1},
+		{"damped separation (damper engaged in every period, load lost at 3 s)", SEP_PERIODS,
+		 SEP_PERIODS, true, 3000},
+	};
 	struct setup {
 		const char *name;
 		int kind; /* -1: hand RK4 */
 		double rtol;
 	} setups[] = {
 		{"hand RK4, 1 step/period (floor)", -1, 0},
-		{"ERKStep DP 5(4), fixed 1 ms", PAM_INTEG_ERK_FIXED, 1e-6},
-		{"ERKStep classic RK4 table, fixed 1 ms (default)", KIND_RK4_TABLE, 1e-6},
+		{"real-time kind (default)", PAM_INTEG_RT, 1e-6},
+		{"ERKStep classic RK4 table, fixed 1 ms", PAM_INTEG_ERK_RK4, 1e-6},
+		{"ERKStep DP 5(4), fixed 1 ms", PAM_INTEG_ERK_DP, 1e-6},
 		{"ERKStep DP 5(4), adaptive rtol 1e-6", PAM_INTEG_ERK_ADAPTIVE, 1e-6},
 		{"CVODE BDF, rtol 1e-6", PAM_INTEG_CVODE_BDF, 1e-6},
 		{"CVODE Adams, rtol 1e-6", PAM_INTEG_CVODE_ADAMS, 1e-6},
@@ -294,45 +309,59 @@ int main(int argc, char **argv)
 	const int nsetups = (int)(sizeof setups / sizeof setups[0]);
 	enum { MAX_SETUPS = 8 };
 	static long long samples[MAX_SETUPS][PERIODS * MAX_REPS];
-	double err[MAX_SETUPS] = {0}, wall_best[MAX_SETUPS];
-	long allocs[MAX_SETUPS] = {0};
 
-	/* round robin over the setups, so that a disturbance of the machine hits
-	 * them all alike and the ratios to the floor stay meaningful */
-	for (int s = 0; s < nsetups; s++)
-		wall_best[s] = INFINITY;
-	for (int r = 0; r < reps; r++) {
-		for (int s = 0; s < nsetups; s++) {
-			double wall = 0;
-			long al = 0;
-			if (setups[s].kind < 0) {
-				run_rk4(&p, X, one, NULL);
-			} else if (run_plant(&p, setups[s].kind, setups[s].rtol, X, one, &al,
-					     NULL) != 0) {
-				return 1;
+	for (unsigned sc = 0; sc < sizeof scenarios / sizeof scenarios[0]; sc++) {
+		g_sc = &scenarios[sc];
+		const long n = g_sc->periods;
+		double err[MAX_SETUPS] = {0}, wall_best[MAX_SETUPS];
+		long allocs[MAX_SETUPS] = {0};
+
+		/* the reference and its cross-check */
+		if (run_plant(&p, PAM_INTEG_ERK_ADAPTIVE, 1e-10, ref, NULL, NULL, NULL) ||
+		    run_plant(&p, PAM_INTEG_CVODE_BDF, 1e-10, bdf, NULL, NULL, NULL))
+			return 1;
+		printf("\n== %s\nreference: ERKStep DP adaptive rtol 1e-10; CVODE BDF rtol 1e-10 "
+		       "differs from it by %.2g m on X_M\n\n",
+		       g_sc->name, max_err(bdf, ref, g_sc->err_periods));
+
+		/* round robin over the setups, so that a disturbance of the machine
+		 * hits them all alike and the ratios to the floor stay meaningful */
+		for (int s = 0; s < nsetups; s++)
+			wall_best[s] = INFINITY;
+		for (int r = 0; r < reps; r++) {
+			for (int s = 0; s < nsetups; s++) {
+				double wall = 0;
+				long al = 0;
+				if (setups[s].kind < 0) {
+					run_rk4(&p, X, one, NULL);
+				} else if (run_plant(&p, setups[s].kind, setups[s].rtol, X, one, &al,
+						     NULL) != 0) {
+					return 1;
+				}
+				memcpy(samples[s] + (size_t)r * (size_t)n, one, (size_t)n * sizeof one[0]);
+				err[s] = max_err(X, ref, g_sc->err_periods);
+				allocs[s] = al;
+				/* untimed run for the offline speed (no clock reads per step) */
+				if (setups[s].kind < 0)
+					run_rk4(&p, X, NULL, &wall);
+				else
+					run_plant(&p, setups[s].kind, setups[s].rtol, X, NULL, NULL, &wall);
+				wall_best[s] = fmin(wall_best[s], wall);
 			}
-			memcpy(samples[s] + (size_t)r * PERIODS, one, sizeof one);
-			err[s] = max_err(X, ref, LIFT_PERIODS);
-			allocs[s] = al;
-			/* untimed run for the offline speed (no clock reads per step) */
-			if (setups[s].kind < 0)
-				run_rk4(&p, X, NULL, &wall);
-			else
-				run_plant(&p, setups[s].kind, setups[s].rtol, X, NULL, NULL, &wall);
-			wall_best[s] = fmin(wall_best[s], wall);
+		}
+		struct stats floor_st = summarize(samples[0], (size_t)reps * (size_t)n);
+		printf("%-38s %9s %9s %10s %9s %9s %12s %10s %11s\n", "setup", "median", "p99",
+		       "worst", "x floor", "p99 x fl", "max err [m]", "x realtime", "allocs/1k");
+		for (int s = 0; s < nsetups; s++) {
+			const struct stats st = summarize(samples[s], (size_t)reps * (size_t)n);
+			printf("%-38s %6.0f ns %6.0f ns %7.0f ns %8.2fx %8.2fx %12.2e %9.0fx %11.1f\n",
+			       setups[s].name, st.median, st.p99, st.worst, st.median / floor_st.median,
+			       st.p99 / floor_st.p99, err[s], ((double)n * DT) / wall_best[s],
+			       setups[s].kind < 0 ? 0.0 : 1000.0 * (double)allocs[s] / (double)n);
 		}
 	}
-	struct stats floor_st = summarize(samples[0], (size_t)reps * PERIODS);
-	printf("%-38s %9s %9s %10s %9s %9s %12s %10s %11s\n", "setup", "median", "p99", "worst",
-	       "x floor", "p99 x fl", "max err [m]", "x realtime", "allocs/1k");
-	for (int s = 0; s < nsetups; s++) {
-		const struct stats st = summarize(samples[s], (size_t)reps * PERIODS);
-		printf("%-38s %6.0f ns %6.0f ns %7.0f ns %8.2fx %8.2fx %12.2e %9.0fx %11.1f\n",
-		       setups[s].name, st.median, st.p99, st.worst, st.median / floor_st.median,
-		       st.p99 / floor_st.p99, err[s], (PERIODS * DT) / wall_best[s],
-		       setups[s].kind < 0 ? 0.0 : 1000.0 * (double)allocs[s] / PERIODS);
-	}
-	printf("\nmax err: max |X_M - X_M,ref| over the lift (0-4 s, 1 kHz samples). "
+	printf("\nmax err: max |X_M - X_M,ref| (lift-lower: over the lift, 0-4 s; separation: "
+	       "0-4 s), 1 kHz samples. "
 	       "x floor: median / median of the hand RK4.\n"
 	       "x realtime: simulated 6 s / wall time of an untimed run. allocs/1k: malloc "
 	       "calls per 1000 steps after create.\n");

@@ -18,3 +18,8 @@ python3 = find_program('python3')
 test('test_pamsim_cli', python3,
   args : [files('test_pamsim_cli.py'), pamsim_exe],
   suite : 'plant', env : test_env, timeout : 120)
+
+# the plant stays finite for every valid configuration: seeded random runs
+# (the seed is printed; `test_robust --seed S --run K --verbose` replays one)
+test_robust_exe = executable('test_robust', 'test_robust.c', dependencies : [pamplant_dep])
+test('test_robust', test_robust_exe, suite : 'plant', env : test_env, timeout : 120)

@@ -178,5 +178,31 @@ int main(void)
 	CHECK(allocations == 0);
 	CHECK(frees == 0);
 	pam_plant_destroy(pl);
+
+	/* a stiff setup (h / M = 1e5 1/s, the damper on X_M' on a light arm):
+	 * the real-time kind's shortened RK4 and backward Euler steps */
+	pam_params_table5(&p);
+	CHECK(pam_params_set(&p, "h", "1e5", &err) == PAM_OK);
+	CHECK(pam_params_set(&p, "m_M", "1", &err) == PAM_OK);
+	CHECK(pam_params_set(&p, "damper_velocity", "arm", &err) == PAM_OK);
+	CHECK(pam_plant_create(&p, NULL, &pl, &err) == PAM_OK);
+	pam_inputs_default(&p, &in);
+	counting = 1;
+	for (int k = 0; k < 3000; k++) {
+		in.valve = k < 2000 ? PAM_VALVE_FILL : PAM_VALVE_EXHAUST;
+		in.load_kg = k < 1000 ? 30.0 : 0.0;
+		in.damper_engaged = k >= 1000;
+		CHECK(pam_plant_step(pl, &in, k % 3 ? 1e-3 : 1e-2, &err) == PAM_OK);
+	}
+	counting = 0;
+	pam_plant_get_stats(pl, &st);
+	printf("stiff setup: %llu periods, %llu implicit steps, %llu shortened RK4 steps: "
+	       "%ld allocations, %ld frees\n",
+	       (unsigned long long)st.periods, (unsigned long long)st.implicit_steps,
+	       (unsigned long long)st.split_steps, allocations, frees);
+	CHECK(st.implicit_steps > 0);
+	CHECK(allocations == 0);
+	CHECK(frees == 0);
+	pam_plant_destroy(pl);
 	return 0;
 }

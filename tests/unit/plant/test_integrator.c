@@ -8,8 +8,6 @@
 #include "pam_model.h"
 #include "plant_test_util.h"
 
-#define KIND_RK4_TABLE 100 /* fixed-step ERK with the classic RK4 table */
-
 static struct pam_plant *make_plant(const struct pam_params *p, int kind, double rtol)
 {
 	struct pam_integrator_cfg cfg;
@@ -17,8 +15,7 @@ static struct pam_plant *make_plant(const struct pam_params *p, int kind, double
 	struct pam_error err = {0};
 
 	pam_integrator_cfg_default(&cfg);
-	cfg.kind = kind == KIND_RK4_TABLE ? PAM_INTEG_ERK_FIXED : (enum pam_integrator_kind)kind;
-	cfg.erk_table = kind == KIND_RK4_TABLE ? PAM_ERK_CLASSIC_RK4 : PAM_ERK_DORMAND_PRINCE;
+	cfg.kind = (enum pam_integrator_kind)kind;
 	cfg.rtol = rtol;
 	if (pam_plant_create(p, &cfg, &pl, &err) != PAM_OK)
 		fail_msg("create: %s", err.msg);
@@ -61,10 +58,10 @@ static void test_fixed_step_accuracy(void **state)
 	(void)state;
 
 	lift_lower_trace(PAM_INTEG_ERK_ADAPTIVE, 1e-10, 1000.0, ref, TRACE_N);
-	lift_lower_trace(PAM_INTEG_ERK_FIXED, 1e-6, 1000.0, fixed, TRACE_N);
-	lift_lower_trace(PAM_INTEG_ERK_FIXED, 1e-6, 10000.0, fast, TRACE_N);
+	lift_lower_trace(PAM_INTEG_RT, 1e-6, 1000.0, fixed, TRACE_N);
+	lift_lower_trace(PAM_INTEG_RT, 1e-6, 10000.0, fast, TRACE_N);
 	lift_lower_trace(PAM_INTEG_CVODE_BDF, 1e-10, 1000.0, bdf, 4000);
-	lift_lower_trace(KIND_RK4_TABLE, 1e-6, 1000.0, rk4, TRACE_N);
+	lift_lower_trace(PAM_INTEG_ERK_RK4, 1e-6, 1000.0, rk4, TRACE_N);
 	double peak = 0.0, e_fixed = 0.0, e_fast = 0.0, e_refs = 0.0, e_rk4 = 0.0;
 	for (int k = 0; k < TRACE_N; k++) {
 		peak = fmax(peak, fabs(ref[k]));
@@ -95,7 +92,7 @@ static void test_stops_and_contact(void **state)
 	(void)state;
 
 	pam_params_table5(&p);
-	struct pam_plant *pl = make_plant(&p, PAM_INTEG_ERK_FIXED, 1e-6);
+	struct pam_plant *pl = make_plant(&p, PAM_INTEG_RT, 1e-6);
 	const struct pam_state *s = pam_plant_state(pl);
 	const double xmax = p.muscle.max_contraction * p.muscle.L0_m;
 	/* rest: on the lower stop, HOLD keeps it there */
@@ -172,7 +169,7 @@ static void test_stops_and_contact(void **state)
 static struct pam_state run_valve(const struct pam_params *p, enum pam_valve_mode mode,
 				  double u, double start_fill_s)
 {
-	struct pam_plant *pl = make_plant(p, PAM_INTEG_ERK_FIXED, 1e-6);
+	struct pam_plant *pl = make_plant(p, PAM_INTEG_RT, 1e-6);
 	struct pam_inputs in;
 	pam_inputs_default(p, &in);
 	for (int k = 0; k < 1500; k++) {
@@ -221,7 +218,7 @@ static void test_hold_conserves_gas_and_leak(void **state)
 		pam_params_table5(&p);
 		if (iso)
 			assert_int_equal(pam_params_set(&p, "gas_index", "1.4", &err), PAM_OK);
-		struct pam_plant *pl = make_plant(&p, PAM_INTEG_ERK_FIXED, 1e-6);
+		struct pam_plant *pl = make_plant(&p, PAM_INTEG_RT, 1e-6);
 		const struct pam_state *s = pam_plant_state(pl);
 		pam_inputs_default(&p, &in);
 		in.valve = PAM_VALVE_FILL;
@@ -283,7 +280,7 @@ static void test_input_validation(void **state)
 	(void)state;
 
 	pam_params_table5(&p);
-	struct pam_plant *pl = make_plant(&p, PAM_INTEG_ERK_FIXED, 1e-6);
+	struct pam_plant *pl = make_plant(&p, PAM_INTEG_RT, 1e-6);
 	pam_inputs_default(&p, &good);
 	good.valve = PAM_VALVE_FILL;
 	for (int k = 0; k < 300; k++) /* moving, so "untouched" means something */
@@ -311,7 +308,7 @@ static void test_input_validation(void **state)
 
 	/* m_M = 0 with the load gone: no moving mass left */
 	pam_params_table4(1.5, 100.0, &p);
-	pl = make_plant(&p, PAM_INTEG_ERK_FIXED, 1e-6);
+	pl = make_plant(&p, PAM_INTEG_RT, 1e-6);
 	pam_inputs_default(&p, &in);
 	in.load_kg = 0.0;
 	expect_bad(pl, &in, 1e-3, "moving mass");
@@ -324,7 +321,7 @@ static void test_reset_validation(void **state)
 	struct pam_error err = {0};
 	(void)state;
 	pam_params_table5(&p);
-	struct pam_plant *pl = make_plant(&p, PAM_INTEG_ERK_FIXED, 1e-6);
+	struct pam_plant *pl = make_plant(&p, PAM_INTEG_RT, 1e-6);
 	struct pam_state s = {0.0, 0.1, 0.0, 5e5, PAM_CONTACT_NONE};
 	assert_int_equal(pam_plant_reset(pl, &s, &err), PAM_OK);
 	assert_true(pam_plant_state(pl)->x_m == 0.1);
@@ -355,7 +352,8 @@ static void test_reset_validation(void **state)
 }
 
 /* A setup an explicit 1 ms step cannot integrate (h / M = 1e5 1/s): the
- * step that fails reports PAM_ERR_SOLVER and leaves the period-start state. */
+ * fixed ERKStep RK4 kind fails with PAM_ERR_SOLVER and leaves the
+ * period-start state; the real-time kind integrates it (implicitly). */
 static void test_solver_failure_restores(void **state)
 {
 	struct pam_params p;
@@ -366,7 +364,7 @@ static void test_solver_failure_restores(void **state)
 	pam_params_table5(&p);
 	assert_int_equal(pam_params_set(&p, "h", "1e6", &err), PAM_OK);
 	assert_int_equal(pam_params_set(&p, "m", "0", &err), PAM_OK);
-	struct pam_plant *pl = make_plant(&p, PAM_INTEG_ERK_FIXED, 1e-6);
+	struct pam_plant *pl = make_plant(&p, PAM_INTEG_ERK_RK4, 1e-6);
 	pam_inputs_default(&p, &in);
 	in.valve = PAM_VALVE_FILL;
 	int rc = PAM_OK;
@@ -379,6 +377,15 @@ static void test_solver_failure_restores(void **state)
 	assert_int_equal(rc, PAM_ERR_SOLVER);
 	assert_true(memcmp(&before, pam_plant_state(pl), sizeof before) == 0);
 	assert_true(isfinite(pam_plant_state(pl)->x_m));
+	pam_plant_destroy(pl);
+
+	pl = make_plant(&p, PAM_INTEG_RT, 1e-6);
+	for (int k = 0; k < 5000; k++)
+		step_ok(pl, &in, 1e-3);
+	const struct pam_state *s = pam_plant_state(pl);
+	print_message("  real-time kind, same setup: x %.6f m, x' %.3g m/s, p %.0f Pa after 5 s\n",
+		      s->x_m, s->v_m_s, s->p_Pa);
+	assert_true(isfinite(s->x_m) && s->x_m >= 0.0 && s->x_m <= 0.35);
 	pam_plant_destroy(pl);
 }
 
@@ -434,7 +441,7 @@ static void test_outputs(void **state)
 	struct pam_outputs o;
 	(void)state;
 	pam_params_table5(&p);
-	struct pam_plant *pl = make_plant(&p, PAM_INTEG_ERK_FIXED, 1e-6);
+	struct pam_plant *pl = make_plant(&p, PAM_INTEG_RT, 1e-6);
 	pam_inputs_default(&p, &in);
 	in.valve = PAM_VALVE_FILL;
 	in.damper_engaged = true;

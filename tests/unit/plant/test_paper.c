@@ -12,7 +12,7 @@ static void test_lift_lower(void **state)
 {
 	struct pam_run_result r;
 	(void)state;
-	util_run("lift-lower", NULL, PAM_INTEG_ERK_FIXED, 1e-6, 1000.0, NULL, &r);
+	util_run("lift-lower", NULL, PAM_INTEG_RT, 1e-6, 1000.0, NULL, &r);
 	print_message("lift-lower, Table 5, 1 kHz fixed-step ERK:\n");
 	util_check_rel("max_arm_position_m", r.fig.max_arm_position_m, 1.201, 0.02, "1.25 m");
 	util_check_rel("max_arm_velocity_m_s", r.fig.max_arm_velocity_m_s, 2.475, 0.02,
@@ -28,13 +28,13 @@ static void test_separation_peaks(void **state)
 	static const char *const arm[] = {"damper_velocity=arm", NULL};
 	(void)state;
 	print_message("separation at 3 s (m 30 -> 0 kg):\n");
-	util_run("separation", NULL, PAM_INTEG_ERK_FIXED, 1e-6, 1000.0, NULL, &r);
+	util_run("separation", NULL, PAM_INTEG_RT, 1e-6, 1000.0, NULL, &r);
 	util_check_rel("peak after separation, no damper",
 		       r.fig.peak_arm_velocity_after_separation_m_s, 5.905, 0.02, "5.7 m/s");
-	util_run("separation-damped", NULL, PAM_INTEG_ERK_FIXED, 1e-6, 1000.0, NULL, &r);
+	util_run("separation-damped", NULL, PAM_INTEG_RT, 1e-6, 1000.0, NULL, &r);
 	util_check_rel("same, damper k1 = 1300 on x' (eq. 9)",
 		       r.fig.peak_arm_velocity_after_separation_m_s, 3.52, 0.02, "1.5 m/s");
-	util_run("separation-damped", arm, PAM_INTEG_ERK_FIXED, 1e-6, 1000.0, NULL, &r);
+	util_run("separation-damped", arm, PAM_INTEG_RT, 1e-6, 1000.0, NULL, &r);
 	util_check_rel("same, damper k1 = 1300 on X_M'",
 		       r.fig.peak_arm_velocity_after_separation_m_s, 0.98, 0.02, "1.5 m/s");
 }
@@ -122,7 +122,7 @@ static void test_options(void **state)
 	struct pam_run_result base, r;
 	(void)state;
 
-	util_run("lift-lower", NULL, PAM_INTEG_ERK_FIXED, 1e-6, 1000.0, NULL, &base);
+	util_run("lift-lower", NULL, PAM_INTEG_RT, 1e-6, 1000.0, NULL, &base);
 	const struct {
 		const char *name;
 		const char *const *sets;
@@ -130,8 +130,8 @@ static void test_options(void **state)
 		    {"n = 1.4", adiabatic}};
 	for (size_t i = 0; i < 3; i++) {
 		struct pam_run_result s;
-		util_run("lift-lower", opts[i].sets, PAM_INTEG_ERK_FIXED, 1e-6, 1000.0, NULL, &r);
-		util_run("separation", opts[i].sets, PAM_INTEG_ERK_FIXED, 1e-6, 1000.0, NULL, &s);
+		util_run("lift-lower", opts[i].sets, PAM_INTEG_RT, 1e-6, 1000.0, NULL, &r);
+		util_run("separation", opts[i].sets, PAM_INTEG_RT, 1e-6, 1000.0, NULL, &s);
 		print_message("  %-18s max X_M %.3f m, max X_M' %.3f m/s, lift %.3f s, lower "
 			      "%.3f s, separation peak %.3f m/s\n",
 			      opts[i].name, r.fig.max_arm_position_m, r.fig.max_arm_velocity_m_s,
@@ -142,13 +142,13 @@ static void test_options(void **state)
 		assert_true(isfinite(s.fig.peak_arm_velocity_after_separation_m_s));
 	}
 	/* more inertia: a slower separation peak, more overshoot of the lift */
-	util_run("separation", lever, PAM_INTEG_ERK_FIXED, 1e-6, 1000.0, NULL, &r);
-	util_run("separation", NULL, PAM_INTEG_ERK_FIXED, 1e-6, 1000.0, NULL, &base);
+	util_run("separation", lever, PAM_INTEG_RT, 1e-6, 1000.0, NULL, &r);
+	util_run("separation", NULL, PAM_INTEG_RT, 1e-6, 1000.0, NULL, &base);
 	assert_true(r.fig.peak_arm_velocity_after_separation_m_s <
 		    0.6 * base.fig.peak_arm_velocity_after_separation_m_s);
 	/* n = 1.4: faster pressure rise (factor n in eq. 3), so a faster lift */
-	util_run("lift-lower", adiabatic, PAM_INTEG_ERK_FIXED, 1e-6, 1000.0, NULL, &r);
-	util_run("lift-lower", NULL, PAM_INTEG_ERK_FIXED, 1e-6, 1000.0, NULL, &base);
+	util_run("lift-lower", adiabatic, PAM_INTEG_RT, 1e-6, 1000.0, NULL, &r);
+	util_run("lift-lower", NULL, PAM_INTEG_RT, 1e-6, 1000.0, NULL, &base);
 	assert_true(r.fig.lift_time_s < base.fig.lift_time_s);
 	/* the static equilibrium does not depend on n: same height */
 	assert_true(fabs(r.fig.max_arm_position_m - base.fig.max_arm_position_m) < 2e-3);
@@ -160,7 +160,7 @@ static void test_supply_gauge_reading(void **state)
 	static const char *const gauge[] = {"p_S=0.7", NULL};
 	struct pam_run_result r;
 	(void)state;
-	util_run("lift-lower", gauge, PAM_INTEG_ERK_FIXED, 1e-6, 1000.0, NULL, &r);
+	util_run("lift-lower", gauge, PAM_INTEG_RT, 1e-6, 1000.0, NULL, &r);
 	util_check_rel("max X_M with p_S = 0.8 MPa abs", r.fig.max_arm_position_m, 1.35, 0.01,
 		       "1.25 m");
 }
