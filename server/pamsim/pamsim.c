@@ -904,10 +904,25 @@ static int cmd_fit(int argc, char **argv)
 		fprintf(stderr, "pamsim: fit: %s\n", err.msg);
 		return 1;
 	}
+	static const struct {
+		unsigned bit;
+		const char *text;
+	} bounds[] = {
+		{PAM_FIT_R_AT_LOWER, "r_m >= 0"}, {PAM_FIT_R_AT_UPPER, "r_m <= 1"},
+		{PAM_FIT_Q_AT_LOWER, "q_N_per_m >= 0"}, {PAM_FIT_Q_AT_UPPER, "q_N_per_m <= 1e6"},
+	};
 	if (c.json) {
 		printf("{\"r_m\": %.8g, \"q_N_per_m\": %.8g, \"alpha0_deg\": %.8g, \"rms_N\": %.6g, "
-		       "\"max_residual_N\": %.6g}\n",
+		       "\"max_residual_N\": %.6g, \"active_bounds\": [",
 		       res.r_m, res.q_N_per_m, res.alpha0_rad / DEG, res.rms_N, res.max_residual_N);
+		const char *sep = "";
+		for (size_t i = 0; i < sizeof bounds / sizeof bounds[0]; i++) {
+			if (res.active_bounds & bounds[i].bit) {
+				printf("%s\"%s\"", sep, bounds[i].text);
+				sep = ", ";
+			}
+		}
+		printf("]}\n");
 	} else {
 		printf("fit of eq. (1) to %zu points (%s, L0 = %g m), %zu iterations\n", res.points,
 		       c.muscle, mu.L0_m, res.iterations);
@@ -916,6 +931,10 @@ static int cmd_fit(int argc, char **argv)
 		printf("  alpha0 = %.6g deg%s\n", res.alpha0_rad / DEG,
 		       c.fit_alpha0 ? "" : " (fixed)");
 		printf("  RMS residual %.4g N, max residual %.4g N\n", res.rms_N, res.max_residual_N);
+		for (size_t i = 0; i < sizeof bounds / sizeof bounds[0]; i++)
+			if (res.active_bounds & bounds[i].bit)
+				printf("  bound active: %s (the unconstrained optimum lies beyond it)\n",
+				       bounds[i].text);
 	}
 	return 0;
 }

@@ -91,6 +91,7 @@ struct scenario {
 	long err_periods; /* the error is taken over periods [0, err_periods) */
 	bool damper;      /* engaged in every period */
 	long separation;  /* period of the load loss, or -1 */
+	bool damper_on_arm; /* P_D on X_M' (stiff after the separation) */
 };
 
 static const struct scenario *g_sc;
@@ -289,9 +290,12 @@ int main(int argc, char **argv)
 	       rhs_ns, clk.median);
 
 	static const struct scenario scenarios[] = {
-		{"lift-lower (fill 0-4 s, exhaust 4-6 s), damper off", PERIODS, LIFT_PERIODS, false, -1},
+		{"lift-lower (fill 0-4 s, exhaust 4-6 s), damper off", PERIODS, LIFT_PERIODS, false, -1,
+		 false},
 		{"damped separation (damper engaged in every period, load lost at 3 s)", SEP_PERIODS,
-		 SEP_PERIODS, true, 3000},
+		 SEP_PERIODS, true, 3000, false},
+		{"the same with the damper on X_M' (stiff: 2 k1 K^2 |x'| / m_M ~ 8000 1/s after 3 s)",
+		 SEP_PERIODS, SEP_PERIODS, true, 3000, true},
 	};
 	struct setup {
 		const char *name;
@@ -313,6 +317,9 @@ int main(int argc, char **argv)
 	for (unsigned sc = 0; sc < sizeof scenarios / sizeof scenarios[0]; sc++) {
 		g_sc = &scenarios[sc];
 		const long n = g_sc->periods;
+		pam_params_table5(&p);
+		p.manip.damper_velocity =
+			g_sc->damper_on_arm ? PAM_DAMPER_ON_ARM : PAM_DAMPER_ON_MUSCLE;
 		double err[MAX_SETUPS] = {0}, wall_best[MAX_SETUPS];
 		long allocs[MAX_SETUPS] = {0};
 
@@ -336,7 +343,9 @@ int main(int argc, char **argv)
 					run_rk4(&p, X, one, NULL);
 				} else if (run_plant(&p, setups[s].kind, setups[s].rtol, X, one, &al,
 						     NULL) != 0) {
-					return 1;
+					if (setups[s].kind == PAM_INTEG_RT)
+						return 1;
+					continue; /* an explicit fixed step may diverge here */
 				}
 				memcpy(samples[s] + (size_t)r * (size_t)n, one, (size_t)n * sizeof one[0]);
 				err[s] = max_err(X, ref, g_sc->err_periods);

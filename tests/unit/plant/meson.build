@@ -4,7 +4,7 @@
 # Suite: plant (meson test -C build-plant --suite plant).
 plant_test_deps = [pamplant_dep, pamsim_scenario_dep, cmocka_dep]
 
-foreach t : ['test_paper', 'test_integrator', 'test_model', 'test_params',
+foreach t : ['test_paper', 'test_integrator', 'test_model', 'test_params', 'test_root1d',
              'test_statics_fit', 'test_headline']
   exe = executable(t, t + '.c', dependencies : plant_test_deps)
   test(t, exe, suite : 'plant', env : test_env, timeout : 120)

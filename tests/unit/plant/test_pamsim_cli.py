@@ -178,13 +178,40 @@ with open(data, "w") as f:
 rc, out, err = run(["fit", "--muscle", "DMSP-20", "--length", "0.3", "--fit-alpha0", "--json", data])
 check(rc == 0, "fit exit %d %s" % (rc, err))
 j = json.loads(out)
-check(list(j.keys()) == ["r_m", "q_N_per_m", "alpha0_deg", "rms_N", "max_residual_N"], "fit keys %s" % list(j))
+check(list(j.keys()) == ["r_m", "q_N_per_m", "alpha0_deg", "rms_N", "max_residual_N", "active_bounds"],
+      "fit keys %s" % list(j))
+check(j["active_bounds"] == [], "no bound active on a map of a valid muscle: %s" % j["active_bounds"])
 close(j["r_m"], 0.0074, 0.03, "fitted r")
 close(j["q_N_per_m"], 1300, 0.1, "fitted q")
 close(j["alpha0_deg"], 23.5, 0.005, "fitted alpha0")
 check(1.0 < j["rms_N"] < 3.0, "rms near the noise: %g" % j["rms_N"])
 rc, out, err = run(["fit", "--muscle", "DMSP-20", "--length", "0.3", data])
 check(rc == 0 and "alpha0 = 25 deg (fixed)" in out, "fit text output %r" % out)
+
+# a map whose unconstrained optimum has r < 0 (r = 0 plus a force growing with
+# the pressure): the fit stays in r >= 0, says so, and its output is a valid
+# input of the same tool
+rc, out, err = run(["force", "--muscle", "DMSP-10", "--length", "0.25", "--r", "0", "--q", "2300"],
+                   "".join("%g,%g\n" % (0.0625 * i / 10, 0.1 * k) for i in range(11) for k in range(1, 9)))
+neg = os.path.join(tmp, "map-negative-r.csv")
+with open(neg, "w") as f:
+    f.write("contraction_m,pressure_MPa,force_N\n")
+    for l in out.strip().splitlines()[1:]:
+        x, p, F = map(float, l.split(","))
+        F += 60.0 * p  # N per MPa: what a negative r would add
+        if F > 0:
+            f.write("%g,%g,%.6g\n" % (x, p, F))
+for extra in (["--fit-alpha0"], []):
+    rc, out, err = run(["fit", "--muscle", "DMSP-10", "--length", "0.25", "--json", neg] + extra)
+    check(rc == 0, "fit (negative-r map) exit %d %s" % (rc, err))
+    j = json.loads(out)
+    check(j["r_m"] >= 0.0 and "r_m >= 0" in j["active_bounds"],
+          "negative-r map %s: r_m %g, active bounds %s" % (extra, j["r_m"], j["active_bounds"]))
+    rc, out, err = run(["force", "--muscle", "DMSP-10", "--length", "0.25", "--r", repr(j["r_m"]),
+                        "--q", repr(j["q_N_per_m"]), "--alpha0", repr(j["alpha0_deg"])], "0.01,0.3\n")
+    check(rc == 0, "the fit's output is a valid input of pamsim force: %s" % err)
+rc, out, err = run(["fit", "--muscle", "DMSP-10", "--length", "0.25", neg])
+check(rc == 0 and "bound active: r_m >= 0" in out, "fit text output names the active bound %r" % out)
 
 # ---- params / paper ----
 rc, out, err = run(["params"])

@@ -79,6 +79,45 @@ static size_t make_map(const struct pam_muscle *truth, double sigma, unsigned lo
 	return n;
 }
 
+/* A map whose unconstrained optimum lies at r < 0: the fit returns r = 0,
+ * names the bound, and pam_params_set() accepts what it returns. */
+static void test_fit_stays_in_bounds(void **state)
+{
+	struct pam_muscle start, truth;
+	struct pam_fit_point pts[128];
+	struct pam_fit_result res;
+	struct pam_error err = {0};
+	(void)state;
+
+	assert_int_equal(pam_muscle_preset("DMSP-10", 0.25, &start, &err), PAM_OK);
+	truth = start;
+	truth.r_m = -3e-4; /* beyond the bound: pam_force() does not judge */
+	truth.q_N_per_m = 2.3e3;
+	const size_t n = make_map(&truth, 0.5, 7, pts, 128);
+	for (int alpha = 0; alpha < 2; alpha++) {
+		assert_int_equal(pam_fit_force_map(&start, 1e5, pts, n, alpha, &res, &err), PAM_OK);
+		print_message("  r < 0 map%s: r %.6g m, q %.6g N/m, alpha0 %.4f deg, rms %.3f N, "
+			      "active bounds 0x%x\n",
+			      alpha ? " (alpha0 fitted)" : "", res.r_m, res.q_N_per_m,
+			      res.alpha0_rad * 180 / M_PI, res.rms_N, res.active_bounds);
+		assert_true(res.r_m == 0.0);
+		assert_true(res.active_bounds & PAM_FIT_R_AT_LOWER);
+		assert_true(res.q_N_per_m >= 0.0);
+		struct pam_params p;
+		char v[64];
+		pam_params_table5(&p);
+		snprintf(v, sizeof v, "%.17g", res.r_m);
+		assert_int_equal(pam_params_set(&p, "r", v, &err), PAM_OK);
+		snprintf(v, sizeof v, "%.17g", res.q_N_per_m);
+		assert_int_equal(pam_params_set(&p, "q", v, &err), PAM_OK);
+	}
+	/* within the bounds nothing is reported */
+	truth.r_m = 2.5e-3;
+	const size_t m = make_map(&truth, 0.5, 8, pts, 128);
+	assert_int_equal(pam_fit_force_map(&start, 1e5, pts, m, false, &res, &err), PAM_OK);
+	assert_int_equal(res.active_bounds, 0);
+}
+
 static void test_fit_recovers(void **state)
 {
 	struct pam_muscle start, truth;
@@ -128,6 +167,7 @@ int main(void)
 		cmocka_unit_test(test_equilibrium),
 		cmocka_unit_test(test_operator_range_stops),
 		cmocka_unit_test(test_fit_recovers),
+		cmocka_unit_test(test_fit_stays_in_bounds),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -229,13 +229,7 @@ static void test_separation_actions_compared(void **state)
 						{"safe_valve", actions[a][1]}},
 			};
 			struct loop_result r;
-			loop_run(&c, &r);
-			if (r.error != 0) {
-				printf("# actions %-12s (safe %-7s), damper on %s: plant failed: %s\n",
-				       actions[a][0], actions[a][1], reading_name(dv), r.msg);
-				assert_true(a == 3); /* only the damper-less case, see docs */
-				continue;
-			}
+			run(&c, &r);
 			printf("# actions %-12s (safe %-7s), damper on %s: peak %.3f m/s, arm at 6 s X_M = %.3f m, trips %u, first %s\n",
 			       actions[a][0], actions[a][1], reading_name(dv), r.peak_after_separation_m_s,
 			       5.0 * r.x_end_m, r.trips, pam_trip_cause_name(r.cause));
@@ -244,6 +238,43 @@ static void test_separation_actions_compared(void **state)
 				assert_true(r.x_end_m > 0.3);
 			if (a == 2) /* exhaust lowers it on its own */
 				assert_true(r.x_end_m < 0.05);
+		}
+	}
+}
+
+/* The separation and its over-speed backup (the separation monitor off) at
+ * 100, 250 and 1000 Hz in both damper readings: the damper engages at full
+ * speed, late at the low rates, and every run ends with finite figures. */
+static void test_separation_and_overspeed_rates(void **state)
+{
+	(void)state;
+	static const double rates[] = {100, 250, 1000};
+	printf("# separation at 3 s and its over-speed backup, 100-1000 Hz, both readings, to 6 s:\n");
+	printf("#  damper  rate_Hz  monitor      trip            latency  peak_m_s  X_M_end_m  max_x_m\n");
+	for (int dv = 0; dv < 2; dv++) {
+		for (size_t i = 0; i < sizeof rates / sizeof rates[0]; i++) {
+			for (int backup = 0; backup < 2; backup++) {
+				struct loop_case c = {
+					.rate_hz = rates[i],
+					.damper_velocity = (enum pam_damper_velocity)dv,
+					.damper = LOOP_DAMPER_TRIGGERED,
+					.separation = true,
+					.accel_valid = true,
+					.t_end_s = 6.0,
+					.safety_keys = {{"separation_enabled", backup ? "false" : "true"}},
+				};
+				struct loop_result r;
+				run(&c, &r);
+				printf("#  %s  %5.0f  %-11s  %-15s %3llu  %8.3f  %9.3f  %7.4f\n",
+				       reading_name(dv), rates[i], backup ? "overspeed" : "separation",
+				       pam_trip_cause_name(r.cause), (unsigned long long)r.latency_periods,
+				       r.peak_after_separation_m_s, 5.0 * r.x_end_m, r.max_x_m);
+				assert_int_equal(r.cause, backup ? PAM_CAUSE_OVERSPEED
+								 : PAM_CAUSE_LOAD_SEPARATION);
+				assert_true(isfinite(r.peak_after_separation_m_s) && isfinite(r.x_end_m));
+				assert_true(r.x_end_m >= 0.0 && r.x_end_m <= 0.35);
+				assert_true(r.peak_after_separation_m_s < 6.0);
+			}
 		}
 	}
 }
@@ -352,6 +383,7 @@ int main(void)
 		cmocka_unit_test(test_always_on_slows_lift),
 		cmocka_unit_test(test_late_damper_reference),
 		cmocka_unit_test(test_separation_actions_compared),
+		cmocka_unit_test(test_separation_and_overspeed_rates),
 		cmocka_unit_test(test_separation_while_moving),
 		cmocka_unit_test(test_reset_relearns_in_loop),
 		cmocka_unit_test(test_watchdog_in_loop),
