@@ -7,6 +7,7 @@ pamsim_scenario_dep = declare_dependency(
   link_with : pamsim_scenario_lib,
   include_directories : include_directories('.'),
   dependencies : [pamplant_dep])
-pamsim_exe = executable('pamsim', 'pamsim.c', 'csvin.c', 'plot.c', 'safety_run.c',
+pamsim_exe = executable('pamsim', 'pamsim.c', 'cli.c', 'dynamic.c', 'figures.c',
+  'cmd_scenario.c', 'cmd_statics.c', 'cmd_paper.c', 'csvin.c', 'plot.c', 'safety_run.c',
   dependencies : [pamsim_scenario_dep, hil_core_dep],
   install : true)
