@@ -11,6 +11,11 @@ pamhil_soak_controller = executable('pamhil-soak-controller', 'soak_controller.c
   dependencies : [soak_program_dep, pamhil_common_dep],
   install : true)
 
+# a recording's safety states replayed through libpamsafety offline
+pamhil_safety_replay = executable('pamhil-safety-replay', 'safety_replay.c',
+  dependencies : [hil_core_dep, m_dep],
+  install : true)
+
 # the orchestrator, runnable from the build tree too (it finds its programs
 # beside itself, in the build tree, or on PATH)
 soak_conf = configuration_data()
