@@ -2,7 +2,9 @@
  * the measured motion and the known muscle force: the motion equation of
  * eq. (5)/(9), (m_M + m) (mu x'' + K g) = T - h x' - P_D + K Q, solved for m.
  * At or near the stops (x = 0, x_max) a reaction force acts that the
- * balance does not know, so the estimate is not valid there.
+ * balance does not know, so the estimate is not valid there; nor at rest,
+ * where a stop that a position offset hides from the stop margin, or a
+ * support under the load, may carry part of the weight.
  * RT-SAFE: no allocation, no I/O, no locks; a pure function of its inputs.
  */
 #include <math.h>
@@ -41,6 +43,7 @@ void safety_load_balance(const struct pam_safety *s, const struct pam_safety_con
 	lb->accel_known = false;
 	lb->accel_m_s2 = 0.0;
 	lb->clear_of_stops = false;
+	lb->at_rest = !(fabs(m->K * in->v_m_s) >= cfg->separation_rest_speed_m_s);
 	lb->valid = false;
 	lb->force_N = force_N;
 	lb->load_kg = NAN;
@@ -67,8 +70,15 @@ void safety_load_balance(const struct pam_safety *s, const struct pam_safety_con
 		return;
 	}
 
+	/* At rest the balance cannot tell a lost load from a support: a stop or
+	 * a support under the arm reads as a lighter load (a drop), the upper
+	 * stop as a heavier one (a baseline that normal readings then fall
+	 * below). A lost load does not stay at rest, it accelerates the arm at
+	 * once: the estimate is back by the time the arm moves at the rest speed
+	 * (0.05 m/s, 1/60 of the over-speed bound), and the acceleration
+	 * criterion does not wait for it. */
 	double denominator = m->inertia_factor * lb->accel_m_s2 + m->K * m->g_m_s2;
-	if (!lb->clear_of_stops || !isfinite(force_used_N) || !isfinite(lb->accel_m_s2) ||
+	if (!lb->clear_of_stops || lb->at_rest || !isfinite(force_used_N) || !isfinite(lb->accel_m_s2) ||
 	    !(denominator > MIN_DENOMINATOR_FRACTION * m->K * m->g_m_s2))
 		return;
 	lb->load_kg = force_used_N / denominator - m->moving_kg;

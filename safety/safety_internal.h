@@ -15,7 +15,8 @@ struct load_balance {
 	double accel_m_s2;   /* x'' used: measured, or dv/dt over the last period */
 	bool clear_of_stops; /* this sample (and the previous one if differentiated)
 			      * is away from x = 0 and x_max: no reaction force */
-	bool valid;          /* clear of the stops and well conditioned */
+	bool at_rest;        /* |X_M'| below separation_rest_speed_m_s */
+	bool valid;          /* clear of the stops, moving, and well conditioned */
 	double force_N;      /* T - h x' - P_D + K Q at this sample */
 	double load_kg;      /* m_est, when valid */
 };

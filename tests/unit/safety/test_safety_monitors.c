@@ -135,23 +135,41 @@ static void test_separation_one_period(void **state)
 	}
 }
 
-/* a partial loss below the threshold does not trip; one above it does */
+/* Moving up at a constant x' (x'' = 0), the force balance holding load_kg. */
+static void steady_lift(const struct pam_safety_model *m, double load_kg, double x0_m, double v_m_s,
+			double t_s, struct pam_safety_inputs *in)
+{
+	memset(in, 0, sizeof *in);
+	synthetic_healthy(in);
+	in->t_s = t_s;
+	in->x_m = x0_m + v_m_s * t_s;
+	in->v_m_s = v_m_s;
+	in->a_m_s2 = 0.0;
+	in->accel_valid = true;
+	in->p_Pa = 5.0e5;
+	in->muscle_force_N = (m->moving_kg + load_kg) * m->K * m->g_m_s2 + m->h_N_s_per_m * v_m_s;
+}
+
+/* a partial loss below the threshold does not trip; one above it does
+ * (while the arm moves: at rest the balance is not used) */
 static void test_separation_threshold(void **state)
 {
 	(void)state;
 	struct rig r;
 	struct pam_safety_inputs in;
+	const double v_m_s = 0.012; /* X_M' = 0.06 m/s, just above the rest speed */
 	rig_init(&r, 1000);
-	/* hold 30 kg declared, then the force says 22 kg (an 8 kg drop): quiet,
-	 * and learnt with the 2 s time constant */
+	/* 30 kg declared, then the force says 22 kg (an 8 kg drop): quiet, and
+	 * learnt with the 2 s time constant */
 	for (int k = 0; k < 10000; k++) {
-		synthetic_separation(&r.cfg.model, 22.0, 0.24, 1e9, k * 1e-3, &in);
+		steady_lift(&r.cfg.model, 22.0, 0.05, v_m_s, k * 1e-3, &in);
 		assert_int_equal(rig_step(&r, &in), 0);
+		assert_true(r.out.load_estimate_valid);
 	}
 	/* the baseline has followed the small change */
 	assert_true(fabs(r.out.load_baseline_kg - 22.0) < 0.5);
 	/* a further 11 kg drop (22 -> 11): trips */
-	synthetic_separation(&r.cfg.model, 11.0, 0.24, 1e9, 10.001, &in);
+	steady_lift(&r.cfg.model, 11.0, 0.05, v_m_s, 10.001, &in);
 	assert_int_equal(rig_step(&r, &in), 1);
 	assert_int_equal(r.out.cause, PAM_CAUSE_LOAD_SEPARATION);
 	assert_true(fabs(r.out.event.value - 11.0) < 0.6);
@@ -182,7 +200,10 @@ static void test_separation_by_acceleration(void **state)
 }
 
 /* near the stops the balance does not hold: a landing (x' jumps to 0 on
- * the lower stop) and a reaction force at rest are not separations */
+ * the lower stop) and a reaction force at rest are not separations; nor is
+ * an arm at rest that a support carries, or that a biased position sensor
+ * shows clear of the stop it rests on (the soak's false trip: a 4 mm bias
+ * left on, the arm on the lower stop, the valve exhausting) */
 static void test_separation_skips_stops(void **state)
 {
 	(void)state;
@@ -208,18 +229,37 @@ static void test_separation_skips_stops(void **state)
 	in.muscle_force_N = 10.0;
 	in.t_s = 2e-4;
 	assert_int_equal(rig_step(&r, &in), 0);
+	/* ... seen 4 mm up (twice the stop margin), the pressure gone */
+	in.x_m = 0.004;
+	in.accel_valid = true;
+	in.a_m_s2 = 0.0;
+	for (int k = 0; k < 20000; k++) {
+		in.t_s = 3e-4 + k * 1e-4;
+		in.muscle_force_N = 1960.0 * (1.0 - k / 20000.0);
+		assert_int_equal(rig_step(&r, &in), 0);
+		assert_false(r.out.load_estimate_valid);
+	}
+	assert_true(fabs(r.out.load_baseline_kg - 30.0) < 1e-12);
 	/* the same at the upper stop */
+	in.accel_valid = false;
 	in.x_m = r.cfg.model.x_max_m;
-	in.t_s = 3e-4;
+	in.t_s = 3.0;
 	assert_int_equal(rig_step(&r, &in), 0);
-	in.t_s = 4e-4;
+	in.t_s = 3.0001;
 	assert_int_equal(rig_step(&r, &in), 0);
 	assert_false(r.out.load_estimate_valid);
-	/* mid-stroke with that force: the balance holds and says the load is gone */
+	/* mid-stroke at rest with that force: carried by something the balance
+	 * does not know (a support under the load): no verdict */
 	in.x_m = 0.2;
 	in.accel_valid = true;
 	in.a_m_s2 = 0.0;
-	in.t_s = 5e-4;
+	in.t_s = 3.0002;
+	assert_int_equal(rig_step(&r, &in), 0);
+	assert_false(r.out.load_estimate_valid);
+	/* moving (X_M' = 0.1 m/s) with that force: the balance holds and says
+	 * the load is gone */
+	in.v_m_s = 0.02;
+	in.t_s = 3.0003;
 	assert_int_equal(rig_step(&r, &in), 1);
 	assert_int_equal(r.out.cause, PAM_CAUSE_LOAD_SEPARATION);
 }
@@ -278,13 +318,21 @@ static void test_separation_reset_relearns(void **state)
 
 	in.t_s = t;
 	assert_int_equal(rig_step(&r, &in), 0);
-	assert_true(fabs(r.out.load_baseline_kg - 0.0) < 1e-6);
-	/* the empty arm lifts and lowers normally: no trip */
+	assert_false(r.out.load_estimate_valid); /* at rest: relearnt once it moves */
+	/* the empty arm lifts and lowers normally: no trip, and the baseline is
+	 * the empty arm's from its first valid balance on */
+	bool relearnt = false;
 	for (int k = 0; k <= 7000; k++) {
 		synthetic_lift_lower(&r.cfg.model, 0.0, k * 1e-3, &in);
 		in.t_s = t + 1e-3 + k * 1e-3;
 		assert_int_equal(rig_step(&r, &in), 0);
+		if (r.out.load_estimate_valid && !relearnt) {
+			relearnt = true;
+			assert_true(fabs(r.out.load_baseline_kg - 0.0) < 1e-6);
+		}
 	}
+	assert_true(relearnt);
+	assert_true(fabs(r.out.load_baseline_kg - 0.0) < 1e-6);
 	/* and a second separation is caught against the new baseline: the
 	 * operator declares a 30 kg load picked up at rest */
 	pam_safety_declare_load(&r.s, 30.0);
