@@ -32,6 +32,11 @@ test_soak_program = executable('test_soak_program', 'test_soak_program.c',
   dependencies : [soak_program_dep, cmocka_dep])
 test('soak_program', test_soak_program, suite : ['soak'])
 
+# the program closed around hil_core (no DDS, no clock), with controller stalls
+test_soak_loop = executable('test_soak_loop', 'test_soak_loop.c',
+  dependencies : [soak_program_dep, hil_core_dep, cmocka_dep])
+test('soak_loop', test_soak_loop, suite : ['soak', 'unit'], timeout : 60)
+
 soak_python = find_program('python3')
 soak_env = environment()
 soak_env.set('CYCLONEDDS_URI', cyclone_uri)

@@ -261,8 +261,13 @@ static void recover(struct soak_program *p, double now_s, const pamhil_PlantStat
 	case SOAK_RECOVER_RESET:
 		if (!tripped) {
 			p->recoveries++;
-			if (p->trip_cause != pamhil_CAUSE_WATCHDOG)
-				plant_reset(p, now_s, rq); /* the load back, the arm at rest */
+			/* A plant reset puts the load back and clears every fault. Not
+			 * needed after a watchdog trip (the arm was held), unless a fault
+			 * is still in force: a trip that cut a fault script short skipped
+			 * its FAULT_CLEAR (a position bias left on reads 4 mm at the lower
+			 * stop), or a separation was applied while tripped. */
+			if (p->trip_cause != pamhil_CAUSE_WATCHDOG || st->faults != 0)
+				plant_reset(p, now_s, rq);
 			else
 				p->recovery = SOAK_RUNNING; /* the arm was held: go on from there */
 		} else if (now_s - p->recover_t0_s > SOAK_RESET_GIVE_UP_S) {

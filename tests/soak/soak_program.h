@@ -4,7 +4,8 @@
  * between cycles (load separation, position-sensor bias, a controller pause
  * longer than the watchdog). Any safety trip the plant shows is recovered:
  * HOLD, wait for the arm at rest, SAFETY_RESET until NORMAL, then PLANT_RESET
- * when the trip was not the watchdog's. Times are CLOCK_MONOTONIC seconds.
+ * when the trip was not the watchdog's or a fault is still in force (the
+ * PlantState's faults bits). Times are CLOCK_MONOTONIC seconds.
  */
 #ifndef SOAK_PROGRAM_H
 #define SOAK_PROGRAM_H

@@ -79,6 +79,7 @@ static void sim_tick(struct sim *s, struct soak_request *out)
 		s->st.t_sim_s = 0.0; /* the server resets the plant (and safety) */
 		s->st.safety_state = pamhil_SAFETY_NORMAL;
 		s->st.safety_cause = pamhil_CAUSE_NONE;
+		s->st.faults = 0; /* and clears every fault */
 	}
 	if (rq.fault >= 0)
 		s->faults[rq.fault]++;
@@ -310,6 +311,39 @@ static void test_trip_in_fault_approach_abandons_the_script(void **state)
 	assert_int_equal(s.expects[pamhil_CAUSE_LOAD_SEPARATION], 1);
 }
 
+/* A watchdog trip inside the bias script's hold: the script ends there and
+ * its FAULT_CLEAR never goes out, so the bias is still in force when the
+ * reset is accepted (the PlantState's faults say so): the recovery ends
+ * with a plant reset, as after any other cause. Left on, the 4 mm bias read
+ * as a 40 kg load drop once the arm rested on the lower stop (the false
+ * load_separation trip of docs/realtime.md). */
+static void test_trip_in_the_bias_script_plant_resets(void **state)
+{
+	(void)state;
+	struct soak_program_config cfg;
+	fault_slot_config(&cfg, SOAK_FAULT_BIAS, 0.5);
+	static struct sim s;
+	sim_init(&s, &cfg);
+	struct soak_request rq = {.fault = -1};
+	for (int i = 0; i < 4100 && rq.fault < 0; i++)
+		sim_tick(&s, &rq);
+	assert_int_equal(rq.fault, pamhil_FAULT_SENSOR_BIAS);
+	s.st.faults = 1u << pamhil_FAULT_SENSOR_BIAS; /* the server applied it */
+	sim_run(&s, 0.5);
+	trip(&s, pamhil_CAUSE_WATCHDOG); /* a controller stall, 0.5 s into the 2 s hold */
+	sim_run(&s, SOAK_REST_TIME_S + 0.01);
+	assert_int_equal(s.safety_resets, 1);
+	s.st.safety_state = pamhil_SAFETY_NORMAL; /* accepted */
+	s.st.safety_cause = pamhil_CAUSE_NONE;
+	sim_run(&s, 0.01);
+	assert_int_equal(s.faults[pamhil_FAULT_CLEAR], 0); /* the script was cut short ... */
+	assert_int_equal(s.plant_resets, 1);               /* ... so the plant reset clears the bias */
+	assert_int_equal(s.st.faults, 0);
+	sim_run(&s, 0.5);
+	assert_int_equal(s.p.recovery, SOAK_RUNNING);
+	assert_int_equal(s.p.trips_unexpected, 1);
+}
+
 static void test_server_restart_drops_recovery(void **state)
 {
 	(void)state;
@@ -342,6 +376,7 @@ int main(void)
 		cmocka_unit_test(test_unexpected_and_missed),
 		cmocka_unit_test(test_bias_then_clear_and_rotation),
 		cmocka_unit_test(test_trip_in_fault_approach_abandons_the_script),
+		cmocka_unit_test(test_trip_in_the_bias_script_plant_resets),
 		cmocka_unit_test(test_server_restart_drops_recovery),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
