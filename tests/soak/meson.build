@@ -15,6 +15,11 @@ pamhil_soak_controller = executable('pamhil-soak-controller', 'soak_controller.c
 pamhil_safety_replay = executable('pamhil-safety-replay', 'safety_replay.c',
   dependencies : [hil_core_dep, m_dep],
   install : true)
+# the recorded false trip of a stressed soak, replayed (docs/realtime.md)
+test('safety_replay', find_program('python3'),
+  args : [files('test_safety_replay.py'), pamhil_safety_replay,
+          files('data' / 'false-separation-excerpt.csv')],
+  suite : ['soak', 'unit'], timeout : 60)
 
 # the orchestrator, runnable from the build tree too (it finds its programs
 # beside itself, in the build tree, or on PATH)

@@ -13,6 +13,9 @@
  * safety defaults of the rate). --trace prints the monitors' inputs and
  * state for the periods FROM..TO. Several files are replayed one after
  * the other, each from a fresh safety state (one pamhild incarnation each).
+ * An excerpt (a file whose first row is not period 0) starts from a fresh
+ * safety state too (NORMAL, the nominal load as baseline), its first row
+ * giving only the plant state the second row's period starts from.
  *
  * What row k of the recording gives (hil_core.c's order): the state at the
  * end of period k, the valve / damper / load applied in period k, the
@@ -336,6 +339,11 @@ static void trace_line(const struct replay *rp, const struct row *r, const struc
 
 static void replay_row(struct replay *rp, const struct options *o, const struct row *r)
 {
+	if (!rp->have_prev && r->period != 0) { /* an excerpt: its first row is the lead-in */
+		rp->prev = *r;
+		rp->have_prev = true;
+		return;
+	}
 	const struct row *prev = rp->have_prev ? &rp->prev : NULL;
 	bool plant_reset = prev != NULL && r->t_s < prev->t_s - 0.5 * rp->cfg.period_s;
 	if (plant_reset) {
