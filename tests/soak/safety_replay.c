@@ -13,7 +13,7 @@
  * safety defaults of the rate). --trace prints the monitors' inputs and
  * state for the periods FROM..TO. Several files are replayed one after
  * the other, each from a fresh safety state (one pamhild incarnation each).
- * An excerpt (a file whose first row is not period 0) starts from a fresh
+ * An excerpt (a file whose first row is not period 1) starts from a fresh
  * safety state too (NORMAL, the nominal load as baseline), its first row
  * giving only the plant state the second row's period starts from.
  *
@@ -339,7 +339,9 @@ static void trace_line(const struct replay *rp, const struct row *r, const struc
 
 static void replay_row(struct replay *rp, const struct options *o, const struct row *r)
 {
-	if (!rp->have_prev && r->period != 0) { /* an excerpt: its first row is the lead-in */
+	/* row P is period P's end (hil_core counts the period done): a recording
+	 * starts at 1, an excerpt later, and its first row is the lead-in */
+	if (!rp->have_prev && r->period > 1) {
 		rp->prev = *r;
 		rp->have_prev = true;
 		return;
