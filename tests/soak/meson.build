@@ -11,6 +11,16 @@ pamhil_soak_controller = executable('pamhil-soak-controller', 'soak_controller.c
   dependencies : [soak_program_dep, pamhil_common_dep],
   install : true)
 
+# a recording's safety states replayed through libpamsafety offline
+pamhil_safety_replay = executable('pamhil-safety-replay', 'safety_replay.c',
+  dependencies : [hil_core_dep, m_dep],
+  install : true)
+# the recorded false trip of a stressed soak, replayed (docs/realtime.md)
+test('safety_replay', find_program('python3'),
+  args : [files('test_safety_replay.py'), pamhil_safety_replay,
+          files('data' / 'false-separation-excerpt.csv')],
+  suite : ['soak', 'unit'], timeout : 60)
+
 # the orchestrator, runnable from the build tree too (it finds its programs
 # beside itself, in the build tree, or on PATH)
 soak_conf = configuration_data()
@@ -26,6 +36,11 @@ install_data(cyclone_loopback_xml, install_dir : get_option('datadir') / 'pamhil
 test_soak_program = executable('test_soak_program', 'test_soak_program.c',
   dependencies : [soak_program_dep, cmocka_dep])
 test('soak_program', test_soak_program, suite : ['soak'])
+
+# the program closed around hil_core (no DDS, no clock), with controller stalls
+test_soak_loop = executable('test_soak_loop', 'test_soak_loop.c',
+  dependencies : [soak_program_dep, hil_core_dep, cmocka_dep])
+test('soak_loop', test_soak_loop, suite : ['soak', 'unit'], timeout : 60)
 
 soak_python = find_program('python3')
 soak_env = environment()
