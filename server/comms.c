@@ -5,6 +5,7 @@
  * commands they name have arrived, so that the RT thread applies exactly
  * those. The thread runs on the non-RT core with normal priority.
  */
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -280,7 +281,10 @@ static void *comms_main(void *arg)
 	while (!atomic_load(&s->stop)) {
 		dds_return_t n = dds_waitset_wait(c->waitset, triggered, 8, DDS_MSECS(20));
 		if (n < 0) {
-			server_log(0, "DDS waitset: %s", dds_strretcode(n));
+			/* blind to every command: stop (exit 1) rather than run on */
+			server_log(0, "DDS waitset: %s: stopping", dds_strretcode(n));
+			atomic_store(&s->failed, true);
+			sem_post(&s->main_sem);
 			break;
 		}
 		/* the deadline status first: a miss left from before must not set
@@ -309,31 +313,88 @@ static dds_entity_t make_reader(struct comms *c, enum pamhil_topic_id id, dds_du
 	return rc < 0 ? rc : rd;
 }
 
-int comms_start(struct server *s)
-{
-	struct comms *c = calloc(1, sizeof *c);
-	if (c == NULL)
-		return -1;
-	s->comms = c;
-	validate_limits_default(&c->limits);
-	c->limits.rig_id = s->cfg.rig_id;
-	c->limits.operator_force_max_N = s->cfg.operator_force_max_N;
-	c->limits.lockstep = s->cfg.mode == HIL_MODE_LOCKSTEP;
-	seq_tracker_init(&c->valve_seqs);
-	seq_tracker_init(&c->operator_seqs);
+/* Cyclone's own complaint (a CYCLONEDDS_URI that is not there or not valid,
+ * an interface or a port it refuses) is the cause of a failed set-up: caught
+ * during the set-up to become part of the one line that says it failed.
+ * Warnings go on to stderr as they would. */
+struct dds_log_catch {
+	atomic_uint errors;
+	char first[240];
+};
 
+static void catch_dds_log(void *arg, const dds_log_data_t *d)
+{
+	struct dds_log_catch *k = arg;
+	const char *m = d->message; /* after Cyclone's header (time, domain, thread) */
+	int len = (int)d->size;
+	while (len > 0 && (m[len - 1] == '\n' || m[len - 1] == ' '))
+		len--;
+	if (d->priority & (DDS_LC_FATAL | DDS_LC_ERROR)) {
+		if (atomic_fetch_add(&k->errors, 1) == 0)
+			snprintf(k->first, sizeof k->first, "%.*s", len, m);
+	} else {
+		server_log(0, "DDS: %.*s", len, m);
+	}
+}
+
+/* A sample for another rig never enters this server's readers: it creates
+ * no instance there, so the ValveCommand reader's DEADLINE (which DDS keeps
+ * per instance, but reports per reader) can only ever be missed by this
+ * rig's own controller, and no other rig's traffic fills a reader history.
+ * It is still counted as unknown_rig. The rig_id key is the first member of
+ * every input type. Runs in Cyclone's receive thread. */
+_Static_assert(offsetof(pamhil_ValveCommand, rig_id) == 0 && offsetof(pamhil_OperatorInput, rig_id) == 0 &&
+	       offsetof(pamhil_Disturbance, rig_id) == 0 && offsetof(pamhil_StepRequest, rig_id) == 0 &&
+	       offsetof(pamhil_ServerCommand, rig_id) == 0, "rig_id first in every input type");
+
+static bool rig_filter(const void *sample, void *arg)
+{
+	const struct comms_rig_filter *f = arg;
+	struct server *s = f->s;
+	uint32_t rig = *(const uint32_t *)sample;
+	if (rig == s->cfg.rig_id)
+		return true;
+	uint64_t n = atomic_fetch_add(&s->rejected[pamhil_REJECT_UNKNOWN_RIG], 1) + 1;
+	if (n <= 10 || n % 1000 == 0)
+		server_log(1, "rejected (unknown_rig, %llu so far): %s.rig_id = %u: this server is rig %u",
+			   (unsigned long long)n, f->topic, rig, s->cfg.rig_id);
+	return false;
+}
+
+static dds_return_t set_rig_filters(struct server *s, struct comms *c)
+{
+	static const struct {
+		enum pamhil_topic_id id;
+		const char *name;
+	} inputs[COMMS_INPUT_TOPICS] = {
+		{PAMHIL_TOPIC_VALVE_COMMAND, "ValveCommand"},
+		{PAMHIL_TOPIC_OPERATOR_INPUT, "OperatorInput"},
+		{PAMHIL_TOPIC_DISTURBANCE, "Disturbance"},
+		{PAMHIL_TOPIC_STEP_REQUEST, "StepRequest"},
+		{PAMHIL_TOPIC_SERVER_COMMAND, "ServerCommand"},
+	};
+	for (int i = 0; i < COMMS_INPUT_TOPICS; i++) {
+		c->filters[i].s = s;
+		c->filters[i].topic = inputs[i].name;
+		dds_return_t rc = dds_set_topic_filter_and_arg(c->topics.topic[inputs[i].id], rig_filter,
+							       &c->filters[i]);
+		if (rc < 0)
+			return rc;
+	}
+	return DDS_RETCODE_OK;
+}
+
+static int dds_setup(struct server *s, struct comms *c)
+{
 	dds_return_t rc;
 	c->participant = dds_create_participant(s->cfg.domain, NULL, NULL);
-	if (c->participant < 0) {
-		rc = c->participant;
-		goto out_fail;
-	}
-	if ((rc = pamhil_topics_create(c->participant, &c->topics)) < 0)
-		goto out_delete_participant;
-	if ((c->waitset = dds_create_waitset(c->participant)) < 0) {
-		rc = c->waitset;
-		goto out_delete_participant;
-	}
+	if (c->participant < 0)
+		return c->participant;
+	/* the filters before the readers: a reader sees only this rig from its first sample on */
+	if ((rc = pamhil_topics_create(c->participant, &c->topics)) < 0 || (rc = set_rig_filters(s, c)) < 0)
+		return rc;
+	if ((c->waitset = dds_create_waitset(c->participant)) < 0)
+		return c->waitset;
 	/* the watchdog's DDS half: the reader requests the watchdog timeout as
 	 * its deadline (controllers offer <= it); off -> infinite. Lockstep
 	 * has no wall-clock deadline: its watchdog counts plant time. */
@@ -345,40 +406,63 @@ int comms_start(struct server *s)
 	    (rc = c->rd_disturbance = make_reader(c, PAMHIL_TOPIC_DISTURBANCE, DDS_INFINITY)) < 0 ||
 	    (rc = c->rd_step = make_reader(c, PAMHIL_TOPIC_STEP_REQUEST, DDS_INFINITY)) < 0 ||
 	    (rc = c->rd_server_cmd = make_reader(c, PAMHIL_TOPIC_SERVER_COMMAND, DDS_INFINITY)) < 0)
-		goto out_delete_participant;
+		return rc;
 	if ((rc = dds_set_status_mask(c->rd_valve, DDS_REQUESTED_DEADLINE_MISSED_STATUS |
 				      DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS | DDS_SUBSCRIPTION_MATCHED_STATUS |
 				      DDS_DATA_AVAILABLE_STATUS)) < 0)
-		goto out_delete_participant;
+		return rc;
 	if ((rc = dds_waitset_attach(c->waitset, c->rd_valve, 0)) < 0)
-		goto out_delete_participant;
-	if ((c->guard = dds_create_guardcondition(c->participant)) < 0 ||
-	    (rc = dds_waitset_attach(c->waitset, c->guard, 0)) < 0) {
-		rc = c->guard < 0 ? c->guard : rc;
-		goto out_delete_participant;
-	}
+		return rc;
+	if ((c->guard = dds_create_guardcondition(c->participant)) < 0)
+		return c->guard;
+	if ((rc = dds_waitset_attach(c->waitset, c->guard, 0)) < 0)
+		return rc;
 	if ((rc = c->wr_state = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_PLANT_STATE, DDS_INFINITY)) < 0 ||
 	    (rc = c->wr_event = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_SAFETY_EVENT, DDS_INFINITY)) < 0 ||
 	    (rc = c->wr_status = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_SERVER_STATUS, DDS_INFINITY)) < 0 ||
 	    (rc = c->wr_step_reply = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_STEP_REPLY, DDS_INFINITY)) < 0)
-		goto out_delete_participant;
+		return rc;
+	return DDS_RETCODE_OK;
+}
 
-	if (pthread_create(&s->comms_thread, NULL, comms_main, s) != 0) {
-		rc = DDS_RETCODE_ERROR;
-		goto out_delete_participant;
+int comms_start(struct server *s)
+{
+	struct comms *c = calloc(1, sizeof *c);
+	if (c == NULL) {
+		server_log(0, "DDS set-up failed: out of memory");
+		return -1;
+	}
+	s->comms = c;
+	validate_limits_default(&c->limits);
+	c->limits.rig_id = s->cfg.rig_id;
+	c->limits.operator_force_max_N = s->cfg.operator_force_max_N;
+	c->limits.lockstep = s->cfg.mode == HIL_MODE_LOCKSTEP;
+	seq_tracker_init(&c->valve_seqs);
+	seq_tracker_init(&c->operator_seqs);
+
+	static struct dds_log_catch caught;
+	dds_set_log_sink(catch_dds_log, &caught);
+	dds_return_t rc = dds_setup(s, c);
+	dds_set_log_sink(NULL, NULL);
+	if (rc >= 0 && pthread_create(&s->comms_thread, NULL, comms_main, s) != 0)
+		rc = DDS_RETCODE_OUT_OF_RESOURCES;
+	if (rc < 0) {
+		const char *uri = getenv("CYCLONEDDS_URI");
+		if (atomic_load(&caught.errors) > 0)
+			server_log(0, "DDS set-up failed on domain %u: %s (CYCLONEDDS_URI=%s)", s->cfg.domain,
+				   caught.first, uri != NULL ? uri : "unset");
+		else
+			server_log(0, "DDS set-up failed on domain %u: %s (CYCLONEDDS_URI=%s)", s->cfg.domain,
+				   dds_strretcode(rc), uri != NULL ? uri : "unset");
+		if (c->participant > 0)
+			dds_delete(c->participant);
+		free(c);
+		s->comms = NULL;
+		return -1;
 	}
 	server_comms_priority(s, s->comms_thread, "comms");
 	atomic_store(&s->comms_ready, true);
 	return 0;
-
-out_delete_participant:
-	dds_delete(c->participant);
-out_fail:
-	server_log(0, "DDS setup failed: %s (is CYCLONEDDS_URI pointing at a valid config?)",
-		   dds_strretcode(rc));
-	free(c);
-	s->comms = NULL;
-	return -1;
 }
 
 void comms_stop(struct server *s)
@@ -386,6 +470,7 @@ void comms_stop(struct server *s)
 	struct comms *c = s->comms;
 	if (c == NULL)
 		return;
+	atomic_store(&s->stop, true);
 	dds_set_guardcondition(c->guard, true);
 	pthread_join(s->comms_thread, NULL);
 	dds_delete(c->participant);

@@ -12,6 +12,12 @@
 #include "validate.h"
 
 #define COMMS_PENDING_STEPS 64
+#define COMMS_INPUT_TOPICS 5
+
+struct comms_rig_filter {
+	struct server *s;
+	const char *topic;
+};
 
 struct comms {
 	dds_entity_t participant;
@@ -19,6 +25,7 @@ struct comms {
 	dds_entity_t rd_valve, rd_operator, rd_disturbance, rd_step, rd_server_cmd;
 	dds_entity_t wr_state, wr_event, wr_status, wr_step_reply;
 	dds_entity_t waitset, guard;
+	struct comms_rig_filter filters[COMMS_INPUT_TOPICS]; /* topic filters' args */
 	struct validate_limits limits;
 	struct seq_tracker valve_seqs, operator_seqs;
 	uint64_t valve_seq_pushed, operator_seq_pushed; /* newest seq handed to RT */

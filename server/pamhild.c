@@ -220,12 +220,163 @@ static void print_summary(struct server *s)
 		   (unsigned long long)atomic_load(&s->stats.states_dropped));
 }
 
+/* ---- stop signals ----
+ * SIGINT and SIGTERM are blocked in every thread from the first line of
+ * main on (Cyclone's threads inherit the mask), so none is lost or kills a
+ * half-started server; the signal thread alone takes them. The first one
+ * asks for a stop: start-up gives up at its next phase, a running server
+ * shuts down as usual. Should the process still be there after the grace
+ * (a phase stuck in a call that cannot be interrupted), or should a second
+ * signal come, it ends at once with one line and exit 1. */
+
+#define STOP_GRACE_STARTUP_NS (3 * 1000000000LL)
+#define STOP_GRACE_RUNNING_NS (10 * 1000000000LL)
+
+static void stop_signals(sigset_t *set)
+{
+	sigemptyset(set);
+	sigaddset(set, SIGINT);
+	sigaddset(set, SIGTERM);
+}
+
+static const char *signal_name(int sig)
+{
+	return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "signal";
+}
+
+static void *signal_main(void *arg)
+{
+	struct server *s = arg;
+	sigset_t set;
+	int sig;
+	stop_signals(&set);
+	pthread_setname_np(pthread_self(), "pamhil-sig");
+	while (sigwait(&set, &sig) != 0)
+		;
+	atomic_store(&s->stop_signal, sig);
+	atomic_store(&s->stop, true);
+	sem_post(&s->main_sem);
+	const int64_t t0 = server_now_ns();
+	for (;;) {
+		struct timespec t = {.tv_sec = 0, .tv_nsec = 100 * 1000000};
+		int again = sigtimedwait(&set, NULL, &t);
+		if (again > 0) {
+			server_log(0, "%s again while stopping (%s): exiting at once, without a clean stop",
+				   signal_name(again), atomic_load(&s->phase));
+			_exit(1);
+		}
+		int64_t grace = atomic_load(&s->serving) ? STOP_GRACE_RUNNING_NS : STOP_GRACE_STARTUP_NS;
+		if (server_now_ns() - t0 > grace) {
+			server_log(0, "%s %.0f s ago and still in %s: exiting without a clean stop",
+				   signal_name(sig), (double)grace * 1e-9, atomic_load(&s->phase));
+			_exit(1);
+		}
+	}
+	return NULL;
+}
+
+/* A start-up phase begins, unless a stop was asked for. Tests may hold a
+ * phase (pamhil_startup_phase_hook, found with dlsym only when preloaded). */
+static bool enter_phase(struct server *s, const char *name)
+{
+	static void (*hook)(const char *);
+	static bool looked;
+	if (!looked) {
+		hook = (void (*)(const char *))dlsym(RTLD_DEFAULT, "pamhil_startup_phase_hook");
+		looked = true;
+	}
+	atomic_store(&s->phase, name);
+	if (hook != NULL)
+		hook(name);
+	if (!atomic_load(&s->stop))
+		return true;
+	server_log(0, "%s during start-up (%s): stopping", signal_name(atomic_load(&s->stop_signal)), name);
+	return false;
+}
+
+static int start_signal_thread(struct server *s)
+{
+	pthread_t t;
+	if (sem_init(&s->main_sem, 0, 0) != 0 || pthread_create(&t, NULL, signal_main, s) != 0)
+		return -1;
+	pthread_detach(t);
+	return 0;
+}
+
+/* Exit status of a start-up that ended early: 0 when a signal asked for it. */
+static int startup_status(const struct server *s, int failure)
+{
+	return atomic_load(&s->stop_signal) != 0 && atomic_load(&s->stop) ? 0 : failure;
+}
+
+/* Sim and rig: until a signal, the end of the RT thread (--duration) or a
+ * failed thread; lockstep: also the end of --duration in wall time. */
+static void wait_for_stop(struct server *s)
+{
+	int64_t end_ns = s->cfg.duration_s > 0 && s->cfg.mode == HIL_MODE_LOCKSTEP
+		? s->start_mono_ns + (int64_t)(s->cfg.duration_s * 1e9) : INT64_MAX;
+	while (!atomic_load(&s->stop) && !atomic_load(&s->rt_done) && !atomic_load(&s->failed) &&
+	       server_now_ns() < end_ns) {
+		struct timespec t;
+		clock_gettime(CLOCK_MONOTONIC, &t);
+		t.tv_nsec += 100 * 1000000;
+		if (t.tv_nsec >= 1000000000) {
+			t.tv_sec++;
+			t.tv_nsec -= 1000000000;
+		}
+		sem_clockwait(&s->main_sem, CLOCK_MONOTONIC, &t);
+	}
+	int sig = atomic_load(&s->stop_signal);
+	if (sig != 0)
+		server_log(1, "%s: stopping", signal_name(sig));
+}
+
+static int init_core(struct server *s)
+{
+	struct hil_core_config hc = {
+		.period_s = 1.0 / s->cfg.rate_hz,
+		.mode = s->cfg.mode,
+		.safety_enabled = s->cfg.safety_enabled,
+		.safety = s->cfg.safety,
+		.shutdown_valve_mode = s->cfg.safety.safe_valve_mode,
+		.damper_always_on = s->cfg.damper_always_on,
+		.warmup_periods = s->cfg.warmup_periods,
+	};
+	struct pam_error err;
+	if (hil_core_init(&s->core, &hc, &s->cfg.params, &err) != PAM_OK) {
+		server_log(0, "plant: %s", err.msg);
+		return -1;
+	}
+	return 0;
+}
+
+static int open_rig(struct server *s)
+{
+	char msg[256];
+	if (pam_rig_master_create(&s->cfg.can, &s->rig, msg, sizeof msg) != 0 ||
+	    pam_rig_master_open(s->rig, msg, sizeof msg) != 0) {
+		server_log(0, "rig mode: %s", msg);
+		return -1;
+	}
+	server_log(1, "rig mode: CANopen node %u on %s", s->cfg.can.node_id, s->cfg.can.iface);
+	pam_rig_master_start(s->rig, server_now_ns());
+	return 0;
+}
+
+/* Start-up, one phase after the other; every failure is one line naming
+ * its cause and ends the process: 2 for a configuration or plant value
+ * refused, 1 for what the machine refuses (SCHED_FIFO with --require-rt,
+ * the recording file, the CAN interface, DDS). */
 int main(int argc, char **argv)
 {
 	static struct server s; /* large (histograms): static, zeroed */
 	bool print_config = false;
 	int status = 1;
+	sigset_t sigs;
 
+	stop_signals(&sigs);
+	pthread_sigmask(SIG_BLOCK, &sigs, NULL);
+	atomic_store(&s.phase, "configuration");
 	if (parse_args(argc, argv, &s.cfg, &print_config) != 0)
 		return 2;
 	server_verbosity = s.cfg.verbosity;
@@ -233,30 +384,27 @@ int main(int argc, char **argv)
 		config_print(&s.cfg, stdout);
 		return 0;
 	}
+	if (start_signal_thread(&s) != 0) {
+		server_log(0, "cannot start the signal thread: %s", strerror(errno));
+		return 1;
+	}
+	s.start_mono_ns = server_now_ns();
 
-	/* SIGINT/SIGTERM go to nobody but the sigtimedwait below */
-	sigset_t sigs;
-	sigemptyset(&sigs);
-	sigaddset(&sigs, SIGINT);
-	sigaddset(&sigs, SIGTERM);
-	pthread_sigmask(SIG_BLOCK, &sigs, NULL);
-
+	if (!enter_phase(&s, "RT check"))
+		return 0;
+	if (s.cfg.require_rt && rt_check(&s) != 0)
+		return 1;
+	if (!enter_phase(&s, "memory lock"))
+		return 0;
 	if (s.cfg.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
 		server_log(0, "mlockall: %s: page faults may add latency", strerror(errno));
-
-	struct hil_core_config hc = {
-		.period_s = 1.0 / s.cfg.rate_hz,
-		.mode = s.cfg.mode,
-		.safety_enabled = s.cfg.safety_enabled,
-		.safety = s.cfg.safety,
-		.shutdown_valve_mode = s.cfg.safety.safe_valve_mode,
-		.damper_always_on = s.cfg.damper_always_on,
-		.warmup_periods = s.cfg.warmup_periods,
-	};
-	struct pam_error err;
-	if (hil_core_init(&s.core, &hc, &s.cfg.params, &err) != PAM_OK) {
-		server_log(0, "plant: %s", err.msg);
+	if (!enter_phase(&s, "plant"))
+		return 0;
+	if (init_core(&s) != 0)
 		return 2;
+	if (!enter_phase(&s, "rings")) {
+		status = 0;
+		goto out_core;
 	}
 	if (init_rings(&s) != 0) {
 		server_log(0, "out of memory for the rings");
@@ -264,62 +412,67 @@ int main(int argc, char **argv)
 	}
 	timing_hist_init(&s.stats.wake);
 	timing_hist_init(&s.stats.compute);
-	s.start_mono_ns = server_now_ns();
 	s.alloc_probe = (void (*)(void))dlsym(RTLD_DEFAULT, "pamhil_alloc_probe_rt_steady");
 
 	if (s.cfg.mode == HIL_MODE_RIG) {
-		char msg[256];
-		if (pam_rig_master_create(&s.cfg.can, &s.rig, msg, sizeof msg) != 0 ||
-		    pam_rig_master_open(s.rig, msg, sizeof msg) != 0) {
-			server_log(0, "rig mode: %s", msg);
+		if (!enter_phase(&s, "rig master") || open_rig(&s) != 0) {
+			status = startup_status(&s, 1);
 			goto out_rig;
 		}
-		server_log(1, "rig mode: CANopen node %u on %s", s.cfg.can.node_id, s.cfg.can.iface);
-		pam_rig_master_start(s.rig, server_now_ns());
 	}
 
 	/* DDS's own threads inherit this affinity: keep them off the RT core */
+	if (!enter_phase(&s, "DDS set-up")) {
+		status = 0;
+		goto out_rig;
+	}
 	pin_self(s.cfg.comms_cpu);
 	if (comms_start(&s) != 0)
 		goto out_rig;
-	if (publisher_start(&s) != 0) {
-		server_log(0, "cannot start the publisher thread");
+	if (!enter_phase(&s, "recording") || publisher_open_recording(&s) != 0) {
+		status = startup_status(&s, 1);
 		goto out_comms;
 	}
-	if (rt_thread_start(&s) != 0) {
+	if (!enter_phase(&s, "publisher")) {
+		status = 0;
+		goto out_recording;
+	}
+	if (publisher_start(&s) != 0) {
+		server_log(0, "cannot start the publisher thread");
+		goto out_recording;
+	}
+	if (!enter_phase(&s, "RT thread") || rt_thread_start(&s) != 0) {
+		status = startup_status(&s, 1);
 		atomic_store(&s.rt_done, true);
 		sem_post(&s.out_sem);
 		publisher_join(&s);
 		goto out_comms;
 	}
+	atomic_store(&s.phase, "running");
+	atomic_store(&s.serving, true);
 	server_log(1, "serving rig %u on DDS domain %u, mode %s, %g Hz%s%s", s.cfg.rig_id, s.cfg.domain,
 		   config_mode_name(s.cfg.mode), s.cfg.rate_hz, s.cfg.record_path[0] ? ", recording to " : "",
 		   s.cfg.record_path);
 
-	int64_t end_ns = s.cfg.duration_s > 0 && s.cfg.mode == HIL_MODE_LOCKSTEP
-		? s.start_mono_ns + (int64_t)(s.cfg.duration_s * 1e9) : INT64_MAX;
-	for (;;) {
-		struct timespec t = {.tv_sec = 0, .tv_nsec = 100 * 1000000};
-		int sig = sigtimedwait(&sigs, NULL, &t);
-		if (sig == SIGINT || sig == SIGTERM) {
-			server_log(1, "%s: stopping", sig == SIGINT ? "SIGINT" : "SIGTERM");
-			break;
-		}
-		if (atomic_load(&s.rt_done) || server_now_ns() >= end_ns)
-			break;
-	}
+	wait_for_stop(&s);
+	atomic_store(&s.phase, "shutdown");
 	atomic_store(&s.stop, true);
 	sem_post(&s.step_sem);
 	pthread_join(s.rt_thread, NULL);
 	publisher_join(&s);
 	print_summary(&s);
-	status = 0;
+	status = atomic_load(&s.failed) ? 1 : 0;
+	goto out_comms;
+
+out_recording:
+	publisher_close_recording(&s);
 out_comms:
 	comms_stop(&s);
 out_rig:
 	pam_rig_master_destroy(s.rig);
 out_rings:
 	fini_rings(&s);
+out_core:
 	hil_core_fini(&s.core);
 	return status;
 }

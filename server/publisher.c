@@ -17,6 +17,8 @@ struct publisher {
 	uint64_t state_count;
 };
 
+static struct publisher pub; /* one per process */
+
 static double gauge_MPa(const struct server *s, double p_Pa)
 {
 	return (p_Pa - s->cfg.params.pneu.p_atm_Pa) / 1e6;
@@ -179,42 +181,55 @@ static void drain_ring(struct server *s, struct publisher *p)
 static void *publisher_main(void *arg)
 {
 	struct server *s = arg;
-	static struct publisher p;
+	struct publisher *p = &pub;
 	const int64_t status_ns = (int64_t)(1e9 / s->cfg.status_hz);
-	char msg[256];
 	pthread_setname_np(pthread_self(), "pamhil-pub");
-	if (s->cfg.record_path[0] != '\0') {
-		if (recorder_open(&p.rec, s->cfg.record_path, msg, sizeof msg) != 0)
-			server_log(0, "%s", msg);
-	}
-	p.next_status_ns = (uint64_t)server_now_ns();
+	p->next_status_ns = (uint64_t)server_now_ns();
 	for (;;) {
 		int64_t now = server_now_ns();
-		int64_t until = (int64_t)p.next_status_ns;
+		int64_t until = (int64_t)p->next_status_ns;
 		if (until - now > 50000000)
 			until = now + 50000000;
 		struct timespec t = {.tv_sec = until / 1000000000, .tv_nsec = until % 1000000000};
 		if (until > now)
 			sem_clockwait(&s->out_sem, CLOCK_MONOTONIC, &t);
-		drain_ring(s, &p);
-		handle_recording(s, &p);
+		drain_ring(s, p);
+		handle_recording(s, p);
 		now = server_now_ns();
-		if (now >= (int64_t)p.next_status_ns) {
-			write_status(s, &p);
-			p.next_status_ns += (uint64_t)status_ns;
-			if ((int64_t)p.next_status_ns < now)
-				p.next_status_ns = (uint64_t)now + (uint64_t)status_ns;
+		if (now >= (int64_t)p->next_status_ns) {
+			write_status(s, p);
+			p->next_status_ns += (uint64_t)status_ns;
+			if ((int64_t)p->next_status_ns < now)
+				p->next_status_ns = (uint64_t)now + (uint64_t)status_ns;
 		}
 		if (atomic_load(&s->rt_done) && spsc_ring_count(&s->out_ring) == 0)
 			break;
 	}
-	drain_ring(s, &p);
-	write_status(s, &p);
-	if (recorder_active(&p.rec)) {
-		server_log(1, "recording: %llu rows in %s", p.rec.rows, p.rec.path);
-		recorder_close(&p.rec);
+	drain_ring(s, p);
+	write_status(s, p);
+	if (recorder_active(&p->rec)) {
+		server_log(1, "recording: %llu rows in %s", p->rec.rows, p->rec.path);
+		recorder_close(&p->rec);
 	}
 	return NULL;
+}
+
+int publisher_open_recording(struct server *s)
+{
+	char msg[256];
+	if (s->cfg.record_path[0] == '\0')
+		return 0;
+	if (recorder_open(&pub.rec, s->cfg.record_path, msg, sizeof msg) != 0) {
+		server_log(0, "%s", msg);
+		return -1;
+	}
+	return 0;
+}
+
+void publisher_close_recording(struct server *s)
+{
+	(void)s;
+	recorder_close(&pub.rec);
 }
 
 int publisher_start(struct server *s)

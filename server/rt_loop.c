@@ -283,10 +283,16 @@ static void *rt_main(void *arg)
 	run_period(s, mono_ns(), 0, 0, 0);
 	sem_post(&s->out_sem);
 	atomic_store(&s->rt_done, true);
+	sem_post(&s->main_sem);
 	return NULL;
 }
 
-static int create_thread(struct server *s, bool fifo)
+static void *rt_check_main(void *arg)
+{
+	return arg;
+}
+
+static int create_thread_fn(struct server *s, bool fifo, pthread_t *t, void *(*fn)(void *))
 {
 	pthread_attr_t attr;
 	int rc = pthread_attr_init(&attr);
@@ -305,9 +311,28 @@ static int create_thread(struct server *s, bool fifo)
 		pthread_attr_setschedpolicy(&attr, SCHED_FIFO);
 		pthread_attr_setschedparam(&attr, &sp);
 	}
-	rc = pthread_create(&s->rt_thread, &attr, rt_main, s);
+	rc = pthread_create(t, &attr, fn, s);
 	pthread_attr_destroy(&attr);
 	return rc;
+}
+
+static int create_thread(struct server *s, bool fifo)
+{
+	return create_thread_fn(s, fifo, &s->rt_thread, rt_main);
+}
+
+int rt_check(struct server *s)
+{
+	pthread_t t;
+	int rc = create_thread_fn(s, true, &t, rt_check_main);
+	if (rc == 0) {
+		pthread_join(t, NULL);
+		return 0;
+	}
+	server_log(0, "no SCHED_FIFO priority %d on cpu %d (%s) and --require-rt given: giving up "
+		   "(needs root, CAP_SYS_NICE or RLIMIT_RTPRIO >= %d)",
+		   s->cfg.priority, s->cfg.cpu, strerror(rc), s->cfg.priority);
+	return -1;
 }
 
 int rt_thread_start(struct server *s)

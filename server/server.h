@@ -107,9 +107,14 @@ struct server {
 	_Atomic uint64_t rejected[16]; /* by REJECT_* (comms thread + blocked from RT) */
 	_Atomic uint64_t accepted;
 
-	atomic_bool stop;             /* main -> all: shut down */
+	atomic_bool stop;             /* main or the signal thread -> all: shut down */
 	atomic_bool rt_done;          /* the RT thread has left its loop */
 	atomic_bool comms_ready;      /* DDS entities exist */
+	atomic_bool failed;           /* a thread failed at run time: stop, exit 1 */
+	atomic_bool serving;          /* start-up is over */
+	_Atomic int stop_signal;      /* the signal that asked for the stop, 0: none */
+	const char *_Atomic phase;    /* what main is doing, for the stop guard's line */
+	sem_t main_sem;               /* wakes main: a stop signal, the end of the RT thread */
 	void (*alloc_probe)(void);    /* tests: marks the RT thread steady, see rt_probe */
 
 	pthread_t rt_thread, comms_thread, pub_thread;
@@ -126,10 +131,17 @@ void server_log(int level, const char *fmt, ...) __attribute__((format(printf, 2
 extern int server_verbosity;
 
 /* rt_loop.c */
+/* --require-rt: 0 if a thread of the RT thread's scheduling can be
+ * created, else one line naming the refusal and -1 */
+int rt_check(struct server *s);
 int rt_thread_start(struct server *s);
 /* comms.c / publisher.c */
 int comms_start(struct server *s);
 void comms_stop(struct server *s);
+/* --record: opened before the threads start, so that a path that cannot
+ * be written ends the start-up (one line, -1); closed by the publisher */
+int publisher_open_recording(struct server *s);
+void publisher_close_recording(struct server *s);
 int publisher_start(struct server *s);
 void publisher_join(struct server *s);
 
