@@ -17,7 +17,8 @@ struct client {
 	struct pamhil_topics topics;
 	dds_entity_t rd_state, rd_status, rd_reply;
 	dds_entity_t wr_valve, wr_step, wr_server;
-	uint64_t next_seq;
+	uint64_t next_seq;        /* StepRequest, ServerCommand */
+	uint64_t next_valve_seq;  /* ValveCommand: 1 apart, so that a gap is a superseded command */
 	pamhil_ServerStatus status;
 	bool have_status;
 	bool have_state;
@@ -225,6 +226,7 @@ static int setup(struct client *c)
 	struct timespec t;
 	clock_gettime(CLOCK_REALTIME, &t);
 	c->next_seq = (uint64_t)t.tv_sec * 1000000000u + (uint64_t)t.tv_nsec;
+	c->next_valve_seq = c->next_seq;
 
 	int64_t give_up = now_ns() + timeout_ns(c);
 	while (!c->have_status)
@@ -259,7 +261,7 @@ static int send_valve(struct client *c, int32_t mode, double u, uint64_t *seq_ou
 {
 	pamhil_ValveCommand cmd = {
 		.rig_id = c->opts->rig_id,
-		.seq = c->next_seq++,
+		.seq = c->next_valve_seq++,
 		.source_time_ns = now_ns(),
 		.mode = mode,
 		.u = u,
@@ -356,7 +358,8 @@ static int step(struct client *c, uint32_t periods, uint64_t valve_seq,
 		if (!wait_data(c, give_up))
 			return no_server(c, "no StepReply");
 	if (c->reply.status < 0) {
-		fprintf(stderr, "pamhil client: StepRequest rejected (status %d)\n", (int)c->reply.status);
+		fprintf(stderr, "pamhil client: StepRequest refused by pamhild: %s (status %d)\n",
+			pamhil_reject_name(-c->reply.status - 1), (int)c->reply.status);
 		return PAMHIL_EXIT_NO_SERVER;
 	}
 	/* the state of that period travels best effort beside the reply: it may

@@ -50,58 +50,81 @@ static bool too_old(struct server *s, int64_t source_time_ns, const char *topic,
 	return true;
 }
 
-static void push_or_count(struct server *s, struct spsc_ring *ring, const void *elem, const char *what)
+static bool push_or_count(struct server *s, struct spsc_ring *ring, const void *elem, const char *what)
 {
 	if (!spsc_ring_push(ring, elem)) {
 		struct validate_result r = {.cause = pamhil_REJECT_MAILBOX_FULL};
 		snprintf(r.msg, sizeof r.msg, "%s: mailbox to the RT thread is full (%zu)", what,
 			 spsc_ring_capacity(ring));
 		count_reject(s, &r);
-	} else {
-		atomic_fetch_add(&s->accepted, 1);
+		return false;
 	}
+	atomic_fetch_add(&s->accepted, 1);
+	return true;
+}
+
+static void refuse_command(struct server *s, struct comms_seqs *q, uint64_t seq,
+			   const struct validate_result *r)
+{
+	count_reject(s, r);
+	q->refused = seq;
+	q->refused_cause = r->cause;
+}
+
+/* Per writer, seq and the seq tracker's verdict; a gap in a writer's seqs is
+ * commands superseded before this thread saw them (see server.h). */
+static bool accept_seq(struct server *s, struct seq_tracker *t, const char *topic, uint64_t writer,
+		       uint64_t seq, bool count_gaps, struct validate_result *r)
+{
+	uint64_t last;
+	bool known = seq_tracker_last(t, writer, &last);
+	if (!seq_tracker_accept(t, writer, seq)) {
+		r->cause = pamhil_REJECT_OUT_OF_ORDER;
+		snprintf(r->msg, sizeof r->msg, "%s.seq = %llu: not newer than this writer's last (%llu)", topic,
+			 (unsigned long long)seq, (unsigned long long)last);
+		return false;
+	}
+	if (count_gaps && known && seq > last + 1)
+		atomic_fetch_add(&s->commands_unseen, seq - last - 1);
+	return true;
 }
 
 static void on_valve(struct server *s, const pamhil_ValveCommand *v, const dds_sample_info_t *info)
 {
 	struct comms *c = s->comms;
 	struct validate_result r;
-	if (!validate_valve_command(v, &c->limits, &r) || too_old(s, v->source_time_ns, "ValveCommand", &r)) {
-		count_reject(s, &r);
-		return;
-	}
-	if (!seq_tracker_accept(&c->valve_seqs, info->publication_handle, v->seq)) {
-		r.cause = pamhil_REJECT_OUT_OF_ORDER;
-		snprintf(r.msg, sizeof r.msg, "ValveCommand.seq = %llu: not newer than this writer's last",
-			 (unsigned long long)v->seq);
-		count_reject(s, &r);
+	if (!validate_valve_command(v, &c->limits, &r) || too_old(s, v->source_time_ns, "ValveCommand", &r) ||
+	    !accept_seq(s, &c->valve_seqs, "ValveCommand", info->publication_handle, v->seq, true, &r)) {
+		refuse_command(s, &c->valve, v->seq, &r);
 		return;
 	}
 	struct hil_valve_cmd cmd = {.seq = v->seq, .source_time_ns = v->source_time_ns,
 				    .mode = v->mode, .u = v->u};
-	push_or_count(s, &s->valve_ring, &cmd, "ValveCommand");
-	c->valve_seq_pushed = v->seq;
 	atomic_store(&s->deadline_missed, false);
+	if (!push_or_count(s, &s->valve_ring, &cmd, "ValveCommand")) {
+		c->valve.refused = v->seq;
+		c->valve.refused_cause = pamhil_REJECT_MAILBOX_FULL;
+		return;
+	}
+	c->valve.pushed = v->seq;
 }
 
 static void on_operator(struct server *s, const pamhil_OperatorInput *o, const dds_sample_info_t *info)
 {
 	struct comms *c = s->comms;
 	struct validate_result r;
-	if (!validate_operator_input(o, &c->limits, &r) || too_old(s, o->source_time_ns, "OperatorInput", &r)) {
-		count_reject(s, &r);
-		return;
-	}
-	if (!seq_tracker_accept(&c->operator_seqs, info->publication_handle, o->seq)) {
-		r.cause = pamhil_REJECT_OUT_OF_ORDER;
-		snprintf(r.msg, sizeof r.msg, "OperatorInput.seq = %llu: not newer than this writer's last",
-			 (unsigned long long)o->seq);
-		count_reject(s, &r);
+	if (!validate_operator_input(o, &c->limits, &r) || too_old(s, o->source_time_ns, "OperatorInput", &r) ||
+	    !accept_seq(s, &c->operator_seqs, "OperatorInput", info->publication_handle, o->seq, false, &r)) {
+		refuse_command(s, &c->op, o->seq, &r);
 		return;
 	}
 	struct hil_operator_cmd cmd = {.seq = o->seq, .force_N = o->force_N};
-	push_or_count(s, &s->op_ring, &cmd, "OperatorInput");
-	c->operator_seq_pushed = o->seq;
+	if (!push_or_count(s, &s->op_ring, &cmd, "OperatorInput")) {
+		c->op.refused = o->seq;
+		c->op.refused_cause = pamhil_REJECT_MAILBOX_FULL;
+		return;
+	}
+	c->op.pushed = o->seq;
 }
 
 static void on_disturbance(struct server *s, const pamhil_Disturbance *d)
@@ -163,7 +186,60 @@ static void on_server_command(struct server *s, const pamhil_ServerCommand *cmd)
 		sem_post(&s->step_sem); /* let a waiting RT thread see it with the next step */
 }
 
-/* Lockstep: a step may go once the commands it names are here. */
+/* A StepRequest refused: its reply says why (status = -cause - 1) and that
+ * nothing was stepped (the plant's period and time as it is refused). From
+ * the comms thread: the RT thread never sees a refused request. */
+static void reply_refused(struct server *s, const pamhil_StepRequest *q, int cause)
+{
+	pamhil_StepReply m = {
+		.rig_id = s->cfg.rig_id,
+		.seq = q->seq,
+		.period = atomic_load(&s->stats.periods),
+		.t_sim_s = (double)atomic_load(&s->stats.t_sim_ns) * 1e-9,
+		.status = -cause - 1,
+	};
+	dds_write(s->comms->wr_step_reply, &m);
+	atomic_fetch_add(&s->steps_refused, 1);
+}
+
+static void refuse_step(struct server *s, const pamhil_StepRequest *q, int reply_cause,
+			const struct validate_result *r)
+{
+	count_reject(s, r);
+	reply_refused(s, q, reply_cause);
+}
+
+/* Why a pending step cannot go, or -1 while it may still: a command it
+ * names was refused, or has not come within COMMS_STEP_WAIT_NS. */
+static int step_blocker(struct server *s, const struct comms_pending_step *p, int64_t now,
+			struct validate_result *r)
+{
+	struct comms *c = s->comms;
+	const pamhil_StepRequest *q = &p->req;
+	static const char *const names[2] = {"ValveCommand", "OperatorInput"};
+	const uint64_t want[2] = {q->valve_seq, q->operator_seq};
+	const struct comms_seqs *have[2] = {&c->valve, &c->op};
+	for (int i = 0; i < 2; i++) {
+		if (want[i] <= have[i]->pushed || want[i] != have[i]->refused)
+			continue;
+		r->cause = pamhil_REJECT_LOCKSTEP;
+		snprintf(r->msg, sizeof r->msg, "StepRequest %llu: its %s seq %llu was refused (%s): not stepped",
+			 (unsigned long long)q->seq, names[i], (unsigned long long)want[i],
+			 pamhil_reject_name(have[i]->refused_cause));
+		return have[i]->refused_cause;
+	}
+	if (now - p->since_ns <= COMMS_STEP_WAIT_NS)
+		return -1;
+	r->cause = pamhil_REJECT_LOCKSTEP;
+	snprintf(r->msg, sizeof r->msg,
+		 "StepRequest %llu: ValveCommand seq %llu / OperatorInput seq %llu not here after %.0f s: not stepped",
+		 (unsigned long long)q->seq, (unsigned long long)q->valve_seq,
+		 (unsigned long long)q->operator_seq, COMMS_STEP_WAIT_NS * 1e-9);
+	return pamhil_REJECT_LOCKSTEP;
+}
+
+/* Lockstep: a step goes once the commands it names are here; it is refused
+ * (answered, not stepped) if one of them was refused or never comes. */
 static void release_steps(struct server *s)
 {
 	struct comms *c = s->comms;
@@ -171,27 +247,22 @@ static void release_steps(struct server *s)
 	int64_t now = server_now_ns();
 	for (unsigned i = 0; i < c->n_pending; i++) {
 		const pamhil_StepRequest *q = &c->pending[i].req;
-		bool ready = q->valve_seq <= c->valve_seq_pushed && q->operator_seq <= c->operator_seq_pushed;
-		bool expired = now - c->pending[i].since_ns > 2000000000LL;
-		if (ready || expired) {
+		struct validate_result r;
+		bool ready = q->valve_seq <= c->valve.pushed && q->operator_seq <= c->op.pushed;
+		if (ready) {
 			struct rt_step_request rq = {.seq = q->seq, .periods = q->periods,
-						     .valve_seq = q->valve_seq ? q->valve_seq : 0,
-						     .operator_seq = q->operator_seq};
-			if (expired && !ready) {
-				struct validate_result r = {.cause = pamhil_REJECT_LOCKSTEP};
-				snprintf(r.msg, sizeof r.msg,
-					 "StepRequest %llu: commands valve_seq %llu / operator_seq %llu never arrived (2 s); stepping with what is here",
-					 (unsigned long long)q->seq, (unsigned long long)q->valve_seq,
-					 (unsigned long long)q->operator_seq);
-				count_reject(s, &r);
-				rq.valve_seq = 0;
-				rq.operator_seq = 0;
-			}
-			push_or_count(s, &s->step_ring, &rq, "StepRequest");
-			sem_post(&s->step_sem);
-		} else {
-			c->pending[kept++] = c->pending[i];
+						     .valve_seq = q->valve_seq, .operator_seq = q->operator_seq};
+			if (push_or_count(s, &s->step_ring, &rq, "StepRequest"))
+				sem_post(&s->step_sem);
+			else
+				reply_refused(s, q, pamhil_REJECT_MAILBOX_FULL);
+			continue;
 		}
+		int cause = step_blocker(s, &c->pending[i], now, &r);
+		if (cause >= 0)
+			refuse_step(s, q, cause, &r);
+		else
+			c->pending[kept++] = c->pending[i];
 	}
 	c->n_pending = kept;
 }
@@ -201,14 +272,19 @@ static void on_step(struct server *s, const pamhil_StepRequest *q)
 	struct comms *c = s->comms;
 	struct validate_result r;
 	if (!validate_step_request(q, &c->limits, &r)) {
-		count_reject(s, &r);
+		/* another rig's request is that rig's server's to answer (the topic
+		 * filter keeps them out; this is the validator's own check) */
+		if (r.cause == pamhil_REJECT_UNKNOWN_RIG)
+			count_reject(s, &r);
+		else
+			refuse_step(s, q, r.cause, &r);
 		return;
 	}
 	if (c->n_pending >= COMMS_PENDING_STEPS) {
 		r.cause = pamhil_REJECT_MAILBOX_FULL;
-		snprintf(r.msg, sizeof r.msg, "StepRequest: %d requests already wait for their commands",
-			 COMMS_PENDING_STEPS);
-		count_reject(s, &r);
+		snprintf(r.msg, sizeof r.msg, "StepRequest %llu: %d requests already wait for their commands",
+			 (unsigned long long)q->seq, COMMS_PENDING_STEPS);
+		refuse_step(s, q, r.cause, &r);
 		return;
 	}
 	c->pending[c->n_pending].req = *q;

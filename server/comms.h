@@ -12,11 +12,25 @@
 #include "validate.h"
 
 #define COMMS_PENDING_STEPS 64
+/* lockstep: how long a StepRequest waits for the commands it names */
+#define COMMS_STEP_WAIT_NS (2 * 1000000000LL)
 #define COMMS_INPUT_TOPICS 5
 
 struct comms_rig_filter {
 	struct server *s;
 	const char *topic;
+};
+
+/* the commands of one topic as lockstep sees them */
+struct comms_seqs {
+	uint64_t pushed;       /* newest seq handed to the RT thread */
+	uint64_t refused;      /* newest seq refused here (0: none) ... */
+	int refused_cause;     /* ... and why (REJECT_*) */
+};
+
+struct comms_pending_step {
+	pamhil_StepRequest req;
+	int64_t since_ns;
 };
 
 struct comms {
@@ -28,11 +42,8 @@ struct comms {
 	struct comms_rig_filter filters[COMMS_INPUT_TOPICS]; /* topic filters' args */
 	struct validate_limits limits;
 	struct seq_tracker valve_seqs, operator_seqs;
-	uint64_t valve_seq_pushed, operator_seq_pushed; /* newest seq handed to RT */
-	struct {
-		pamhil_StepRequest req;
-		int64_t since_ns;
-	} pending[COMMS_PENDING_STEPS];
+	struct comms_seqs valve, op;
+	struct comms_pending_step pending[COMMS_PENDING_STEPS];
 	unsigned n_pending;
 	uint32_t deadline_missed_total;
 	uint64_t reject_logged[16];

@@ -210,12 +210,13 @@ static void print_summary(struct server *s)
 	for (int i = 0; i < pamhil_REJECT_COUNT; i++)
 		rejected += atomic_load(&s->rejected[i]);
 	server_log(1, "%llu periods, %llu overruns (%llu periods skipped), wake latency p50 %.1f p99 %.1f "
-		   "max %.1f us, compute p50 %.1f p99 %.1f max %.1f us, %llu commands applied, %llu rejected, "
-		   "%llu safety trips, %llu states dropped",
+		   "max %.1f us, compute p50 %.1f p99 %.1f max %.1f us, %llu commands applied, %llu superseded, "
+		   "%llu rejected, %llu safety trips, %llu states dropped",
 		   (unsigned long long)atomic_load(&s->stats.periods),
 		   (unsigned long long)atomic_load(&s->stats.overruns),
 		   (unsigned long long)atomic_load(&s->stats.missed_periods), w.p50_us, w.p99_us, w.max_us,
 		   c.p50_us, c.p99_us, c.max_us, (unsigned long long)atomic_load(&s->stats.commands_applied),
+		   (unsigned long long)(atomic_load(&s->stats.commands_superseded) + atomic_load(&s->commands_unseen)),
 		   (unsigned long long)rejected, (unsigned long long)atomic_load(&s->stats.safety_trips),
 		   (unsigned long long)atomic_load(&s->stats.states_dropped));
 }

@@ -129,6 +129,7 @@ static void write_status(struct server *s, struct publisher *p)
 	fill_timing(&m.wake_latency, &w);
 	fill_timing(&m.compute, &c);
 	m.commands_applied = atomic_load(&st->commands_applied);
+	m.commands_superseded = atomic_load(&st->commands_superseded) + atomic_load(&s->commands_unseen);
 	for (int i = 0; i < pamhil_REJECT_COUNT; i++)
 		m.rejected[i] = atomic_load(&s->rejected[i]);
 	m.safety_state = atomic_load(&st->safety_state);

@@ -59,19 +59,20 @@ static void __attribute__((noinline)) prefault_stack(void)
 
 /* Newest commands up to a seq limit (0: no limit). A command beyond the
  * limit stays in the ring for a later step: lockstep stays reproducible even
- * when the controller's next command is already here. */
-static bool take_valve(struct server *s, uint64_t limit, struct hil_valve_cmd *out)
+ * when the controller's next command is already here. Returns how many were
+ * taken: all but the newest are superseded. */
+static unsigned take_valve(struct server *s, uint64_t limit, struct hil_valve_cmd *out)
 {
-	bool have = false;
+	unsigned taken = 0;
 	const struct hil_valve_cmd *p;
 	while ((p = spsc_ring_peek(&s->valve_ring)) != NULL) {
 		if (limit != 0 && p->seq > limit)
 			break;
 		*out = *p;
 		spsc_ring_drop(&s->valve_ring);
-		have = true;
+		taken++;
 	}
-	return have;
+	return taken;
 }
 
 static bool take_operator(struct server *s, uint64_t limit, struct hil_operator_cmd *out)
@@ -131,7 +132,8 @@ static void run_period(struct server *s, int64_t now_ns, int64_t stall_ns, uint6
 	memset(&in, 0, sizeof in);
 	in.now_ns = now_ns;
 	in.stall_ns = stall_ns;
-	if (take_valve(s, valve_limit, &vc))
+	unsigned valves = take_valve(s, valve_limit, &vc);
+	if (valves > 0)
 		in.valve = &vc;
 	if (take_operator(s, op_limit, &oc))
 		in.op = &oc;
@@ -159,6 +161,8 @@ static void run_period(struct server *s, int64_t now_ns, int64_t stall_ns, uint6
 
 	struct rt_stats *st = &s->stats;
 	if (in.valve != NULL) {
+		if (valves > 1)
+			count(&st->commands_superseded, valves - 1);
 		if (out.command_blocked)
 			count(&s->rejected[pamhil_REJECT_BLOCKED], 1);
 		else
@@ -235,6 +239,19 @@ static void loop_timed(struct server *s)
 	}
 }
 
+/* Lockstep: a state may be dropped when the publisher falls behind (a
+ * long step), its reply never: the client waits for it. Nothing runs on
+ * wall-clock time here, so the loop may wait for room. */
+static void publish_reply(struct server *s, const struct rt_msg *m)
+{
+	while (!spsc_ring_push(&s->out_ring, m) && !atomic_load_explicit(&s->stop, memory_order_relaxed)) {
+		sem_post(&s->out_sem);
+		struct timespec t = {.tv_sec = 0, .tv_nsec = 200000};
+		clock_nanosleep(CLOCK_MONOTONIC, 0, &t, NULL);
+	}
+	sem_post(&s->out_sem);
+}
+
 static void loop_lockstep(struct server *s)
 {
 	struct rt_stats *st = &s->stats;
@@ -260,9 +277,8 @@ static void loop_lockstep(struct server *s)
 			msg.u.step.period = s->core.period;
 			msg.u.step.t_s = pam_plant_state(s->core.plant)->t_s;
 			msg.u.step.status = 0;
-			publish(s, &msg, &st->events_dropped);
 			(void)t0;
-			sem_post(&s->out_sem);
+			publish_reply(s, &msg);
 		}
 	}
 }

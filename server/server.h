@@ -69,6 +69,7 @@ struct rt_stats {
 	_Atomic uint64_t states_dropped;
 	_Atomic uint64_t events_dropped;
 	_Atomic uint64_t commands_applied;
+	_Atomic uint64_t commands_superseded; /* taken with a newer one in the same period */
 	_Atomic uint64_t commands_blocked;
 	_Atomic uint64_t plant_errors;
 	_Atomic uint64_t safety_trips;
@@ -106,6 +107,12 @@ struct server {
 	struct rt_stats stats;
 	_Atomic uint64_t rejected[16]; /* by REJECT_* (comms thread + blocked from RT) */
 	_Atomic uint64_t accepted;
+	/* ValveCommands superseded before the comms thread saw them: the gaps in
+	 * a writer's seqs (a newer one replaced them in a KEEP_LAST history on
+	 * the way). Exact for writers that number their commands 1, 2, 3, ...
+	 * The RT thread counts the ones superseded after it (rt_stats). */
+	_Atomic uint64_t commands_unseen;
+	_Atomic uint64_t steps_refused;  /* StepRequests answered with status < 0 */
 
 	atomic_bool stop;             /* main or the signal thread -> all: shut down */
 	atomic_bool rt_done;          /* the RT thread has left its loop */

@@ -199,3 +199,14 @@ void seq_tracker_forget(struct seq_tracker *t, uint64_t writer)
 		if (t->writer[i] == writer)
 			t->writer[i] = 0;
 }
+
+bool seq_tracker_last(const struct seq_tracker *t, uint64_t writer, uint64_t *last)
+{
+	for (unsigned i = 0; i < SEQ_TRACK_WRITERS; i++)
+		if (t->writer[i] == writer) {
+			*last = t->last_seq[i];
+			return true;
+		}
+	*last = 0;
+	return false;
+}

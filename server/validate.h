@@ -57,5 +57,7 @@ void seq_tracker_init(struct seq_tracker *t);
 /* true (and remember seq) if seq is newer for this writer */
 bool seq_tracker_accept(struct seq_tracker *t, uint64_t writer, uint64_t seq);
 void seq_tracker_forget(struct seq_tracker *t, uint64_t writer);
+/* true (and the writer's last accepted seq) if the writer is known */
+bool seq_tracker_last(const struct seq_tracker *t, uint64_t writer, uint64_t *last);
 
 #endif /* VALIDATE_H */

@@ -17,7 +17,7 @@
 
 static int write_command(struct pamctl_drive *d)
 {
-	d->cmd.seq = pamctl_session_next_seq(d->s);
+	d->cmd.seq = pamctl_session_next_valve_seq(d->s);
 	d->cmd.source_time_ns = pamhil_monotonic_ns();
 	if (pamctl_session_write(d->s, PAMHIL_TOPIC_VALVE_COMMAND, &d->cmd) < 0)
 		return PAMCTL_EXIT_NO_SERVER;

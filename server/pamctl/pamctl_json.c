@@ -125,6 +125,7 @@ void pamctl_status_json(FILE *f, const pamhil_ServerStatus *st)
 	timing_json(&j, "wake_latency_us", &st->wake_latency);
 	timing_json(&j, "compute_us", &st->compute);
 	pamctl_json_u64(&j, "commands_applied", st->commands_applied);
+	pamctl_json_u64(&j, "commands_superseded", st->commands_superseded);
 	uint64_t total = 0;
 	pamctl_json_object(&j, "rejected");
 	for (int32_t i = 0; i < pamhil_REJECT_COUNT; i++) {
@@ -160,7 +161,8 @@ void pamctl_status_text(FILE *f, const pamhil_ServerStatus *st)
 		st->missed_periods, st->states_dropped, st->recording ? "; recording" : "");
 	timing_text(f, "wake latency", &st->wake_latency);
 	timing_text(f, "compute", &st->compute);
-	fprintf(f, "commands      %" PRIu64 " applied; rejected:", st->commands_applied);
+	fprintf(f, "commands      %" PRIu64 " applied, %" PRIu64 " superseded; rejected:", st->commands_applied,
+		st->commands_superseded);
 	uint64_t total = 0;
 	for (int32_t i = 0; i < pamhil_REJECT_COUNT; i++) {
 		total += st->rejected[i];

@@ -61,6 +61,7 @@ int pamctl_session_open(struct pamctl_session *s, const struct pamctl_opts *opt)
 	struct timespec now;
 	clock_gettime(CLOCK_REALTIME, &now);
 	s->next_seq = (uint64_t)now.tv_sec * 1000000000u + (uint64_t)now.tv_nsec;
+	s->next_valve_seq = s->next_seq;
 	s->discovery_deadline_ns = pamhil_monotonic_ns() + pamctl_session_timeout_ns(s);
 	return PAMCTL_EXIT_OK;
 
@@ -89,6 +90,11 @@ void pamctl_session_close(struct pamctl_session *s)
 uint64_t pamctl_session_next_seq(struct pamctl_session *s)
 {
 	return s->next_seq++;
+}
+
+uint64_t pamctl_session_next_valve_seq(struct pamctl_session *s)
+{
+	return s->next_valve_seq++;
 }
 
 dds_entity_t pamctl_session_writer(struct pamctl_session *s, enum pamhil_topic_id id)

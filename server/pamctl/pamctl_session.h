@@ -40,6 +40,7 @@ struct pamctl_session {
 	dds_entity_t reader[PAMHIL_TOPIC_COUNT];
 	int64_t discovery_deadline_ns; /* CLOCK_MONOTONIC: open + timeout */
 	uint64_t next_seq;
+	uint64_t next_valve_seq; /* ValveCommand: 1 apart, so that a gap is a superseded command */
 
 	bool have_status;
 	pamhil_ServerStatus status; /* newest */
@@ -73,6 +74,7 @@ dds_entity_t pamctl_session_reader(struct pamctl_session *s, enum pamhil_topic_i
  * CLOCK_REALTIME in ns so that a later pamctl run never writes a seq an
  * earlier one has used (the server rejects seqs that do not increase). */
 uint64_t pamctl_session_next_seq(struct pamctl_session *s);
+uint64_t pamctl_session_next_valve_seq(struct pamctl_session *s);
 
 /* Wait up to timeout_ns for data on any subscribed reader, then take
  * everything into the session. Returns the number of samples taken for our

@@ -150,7 +150,7 @@ int pamctl_verb_valve(const struct pamctl_opts *opt, int argc, char **argv)
 	int64_t start = pamhil_monotonic_ns();
 	int64_t period_ns = repeat_hz > 0.0 ? (int64_t)(1e9 / repeat_hz) : 0;
 	for (int64_t next = start;; next += period_ns) {
-		cmd.seq = pamctl_session_next_seq(&s);
+		cmd.seq = pamctl_session_next_valve_seq(&s);
 		cmd.source_time_ns = pamhil_monotonic_ns();
 		if (pamctl_session_write(&s, PAMHIL_TOPIC_VALVE_COMMAND, &cmd) < 0) {
 			rc = PAMCTL_EXIT_NO_SERVER;

@@ -12,6 +12,12 @@
  *   pamhil_testclient ... status                 (JSON: periods, rejected[], ...)
  *   pamhil_testclient ... lockstep-run PERIODS OUT.csv
  *   pamhil_testclient ... roundtrip COUNT OUT.txt   (one latency in ns per line)
+ *   pamhil_testclient ... flood COUNT            (HOLD seq 1..COUNT as fast as possible; JSON)
+ *   pamhil_testclient ... hold-stream RATE_HZ DURATION_S   (a HOLD controller; JSON)
+ *   pamhil_testclient ... stray-stream RATE_HZ DURATION_S  (the same, for a rig nobody hosts)
+ *   pamhil_testclient ... step-probe COUNT INTERVAL_S PERIODS VALVE_SEQ WAIT_S [U]
+ *       COUNT StepRequests, each waiting up to WAIT_S for its reply; with U, first one
+ *       ValveCommand PROPORTIONAL u = U with seq VALVE_SEQ (JSON: every reply's status)
  */
 #include <inttypes.h>
 #include <math.h>
@@ -91,8 +97,9 @@ static int cmd_status(void)
 			const pamhil_ServerStatus *s = buf[0];
 			if (s->rig_id == rig_id) {
 				printf("{\"periods\": %" PRIu64 ", \"commands_applied\": %" PRIu64
-				       ", \"safety_state\": %d, \"rejected\": [", s->periods, s->commands_applied,
-				       (int)s->safety_state);
+				       ", \"commands_superseded\": %" PRIu64 ", \"safety_state\": %d, \"safety_trips\": %"
+				       PRIu64 ", \"rejected\": [", s->periods, s->commands_applied, s->commands_superseded,
+				       (int)s->safety_state, s->safety_trips);
 				for (int i = 0; i < pamhil_REJECT_COUNT; i++)
 					printf("%s%" PRIu64, i ? ", " : "", s->rejected[i]);
 				printf("]}\n");
@@ -169,8 +176,14 @@ static int cmd_lockstep_run(uint32_t periods, const char *out_path)
 			n = dds_take(rd_reply, buf, info, 16, 16);
 			for (int i = 0; i < n; i++) {
 				const pamhil_StepReply *r = buf[i];
-				if (info[i].valid_data && r->rig_id == rig_id && r->seq == k)
+				if (info[i].valid_data && r->rig_id == rig_id && r->seq == k) {
+					if (r->status < 0) {
+						fprintf(stderr, "pamhil_testclient: StepRequest %" PRIu64 " refused: %s\n",
+							k, pamhil_reject_name(-r->status - 1));
+						exit(1);
+					}
 					replied = true;
+				}
 			}
 			if (n > 0)
 				dds_return_loan(rd_reply, buf, n);
@@ -239,6 +252,184 @@ static int cmd_roundtrip(unsigned count, const char *out_path)
 	return lost == count;
 }
 
+/* The first commands of a writer, one at a time, until a PlantState shows
+ * one applied. A command written before the server's reader has discovered
+ * this writer is never delivered (the reader is volatile), so the server
+ * cannot count it: `unseen` says how many were. From the command seen on,
+ * the server counts every one (applied, superseded or rejected). */
+static uint64_t first_command(dds_entity_t rd_state, dds_entity_t wr, uint64_t *sent, uint64_t *unseen)
+{
+	for (uint64_t seq = 1; seq <= 20; seq++) {
+		pamhil_ValveCommand v = {.rig_id = rig_id, .seq = seq, .source_time_ns = pamhil_monotonic_ns(),
+					 .mode = pamhil_VALVE_HOLD};
+		write_and_ack(wr, &v);
+		++*sent;
+		for (int t = 0; t < 1000; t += 2) {
+			void *buf[16] = {NULL};
+			dds_sample_info_t info[16];
+			bool seen = false;
+			int n = dds_take(rd_state, buf, info, 16, 16);
+			for (int i = 0; i < n; i++) {
+				const pamhil_PlantState *st = buf[i];
+				if (info[i].valid_data && st->rig_id == rig_id && st->last_valve_seq >= seq)
+					seen = true;
+			}
+			if (n > 0)
+				dds_return_loan(rd_state, buf, n);
+			if (seen)
+				return seq;
+			sleep_ms(2);
+		}
+		++*unseen;
+	}
+	die("no command of this writer was ever applied", 0);
+	return 0;
+}
+
+static dds_entity_t state_reader(void)
+{
+	dds_entity_t rd = pamhil_create_reader(participant, &topics, PAMHIL_TOPIC_PLANT_STATE, DDS_INFINITY);
+	wait_matched_reader(rd, 10000);
+	/* a state from the server: discovery is done both ways, or nearly */
+	for (int t = 0; t < 10000; t += 5) {
+		void *buf[1] = {NULL};
+		dds_sample_info_t info;
+		if (dds_read(rd, buf, &info, 1, 1) > 0) {
+			dds_return_loan(rd, buf, 1);
+			break;
+		}
+		sleep_ms(5);
+	}
+	return rd;
+}
+
+/* As fast as the writer takes them: KEEP_LAST 1 never blocks, so most are
+ * superseded on the way; the server's counters must still add up. */
+static int cmd_flood(uint64_t count)
+{
+	dds_entity_t rd = state_reader();
+	dds_entity_t wr = writer(PAMHIL_TOPIC_VALVE_COMMAND);
+	uint64_t sent = 0, unseen = 0;
+	uint64_t seq = first_command(rd, wr, &sent, &unseen);
+	int64_t t0 = pamhil_monotonic_ns();
+	for (uint64_t k = seq + 1; sent < count; k++, sent++) {
+		pamhil_ValveCommand v = {.rig_id = rig_id, .seq = k, .source_time_ns = pamhil_monotonic_ns(),
+					 .mode = pamhil_VALVE_HOLD};
+		dds_return_t rc = dds_write(wr, &v);
+		if (rc < 0)
+			die("write", rc);
+	}
+	double dt = (double)(pamhil_monotonic_ns() - t0) * 1e-9;
+	dds_return_t rc = dds_wait_for_acks(wr, DDS_SECS(10));
+	printf("{\"sent\": %" PRIu64 ", \"unseen\": %" PRIu64 ", \"seconds\": %.3f, \"acked\": %s}\n", sent,
+	       unseen, dt, rc == 0 ? "true" : "false");
+	return rc == 0 ? 0 : 1;
+}
+
+/* A live controller at RATE_HZ (absolute wake times), HOLD every time. A
+ * stray writer (for a rig nobody hosts) streams without waiting for a state. */
+static int cmd_hold_stream(double rate_hz, double duration_s, bool stray)
+{
+	dds_entity_t rd = stray ? 0 : state_reader();
+	dds_entity_t wr = writer(PAMHIL_TOPIC_VALVE_COMMAND);
+	uint64_t sent = 0, unseen = 0;
+	uint64_t k = stray ? 0 : first_command(rd, wr, &sent, &unseen);
+	const int64_t period = (int64_t)(1e9 / rate_hz);
+	int64_t start = pamhil_monotonic_ns(), next = start + period, late_max = 0;
+	while (next - start < (int64_t)(duration_s * 1e9)) {
+		struct timespec t = {.tv_sec = next / 1000000000, .tv_nsec = next % 1000000000};
+		while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, NULL) != 0)
+			;
+		int64_t now = pamhil_monotonic_ns();
+		if (now - next > late_max)
+			late_max = now - next;
+		pamhil_ValveCommand v = {.rig_id = rig_id, .seq = ++k, .source_time_ns = now,
+					 .mode = pamhil_VALVE_HOLD};
+		dds_return_t rc = dds_write(wr, &v);
+		if (rc < 0)
+			die("write", rc);
+		sent++;
+		next += period;
+		/* the states are not needed: keep the reader's history from growing */
+		void *buf[16] = {NULL};
+		dds_sample_info_t info[16];
+		int n;
+		while (rd > 0 && (n = dds_take(rd, buf, info, 16, 16)) > 0)
+			dds_return_loan(rd, buf, n);
+	}
+	dds_wait_for_acks(wr, DDS_SECS(5));
+	printf("{\"rig_id\": %u, \"sent\": %" PRIu64 ", \"unseen\": %" PRIu64 ", \"late_max_ms\": %.3f}\n", rig_id,
+	       sent, unseen, (double)late_max * 1e-6);
+	return 0;
+}
+
+static int cmd_step_probe(unsigned count, double interval_s, uint32_t periods, uint64_t valve_seq,
+			  double wait_s, const char *u)
+{
+	dds_entity_t rd = pamhil_create_reader(participant, &topics, PAMHIL_TOPIC_STEP_REPLY, DDS_INFINITY);
+	dds_entity_t wr_step = writer(PAMHIL_TOPIC_STEP_REQUEST);
+	if (u != NULL) {
+		dds_entity_t wr_valve = writer(PAMHIL_TOPIC_VALVE_COMMAND);
+		pamhil_ValveCommand v = {.rig_id = rig_id, .seq = valve_seq, .source_time_ns = pamhil_monotonic_ns(),
+					 .mode = pamhil_VALVE_PROPORTIONAL, .u = strtod(u, NULL)};
+		write_and_ack(wr_valve, &v);
+	}
+	/* as a controller does: the server's ServerStatus first (discovery is
+	 * then done both ways, or nearly; a rig nobody hosts has none: do not
+	 * insist), and the reply reader matched */
+	dds_entity_t rd_status = pamhil_create_reader(participant, &topics, PAMHIL_TOPIC_SERVER_STATUS,
+						      DDS_INFINITY);
+	for (int t = 0; t < 3000; t += 10) {
+		void *buf[4] = {NULL};
+		dds_sample_info_t info[4];
+		bool mine = false;
+		int n = dds_take(rd_status, buf, info, 4, 4);
+		for (int i = 0; i < n; i++)
+			if (info[i].valid_data && ((const pamhil_ServerStatus *)buf[i])->rig_id == rig_id)
+				mine = true;
+		if (n > 0)
+			dds_return_loan(rd_status, buf, n);
+		dds_subscription_matched_status_t st;
+		if (mine && dds_get_subscription_matched_status(rd, &st) == 0 && st.current_count > 0)
+			break;
+		sleep_ms(10);
+	}
+	unsigned answered = 0;
+	printf("{\"rig_id\": %u, \"sent\": %u, \"replies\": [", rig_id, count);
+	for (unsigned k = 1; k <= count; k++) {
+		pamhil_StepRequest q = {.rig_id = rig_id, .seq = k, .periods = periods, .valve_seq = valve_seq};
+		int64_t t0 = pamhil_monotonic_ns();
+		if (dds_write(wr_step, &q) < 0)
+			die("write", 0);
+		bool replied = false;
+		while (!replied && pamhil_monotonic_ns() - t0 < (int64_t)(wait_s * 1e9)) {
+			void *buf[8] = {NULL};
+			dds_sample_info_t info[8];
+			int n = dds_take(rd, buf, info, 8, 8);
+			for (int i = 0; i < n; i++) {
+				const pamhil_StepReply *r = buf[i];
+				if (!info[i].valid_data || r->rig_id != rig_id || r->seq != k)
+					continue;
+				printf("%s{\"seq\": %" PRIu64 ", \"status\": %d, \"cause\": \"%s\", \"period\": %" PRIu64
+				       ", \"t_sim_s\": %.9g, \"after_s\": %.3f}", answered ? ", " : "", r->seq,
+				       (int)r->status, r->status < 0 ? pamhil_reject_name(-r->status - 1) : "none",
+				       r->period, r->t_sim_s, (double)(pamhil_monotonic_ns() - t0) * 1e-9);
+				replied = true;
+				answered++;
+			}
+			if (n > 0)
+				dds_return_loan(rd, buf, n);
+			if (!replied)
+				sleep_ms(2);
+		}
+		if (k < count)
+			sleep_ms((int)(interval_s * 1000));
+	}
+	printf("], \"answered\": %u}\n", answered);
+	fflush(stdout);
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
 	int i = 1;
@@ -295,6 +486,16 @@ int main(int argc, char **argv)
 		status = cmd_lockstep_run((uint32_t)strtoul(argv[i], NULL, 0), argv[i + 1]);
 	} else if (!strcmp(verb, "roundtrip") && argc - i >= 2) {
 		status = cmd_roundtrip((unsigned)strtoul(argv[i], NULL, 0), argv[i + 1]);
+	} else if (!strcmp(verb, "flood") && argc - i >= 1) {
+		status = cmd_flood(strtoull(argv[i], NULL, 0));
+	} else if (!strcmp(verb, "hold-stream") && argc - i >= 2) {
+		status = cmd_hold_stream(strtod(argv[i], NULL), strtod(argv[i + 1], NULL), false);
+	} else if (!strcmp(verb, "stray-stream") && argc - i >= 2) {
+		status = cmd_hold_stream(strtod(argv[i], NULL), strtod(argv[i + 1], NULL), true);
+	} else if (!strcmp(verb, "step-probe") && argc - i >= 5) {
+		status = cmd_step_probe((unsigned)strtoul(argv[i], NULL, 0), strtod(argv[i + 1], NULL),
+					(uint32_t)strtoul(argv[i + 2], NULL, 0), strtoull(argv[i + 3], NULL, 0),
+					strtod(argv[i + 4], NULL), argc - i >= 6 ? argv[i + 5] : NULL);
 	} else {
 		fprintf(stderr, "pamhil_testclient: unknown verb or missing arguments: %s\n", verb);
 		status = 2;

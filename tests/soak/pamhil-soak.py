@@ -70,7 +70,7 @@ CLASSIFY_MARGIN_NS = 2_000_000_000  # classify a command once the recording is t
 SUMMARY_RE = re.compile(
     r"(\d+) periods, (\d+) overruns \((\d+) periods skipped\), wake latency p50 ([\d.]+) p99 ([\d.]+) "
     r"max ([\d.]+) us, compute p50 ([\d.]+) p99 ([\d.]+) max ([\d.]+) us, (\d+) commands applied, "
-    r"(\d+) rejected, (\d+) safety trips, (\d+) states dropped")
+    r"(\d+) superseded, (\d+) rejected, (\d+) safety trips, (\d+) states dropped")
 
 
 def mono_ns():
@@ -757,7 +757,8 @@ class Soak:
             srv["summary"] = {"periods": int(v[0]), "overruns": int(v[1]), "missed_periods": int(v[2]),
                               "wake_p50": v[3], "wake_p99": v[4], "wake_max": v[5], "compute_p50": v[6],
                               "compute_p99": v[7], "compute_max": v[8], "commands_applied": int(v[9]),
-                              "rejected": int(v[10]), "safety_trips": int(v[11]), "states_dropped": int(v[12])}
+                              "commands_superseded": int(v[10]), "rejected": int(v[11]),
+                              "safety_trips": int(v[12]), "states_dropped": int(v[13])}
 
     def pamctl_status(self):
         if not self.a.pamctl:

@@ -350,7 +350,8 @@ static void print_status(const pamhil_ServerStatus *s)
 	       s->missed_periods);
 	print_timing("wake_us", &s->wake_latency);
 	print_timing("compute_us", &s->compute);
-	printf(",\"commands_applied\":%" PRIu64 ",\"rejected\":[", s->commands_applied);
+	printf(",\"commands_applied\":%" PRIu64 ",\"commands_superseded\":%" PRIu64 ",\"rejected\":[",
+	       s->commands_applied, s->commands_superseded);
 	for (int i = 0; i < pamhil_REJECT_COUNT; i++)
 		printf("%s%" PRIu64, i ? "," : "", s->rejected[i]);
 	printf("],\"safety_state\":%d,\"safety_cause\":\"%s\",\"safety_trips\":%" PRIu64
