@@ -1064,6 +1064,7 @@ class Soak:
                 d = {"periods": st["periods"], "overruns": st["overruns"], "missed_periods": st["missed_periods"],
                      "wake_us": st["wake_latency_us"], "compute_us": st["compute_us"],
                      "commands_applied": st["commands_applied"],
+                     "commands_superseded": st.get("commands_superseded", 0),
                      "rejected": [st["rejected"][k] for k in REJECTS], "safety_trips": st["safety_trips"],
                      "states_dropped": st["states_dropped"], "rt_scheduling": st["rt_scheduling"], "source": "pamctl"}
             elif s.get("last_status") is not None:
@@ -1071,6 +1072,7 @@ class Soak:
                 d = {k: st[k] for k in ("periods", "overruns", "missed_periods", "wake_us", "compute_us",
                                         "commands_applied", "rejected", "safety_trips", "states_dropped",
                                         "rt_scheduling")}
+                d["commands_superseded"] = st.get("commands_superseded", 0)
                 d["source"] = "last ServerStatus seen"
             else:
                 d = None
@@ -1078,6 +1080,7 @@ class Soak:
                 sm = s["summary"]  # the exit summary is the last word on the counters
                 d.update({"periods": sm["periods"], "overruns": sm["overruns"],
                           "missed_periods": sm["missed_periods"], "commands_applied": sm["commands_applied"],
+                          "commands_superseded": sm["commands_superseded"],
                           "safety_trips": sm["safety_trips"], "states_dropped": sm["states_dropped"]})
                 d["wake_us"] = dict(d["wake_us"], p50=sm["wake_p50"], p99=sm["wake_p99"], max=sm["wake_max"])
                 d["compute_us"] = dict(d["compute_us"], p50=sm["compute_p50"], p99=sm["compute_p99"],
@@ -1201,6 +1204,7 @@ class Soak:
             "commands_stale_rejected": L.n["stale_rejected"],
             "commands_stale_applied": L.n["stale_applied"],
             "commands_applied_server": sum(f["commands_applied"] for f in valid),
+            "commands_superseded_server": sum(f["commands_superseded"] for f in valid),
             "commands_applied_recording": sum(c["transitions"] for c in rec.incarnations),
             "commands_rejected": dict(zip(REJECTS, rejected), total=sum(rejected)),
             "commands_sent_by_controllers": sum(e["commands_sent"] for e in ctl_end),

@@ -139,6 +139,27 @@ static void test_seq_tracker(void **state)
 		assert_true(seq_tracker_accept(&t, w, 5));
 }
 
+/* the writer's last seq: what the superseded count measures a gap from */
+static void test_seq_tracker_last(void **state)
+{
+	(void)state;
+	struct seq_tracker t;
+	uint64_t last;
+	seq_tracker_init(&t);
+	assert_false(seq_tracker_last(&t, 100, &last)); /* unknown: no gap can be told */
+	assert_true(seq_tracker_accept(&t, 100, 7));
+	assert_true(seq_tracker_last(&t, 100, &last));
+	assert_int_equal(last, 7);
+	assert_true(seq_tracker_accept(&t, 100, 10)); /* 8 and 9 superseded on the way */
+	assert_true(seq_tracker_last(&t, 100, &last));
+	assert_int_equal(last, 10);
+	assert_false(seq_tracker_accept(&t, 100, 9));
+	assert_true(seq_tracker_last(&t, 100, &last)); /* a refused seq leaves it */
+	assert_int_equal(last, 10);
+	seq_tracker_forget(&t, 100);
+	assert_false(seq_tracker_last(&t, 100, &last));
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -148,6 +169,7 @@ int main(void)
 		cmocka_unit_test_setup(test_step_and_server_command, setup),
 		cmocka_unit_test(test_reject_names),
 		cmocka_unit_test(test_seq_tracker),
+		cmocka_unit_test(test_seq_tracker_last),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
