@@ -1,9 +1,12 @@
 /* comms.c - pamhild's comms thread: one DDS waitset over every reader.
- * Each sample is validated (validate.c) and, if good, pushed into the ring
- * of the RT thread; a bad one is counted by cause and logged (rate-limited)
- * and never reaches the plant. Lockstep step requests wait here until the
- * commands they name have arrived, so that the RT thread applies exactly
- * those. The thread runs on the non-RT core with normal priority.
+ * The readers let in only this server's rig (a topic filter; another rig's
+ * sample is counted as unknown_rig and does nothing else). Each sample is
+ * validated (validate.c) and, if good, pushed into the ring of the RT
+ * thread; a bad one is counted by cause and logged (rate-limited) and never
+ * reaches the plant. Lockstep step requests wait here until the commands
+ * they name have arrived, so that the RT thread applies exactly those; a
+ * request refused here is answered here. The thread runs on the non-RT core
+ * with normal priority.
  */
 #include <stddef.h>
 #include <stdio.h>
@@ -199,7 +202,6 @@ static void reply_refused(struct server *s, const pamhil_StepRequest *q, int cau
 		.status = -cause - 1,
 	};
 	dds_write(s->comms->wr_step_reply, &m);
-	atomic_fetch_add(&s->steps_refused, 1);
 }
 
 static void refuse_step(struct server *s, const pamhil_StepRequest *q, int reply_cause,

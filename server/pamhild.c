@@ -304,12 +304,6 @@ static int start_signal_thread(struct server *s)
 	return 0;
 }
 
-/* Exit status of a start-up that ended early: 0 when a signal asked for it. */
-static int startup_status(const struct server *s, int failure)
-{
-	return atomic_load(&s->stop_signal) != 0 && atomic_load(&s->stop) ? 0 : failure;
-}
-
 /* Sim and rig: until a signal, the end of the RT thread (--duration) or a
  * failed thread; lockstep: also the end of --duration in wall time. */
 static void wait_for_stop(struct server *s)
@@ -416,10 +410,12 @@ int main(int argc, char **argv)
 	s.alloc_probe = (void (*)(void))dlsym(RTLD_DEFAULT, "pamhil_alloc_probe_rt_steady");
 
 	if (s.cfg.mode == HIL_MODE_RIG) {
-		if (!enter_phase(&s, "rig master") || open_rig(&s) != 0) {
-			status = startup_status(&s, 1);
+		if (!enter_phase(&s, "rig master")) {
+			status = 0;
 			goto out_rig;
 		}
+		if (open_rig(&s) != 0)
+			goto out_rig;
 	}
 
 	/* DDS's own threads inherit this affinity: keep them off the RT core */
@@ -430,10 +426,12 @@ int main(int argc, char **argv)
 	pin_self(s.cfg.comms_cpu);
 	if (comms_start(&s) != 0)
 		goto out_rig;
-	if (!enter_phase(&s, "recording") || publisher_open_recording(&s) != 0) {
-		status = startup_status(&s, 1);
+	if (!enter_phase(&s, "recording")) {
+		status = 0;
 		goto out_comms;
 	}
+	if (publisher_open_recording(&s) != 0)
+		goto out_comms;
 	if (!enter_phase(&s, "publisher")) {
 		status = 0;
 		goto out_recording;
@@ -442,8 +440,9 @@ int main(int argc, char **argv)
 		server_log(0, "cannot start the publisher thread");
 		goto out_recording;
 	}
-	if (!enter_phase(&s, "RT thread") || rt_thread_start(&s) != 0) {
-		status = startup_status(&s, 1);
+	bool stopped = !enter_phase(&s, "RT thread");
+	if (stopped || rt_thread_start(&s) != 0) {
+		status = stopped ? 0 : 1;
 		atomic_store(&s.rt_done, true);
 		sem_post(&s.out_sem);
 		publisher_join(&s);

@@ -112,7 +112,6 @@ struct server {
 	 * the way). Exact for writers that number their commands 1, 2, 3, ...
 	 * The RT thread counts the ones superseded after it (rt_stats). */
 	_Atomic uint64_t commands_unseen;
-	_Atomic uint64_t steps_refused;  /* StepRequests answered with status < 0 */
 
 	atomic_bool stop;             /* main or the signal thread -> all: shut down */
 	atomic_bool rt_done;          /* the RT thread has left its loop */
