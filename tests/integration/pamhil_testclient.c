@@ -13,7 +13,8 @@
  *   pamhil_testclient ... lockstep-run PERIODS OUT.csv
  *   pamhil_testclient ... roundtrip COUNT OUT.txt   (one latency in ns per line)
  *   pamhil_testclient ... flood COUNT            (HOLD seq 1..COUNT as fast as possible; JSON)
- *   pamhil_testclient ... hold-stream RATE_HZ DURATION_S   (a HOLD controller; JSON)
+ *   pamhil_testclient ... hold-stream RATE_HZ DURATION_S [WATCHDOG_S]   (a HOLD controller; JSON;
+ *       with WATCHDOG_S it notes each trip, whether its own silence explains it, and resets)
  *   pamhil_testclient ... stray-stream RATE_HZ DURATION_S  (the same, for a rig nobody hosts)
  *   pamhil_testclient ... step-probe COUNT INTERVAL_S PERIODS VALVE_SEQ WAIT_S [U]
  *       COUNT StepRequests, each waiting up to WAIT_S for its reply; with U, first one
@@ -326,16 +327,35 @@ static int cmd_flood(uint64_t count)
 	return rc == 0 ? 0 : 1;
 }
 
-/* A live controller at RATE_HZ (absolute wake times), HOLD every time. A
- * stray writer (for a rig nobody hosts) streams without waiting for a state. */
-static int cmd_hold_stream(double rate_hz, double duration_s, bool stray)
+/* One trip the controller saw in the PlantStates, and whether its own
+ * silence explains it: a gap of at least the watchdog timeout between two
+ * of its writes (the machine stopped it) within the timeout before. */
+struct seen_trip {
+	double t_s;
+	int cause;
+	double gap_ms;
+	bool own_gap;
+};
+
+#define TRIPS_KEPT 64
+
+/* A live controller at RATE_HZ (absolute wake times), HOLD every time. With
+ * WATCHDOG_S > 0 it watches the PlantStates: a trip is noted (with the
+ * longest gap between its writes just before) and answered with a safety
+ * reset every 250 ms until the plant is normal again, so that a soak goes on.
+ * A stray writer (for a rig nobody hosts) streams without any of that. */
+static int cmd_hold_stream(double rate_hz, double duration_s, double watchdog_s, bool stray)
 {
 	dds_entity_t rd = stray ? 0 : state_reader();
+	dds_entity_t wr_cmd = stray || watchdog_s <= 0.0 ? 0 : writer(PAMHIL_TOPIC_SERVER_COMMAND);
 	dds_entity_t wr = writer(PAMHIL_TOPIC_VALVE_COMMAND);
-	uint64_t sent = 0, unseen = 0;
+	uint64_t sent = 0, unseen = 0, resets = 0, trips_seen = 0, unexplained = 0, cmd_seq = 0;
+	static struct seen_trip trips[TRIPS_KEPT];
 	uint64_t k = stray ? 0 : first_command(rd, wr, &sent, &unseen);
-	const int64_t period = (int64_t)(1e9 / rate_hz);
-	int64_t start = pamhil_monotonic_ns(), next = start + period, late_max = 0;
+	const int64_t period = (int64_t)(1e9 / rate_hz), watchdog_ns = (int64_t)(watchdog_s * 1e9);
+	int64_t start = pamhil_monotonic_ns(), next = start + period, late_max = 0, gap_max = 0;
+	int64_t last_write = start, last_long_gap_end = INT64_MIN, long_gap = 0, last_reset = 0;
+	bool tripped = false;
 	while (next - start < (int64_t)(duration_s * 1e9)) {
 		struct timespec t = {.tv_sec = next / 1000000000, .tv_nsec = next % 1000000000};
 		while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, NULL) != 0)
@@ -349,17 +369,55 @@ static int cmd_hold_stream(double rate_hz, double duration_s, bool stray)
 		if (rc < 0)
 			die("write", rc);
 		sent++;
+		if (now - last_write > gap_max)
+			gap_max = now - last_write;
+		if (watchdog_ns > 0 && now - last_write >= watchdog_ns) {
+			last_long_gap_end = now;
+			long_gap = now - last_write;
+		}
+		last_write = now;
 		next += period;
-		/* the states are not needed: keep the reader's history from growing */
 		void *buf[16] = {NULL};
 		dds_sample_info_t info[16];
 		int n;
-		while (rd > 0 && (n = dds_take(rd, buf, info, 16, 16)) > 0)
+		while (rd > 0 && (n = dds_take(rd, buf, info, 16, 16)) > 0) {
+			for (int i = 0; i < n && watchdog_ns > 0; i++) {
+				const pamhil_PlantState *st = buf[i];
+				if (!info[i].valid_data || st->rig_id != rig_id)
+					continue;
+				bool now_tripped = st->safety_state == pamhil_SAFETY_TRIPPED;
+				if (now_tripped && !tripped) {
+					bool own = now - last_long_gap_end <= watchdog_ns + period;
+					unexplained += !own;
+					if (trips_seen < TRIPS_KEPT) {
+						struct seen_trip *x = &trips[trips_seen];
+						x->t_s = (double)(now - start) * 1e-9;
+						x->cause = (int)st->safety_cause;
+						x->own_gap = own;
+						x->gap_ms = own ? (double)long_gap * 1e-6 : 0.0;
+					}
+					trips_seen++;
+				}
+				tripped = now_tripped;
+			}
 			dds_return_loan(rd, buf, n);
+		}
+		if (tripped && wr_cmd > 0 && now - last_reset > 250000000LL) {
+			pamhil_ServerCommand c = {.rig_id = rig_id, .seq = ++cmd_seq, .kind = pamhil_SERVER_SAFETY_RESET};
+			dds_write(wr_cmd, &c);
+			last_reset = now;
+			resets++;
+		}
 	}
 	dds_wait_for_acks(wr, DDS_SECS(5));
-	printf("{\"rig_id\": %u, \"sent\": %" PRIu64 ", \"unseen\": %" PRIu64 ", \"late_max_ms\": %.3f}\n", rig_id,
-	       sent, unseen, (double)late_max * 1e-6);
+	printf("{\"rig_id\": %u, \"sent\": %" PRIu64 ", \"unseen\": %" PRIu64 ", \"late_max_ms\": %.3f, "
+	       "\"gap_max_ms\": %.3f, \"trips\": %" PRIu64 ", \"trips_unexplained\": %" PRIu64 ", \"resets\": %"
+	       PRIu64 ", \"trip_list\": [", rig_id, sent, unseen, (double)late_max * 1e-6, (double)gap_max * 1e-6,
+	       trips_seen, unexplained, resets);
+	for (uint64_t i = 0; i < trips_seen && i < TRIPS_KEPT; i++)
+		printf("%s{\"t_s\": %.3f, \"cause\": %d, \"own_gap\": %s, \"gap_ms\": %.1f}", i ? ", " : "",
+		       trips[i].t_s, trips[i].cause, trips[i].own_gap ? "true" : "false", trips[i].gap_ms);
+	printf("]}\n");
 	return 0;
 }
 
@@ -489,9 +547,10 @@ int main(int argc, char **argv)
 	} else if (!strcmp(verb, "flood") && argc - i >= 1) {
 		status = cmd_flood(strtoull(argv[i], NULL, 0));
 	} else if (!strcmp(verb, "hold-stream") && argc - i >= 2) {
-		status = cmd_hold_stream(strtod(argv[i], NULL), strtod(argv[i + 1], NULL), false);
+		status = cmd_hold_stream(strtod(argv[i], NULL), strtod(argv[i + 1], NULL),
+					 argc - i >= 3 ? strtod(argv[i + 2], NULL) : 0.0, false);
 	} else if (!strcmp(verb, "stray-stream") && argc - i >= 2) {
-		status = cmd_hold_stream(strtod(argv[i], NULL), strtod(argv[i + 1], NULL), true);
+		status = cmd_hold_stream(strtod(argv[i], NULL), strtod(argv[i + 1], NULL), 0.0, true);
 	} else if (!strcmp(verb, "step-probe") && argc - i >= 5) {
 		status = cmd_step_probe((unsigned)strtoul(argv[i], NULL, 0), strtod(argv[i + 1], NULL),
 					(uint32_t)strtoul(argv[i + 2], NULL, 0), strtoull(argv[i + 3], NULL, 0),

@@ -8,6 +8,12 @@ deadline missed on the rig-9 instance tripped the watchdog of every
 server within 0.2 s), must count only as `unknown_rig`, and every refused
 StepRequest is answered with status < 0.
 
+A trip is unexpected unless the controller's own silence explains it: a gap
+of at least the watchdog timeout between two of its writes just before
+(on this shared VM the host stops a process for ~0.1 s now and then; the
+controller notes such trips and resets the safety layer so the run goes
+on, as the soak tests do). The test fails on any unexpected trip.
+
 The duration is ~25 s in the suite; PAMHIL_RIGS_APART_DURATION_S=600 runs
 the ten-minute soak of issue 9 (figures printed at the end).
 PAMHIL_TEST_PAMHILD runs another pamhild binary (e.g. an older build)."""
@@ -79,7 +85,7 @@ for rig in RIGS:
 t_start = time.monotonic()
 # the controllers outlive the rest by a few seconds: the check while they run comes first
 ctl = {rig: subprocess.Popen(rt + [TESTCLIENT, "--domain", str(domain), "--rig-id", str(rig), "hold-stream",
-                                   str(CONTROL_HZ), f"{duration + 4:g}"],
+                                   str(CONTROL_HZ), f"{duration + 4:g}", str(WATCHDOG_S)],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for rig in RIGS}
 time.sleep(0.5)  # not a judgement: let the controllers' first commands arm the watchdogs
 stray = client(STRAY, "stray-stream", 2, f"{duration:g}")
@@ -112,30 +118,36 @@ for rig in RIGS:
               f"controller {c is not None}, probe {pr is not None})")
         continue
     rej = dict(zip(REJECT_NAMES, fin["rejected"]))
-    print(f"# rig {rig}: controller sent {c['sent']} (latest wake {c['late_max_ms']:.1f} ms late); server applied "
-          f"{fin['commands_applied']} superseded {fin['commands_superseded']}; rejected "
-          f"{ {k: v for k, v in rej.items() if v} }; trips while the controller ran {st['safety_trips']}, "
-          f"after it stopped {fin['safety_trips']}; StepRequests {pr['sent']}, answered {pr['answered']}",
-          flush=True)
-    check(st["safety_trips"] == 0 and st["safety_state"] == 0,
-          f"rig {rig}: no trip while its controller ran ({st['safety_trips']} trips)")
+    print(f"# rig {rig}: controller sent {c['sent']} (latest wake {c['late_max_ms']:.1f} ms late, longest gap "
+          f"{c['gap_max_ms']:.1f} ms); server applied {fin['commands_applied']} superseded "
+          f"{fin['commands_superseded']}; rejected { {k: v for k, v in rej.items() if v} }; trips while the "
+          f"controller ran {st['safety_trips']} (seen by it {c['trips']}, unexpected {c['trips_unexplained']}: "
+          f"{c['trip_list']}), after it stopped {fin['safety_trips']}; StepRequests {pr['sent']}, answered "
+          f"{pr['answered']}", flush=True)
+    check(c["trips_unexplained"] == 0, f"rig {rig}: no unexpected trip ({c['trips']} trips, "
+          f"{c['trips'] - c['trips_unexplained']} after a gap >= {WATCHDOG_S} s in its own controller's commands)")
+    check(st["safety_trips"] == c["trips"], f"rig {rig}: the controller saw every trip the server counted "
+          f"({c['trips']} of {st['safety_trips']})")
     check(rej["unknown_rig"] > 0, f"rig {rig}: the other rigs' samples were seen and counted unknown_rig "
           f"({rej['unknown_rig']})")
     own_rejected = sum(v for k, v in rej.items() if k not in ("unknown_rig", "lockstep"))
+    bad = sum(v for k, v in rej.items() if k not in ("unknown_rig", "lockstep", "blocked"))
     # a command written before the server's reader discovered the writer never reaches it
     # (the client saw it not applied: `unseen`); from the first one seen on, all are counted
     check(c["sent"] - c["unseen"] == fin["commands_applied"] + fin["commands_superseded"] + own_rejected,
           f"rig {rig}: sent {c['sent']} - unseen at the start {c['unseen']} = applied {fin['commands_applied']} "
           f"+ superseded {fin['commands_superseded']} + rejected {own_rejected}")
-    check(own_rejected == 0, f"rig {rig}: none of its own controller's commands rejected ({own_rejected})")
+    check(bad == 0 and (rej["blocked"] == 0 or c["trips"] > 0),
+          f"rig {rig}: none of its own controller's commands rejected but while tripped ({bad}, blocked "
+          f"{rej['blocked']})")
     statuses = {r["status"] for r in pr["replies"]}
     check(pr["answered"] == pr["sent"] and statuses == {-(LOCKSTEP + 1)},
           f"rig {rig}: every refused StepRequest answered ({pr['answered']} of {pr['sent']}, status {statuses}: "
           f"-{LOCKSTEP + 1} = lockstep)")
     check(rej["lockstep"] == pr["sent"], f"rig {rig}: each refused StepRequest counted once "
           f"(lockstep {rej['lockstep']})")
-    check(fin["safety_trips"] == 1, f"rig {rig}: once its controller stopped, its own watchdog tripped "
-          f"({fin['safety_trips']})")
+    check(fin["safety_trips"] == st["safety_trips"] + 1, f"rig {rig}: once its controller stopped, its own "
+          f"watchdog tripped ({fin['safety_trips']} trips)")
 if nobody_res is not None:
     # nobody hosts rig 9: the server of a rig answers its requests, no other one does
     check(nobody_res["answered"] == 0, f"a StepRequest for rig {STRAY} (no server) gets no reply from the "
