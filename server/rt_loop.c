@@ -6,7 +6,8 @@
  * next; an overrun (a period that ends after the next one should have
  * started) is counted, and the policy skips the missed periods or runs them
  * back to back. Lockstep: wait on a semaphore the comms thread posts with each
- * StepRequest. Per period: newest inputs from the rings, hil_core_period(),
+ * StepRequest (and, should the ring to the publisher be full, for room for
+ * the StepReply: nothing there runs on wall-clock time). Per period: newest inputs from the rings, hil_core_period(),
  * the sample into the ring to the publisher, wake latency and compute time
  * into the histograms. No DDS, no allocation, no lock, no I/O.
  */
