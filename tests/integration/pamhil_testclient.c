@@ -327,36 +327,75 @@ static int cmd_flood(uint64_t count)
 	return rc == 0 ? 0 : 1;
 }
 
-/* One trip the controller saw in the PlantStates, and whether its own
- * silence explains it: a gap of at least the watchdog timeout between two
- * of its writes (the machine stopped it) within the timeout before. */
-struct seen_trip {
-	double t_s;
-	int cause;
-	double gap_ms;
-	bool own_gap;
+/* The controller's view of its trips: every SafetyEvent to TRIPPED (reliable,
+ * with the server's CLOCK_MONOTONIC, the same clock on one machine), and the
+ * gaps of at least the watchdog timeout between two of its own writes. A
+ * watchdog trip within such a gap (or one period after it) is explained by
+ * the controller's own silence (the machine stopped it); any other is not. */
+#define TRIPS_KEPT 256
+#define GAPS_KEPT 1024
+
+struct trip_log {
+	int64_t trip_ns[TRIPS_KEPT];
+	int cause[TRIPS_KEPT];
+	uint64_t trips;
+	int64_t gap_from_ns[GAPS_KEPT], gap_to_ns[GAPS_KEPT];
+	unsigned gaps;
 };
 
-#define TRIPS_KEPT 64
+static void take_events(dds_entity_t rd, int64_t since_ns, struct trip_log *l, bool *tripped)
+{
+	void *buf[16] = {NULL};
+	dds_sample_info_t info[16];
+	int n;
+	while ((n = dds_take(rd, buf, info, 16, 16)) > 0) {
+		for (int i = 0; i < n; i++) {
+			const pamhil_SafetyEvent *e = buf[i];
+			if (!info[i].valid_data || e->rig_id != rig_id || e->t_mono_ns < since_ns)
+				continue;
+			*tripped = e->to_state == pamhil_SAFETY_TRIPPED;
+			if (*tripped && l->trips < TRIPS_KEPT) {
+				l->trip_ns[l->trips] = e->t_mono_ns;
+				l->cause[l->trips] = (int)e->cause;
+			}
+			l->trips += *tripped;
+		}
+		dds_return_loan(rd, buf, n);
+	}
+}
+
+static bool trip_explained(const struct trip_log *l, uint64_t i, int64_t period_ns)
+{
+	if (l->cause[i] != pamhil_CAUSE_WATCHDOG)
+		return false;
+	for (unsigned g = 0; g < l->gaps; g++)
+		if (l->trip_ns[i] >= l->gap_from_ns[g] && l->trip_ns[i] <= l->gap_to_ns[g] + period_ns)
+			return true;
+	return false;
+}
 
 /* A live controller at RATE_HZ (absolute wake times), HOLD every time. With
- * WATCHDOG_S > 0 it watches the PlantStates: a trip is noted (with the
- * longest gap between its writes just before) and answered with a safety
- * reset every 250 ms until the plant is normal again, so that a soak goes on.
- * A stray writer (for a rig nobody hosts) streams without any of that. */
+ * WATCHDOG_S > 0 it follows its SafetyEvents: each trip is noted (and judged,
+ * see struct trip_log) and answered with a safety reset every 250 ms until
+ * the plant is normal again, so that a soak goes on. A stray writer (for a
+ * rig nobody hosts) streams without any of that. */
 static int cmd_hold_stream(double rate_hz, double duration_s, double watchdog_s, bool stray)
 {
+	const bool judge = !stray && watchdog_s > 0.0;
 	dds_entity_t rd = stray ? 0 : state_reader();
-	dds_entity_t wr_cmd = stray || watchdog_s <= 0.0 ? 0 : writer(PAMHIL_TOPIC_SERVER_COMMAND);
+	dds_entity_t rd_ev = judge ? pamhil_create_reader(participant, &topics, PAMHIL_TOPIC_SAFETY_EVENT,
+							  DDS_INFINITY) : 0;
+	dds_entity_t wr_cmd = judge ? writer(PAMHIL_TOPIC_SERVER_COMMAND) : 0;
 	dds_entity_t wr = writer(PAMHIL_TOPIC_VALVE_COMMAND);
-	uint64_t sent = 0, unseen = 0, resets = 0, trips_seen = 0, unexplained = 0, cmd_seq = 0;
-	static struct seen_trip trips[TRIPS_KEPT];
+	static struct trip_log log;
+	uint64_t sent = 0, unseen = 0, resets = 0, cmd_seq = 0;
+	int64_t start = pamhil_monotonic_ns();
 	uint64_t k = stray ? 0 : first_command(rd, wr, &sent, &unseen);
 	const int64_t period = (int64_t)(1e9 / rate_hz), watchdog_ns = (int64_t)(watchdog_s * 1e9);
-	int64_t start = pamhil_monotonic_ns(), next = start + period, late_max = 0, gap_max = 0;
-	int64_t last_write = start, last_long_gap_end = INT64_MIN, long_gap = 0, last_reset = 0;
+	int64_t t0 = pamhil_monotonic_ns(), next = t0 + period, late_max = 0, gap_max = 0;
+	int64_t last_write = t0, last_reset = 0;
 	bool tripped = false;
-	while (next - start < (int64_t)(duration_s * 1e9)) {
+	while (next - t0 < (int64_t)(duration_s * 1e9)) {
 		struct timespec t = {.tv_sec = next / 1000000000, .tv_nsec = next % 1000000000};
 		while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, NULL) != 0)
 			;
@@ -371,38 +410,22 @@ static int cmd_hold_stream(double rate_hz, double duration_s, double watchdog_s,
 		sent++;
 		if (now - last_write > gap_max)
 			gap_max = now - last_write;
-		if (watchdog_ns > 0 && now - last_write >= watchdog_ns) {
-			last_long_gap_end = now;
-			long_gap = now - last_write;
+		if (judge && now - last_write >= watchdog_ns && log.gaps < GAPS_KEPT) {
+			log.gap_from_ns[log.gaps] = last_write;
+			log.gap_to_ns[log.gaps++] = now;
 		}
 		last_write = now;
 		next += period;
+		/* the states are not needed past the first command: keep the history small */
 		void *buf[16] = {NULL};
 		dds_sample_info_t info[16];
 		int n;
-		while (rd > 0 && (n = dds_take(rd, buf, info, 16, 16)) > 0) {
-			for (int i = 0; i < n && watchdog_ns > 0; i++) {
-				const pamhil_PlantState *st = buf[i];
-				if (!info[i].valid_data || st->rig_id != rig_id)
-					continue;
-				bool now_tripped = st->safety_state == pamhil_SAFETY_TRIPPED;
-				if (now_tripped && !tripped) {
-					bool own = now - last_long_gap_end <= watchdog_ns + period;
-					unexplained += !own;
-					if (trips_seen < TRIPS_KEPT) {
-						struct seen_trip *x = &trips[trips_seen];
-						x->t_s = (double)(now - start) * 1e-9;
-						x->cause = (int)st->safety_cause;
-						x->own_gap = own;
-						x->gap_ms = own ? (double)long_gap * 1e-6 : 0.0;
-					}
-					trips_seen++;
-				}
-				tripped = now_tripped;
-			}
+		while (rd > 0 && (n = dds_take(rd, buf, info, 16, 16)) > 0)
 			dds_return_loan(rd, buf, n);
-		}
-		if (tripped && wr_cmd > 0 && now - last_reset > 250000000LL) {
+		if (!judge)
+			continue;
+		take_events(rd_ev, start, &log, &tripped);
+		if (tripped && now - last_reset > 250000000LL) {
 			pamhil_ServerCommand c = {.rig_id = rig_id, .seq = ++cmd_seq, .kind = pamhil_SERVER_SAFETY_RESET};
 			dds_write(wr_cmd, &c);
 			last_reset = now;
@@ -410,13 +433,19 @@ static int cmd_hold_stream(double rate_hz, double duration_s, double watchdog_s,
 		}
 	}
 	dds_wait_for_acks(wr, DDS_SECS(5));
+	if (judge)
+		take_events(rd_ev, start, &log, &tripped);
+	uint64_t unexplained = log.trips > TRIPS_KEPT ? log.trips - TRIPS_KEPT : 0;
+	for (uint64_t i = 0; i < log.trips && i < TRIPS_KEPT; i++)
+		unexplained += !trip_explained(&log, i, period);
 	printf("{\"rig_id\": %u, \"sent\": %" PRIu64 ", \"unseen\": %" PRIu64 ", \"late_max_ms\": %.3f, "
-	       "\"gap_max_ms\": %.3f, \"trips\": %" PRIu64 ", \"trips_unexplained\": %" PRIu64 ", \"resets\": %"
-	       PRIu64 ", \"trip_list\": [", rig_id, sent, unseen, (double)late_max * 1e-6, (double)gap_max * 1e-6,
-	       trips_seen, unexplained, resets);
-	for (uint64_t i = 0; i < trips_seen && i < TRIPS_KEPT; i++)
-		printf("%s{\"t_s\": %.3f, \"cause\": %d, \"own_gap\": %s, \"gap_ms\": %.1f}", i ? ", " : "",
-		       trips[i].t_s, trips[i].cause, trips[i].own_gap ? "true" : "false", trips[i].gap_ms);
+	       "\"gap_max_ms\": %.3f, \"gaps_over_watchdog\": %u, \"trips\": %" PRIu64 ", \"trips_unexplained\": %"
+	       PRIu64 ", \"resets\": %" PRIu64 ", \"trip_list\": [", rig_id, sent, unseen, (double)late_max * 1e-6,
+	       (double)gap_max * 1e-6, log.gaps, log.trips, unexplained, resets);
+	for (uint64_t i = 0; i < log.trips && i < TRIPS_KEPT; i++)
+		printf("%s{\"t_s\": %.3f, \"cause\": %d, \"own_gap\": %s}", i ? ", " : "",
+		       (double)(log.trip_ns[i] - start) * 1e-9, log.cause[i],
+		       trip_explained(&log, i, period) ? "true" : "false");
 	printf("]}\n");
 	return 0;
 }

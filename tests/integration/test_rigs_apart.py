@@ -8,11 +8,21 @@ deadline missed on the rig-9 instance tripped the watchdog of every
 server within 0.2 s), must count only as `unknown_rig`, and every refused
 StepRequest is answered with status < 0.
 
-A trip is unexpected unless the controller's own silence explains it: a gap
-of at least the watchdog timeout between two of its writes just before
-(on this shared VM the host stops a process for ~0.1 s now and then; the
-controller notes such trips and resets the safety layer so the run goes
-on, as the soak tests do). The test fails on any unexpected trip.
+A trip is unexpected unless the controller's own silence explains it: it
+came within a gap of at least the watchdog timeout between two of the
+controller's writes (on this shared VM the host stops a process for ~0.1 s
+now and then). The controller follows its SafetyEvents, notes each trip and
+resets the safety layer so that the run goes on, as the soak tests do. The
+test fails on any unexpected trip.
+
+50 ms of slack is less than the normal-priority DDS path of a loaded
+two-core machine keeps: with other work on both cores the servers' receive
+threads were late by more than that about 3 times a minute, on both
+servers at once (a 10-minute run here: 30 and 26 trips, none with a rig-9
+sample anywhere near). What is judged here is the separation of the rigs,
+not the machine's load, so as root the servers run under SCHED_FIFO 50
+(Cyclone's threads inherit it; the RT thread keeps its 80) and the
+controllers under SCHED_FIFO 60.
 
 The duration is ~25 s in the suite; PAMHIL_RIGS_APART_DURATION_S=600 runs
 the ten-minute soak of issue 9 (figures printed at the end).
@@ -77,8 +87,10 @@ def status(rig):
 
 
 servers = {}
+srv_rt = ["chrt", "-f", "50"] if rt else None
 for rig in RIGS:
-    servers[rig] = Server(["--rig-id", str(rig), "--set", f"safety.watchdog_timeout_s={WATCHDOG_S}"], domain)
+    servers[rig] = Server(["--rig-id", str(rig), "--set", f"safety.watchdog_timeout_s={WATCHDOG_S}"], domain,
+                          prefix=srv_rt)
 for rig in RIGS:
     check(servers[rig].wait_ready(), f"pamhild rig {rig} started")
 
@@ -107,7 +119,7 @@ for rig in RIGS:
     check(rc == 0, f"pamhild rig {rig}: exit status {rc}")
 
 print(f"# {duration:g} s, watchdog {WATCHDOG_S} s, controllers {CONTROL_HZ} Hz"
-      f"{' (SCHED_FIFO 60)' if rt else ''}, stray writer rig {STRAY} at 2 Hz, "
+      f"{' (SCHED_FIFO 60, servers 50)' if rt else ''}, stray writer rig {STRAY} at 2 Hz, "
       f"StepRequests every {PROBE_EVERY_S:g} s", flush=True)
 check(stray_res is not None and stray_res["sent"] > 0, f"the stray writer for rig {STRAY} wrote "
       f"{stray_res and stray_res['sent']} ValveCommands")
@@ -121,9 +133,12 @@ for rig in RIGS:
     print(f"# rig {rig}: controller sent {c['sent']} (latest wake {c['late_max_ms']:.1f} ms late, longest gap "
           f"{c['gap_max_ms']:.1f} ms); server applied {fin['commands_applied']} superseded "
           f"{fin['commands_superseded']}; rejected { {k: v for k, v in rej.items() if v} }; trips while the "
-          f"controller ran {st['safety_trips']} (seen by it {c['trips']}, unexpected {c['trips_unexplained']}: "
-          f"{c['trip_list']}), after it stopped {fin['safety_trips']}; StepRequests {pr['sent']}, answered "
-          f"{pr['answered']}", flush=True)
+          f"controller ran {st['safety_trips']} (seen by it {c['trips']}, unexpected {c['trips_unexplained']}; "
+          f"its gaps >= {WATCHDOG_S} s: {c['gaps_over_watchdog']}), after it stopped {fin['safety_trips']}; "
+          f"StepRequests {pr['sent']}, answered {pr['answered']}", flush=True)
+    for t in c["trip_list"]:
+        print(f"#   trip at {t['t_s']:.3f} s, cause {t['cause']}: "
+              f"{'in a gap of its controller' if t['own_gap'] else 'UNEXPECTED'}", flush=True)
     check(c["trips_unexplained"] == 0, f"rig {rig}: no unexpected trip ({c['trips']} trips, "
           f"{c['trips'] - c['trips_unexplained']} after a gap >= {WATCHDOG_S} s in its own controller's commands)")
     check(st["safety_trips"] == c["trips"], f"rig {rig}: the controller saw every trip the server counted "
