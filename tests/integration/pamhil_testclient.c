@@ -455,15 +455,14 @@ static int cmd_step_probe(unsigned count, double interval_s, uint32_t periods, u
 {
 	dds_entity_t rd = pamhil_create_reader(participant, &topics, PAMHIL_TOPIC_STEP_REPLY, DDS_INFINITY);
 	dds_entity_t wr_step = writer(PAMHIL_TOPIC_STEP_REQUEST);
-	if (u != NULL) {
-		dds_entity_t wr_valve = writer(PAMHIL_TOPIC_VALVE_COMMAND);
-		pamhil_ValveCommand v = {.rig_id = rig_id, .seq = valve_seq, .source_time_ns = pamhil_monotonic_ns(),
-					 .mode = pamhil_VALVE_PROPORTIONAL, .u = strtod(u, NULL)};
-		write_and_ack(wr_valve, &v);
-	}
-	/* as a controller does: the server's ServerStatus first (discovery is
-	 * then done both ways, or nearly; a rig nobody hosts has none: do not
-	 * insist), and the reply reader matched */
+	dds_entity_t wr_valve = u != NULL ? writer(PAMHIL_TOPIC_VALVE_COMMAND) : 0;
+	/* A writer matches at once when it is created (this side knew the
+	 * server's readers already); the server learns of it only when its
+	 * announcement arrives, and drops what comes before. So, as a controller
+	 * does, wait for the server's ServerStatus on a reader created after the
+	 * writers: once the server has matched that reader, it has in all
+	 * likelihood seen the writers' announcements, which went out before (a
+	 * rig nobody hosts has no status: do not insist). */
 	dds_entity_t rd_status = pamhil_create_reader(participant, &topics, PAMHIL_TOPIC_SERVER_STATUS,
 						      DDS_INFINITY);
 	for (int t = 0; t < 3000; t += 10) {
@@ -480,6 +479,11 @@ static int cmd_step_probe(unsigned count, double interval_s, uint32_t periods, u
 		if (mine && dds_get_subscription_matched_status(rd, &st) == 0 && st.current_count > 0)
 			break;
 		sleep_ms(10);
+	}
+	if (u != NULL) {
+		pamhil_ValveCommand v = {.rig_id = rig_id, .seq = valve_seq, .source_time_ns = pamhil_monotonic_ns(),
+					 .mode = pamhil_VALVE_PROPORTIONAL, .u = strtod(u, NULL)};
+		write_and_ack(wr_valve, &v);
 	}
 	unsigned answered = 0;
 	printf("{\"rig_id\": %u, \"sent\": %u, \"replies\": [", rig_id, count);

@@ -99,7 +99,6 @@ t_start = time.monotonic()
 ctl = {rig: subprocess.Popen(rt + [TESTCLIENT, "--domain", str(domain), "--rig-id", str(rig), "hold-stream",
                                    str(CONTROL_HZ), f"{duration + 4:g}", str(WATCHDOG_S)],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for rig in RIGS}
-time.sleep(0.5)  # not a judgement: let the controllers' first commands arm the watchdogs
 stray = client(STRAY, "stray-stream", 2, f"{duration:g}")
 n_probes = max(1, int(duration / PROBE_EVERY_S) - 1)
 probes = {rig: client(rig, "step-probe", n_probes, PROBE_EVERY_S, 1, 0, 5) for rig in RIGS}
@@ -112,8 +111,15 @@ while time.monotonic() - t_start < duration + 1:
     time.sleep(0.1)
 during = {rig: status(rig) for rig in RIGS}  # the controllers still run
 ctl_res = {rig: result(ctl[rig], duration + 60) for rig in RIGS}
-time.sleep(0.5)  # the controllers' last commands are in; then the watchdogs trip, as they should
-after = {rig: status(rig) for rig in RIGS}
+# the controllers are gone: each watchdog trips, as it should (wait for it; it is judged below)
+after = {}
+for rig in RIGS:
+    t_wait = time.monotonic()
+    after[rig] = status(rig)
+    while (after[rig] is not None and during[rig] is not None and time.monotonic() - t_wait < 10 and
+           after[rig]["safety_trips"] <= during[rig]["safety_trips"]):
+        time.sleep(0.1)
+        after[rig] = status(rig)
 for rig in RIGS:
     rc = servers[rig].stop()
     check(rc == 0, f"pamhild rig {rig}: exit status {rc}")

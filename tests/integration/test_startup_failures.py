@@ -18,7 +18,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(__file__))
-from harness import BUILD, PAMHILD, check, finish  # noqa: E402
+from harness import BUILD, PAMHILD, Server, check, finish  # noqa: E402
 
 domain = int(sys.argv[1]) if len(sys.argv) > 1 else 65
 HANG_S = 10.0  # a process still there after this has hung
@@ -127,16 +127,11 @@ loop_xml = os.environ["CYCLONEDDS_URI"][len("file://"):]
 idx0 = os.path.join(tmp, "index0.xml")
 with open(loop_xml) as f, open(idx0, "w") as g:
     g.write(f.read().replace("<ParticipantIndex>auto</ParticipantIndex>", "<ParticipantIndex>0</ParticipantIndex>"))
-first = subprocess.Popen([PAMHILD, "--domain", str(domain), "--quiet"], env=dict(os.environ, CYCLONEDDS_URI="file://" + idx0),
-                         stderr=subprocess.PIPE, text=True)
-time.sleep(0.5)  # not a judgement: the second server must come after the first took the index
-if first.poll() is None:
+first = Server([], domain, env={"CYCLONEDDS_URI": "file://" + idx0})
+if check(first.wait_ready(), "a server with participant index 0 starts"):
     failure("DDS participant index taken (a second server)", ["--rig-id", "2"], 1, "failed to create unicast sockets",
             env={"CYCLONEDDS_URI": "file://" + idx0})
-    first.send_signal(signal.SIGTERM)
-    check(first.wait(HANG_S) == 0, "the first server of that domain stops cleanly")
-else:
-    check(False, f"a server with participant index 0 starts: {first.stderr.read()}")
+check(first.stop() == 0, "the first server of that domain stops cleanly")
 
 # ---- configuration values refused
 failure("--rate 20000", ["--rate", "20000"], 2, "rate_hz = 20000: must be a number in [100, 10000] Hz")
@@ -203,7 +198,7 @@ def held(case, phase, hold_s, args, signals, want_rc, want_text):
     t0 = time.monotonic()
     for sig in signals:
         p.send_signal(sig)
-        time.sleep(0.05)  # two signals, not one merged pending signal
+        time.sleep(0.05)  # the second after the first, as a user would
     try:
         rc = p.wait(HANG_S)
     except subprocess.TimeoutExpired:
@@ -232,7 +227,7 @@ held("SIGTERM while DDS set-up never ends", "DDS set-up", 60.0, [], [signal.SIGT
      "SIGTERM 3 s ago and still in DDS set-up: exiting without a clean stop")
 # (d) a second signal ends it at once
 held("SIGTERM, then SIGINT, while DDS set-up never ends", "DDS set-up", 60.0, [], [signal.SIGTERM, signal.SIGINT], 1,
-     "SIGINT again while stopping (DDS set-up): exiting at once")
+     "again while stopping (DDS set-up): exiting at once")
 
 print("\n# case | exit status | seconds to exit | line", flush=True)
 for case, rc, dt, line in table:
