@@ -1,10 +1,14 @@
 /* comms.c - pamhild's comms thread: one DDS waitset over every reader.
- * Each sample is validated (validate.c) and, if good, pushed into the ring
- * of the RT thread; a bad one is counted by cause and logged (rate-limited)
- * and never reaches the plant. Lockstep step requests wait here until the
- * commands they name have arrived, so that the RT thread applies exactly
- * those. The thread runs on the non-RT core with normal priority.
+ * The readers let in only this server's rig (a topic filter; another rig's
+ * sample is counted as unknown_rig and does nothing else). Each sample is
+ * validated (validate.c) and, if good, pushed into the ring of the RT
+ * thread; a bad one is counted by cause and logged (rate-limited) and never
+ * reaches the plant. Lockstep step requests wait here until the commands
+ * they name have arrived, so that the RT thread applies exactly those; a
+ * request refused here is answered here. The thread runs on the non-RT core
+ * with normal priority.
  */
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -49,58 +53,81 @@ static bool too_old(struct server *s, int64_t source_time_ns, const char *topic,
 	return true;
 }
 
-static void push_or_count(struct server *s, struct spsc_ring *ring, const void *elem, const char *what)
+static bool push_or_count(struct server *s, struct spsc_ring *ring, const void *elem, const char *what)
 {
 	if (!spsc_ring_push(ring, elem)) {
 		struct validate_result r = {.cause = pamhil_REJECT_MAILBOX_FULL};
 		snprintf(r.msg, sizeof r.msg, "%s: mailbox to the RT thread is full (%zu)", what,
 			 spsc_ring_capacity(ring));
 		count_reject(s, &r);
-	} else {
-		atomic_fetch_add(&s->accepted, 1);
+		return false;
 	}
+	atomic_fetch_add(&s->accepted, 1);
+	return true;
+}
+
+static void refuse_command(struct server *s, struct comms_seqs *q, uint64_t seq,
+			   const struct validate_result *r)
+{
+	count_reject(s, r);
+	q->refused = seq;
+	q->refused_cause = r->cause;
+}
+
+/* Per writer, seq and the seq tracker's verdict; a gap in a writer's seqs is
+ * commands superseded before this thread saw them (see server.h). */
+static bool accept_seq(struct server *s, struct seq_tracker *t, const char *topic, uint64_t writer,
+		       uint64_t seq, bool count_gaps, struct validate_result *r)
+{
+	uint64_t last;
+	bool known = seq_tracker_last(t, writer, &last);
+	if (!seq_tracker_accept(t, writer, seq)) {
+		r->cause = pamhil_REJECT_OUT_OF_ORDER;
+		snprintf(r->msg, sizeof r->msg, "%s.seq = %llu: not newer than this writer's last (%llu)", topic,
+			 (unsigned long long)seq, (unsigned long long)last);
+		return false;
+	}
+	if (count_gaps && known && seq > last + 1)
+		atomic_fetch_add(&s->commands_unseen, seq - last - 1);
+	return true;
 }
 
 static void on_valve(struct server *s, const pamhil_ValveCommand *v, const dds_sample_info_t *info)
 {
 	struct comms *c = s->comms;
 	struct validate_result r;
-	if (!validate_valve_command(v, &c->limits, &r) || too_old(s, v->source_time_ns, "ValveCommand", &r)) {
-		count_reject(s, &r);
-		return;
-	}
-	if (!seq_tracker_accept(&c->valve_seqs, info->publication_handle, v->seq)) {
-		r.cause = pamhil_REJECT_OUT_OF_ORDER;
-		snprintf(r.msg, sizeof r.msg, "ValveCommand.seq = %llu: not newer than this writer's last",
-			 (unsigned long long)v->seq);
-		count_reject(s, &r);
+	if (!validate_valve_command(v, &c->limits, &r) || too_old(s, v->source_time_ns, "ValveCommand", &r) ||
+	    !accept_seq(s, &c->valve_seqs, "ValveCommand", info->publication_handle, v->seq, true, &r)) {
+		refuse_command(s, &c->valve, v->seq, &r);
 		return;
 	}
 	struct hil_valve_cmd cmd = {.seq = v->seq, .source_time_ns = v->source_time_ns,
 				    .mode = v->mode, .u = v->u};
-	push_or_count(s, &s->valve_ring, &cmd, "ValveCommand");
-	c->valve_seq_pushed = v->seq;
 	atomic_store(&s->deadline_missed, false);
+	if (!push_or_count(s, &s->valve_ring, &cmd, "ValveCommand")) {
+		c->valve.refused = v->seq;
+		c->valve.refused_cause = pamhil_REJECT_MAILBOX_FULL;
+		return;
+	}
+	c->valve.pushed = v->seq;
 }
 
 static void on_operator(struct server *s, const pamhil_OperatorInput *o, const dds_sample_info_t *info)
 {
 	struct comms *c = s->comms;
 	struct validate_result r;
-	if (!validate_operator_input(o, &c->limits, &r) || too_old(s, o->source_time_ns, "OperatorInput", &r)) {
-		count_reject(s, &r);
-		return;
-	}
-	if (!seq_tracker_accept(&c->operator_seqs, info->publication_handle, o->seq)) {
-		r.cause = pamhil_REJECT_OUT_OF_ORDER;
-		snprintf(r.msg, sizeof r.msg, "OperatorInput.seq = %llu: not newer than this writer's last",
-			 (unsigned long long)o->seq);
-		count_reject(s, &r);
+	if (!validate_operator_input(o, &c->limits, &r) || too_old(s, o->source_time_ns, "OperatorInput", &r) ||
+	    !accept_seq(s, &c->operator_seqs, "OperatorInput", info->publication_handle, o->seq, false, &r)) {
+		refuse_command(s, &c->op, o->seq, &r);
 		return;
 	}
 	struct hil_operator_cmd cmd = {.seq = o->seq, .force_N = o->force_N};
-	push_or_count(s, &s->op_ring, &cmd, "OperatorInput");
-	c->operator_seq_pushed = o->seq;
+	if (!push_or_count(s, &s->op_ring, &cmd, "OperatorInput")) {
+		c->op.refused = o->seq;
+		c->op.refused_cause = pamhil_REJECT_MAILBOX_FULL;
+		return;
+	}
+	c->op.pushed = o->seq;
 }
 
 static void on_disturbance(struct server *s, const pamhil_Disturbance *d)
@@ -162,7 +189,59 @@ static void on_server_command(struct server *s, const pamhil_ServerCommand *cmd)
 		sem_post(&s->step_sem); /* let a waiting RT thread see it with the next step */
 }
 
-/* Lockstep: a step may go once the commands it names are here. */
+/* A StepRequest refused: its reply says why (status = -cause - 1) and that
+ * nothing was stepped (the plant's period and time as it is refused). From
+ * the comms thread: the RT thread never sees a refused request. */
+static void reply_refused(struct server *s, const pamhil_StepRequest *q, int cause)
+{
+	pamhil_StepReply m = {
+		.rig_id = s->cfg.rig_id,
+		.seq = q->seq,
+		.period = atomic_load(&s->stats.periods),
+		.t_sim_s = (double)atomic_load(&s->stats.t_sim_ns) * 1e-9,
+		.status = -cause - 1,
+	};
+	dds_write(s->comms->wr_step_reply, &m);
+}
+
+static void refuse_step(struct server *s, const pamhil_StepRequest *q, int reply_cause,
+			const struct validate_result *r)
+{
+	count_reject(s, r);
+	reply_refused(s, q, reply_cause);
+}
+
+/* Why a pending step cannot go, or -1 while it may still: a command it
+ * names was refused, or has not come within COMMS_STEP_WAIT_NS. */
+static int step_blocker(struct server *s, const struct comms_pending_step *p, int64_t now,
+			struct validate_result *r)
+{
+	struct comms *c = s->comms;
+	const pamhil_StepRequest *q = &p->req;
+	static const char *const names[2] = {"ValveCommand", "OperatorInput"};
+	const uint64_t want[2] = {q->valve_seq, q->operator_seq};
+	const struct comms_seqs *have[2] = {&c->valve, &c->op};
+	for (int i = 0; i < 2; i++) {
+		if (want[i] <= have[i]->pushed || want[i] != have[i]->refused)
+			continue;
+		r->cause = pamhil_REJECT_LOCKSTEP;
+		snprintf(r->msg, sizeof r->msg, "StepRequest %llu: its %s seq %llu was refused (%s): not stepped",
+			 (unsigned long long)q->seq, names[i], (unsigned long long)want[i],
+			 pamhil_reject_name(have[i]->refused_cause));
+		return have[i]->refused_cause;
+	}
+	if (now - p->since_ns <= COMMS_STEP_WAIT_NS)
+		return -1;
+	r->cause = pamhil_REJECT_LOCKSTEP;
+	snprintf(r->msg, sizeof r->msg,
+		 "StepRequest %llu: ValveCommand seq %llu / OperatorInput seq %llu not here after %.0f s: not stepped",
+		 (unsigned long long)q->seq, (unsigned long long)q->valve_seq,
+		 (unsigned long long)q->operator_seq, COMMS_STEP_WAIT_NS * 1e-9);
+	return pamhil_REJECT_LOCKSTEP;
+}
+
+/* Lockstep: a step goes once the commands it names are here; it is refused
+ * (answered, not stepped) if one of them was refused or never comes. */
 static void release_steps(struct server *s)
 {
 	struct comms *c = s->comms;
@@ -170,27 +249,22 @@ static void release_steps(struct server *s)
 	int64_t now = server_now_ns();
 	for (unsigned i = 0; i < c->n_pending; i++) {
 		const pamhil_StepRequest *q = &c->pending[i].req;
-		bool ready = q->valve_seq <= c->valve_seq_pushed && q->operator_seq <= c->operator_seq_pushed;
-		bool expired = now - c->pending[i].since_ns > 2000000000LL;
-		if (ready || expired) {
+		struct validate_result r;
+		bool ready = q->valve_seq <= c->valve.pushed && q->operator_seq <= c->op.pushed;
+		if (ready) {
 			struct rt_step_request rq = {.seq = q->seq, .periods = q->periods,
-						     .valve_seq = q->valve_seq ? q->valve_seq : 0,
-						     .operator_seq = q->operator_seq};
-			if (expired && !ready) {
-				struct validate_result r = {.cause = pamhil_REJECT_LOCKSTEP};
-				snprintf(r.msg, sizeof r.msg,
-					 "StepRequest %llu: commands valve_seq %llu / operator_seq %llu never arrived (2 s); stepping with what is here",
-					 (unsigned long long)q->seq, (unsigned long long)q->valve_seq,
-					 (unsigned long long)q->operator_seq);
-				count_reject(s, &r);
-				rq.valve_seq = 0;
-				rq.operator_seq = 0;
-			}
-			push_or_count(s, &s->step_ring, &rq, "StepRequest");
-			sem_post(&s->step_sem);
-		} else {
-			c->pending[kept++] = c->pending[i];
+						     .valve_seq = q->valve_seq, .operator_seq = q->operator_seq};
+			if (push_or_count(s, &s->step_ring, &rq, "StepRequest"))
+				sem_post(&s->step_sem);
+			else
+				reply_refused(s, q, pamhil_REJECT_MAILBOX_FULL);
+			continue;
 		}
+		int cause = step_blocker(s, &c->pending[i], now, &r);
+		if (cause >= 0)
+			refuse_step(s, q, cause, &r);
+		else
+			c->pending[kept++] = c->pending[i];
 	}
 	c->n_pending = kept;
 }
@@ -200,14 +274,19 @@ static void on_step(struct server *s, const pamhil_StepRequest *q)
 	struct comms *c = s->comms;
 	struct validate_result r;
 	if (!validate_step_request(q, &c->limits, &r)) {
-		count_reject(s, &r);
+		/* another rig's request is that rig's server's to answer (the topic
+		 * filter keeps them out; this is the validator's own check) */
+		if (r.cause == pamhil_REJECT_UNKNOWN_RIG)
+			count_reject(s, &r);
+		else
+			refuse_step(s, q, r.cause, &r);
 		return;
 	}
 	if (c->n_pending >= COMMS_PENDING_STEPS) {
 		r.cause = pamhil_REJECT_MAILBOX_FULL;
-		snprintf(r.msg, sizeof r.msg, "StepRequest: %d requests already wait for their commands",
-			 COMMS_PENDING_STEPS);
-		count_reject(s, &r);
+		snprintf(r.msg, sizeof r.msg, "StepRequest %llu: %d requests already wait for their commands",
+			 (unsigned long long)q->seq, COMMS_PENDING_STEPS);
+		refuse_step(s, q, r.cause, &r);
 		return;
 	}
 	c->pending[c->n_pending].req = *q;
@@ -280,7 +359,10 @@ static void *comms_main(void *arg)
 	while (!atomic_load(&s->stop)) {
 		dds_return_t n = dds_waitset_wait(c->waitset, triggered, 8, DDS_MSECS(20));
 		if (n < 0) {
-			server_log(0, "DDS waitset: %s", dds_strretcode(n));
+			/* blind to every command: stop (exit 1) rather than run on */
+			server_log(0, "DDS waitset: %s: stopping", dds_strretcode(n));
+			atomic_store(&s->failed, true);
+			sem_post(&s->main_sem);
 			break;
 		}
 		/* the deadline status first: a miss left from before must not set
@@ -309,31 +391,88 @@ static dds_entity_t make_reader(struct comms *c, enum pamhil_topic_id id, dds_du
 	return rc < 0 ? rc : rd;
 }
 
-int comms_start(struct server *s)
-{
-	struct comms *c = calloc(1, sizeof *c);
-	if (c == NULL)
-		return -1;
-	s->comms = c;
-	validate_limits_default(&c->limits);
-	c->limits.rig_id = s->cfg.rig_id;
-	c->limits.operator_force_max_N = s->cfg.operator_force_max_N;
-	c->limits.lockstep = s->cfg.mode == HIL_MODE_LOCKSTEP;
-	seq_tracker_init(&c->valve_seqs);
-	seq_tracker_init(&c->operator_seqs);
+/* Cyclone's own complaint (a CYCLONEDDS_URI that is not there or not valid,
+ * an interface or a port it refuses) is the cause of a failed set-up: caught
+ * during the set-up to become part of the one line that says it failed.
+ * Warnings go on to stderr as they would. */
+struct dds_log_catch {
+	atomic_uint errors;
+	char first[240];
+};
 
+static void catch_dds_log(void *arg, const dds_log_data_t *d)
+{
+	struct dds_log_catch *k = arg;
+	const char *m = d->message; /* after Cyclone's header (time, domain, thread) */
+	int len = (int)d->size;
+	while (len > 0 && (m[len - 1] == '\n' || m[len - 1] == ' '))
+		len--;
+	if (d->priority & (DDS_LC_FATAL | DDS_LC_ERROR)) {
+		if (atomic_fetch_add(&k->errors, 1) == 0)
+			snprintf(k->first, sizeof k->first, "%.*s", len, m);
+	} else {
+		server_log(0, "DDS: %.*s", len, m);
+	}
+}
+
+/* A sample for another rig never enters this server's readers: it creates
+ * no instance there, so the ValveCommand reader's DEADLINE (which DDS keeps
+ * per instance, but reports per reader) can only ever be missed by this
+ * rig's own controller, and no other rig's traffic fills a reader history.
+ * It is still counted as unknown_rig. The rig_id key is the first member of
+ * every input type. Runs in Cyclone's receive thread. */
+_Static_assert(offsetof(pamhil_ValveCommand, rig_id) == 0 && offsetof(pamhil_OperatorInput, rig_id) == 0 &&
+	       offsetof(pamhil_Disturbance, rig_id) == 0 && offsetof(pamhil_StepRequest, rig_id) == 0 &&
+	       offsetof(pamhil_ServerCommand, rig_id) == 0, "rig_id first in every input type");
+
+static bool rig_filter(const void *sample, void *arg)
+{
+	const struct comms_rig_filter *f = arg;
+	struct server *s = f->s;
+	uint32_t rig = *(const uint32_t *)sample;
+	if (rig == s->cfg.rig_id)
+		return true;
+	uint64_t n = atomic_fetch_add(&s->rejected[pamhil_REJECT_UNKNOWN_RIG], 1) + 1;
+	if (n <= 10 || n % 1000 == 0)
+		server_log(1, "rejected (unknown_rig, %llu so far): %s.rig_id = %u: this server is rig %u",
+			   (unsigned long long)n, f->topic, rig, s->cfg.rig_id);
+	return false;
+}
+
+static dds_return_t set_rig_filters(struct server *s, struct comms *c)
+{
+	static const struct {
+		enum pamhil_topic_id id;
+		const char *name;
+	} inputs[COMMS_INPUT_TOPICS] = {
+		{PAMHIL_TOPIC_VALVE_COMMAND, "ValveCommand"},
+		{PAMHIL_TOPIC_OPERATOR_INPUT, "OperatorInput"},
+		{PAMHIL_TOPIC_DISTURBANCE, "Disturbance"},
+		{PAMHIL_TOPIC_STEP_REQUEST, "StepRequest"},
+		{PAMHIL_TOPIC_SERVER_COMMAND, "ServerCommand"},
+	};
+	for (int i = 0; i < COMMS_INPUT_TOPICS; i++) {
+		c->filters[i].s = s;
+		c->filters[i].topic = inputs[i].name;
+		dds_return_t rc = dds_set_topic_filter_and_arg(c->topics.topic[inputs[i].id], rig_filter,
+							       &c->filters[i]);
+		if (rc < 0)
+			return rc;
+	}
+	return DDS_RETCODE_OK;
+}
+
+static int dds_setup(struct server *s, struct comms *c)
+{
 	dds_return_t rc;
 	c->participant = dds_create_participant(s->cfg.domain, NULL, NULL);
-	if (c->participant < 0) {
-		rc = c->participant;
-		goto out_fail;
-	}
-	if ((rc = pamhil_topics_create(c->participant, &c->topics)) < 0)
-		goto out_delete_participant;
-	if ((c->waitset = dds_create_waitset(c->participant)) < 0) {
-		rc = c->waitset;
-		goto out_delete_participant;
-	}
+	if (c->participant < 0)
+		return c->participant;
+	/* the filters before the readers: a reader sees only this rig from its first sample on */
+	if ((rc = pamhil_topics_create(c->participant, &c->topics)) < 0 || (rc = set_rig_filters(s, c)) < 0)
+		return rc;
+	if ((c->waitset = dds_create_waitset(c->participant)) < 0)
+		return c->waitset;
 	/* the watchdog's DDS half: the reader requests the watchdog timeout as
 	 * its deadline (controllers offer <= it); off -> infinite. Lockstep
 	 * has no wall-clock deadline: its watchdog counts plant time. */
@@ -345,40 +484,63 @@ int comms_start(struct server *s)
 	    (rc = c->rd_disturbance = make_reader(c, PAMHIL_TOPIC_DISTURBANCE, DDS_INFINITY)) < 0 ||
 	    (rc = c->rd_step = make_reader(c, PAMHIL_TOPIC_STEP_REQUEST, DDS_INFINITY)) < 0 ||
 	    (rc = c->rd_server_cmd = make_reader(c, PAMHIL_TOPIC_SERVER_COMMAND, DDS_INFINITY)) < 0)
-		goto out_delete_participant;
+		return rc;
 	if ((rc = dds_set_status_mask(c->rd_valve, DDS_REQUESTED_DEADLINE_MISSED_STATUS |
 				      DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS | DDS_SUBSCRIPTION_MATCHED_STATUS |
 				      DDS_DATA_AVAILABLE_STATUS)) < 0)
-		goto out_delete_participant;
+		return rc;
 	if ((rc = dds_waitset_attach(c->waitset, c->rd_valve, 0)) < 0)
-		goto out_delete_participant;
-	if ((c->guard = dds_create_guardcondition(c->participant)) < 0 ||
-	    (rc = dds_waitset_attach(c->waitset, c->guard, 0)) < 0) {
-		rc = c->guard < 0 ? c->guard : rc;
-		goto out_delete_participant;
-	}
+		return rc;
+	if ((c->guard = dds_create_guardcondition(c->participant)) < 0)
+		return c->guard;
+	if ((rc = dds_waitset_attach(c->waitset, c->guard, 0)) < 0)
+		return rc;
 	if ((rc = c->wr_state = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_PLANT_STATE, DDS_INFINITY)) < 0 ||
 	    (rc = c->wr_event = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_SAFETY_EVENT, DDS_INFINITY)) < 0 ||
 	    (rc = c->wr_status = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_SERVER_STATUS, DDS_INFINITY)) < 0 ||
 	    (rc = c->wr_step_reply = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_STEP_REPLY, DDS_INFINITY)) < 0)
-		goto out_delete_participant;
+		return rc;
+	return DDS_RETCODE_OK;
+}
 
-	if (pthread_create(&s->comms_thread, NULL, comms_main, s) != 0) {
-		rc = DDS_RETCODE_ERROR;
-		goto out_delete_participant;
+int comms_start(struct server *s)
+{
+	struct comms *c = calloc(1, sizeof *c);
+	if (c == NULL) {
+		server_log(0, "DDS set-up failed: out of memory");
+		return -1;
+	}
+	s->comms = c;
+	validate_limits_default(&c->limits);
+	c->limits.rig_id = s->cfg.rig_id;
+	c->limits.operator_force_max_N = s->cfg.operator_force_max_N;
+	c->limits.lockstep = s->cfg.mode == HIL_MODE_LOCKSTEP;
+	seq_tracker_init(&c->valve_seqs);
+	seq_tracker_init(&c->operator_seqs);
+
+	static struct dds_log_catch caught;
+	dds_set_log_sink(catch_dds_log, &caught);
+	dds_return_t rc = dds_setup(s, c);
+	dds_set_log_sink(NULL, NULL);
+	if (rc >= 0 && pthread_create(&s->comms_thread, NULL, comms_main, s) != 0)
+		rc = DDS_RETCODE_OUT_OF_RESOURCES;
+	if (rc < 0) {
+		const char *uri = getenv("CYCLONEDDS_URI");
+		if (atomic_load(&caught.errors) > 0)
+			server_log(0, "DDS set-up failed on domain %u: %s (CYCLONEDDS_URI=%s)", s->cfg.domain,
+				   caught.first, uri != NULL ? uri : "unset");
+		else
+			server_log(0, "DDS set-up failed on domain %u: %s (CYCLONEDDS_URI=%s)", s->cfg.domain,
+				   dds_strretcode(rc), uri != NULL ? uri : "unset");
+		if (c->participant > 0)
+			dds_delete(c->participant);
+		free(c);
+		s->comms = NULL;
+		return -1;
 	}
 	server_comms_priority(s, s->comms_thread, "comms");
 	atomic_store(&s->comms_ready, true);
 	return 0;
-
-out_delete_participant:
-	dds_delete(c->participant);
-out_fail:
-	server_log(0, "DDS setup failed: %s (is CYCLONEDDS_URI pointing at a valid config?)",
-		   dds_strretcode(rc));
-	free(c);
-	s->comms = NULL;
-	return -1;
 }
 
 void comms_stop(struct server *s)
@@ -386,6 +548,7 @@ void comms_stop(struct server *s)
 	struct comms *c = s->comms;
 	if (c == NULL)
 		return;
+	atomic_store(&s->stop, true);
 	dds_set_guardcondition(c->guard, true);
 	pthread_join(s->comms_thread, NULL);
 	dds_delete(c->participant);

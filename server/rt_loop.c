@@ -6,7 +6,8 @@
  * next; an overrun (a period that ends after the next one should have
  * started) is counted, and the policy skips the missed periods or runs them
  * back to back. Lockstep: wait on a semaphore the comms thread posts with each
- * StepRequest. Per period: newest inputs from the rings, hil_core_period(),
+ * StepRequest (and, should the ring to the publisher be full, for room for
+ * the StepReply: nothing there runs on wall-clock time). Per period: newest inputs from the rings, hil_core_period(),
  * the sample into the ring to the publisher, wake latency and compute time
  * into the histograms. No DDS, no allocation, no lock, no I/O.
  */
@@ -59,19 +60,20 @@ static void __attribute__((noinline)) prefault_stack(void)
 
 /* Newest commands up to a seq limit (0: no limit). A command beyond the
  * limit stays in the ring for a later step: lockstep stays reproducible even
- * when the controller's next command is already here. */
-static bool take_valve(struct server *s, uint64_t limit, struct hil_valve_cmd *out)
+ * when the controller's next command is already here. Returns how many were
+ * taken: all but the newest are superseded. */
+static unsigned take_valve(struct server *s, uint64_t limit, struct hil_valve_cmd *out)
 {
-	bool have = false;
+	unsigned taken = 0;
 	const struct hil_valve_cmd *p;
 	while ((p = spsc_ring_peek(&s->valve_ring)) != NULL) {
 		if (limit != 0 && p->seq > limit)
 			break;
 		*out = *p;
 		spsc_ring_drop(&s->valve_ring);
-		have = true;
+		taken++;
 	}
-	return have;
+	return taken;
 }
 
 static bool take_operator(struct server *s, uint64_t limit, struct hil_operator_cmd *out)
@@ -131,7 +133,8 @@ static void run_period(struct server *s, int64_t now_ns, int64_t stall_ns, uint6
 	memset(&in, 0, sizeof in);
 	in.now_ns = now_ns;
 	in.stall_ns = stall_ns;
-	if (take_valve(s, valve_limit, &vc))
+	unsigned valves = take_valve(s, valve_limit, &vc);
+	if (valves > 0)
 		in.valve = &vc;
 	if (take_operator(s, op_limit, &oc))
 		in.op = &oc;
@@ -159,6 +162,8 @@ static void run_period(struct server *s, int64_t now_ns, int64_t stall_ns, uint6
 
 	struct rt_stats *st = &s->stats;
 	if (in.valve != NULL) {
+		if (valves > 1)
+			count(&st->commands_superseded, valves - 1);
 		if (out.command_blocked)
 			count(&s->rejected[pamhil_REJECT_BLOCKED], 1);
 		else
@@ -235,6 +240,19 @@ static void loop_timed(struct server *s)
 	}
 }
 
+/* Lockstep: a state may be dropped when the publisher falls behind (a
+ * long step), its reply never: the client waits for it. Nothing runs on
+ * wall-clock time here, so the loop may wait for room. */
+static void publish_reply(struct server *s, const struct rt_msg *m)
+{
+	while (!spsc_ring_push(&s->out_ring, m) && !atomic_load_explicit(&s->stop, memory_order_relaxed)) {
+		sem_post(&s->out_sem);
+		struct timespec t = {.tv_sec = 0, .tv_nsec = 200000};
+		clock_nanosleep(CLOCK_MONOTONIC, 0, &t, NULL);
+	}
+	sem_post(&s->out_sem);
+}
+
 static void loop_lockstep(struct server *s)
 {
 	struct rt_stats *st = &s->stats;
@@ -260,9 +278,8 @@ static void loop_lockstep(struct server *s)
 			msg.u.step.period = s->core.period;
 			msg.u.step.t_s = pam_plant_state(s->core.plant)->t_s;
 			msg.u.step.status = 0;
-			publish(s, &msg, &st->events_dropped);
 			(void)t0;
-			sem_post(&s->out_sem);
+			publish_reply(s, &msg);
 		}
 	}
 }
@@ -283,10 +300,16 @@ static void *rt_main(void *arg)
 	run_period(s, mono_ns(), 0, 0, 0);
 	sem_post(&s->out_sem);
 	atomic_store(&s->rt_done, true);
+	sem_post(&s->main_sem);
 	return NULL;
 }
 
-static int create_thread(struct server *s, bool fifo)
+static void *rt_check_main(void *arg)
+{
+	return arg;
+}
+
+static int create_thread_fn(struct server *s, bool fifo, pthread_t *t, void *(*fn)(void *))
 {
 	pthread_attr_t attr;
 	int rc = pthread_attr_init(&attr);
@@ -305,9 +328,28 @@ static int create_thread(struct server *s, bool fifo)
 		pthread_attr_setschedpolicy(&attr, SCHED_FIFO);
 		pthread_attr_setschedparam(&attr, &sp);
 	}
-	rc = pthread_create(&s->rt_thread, &attr, rt_main, s);
+	rc = pthread_create(t, &attr, fn, s);
 	pthread_attr_destroy(&attr);
 	return rc;
+}
+
+static int create_thread(struct server *s, bool fifo)
+{
+	return create_thread_fn(s, fifo, &s->rt_thread, rt_main);
+}
+
+int rt_check(struct server *s)
+{
+	pthread_t t;
+	int rc = create_thread_fn(s, true, &t, rt_check_main);
+	if (rc == 0) {
+		pthread_join(t, NULL);
+		return 0;
+	}
+	server_log(0, "no SCHED_FIFO priority %d on cpu %d (%s) and --require-rt given: giving up "
+		   "(needs root, CAP_SYS_NICE or RLIMIT_RTPRIO >= %d)",
+		   s->cfg.priority, s->cfg.cpu, strerror(rc), s->cfg.priority);
+	return -1;
 }
 
 int rt_thread_start(struct server *s)

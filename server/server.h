@@ -69,6 +69,7 @@ struct rt_stats {
 	_Atomic uint64_t states_dropped;
 	_Atomic uint64_t events_dropped;
 	_Atomic uint64_t commands_applied;
+	_Atomic uint64_t commands_superseded; /* taken with a newer one in the same period */
 	_Atomic uint64_t commands_blocked;
 	_Atomic uint64_t plant_errors;
 	_Atomic uint64_t safety_trips;
@@ -106,10 +107,20 @@ struct server {
 	struct rt_stats stats;
 	_Atomic uint64_t rejected[16]; /* by REJECT_* (comms thread + blocked from RT) */
 	_Atomic uint64_t accepted;
+	/* ValveCommands superseded before the comms thread saw them: the gaps in
+	 * a writer's seqs (a newer one replaced them in a KEEP_LAST history on
+	 * the way). Exact for writers that number their commands 1, 2, 3, ...
+	 * The RT thread counts the ones superseded after it (rt_stats). */
+	_Atomic uint64_t commands_unseen;
 
-	atomic_bool stop;             /* main -> all: shut down */
+	atomic_bool stop;             /* main or the signal thread -> all: shut down */
 	atomic_bool rt_done;          /* the RT thread has left its loop */
 	atomic_bool comms_ready;      /* DDS entities exist */
+	atomic_bool failed;           /* a thread failed at run time: stop, exit 1 */
+	atomic_bool serving;          /* start-up is over */
+	_Atomic int stop_signal;      /* the signal that asked for the stop, 0: none */
+	const char *_Atomic phase;    /* what main is doing, for the stop guard's line */
+	sem_t main_sem;               /* wakes main: a stop signal, the end of the RT thread */
 	void (*alloc_probe)(void);    /* tests: marks the RT thread steady, see rt_probe */
 
 	pthread_t rt_thread, comms_thread, pub_thread;
@@ -126,10 +137,17 @@ void server_log(int level, const char *fmt, ...) __attribute__((format(printf, 2
 extern int server_verbosity;
 
 /* rt_loop.c */
+/* --require-rt: 0 if a thread of the RT thread's scheduling can be
+ * created, else one line naming the refusal and -1 */
+int rt_check(struct server *s);
 int rt_thread_start(struct server *s);
 /* comms.c / publisher.c */
 int comms_start(struct server *s);
 void comms_stop(struct server *s);
+/* --record: opened before the threads start, so that a path that cannot
+ * be written ends the start-up (one line, -1); closed by the publisher */
+int publisher_open_recording(struct server *s);
+void publisher_close_recording(struct server *s);
 int publisher_start(struct server *s);
 void publisher_join(struct server *s);
 

@@ -12,6 +12,13 @@
  *   pamhil_testclient ... status                 (JSON: periods, rejected[], ...)
  *   pamhil_testclient ... lockstep-run PERIODS OUT.csv
  *   pamhil_testclient ... roundtrip COUNT OUT.txt   (one latency in ns per line)
+ *   pamhil_testclient ... flood COUNT            (HOLD seq 1..COUNT as fast as possible; JSON)
+ *   pamhil_testclient ... hold-stream RATE_HZ DURATION_S [WATCHDOG_S]   (a HOLD controller; JSON;
+ *       with WATCHDOG_S it notes each trip, whether its own silence explains it, and resets)
+ *   pamhil_testclient ... stray-stream RATE_HZ DURATION_S  (the same, for a rig nobody hosts)
+ *   pamhil_testclient ... step-probe COUNT INTERVAL_S PERIODS VALVE_SEQ WAIT_S [U]
+ *       COUNT StepRequests, each waiting up to WAIT_S for its reply; with U, first one
+ *       ValveCommand PROPORTIONAL u = U with seq VALVE_SEQ (JSON: every reply's status)
  */
 #include <inttypes.h>
 #include <math.h>
@@ -91,8 +98,9 @@ static int cmd_status(void)
 			const pamhil_ServerStatus *s = buf[0];
 			if (s->rig_id == rig_id) {
 				printf("{\"periods\": %" PRIu64 ", \"commands_applied\": %" PRIu64
-				       ", \"safety_state\": %d, \"rejected\": [", s->periods, s->commands_applied,
-				       (int)s->safety_state);
+				       ", \"commands_superseded\": %" PRIu64 ", \"safety_state\": %d, \"safety_trips\": %"
+				       PRIu64 ", \"rejected\": [", s->periods, s->commands_applied, s->commands_superseded,
+				       (int)s->safety_state, s->safety_trips);
 				for (int i = 0; i < pamhil_REJECT_COUNT; i++)
 					printf("%s%" PRIu64, i ? ", " : "", s->rejected[i]);
 				printf("]}\n");
@@ -169,8 +177,14 @@ static int cmd_lockstep_run(uint32_t periods, const char *out_path)
 			n = dds_take(rd_reply, buf, info, 16, 16);
 			for (int i = 0; i < n; i++) {
 				const pamhil_StepReply *r = buf[i];
-				if (info[i].valid_data && r->rig_id == rig_id && r->seq == k)
+				if (info[i].valid_data && r->rig_id == rig_id && r->seq == k) {
+					if (r->status < 0) {
+						fprintf(stderr, "pamhil_testclient: StepRequest %" PRIu64 " refused: %s\n",
+							k, pamhil_reject_name(-r->status - 1));
+						exit(1);
+					}
 					replied = true;
+				}
 			}
 			if (n > 0)
 				dds_return_loan(rd_reply, buf, n);
@@ -239,6 +253,274 @@ static int cmd_roundtrip(unsigned count, const char *out_path)
 	return lost == count;
 }
 
+/* The first commands of a writer, one at a time, until a PlantState shows
+ * one applied. A command written before the server's reader has discovered
+ * this writer is never delivered (the reader is volatile), so the server
+ * cannot count it: `unseen` says how many were. From the command seen on,
+ * the server counts every one (applied, superseded or rejected). */
+static uint64_t first_command(dds_entity_t rd_state, dds_entity_t wr, uint64_t *sent, uint64_t *unseen)
+{
+	for (uint64_t seq = 1; seq <= 20; seq++) {
+		pamhil_ValveCommand v = {.rig_id = rig_id, .seq = seq, .source_time_ns = pamhil_monotonic_ns(),
+					 .mode = pamhil_VALVE_HOLD};
+		write_and_ack(wr, &v);
+		++*sent;
+		for (int t = 0; t < 1000; t += 2) {
+			void *buf[16] = {NULL};
+			dds_sample_info_t info[16];
+			bool seen = false;
+			int n = dds_take(rd_state, buf, info, 16, 16);
+			for (int i = 0; i < n; i++) {
+				const pamhil_PlantState *st = buf[i];
+				if (info[i].valid_data && st->rig_id == rig_id && st->last_valve_seq >= seq)
+					seen = true;
+			}
+			if (n > 0)
+				dds_return_loan(rd_state, buf, n);
+			if (seen)
+				return seq;
+			sleep_ms(2);
+		}
+		++*unseen;
+	}
+	die("no command of this writer was ever applied", 0);
+	return 0;
+}
+
+static dds_entity_t state_reader(void)
+{
+	dds_entity_t rd = pamhil_create_reader(participant, &topics, PAMHIL_TOPIC_PLANT_STATE, DDS_INFINITY);
+	wait_matched_reader(rd, 10000);
+	/* a state from the server: discovery is done both ways, or nearly */
+	for (int t = 0; t < 10000; t += 5) {
+		void *buf[1] = {NULL};
+		dds_sample_info_t info;
+		if (dds_read(rd, buf, &info, 1, 1) > 0) {
+			dds_return_loan(rd, buf, 1);
+			break;
+		}
+		sleep_ms(5);
+	}
+	return rd;
+}
+
+/* As fast as the writer takes them: KEEP_LAST 1 never blocks, so most are
+ * superseded on the way; the server's counters must still add up. */
+static int cmd_flood(uint64_t count)
+{
+	dds_entity_t rd = state_reader();
+	dds_entity_t wr = writer(PAMHIL_TOPIC_VALVE_COMMAND);
+	uint64_t sent = 0, unseen = 0;
+	uint64_t seq = first_command(rd, wr, &sent, &unseen);
+	int64_t t0 = pamhil_monotonic_ns();
+	for (uint64_t k = seq + 1; sent < count; k++, sent++) {
+		pamhil_ValveCommand v = {.rig_id = rig_id, .seq = k, .source_time_ns = pamhil_monotonic_ns(),
+					 .mode = pamhil_VALVE_HOLD};
+		dds_return_t rc = dds_write(wr, &v);
+		if (rc < 0)
+			die("write", rc);
+	}
+	double dt = (double)(pamhil_monotonic_ns() - t0) * 1e-9;
+	dds_return_t rc = dds_wait_for_acks(wr, DDS_SECS(10));
+	printf("{\"sent\": %" PRIu64 ", \"unseen\": %" PRIu64 ", \"seconds\": %.3f, \"acked\": %s}\n", sent,
+	       unseen, dt, rc == 0 ? "true" : "false");
+	return rc == 0 ? 0 : 1;
+}
+
+/* The controller's view of its trips: every SafetyEvent to TRIPPED (reliable,
+ * with the server's CLOCK_MONOTONIC, the same clock on one machine), and the
+ * gaps of at least the watchdog timeout between two of its own writes. A
+ * watchdog trip within such a gap (or one period after it) is explained by
+ * the controller's own silence (the machine stopped it); any other is not. */
+#define TRIPS_KEPT 256
+#define GAPS_KEPT 1024
+
+struct trip_log {
+	int64_t trip_ns[TRIPS_KEPT];
+	int cause[TRIPS_KEPT];
+	uint64_t trips;
+	int64_t gap_from_ns[GAPS_KEPT], gap_to_ns[GAPS_KEPT];
+	unsigned gaps;
+};
+
+static void take_events(dds_entity_t rd, int64_t since_ns, struct trip_log *l, bool *tripped)
+{
+	void *buf[16] = {NULL};
+	dds_sample_info_t info[16];
+	int n;
+	while ((n = dds_take(rd, buf, info, 16, 16)) > 0) {
+		for (int i = 0; i < n; i++) {
+			const pamhil_SafetyEvent *e = buf[i];
+			if (!info[i].valid_data || e->rig_id != rig_id || e->t_mono_ns < since_ns)
+				continue;
+			*tripped = e->to_state == pamhil_SAFETY_TRIPPED;
+			if (*tripped && l->trips < TRIPS_KEPT) {
+				l->trip_ns[l->trips] = e->t_mono_ns;
+				l->cause[l->trips] = (int)e->cause;
+			}
+			l->trips += *tripped;
+		}
+		dds_return_loan(rd, buf, n);
+	}
+}
+
+static bool trip_explained(const struct trip_log *l, uint64_t i, int64_t period_ns)
+{
+	if (l->cause[i] != pamhil_CAUSE_WATCHDOG)
+		return false;
+	for (unsigned g = 0; g < l->gaps; g++)
+		if (l->trip_ns[i] >= l->gap_from_ns[g] && l->trip_ns[i] <= l->gap_to_ns[g] + period_ns)
+			return true;
+	return false;
+}
+
+/* A live controller at RATE_HZ (absolute wake times), HOLD every time. With
+ * WATCHDOG_S > 0 it follows its SafetyEvents: each trip is noted (and judged,
+ * see struct trip_log) and answered with a safety reset every 250 ms until
+ * the plant is normal again, so that a soak goes on. A stray writer (for a
+ * rig nobody hosts) streams without any of that. */
+static int cmd_hold_stream(double rate_hz, double duration_s, double watchdog_s, bool stray)
+{
+	const bool judge = !stray && watchdog_s > 0.0;
+	dds_entity_t rd = stray ? 0 : state_reader();
+	dds_entity_t rd_ev = judge ? pamhil_create_reader(participant, &topics, PAMHIL_TOPIC_SAFETY_EVENT,
+							  DDS_INFINITY) : 0;
+	dds_entity_t wr_cmd = judge ? writer(PAMHIL_TOPIC_SERVER_COMMAND) : 0;
+	dds_entity_t wr = writer(PAMHIL_TOPIC_VALVE_COMMAND);
+	static struct trip_log log;
+	uint64_t sent = 0, unseen = 0, resets = 0, cmd_seq = 0;
+	int64_t start = pamhil_monotonic_ns();
+	uint64_t k = stray ? 0 : first_command(rd, wr, &sent, &unseen);
+	const int64_t period = (int64_t)(1e9 / rate_hz), watchdog_ns = (int64_t)(watchdog_s * 1e9);
+	int64_t t0 = pamhil_monotonic_ns(), next = t0 + period, late_max = 0, gap_max = 0;
+	int64_t last_write = t0, last_reset = 0;
+	bool tripped = false;
+	while (next - t0 < (int64_t)(duration_s * 1e9)) {
+		struct timespec t = {.tv_sec = next / 1000000000, .tv_nsec = next % 1000000000};
+		while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, NULL) != 0)
+			;
+		int64_t now = pamhil_monotonic_ns();
+		if (now - next > late_max)
+			late_max = now - next;
+		pamhil_ValveCommand v = {.rig_id = rig_id, .seq = ++k, .source_time_ns = now,
+					 .mode = pamhil_VALVE_HOLD};
+		dds_return_t rc = dds_write(wr, &v);
+		if (rc < 0)
+			die("write", rc);
+		sent++;
+		if (now - last_write > gap_max)
+			gap_max = now - last_write;
+		if (judge && now - last_write >= watchdog_ns && log.gaps < GAPS_KEPT) {
+			log.gap_from_ns[log.gaps] = last_write;
+			log.gap_to_ns[log.gaps++] = now;
+		}
+		last_write = now;
+		next += period;
+		/* the states are not needed past the first command: keep the history small */
+		void *buf[16] = {NULL};
+		dds_sample_info_t info[16];
+		int n;
+		while (rd > 0 && (n = dds_take(rd, buf, info, 16, 16)) > 0)
+			dds_return_loan(rd, buf, n);
+		if (!judge)
+			continue;
+		take_events(rd_ev, start, &log, &tripped);
+		if (tripped && now - last_reset > 250000000LL) {
+			pamhil_ServerCommand c = {.rig_id = rig_id, .seq = ++cmd_seq, .kind = pamhil_SERVER_SAFETY_RESET};
+			dds_write(wr_cmd, &c);
+			last_reset = now;
+			resets++;
+		}
+	}
+	dds_wait_for_acks(wr, DDS_SECS(5));
+	if (judge)
+		take_events(rd_ev, start, &log, &tripped);
+	uint64_t unexplained = log.trips > TRIPS_KEPT ? log.trips - TRIPS_KEPT : 0;
+	for (uint64_t i = 0; i < log.trips && i < TRIPS_KEPT; i++)
+		unexplained += !trip_explained(&log, i, period);
+	printf("{\"rig_id\": %u, \"sent\": %" PRIu64 ", \"unseen\": %" PRIu64 ", \"late_max_ms\": %.3f, "
+	       "\"gap_max_ms\": %.3f, \"gaps_over_watchdog\": %u, \"trips\": %" PRIu64 ", \"trips_unexplained\": %"
+	       PRIu64 ", \"resets\": %" PRIu64 ", \"trip_list\": [", rig_id, sent, unseen, (double)late_max * 1e-6,
+	       (double)gap_max * 1e-6, log.gaps, log.trips, unexplained, resets);
+	for (uint64_t i = 0; i < log.trips && i < TRIPS_KEPT; i++)
+		printf("%s{\"t_s\": %.3f, \"cause\": %d, \"own_gap\": %s}", i ? ", " : "",
+		       (double)(log.trip_ns[i] - start) * 1e-9, log.cause[i],
+		       trip_explained(&log, i, period) ? "true" : "false");
+	printf("]}\n");
+	return 0;
+}
+
+static int cmd_step_probe(unsigned count, double interval_s, uint32_t periods, uint64_t valve_seq,
+			  double wait_s, const char *u)
+{
+	dds_entity_t rd = pamhil_create_reader(participant, &topics, PAMHIL_TOPIC_STEP_REPLY, DDS_INFINITY);
+	dds_entity_t wr_step = writer(PAMHIL_TOPIC_STEP_REQUEST);
+	dds_entity_t wr_valve = u != NULL ? writer(PAMHIL_TOPIC_VALVE_COMMAND) : 0;
+	/* A writer matches at once when it is created (this side knew the
+	 * server's readers already); the server learns of it only when its
+	 * announcement arrives, and drops what comes before. So, as a controller
+	 * does, wait for the server's ServerStatus on a reader created after the
+	 * writers: once the server has matched that reader, it has in all
+	 * likelihood seen the writers' announcements, which went out before (a
+	 * rig nobody hosts has no status: do not insist). */
+	dds_entity_t rd_status = pamhil_create_reader(participant, &topics, PAMHIL_TOPIC_SERVER_STATUS,
+						      DDS_INFINITY);
+	for (int t = 0; t < 3000; t += 10) {
+		void *buf[4] = {NULL};
+		dds_sample_info_t info[4];
+		bool mine = false;
+		int n = dds_take(rd_status, buf, info, 4, 4);
+		for (int i = 0; i < n; i++)
+			if (info[i].valid_data && ((const pamhil_ServerStatus *)buf[i])->rig_id == rig_id)
+				mine = true;
+		if (n > 0)
+			dds_return_loan(rd_status, buf, n);
+		dds_subscription_matched_status_t st;
+		if (mine && dds_get_subscription_matched_status(rd, &st) == 0 && st.current_count > 0)
+			break;
+		sleep_ms(10);
+	}
+	if (u != NULL) {
+		pamhil_ValveCommand v = {.rig_id = rig_id, .seq = valve_seq, .source_time_ns = pamhil_monotonic_ns(),
+					 .mode = pamhil_VALVE_PROPORTIONAL, .u = strtod(u, NULL)};
+		write_and_ack(wr_valve, &v);
+	}
+	unsigned answered = 0;
+	printf("{\"rig_id\": %u, \"sent\": %u, \"replies\": [", rig_id, count);
+	for (unsigned k = 1; k <= count; k++) {
+		pamhil_StepRequest q = {.rig_id = rig_id, .seq = k, .periods = periods, .valve_seq = valve_seq};
+		int64_t t0 = pamhil_monotonic_ns();
+		if (dds_write(wr_step, &q) < 0)
+			die("write", 0);
+		bool replied = false;
+		while (!replied && pamhil_monotonic_ns() - t0 < (int64_t)(wait_s * 1e9)) {
+			void *buf[8] = {NULL};
+			dds_sample_info_t info[8];
+			int n = dds_take(rd, buf, info, 8, 8);
+			for (int i = 0; i < n; i++) {
+				const pamhil_StepReply *r = buf[i];
+				if (!info[i].valid_data || r->rig_id != rig_id || r->seq != k)
+					continue;
+				printf("%s{\"seq\": %" PRIu64 ", \"status\": %d, \"cause\": \"%s\", \"period\": %" PRIu64
+				       ", \"t_sim_s\": %.9g, \"after_s\": %.3f}", answered ? ", " : "", r->seq,
+				       (int)r->status, r->status < 0 ? pamhil_reject_name(-r->status - 1) : "none",
+				       r->period, r->t_sim_s, (double)(pamhil_monotonic_ns() - t0) * 1e-9);
+				replied = true;
+				answered++;
+			}
+			if (n > 0)
+				dds_return_loan(rd, buf, n);
+			if (!replied)
+				sleep_ms(2);
+		}
+		if (k < count)
+			sleep_ms((int)(interval_s * 1000));
+	}
+	printf("], \"answered\": %u}\n", answered);
+	fflush(stdout);
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
 	int i = 1;
@@ -295,6 +577,17 @@ int main(int argc, char **argv)
 		status = cmd_lockstep_run((uint32_t)strtoul(argv[i], NULL, 0), argv[i + 1]);
 	} else if (!strcmp(verb, "roundtrip") && argc - i >= 2) {
 		status = cmd_roundtrip((unsigned)strtoul(argv[i], NULL, 0), argv[i + 1]);
+	} else if (!strcmp(verb, "flood") && argc - i >= 1) {
+		status = cmd_flood(strtoull(argv[i], NULL, 0));
+	} else if (!strcmp(verb, "hold-stream") && argc - i >= 2) {
+		status = cmd_hold_stream(strtod(argv[i], NULL), strtod(argv[i + 1], NULL),
+					 argc - i >= 3 ? strtod(argv[i + 2], NULL) : 0.0, false);
+	} else if (!strcmp(verb, "stray-stream") && argc - i >= 2) {
+		status = cmd_hold_stream(strtod(argv[i], NULL), strtod(argv[i + 1], NULL), 0.0, true);
+	} else if (!strcmp(verb, "step-probe") && argc - i >= 5) {
+		status = cmd_step_probe((unsigned)strtoul(argv[i], NULL, 0), strtod(argv[i + 1], NULL),
+					(uint32_t)strtoul(argv[i + 2], NULL, 0), strtoull(argv[i + 3], NULL, 0),
+					strtod(argv[i + 4], NULL), argc - i >= 6 ? argv[i + 5] : NULL);
 	} else {
 		fprintf(stderr, "pamhil_testclient: unknown verb or missing arguments: %s\n", verb);
 		status = 2;

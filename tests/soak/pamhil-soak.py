@@ -70,7 +70,7 @@ CLASSIFY_MARGIN_NS = 2_000_000_000  # classify a command once the recording is t
 SUMMARY_RE = re.compile(
     r"(\d+) periods, (\d+) overruns \((\d+) periods skipped\), wake latency p50 ([\d.]+) p99 ([\d.]+) "
     r"max ([\d.]+) us, compute p50 ([\d.]+) p99 ([\d.]+) max ([\d.]+) us, (\d+) commands applied, "
-    r"(\d+) rejected, (\d+) safety trips, (\d+) states dropped")
+    r"(\d+) superseded, (\d+) rejected, (\d+) safety trips, (\d+) states dropped")
 
 
 def mono_ns():
@@ -757,7 +757,8 @@ class Soak:
             srv["summary"] = {"periods": int(v[0]), "overruns": int(v[1]), "missed_periods": int(v[2]),
                               "wake_p50": v[3], "wake_p99": v[4], "wake_max": v[5], "compute_p50": v[6],
                               "compute_p99": v[7], "compute_max": v[8], "commands_applied": int(v[9]),
-                              "rejected": int(v[10]), "safety_trips": int(v[11]), "states_dropped": int(v[12])}
+                              "commands_superseded": int(v[10]), "rejected": int(v[11]),
+                              "safety_trips": int(v[12]), "states_dropped": int(v[13])}
 
     def pamctl_status(self):
         if not self.a.pamctl:
@@ -1063,6 +1064,7 @@ class Soak:
                 d = {"periods": st["periods"], "overruns": st["overruns"], "missed_periods": st["missed_periods"],
                      "wake_us": st["wake_latency_us"], "compute_us": st["compute_us"],
                      "commands_applied": st["commands_applied"],
+                     "commands_superseded": st.get("commands_superseded", 0),
                      "rejected": [st["rejected"][k] for k in REJECTS], "safety_trips": st["safety_trips"],
                      "states_dropped": st["states_dropped"], "rt_scheduling": st["rt_scheduling"], "source": "pamctl"}
             elif s.get("last_status") is not None:
@@ -1070,6 +1072,7 @@ class Soak:
                 d = {k: st[k] for k in ("periods", "overruns", "missed_periods", "wake_us", "compute_us",
                                         "commands_applied", "rejected", "safety_trips", "states_dropped",
                                         "rt_scheduling")}
+                d["commands_superseded"] = st.get("commands_superseded", 0)
                 d["source"] = "last ServerStatus seen"
             else:
                 d = None
@@ -1077,6 +1080,7 @@ class Soak:
                 sm = s["summary"]  # the exit summary is the last word on the counters
                 d.update({"periods": sm["periods"], "overruns": sm["overruns"],
                           "missed_periods": sm["missed_periods"], "commands_applied": sm["commands_applied"],
+                          "commands_superseded": sm["commands_superseded"],
                           "safety_trips": sm["safety_trips"], "states_dropped": sm["states_dropped"]})
                 d["wake_us"] = dict(d["wake_us"], p50=sm["wake_p50"], p99=sm["wake_p99"], max=sm["wake_max"])
                 d["compute_us"] = dict(d["compute_us"], p50=sm["compute_p50"], p99=sm["compute_p99"],
@@ -1200,6 +1204,7 @@ class Soak:
             "commands_stale_rejected": L.n["stale_rejected"],
             "commands_stale_applied": L.n["stale_applied"],
             "commands_applied_server": sum(f["commands_applied"] for f in valid),
+            "commands_superseded_server": sum(f["commands_superseded"] for f in valid),
             "commands_applied_recording": sum(c["transitions"] for c in rec.incarnations),
             "commands_rejected": dict(zip(REJECTS, rejected), total=sum(rejected)),
             "commands_sent_by_controllers": sum(e["commands_sent"] for e in ctl_end),
