@@ -25,10 +25,9 @@ targets=(fuzz_config fuzz_validate fuzz_can)
 die() { echo "fuzz.sh: $*" >&2; exit 1; }
 
 # ---- what each target is made of (paths relative to the top) ----
-plant_src=(plant/pam_geometry.c plant/pam_force.c plant/pneumatics.c plant/manipulator.c
-	plant/integrator.c plant/statics.c plant/presets.c plant/params.c plant/headline.c plant/fit.c)
-safety_src=(safety/load_estimate.c safety/monitors.c safety/safety_config.c safety/safety_fsm.c
-	safety/safety_names.c)
+# the libraries whole (every .c of their folder), so a new file cannot be missed
+plant_src=($(cd "$top" && echo plant/*.c))
+safety_src=($(cd "$top" && echo safety/*.c))
 can_src=(server/can/canopen401.c server/can/can_config.c)
 
 src_fuzz_config=(tests/fuzz/fuzz_config.c server/config.c server/hil_core.c
