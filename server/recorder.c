@@ -1,6 +1,8 @@
 /* recorder.c - CSV of every period (see recorder.h). Pressures in gauge MPa
  * as everywhere at the edges; the "true_" columns are the plant's own values
  * (sim) or the digital twin's (rig), the others what the sensors report.
+ * Every number as %.17g: it reads back to the same double, so a recording is
+ * the exact state sequence (tests/integration/test_golden_lockstep.py).
  */
 #include <errno.h>
 #include <inttypes.h>
@@ -48,8 +50,8 @@ void recorder_write(struct recorder *r, const struct hil_sample *s, double p_atm
 	if (r->f == NULL)
 		return;
 	fprintf(r->f,
-		"%" PRIu64 ",%.6f,%" PRId64 ",%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%g,%g,"
-		"%d,%.6g,%d,%d,%d,%d,%" PRIu64 ",%" PRIu64 ",%u,%d,%.9g,%.9g\n",
+		"%" PRIu64 ",%.17g,%" PRId64 ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
+		"%.17g,%.17g,%.17g,%d,%.17g,%d,%d,%d,%d,%" PRIu64 ",%" PRIu64 ",%u,%d,%.17g,%.17g\n",
 		s->period, s->t_s, s->t_mono_ns, s->x_m, s->v_m_s, s->a_m_s2, (s->p_Pa - p_atm_Pa) / 1e6,
 		s->force_N, s->arm_position_m, s->arm_velocity_m_s, s->arm_accel_m_s2, s->true_x_m,
 		(s->true_p_Pa - p_atm_Pa) / 1e6, s->load_kg, s->operator_force_N, s->valve_mode,

@@ -1,0 +1,145 @@
+#!/usr/bin/env python3
+"""check-layers.py - the include graph of pamhil's own sources: no cycle
+between files, no cycle between modules, and every module includes only the
+modules its layer may (docs/architecture.md). Prints the module graph and
+exits 1 on a violation, naming the file and the include.
+
+    python3 scripts/check-layers.py [--dot FILE]
+
+A module is a source folder (plant, safety, idl, server/core, ...); the
+generated IDL header (pamhil.h) belongs to idl. System headers are ignored.
+"""
+import os
+import re
+import sys
+
+TOP = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+# the layers, bottom up; a module may include itself and what its entry names
+ALLOWED = {
+    "plant": set(),
+    "safety": set(),
+    "idl": set(),
+    "server/can": set(),
+    "server/core": {"plant", "safety", "server/can"},
+    "server/pamhild": {"plant", "safety", "idl", "server/can", "server/core"},
+    "server/pamctl": {"plant", "safety", "idl"},
+    "server/pamsim": {"plant", "safety", "server/core"},
+    "server/pamrig-emu": {"plant", "server/can"},
+    "examples": {"idl"},
+}
+GENERATED = {"pamhil.h": "idl"}
+INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
+
+
+def module_of(rel):
+    for m in sorted(ALLOWED, key=len, reverse=True):
+        if rel == m or rel.startswith(m + "/"):
+            return m
+    return None
+
+
+def sources():
+    out = {}
+    for m in ALLOWED:
+        d = os.path.join(TOP, m)
+        if not os.path.isdir(d):
+            continue
+        for name in sorted(os.listdir(d)):
+            if name.endswith((".c", ".h")):
+                out[os.path.relpath(os.path.join(d, name), TOP)] = m
+    return out
+
+
+def resolve(files, by_name, src, inc):
+    """the project file an include names: beside the includer first, then by name"""
+    here = os.path.normpath(os.path.join(os.path.dirname(src), inc))
+    if here in files:
+        return here
+    cands = by_name.get(os.path.basename(inc), [])
+    return cands[0] if len(cands) == 1 else (cands and sorted(cands)[0])
+
+
+def cycles(graph):
+    """Tarjan's strongly connected components of more than one node (or a self loop)"""
+    index, low, stack, on, out = {}, {}, [], set(), []
+    counter = [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1 or v in graph.get(v, ()):
+                out.append(sorted(comp))
+
+    sys.setrecursionlimit(10000)
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def main():
+    dot = None
+    if len(sys.argv) == 3 and sys.argv[1] == "--dot":
+        dot = sys.argv[2]
+    files = sources()
+    by_name = {}
+    for f in files:
+        by_name.setdefault(os.path.basename(f), []).append(f)
+    fgraph, mgraph, bad = {}, {m: set() for m in ALLOWED}, []
+    for f, m in files.items():
+        with open(os.path.join(TOP, f), encoding="utf-8", errors="replace") as fh:
+            text = fh.read()
+        for inc in INCLUDE.findall(text):
+            if inc in GENERATED:
+                target, tm = None, GENERATED[inc]
+            else:
+                target = resolve(files, by_name, f, inc)
+                if not target:
+                    continue  # not ours (a library's quoted header)
+                tm = files[target]
+            if target:
+                fgraph.setdefault(f, set()).add(target)
+            if tm != m:
+                mgraph[m].add(tm)
+                if tm not in ALLOWED[m]:
+                    bad.append("%s includes \"%s\" (%s): %s may include only %s" % (
+                        f, inc, tm, m, ", ".join(sorted(ALLOWED[m])) or "itself"))
+    for comp in cycles(fgraph):
+        bad.append("include cycle between files: " + " -> ".join(comp))
+    for comp in cycles(mgraph):
+        bad.append("cycle between modules: " + " -> ".join(comp))
+    print("check-layers: %d files in %d modules" % (len(files), len(ALLOWED)))
+    for m in ALLOWED:
+        print("  %-18s -> %s" % (m, ", ".join(sorted(mgraph[m])) or "-"))
+    if dot:
+        with open(dot, "w") as fh:
+            fh.write("digraph layers {\n  rankdir=BT;\n  node [shape=box];\n")
+            for m in ALLOWED:
+                for t in sorted(mgraph[m]):
+                    fh.write('  "%s" -> "%s";\n' % (m, t))
+            fh.write("}\n")
+    for b in bad:
+        print("FAIL: " + b)
+    print("check-layers: %s" % ("%d violations" % len(bad) if bad else "no cycle, every include allowed"))
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
