@@ -56,6 +56,11 @@ dds_qos_t *pamhil_topic_qos(enum pamhil_topic_id id, dds_duration_t deadline)
 		dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
 		dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
 		dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, PAMHIL_SAFETY_EVENT_DEPTH);
+		/* what a late joiner gets is the durability service's history
+		 * (default KEEP_LAST 1), not the writer's: keep the same depth */
+		dds_qset_durability_service(qos, 0, DDS_HISTORY_KEEP_LAST, PAMHIL_SAFETY_EVENT_DEPTH,
+					    DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED,
+					    DDS_LENGTH_UNLIMITED);
 		break;
 	case PAMHIL_TOPIC_SERVER_STATUS:
 		dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));

@@ -165,7 +165,7 @@ static int run_separation(struct scenario_run *r, const pamhil_SafetyEvent **tri
 	rc = pamctl_drive_disturb(&r->d, &dist);
 	if (rc != PAMCTL_EXIT_OK)
 		return rc;
-	bool separated = false;
+	bool separated = false, tripped_before = false, tripped_after = false;
 	pamhil_PlantState st, prev;
 	for (;;) {
 		if (pamctl_interrupted) {
@@ -187,6 +187,8 @@ static int run_separation(struct scenario_run *r, const pamhil_SafetyEvent **tri
 		sample(r, &st);
 		if (separated && st.damper_engaged)
 			r->damper_after_separation = true;
+		if (st.safety_state != pamhil_SAFETY_NORMAL)
+			*(separated ? &tripped_after : &tripped_before) = true;
 		if (reached(r, st.t_sim_s, SEPARATION_END_S))
 			break;
 	}
@@ -195,8 +197,12 @@ static int run_separation(struct scenario_run *r, const pamhil_SafetyEvent **tri
 		return PAMCTL_EXIT_NO_SERVER;
 	}
 	/* the SafetyEvent is reliable and published with its period's state:
-	 * take what is still in flight */
-	int64_t until = pamhil_monotonic_ns() + DDS_MSECS(200);
+	 * take what is still in flight; a trip after the separation says it
+	 * exists: then wait for it up to the --timeout (a slow machine delays
+	 * it) */
+	bool expected = tripped_after && !tripped_before;
+	int64_t until = pamhil_monotonic_ns() +
+			(expected ? pamctl_session_timeout_ns(r->d.s) : DDS_MSECS(200));
 	*trip = trip_after(r->d.s, r->start_period, r->t_separation_s);
 	while (*trip == NULL && pamhil_monotonic_ns() < until) {
 		if (pamctl_session_poll(r->d.s, DDS_MSECS(20)) < 0)

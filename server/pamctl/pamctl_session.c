@@ -250,6 +250,9 @@ int pamctl_session_wait_server(struct pamctl_session *s)
 {
 	if (pamctl_session_reader(s, PAMHIL_TOPIC_SERVER_STATUS) < 0)
 		return PAMCTL_EXIT_NO_SERVER;
+	/* TRANSIENT_LOCAL: the newest status, or the next one (10 Hz) */
+	if (pamctl_session_wait_history(s, PAMHIL_TOPIC_SERVER_STATUS) != PAMCTL_EXIT_OK)
+		return PAMCTL_EXIT_NO_SERVER;
 	while (!s->have_status) {
 		int64_t left = s->discovery_deadline_ns - pamhil_monotonic_ns();
 		if (left <= 0) {
@@ -264,6 +267,36 @@ int pamctl_session_wait_server(struct pamctl_session *s)
 		}
 	}
 	return PAMCTL_EXIT_OK;
+}
+
+int pamctl_session_wait_history(struct pamctl_session *s, enum pamhil_topic_id id)
+{
+	if (s->reader[id] <= 0)
+		return PAMCTL_EXIT_OK;
+	int64_t left = s->discovery_deadline_ns - pamhil_monotonic_ns();
+	dds_return_t rc = dds_reader_wait_for_historical_data(s->reader[id], left > 0 ? left : 0);
+	if (rc == DDS_RETCODE_OK)
+		return PAMCTL_EXIT_OK;
+	if (rc == DDS_RETCODE_TIMEOUT)
+		print_no_server(s, "the history of a TRANSIENT_LOCAL topic did not arrive");
+	else
+		fprintf(stderr, "pamctl: waiting for the history of %s failed: %s\n",
+			pamhil_topic_name(id), dds_strretcode(rc));
+	return PAMCTL_EXIT_NO_SERVER;
+}
+
+bool pamctl_session_events_complete(const struct pamctl_session *s)
+{
+	if (!s->have_status)
+		return true;
+	const pamhil_SafetyEvent *ev = pamctl_session_last_event(s);
+	if (s->status.safety_trips == 0)
+		return ev == NULL;
+	if (ev == NULL)
+		return false;
+	bool tripped = s->status.safety_state != pamhil_SAFETY_NORMAL;
+	uint64_t last_seq = 2 * s->status.safety_trips - (tripped ? 1 : 0);
+	return ev->seq == last_seq && ev->to_state == s->status.safety_state;
 }
 
 int pamctl_session_wait_matched(struct pamctl_session *s, enum pamhil_topic_id id)

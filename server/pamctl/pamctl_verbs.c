@@ -620,6 +620,10 @@ static int safety_reset(struct pamctl_session *s)
 	return PAMCTL_EXIT_NO_SERVER;
 }
 
+/* The last SafetyEvent, if there is one, arrives as history some time after
+ * the reader matched the server's writer, and that may be long after the
+ * first ServerStatus (a slow machine: seconds). Wait until the newest event
+ * received is the one the status says must exist, or the --timeout. */
 static int safety_status(struct pamctl_session *s, bool json)
 {
 	/* the SafetyEvent history is TRANSIENT_LOCAL: subscribe before waiting */
@@ -628,17 +632,33 @@ static int safety_status(struct pamctl_session *s, bool json)
 	int rc = pamctl_session_wait_server(s);
 	if (rc != PAMCTL_EXIT_OK)
 		return rc;
-	/* history of SafetyEvent arrives with (or just after) the status */
-	int64_t until = pamhil_monotonic_ns() + DDS_MSECS(200);
-	for (int64_t now = pamhil_monotonic_ns(); now < until; now = pamhil_monotonic_ns())
-		if (pamctl_session_poll(s, until - now) < 0)
+	rc = pamctl_session_wait_history(s, PAMHIL_TOPIC_SAFETY_EVENT);
+	if (rc != PAMCTL_EXIT_OK)
+		return rc;
+	while (!pamctl_session_events_complete(s)) {
+		int64_t left = s->discovery_deadline_ns - pamhil_monotonic_ns();
+		if (left <= 0) {
+			const pamhil_SafetyEvent *ev = pamctl_session_last_event(s);
+			fprintf(stderr,
+				"pamctl: the last SafetyEvent of rig %u (%" PRIu64 " trips, %s) did not "
+				"arrive within %.1f s; newest received: %s%" PRIu64 "\n",
+				s->opt.rig_id, s->status.safety_trips,
+				pamctl_safety_state_name(s->status.safety_state), s->opt.timeout_s,
+				ev != NULL ? "seq " : "none", ev != NULL ? ev->seq : 0);
+			rc = PAMCTL_EXIT_NO_SERVER;
 			break;
+		}
+		if (pamctl_session_poll(s, left) < 0) {
+			rc = PAMCTL_EXIT_NO_SERVER;
+			break;
+		}
+	}
 	const pamhil_SafetyEvent *ev = pamctl_session_last_event(s);
 	if (json)
 		pamctl_safety_json(stdout, &s->status, ev);
 	else
 		pamctl_safety_text(stdout, &s->status, ev);
-	return PAMCTL_EXIT_OK;
+	return rc;
 }
 
 int pamctl_verb_safety(const struct pamctl_opts *opt, int argc, char **argv)

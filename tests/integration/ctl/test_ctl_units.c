@@ -1,7 +1,8 @@
 /* test_ctl_units.c - pamctl's pieces without a server: bounded number and
  * duration parsing, flag scanning, the names of every enumeration (checked
- * against libpamsafety's and pamhild's own tables), and the JSON of
- * `pamctl status --json` and `pamctl safety status --json`.
+ * against libpamsafety's and pamhild's own tables), the JSON of
+ * `pamctl status --json` and `pamctl safety status --json`, and when
+ * `safety status` holds the server's last SafetyEvent.
  */
 #include <math.h>
 #include <setjmp.h>
@@ -17,6 +18,7 @@
 #include "pamctl_args.h"
 #include "pamctl_json.h"
 #include "pamctl_names.h"
+#include "pamctl_session.h"
 #include "pamhil_topics.h"
 #include "validate.h"
 
@@ -226,6 +228,55 @@ static void test_safety_json(void **state)
 	free(out);
 }
 
+/* a session as DDS would have filled it: the newest status, events seq 1..n
+ * (odd: a trip, even: its reset) */
+static void fake_session(struct pamctl_session *s, uint64_t trips, int32_t state, uint64_t n)
+{
+	memset(s, 0, sizeof *s);
+	s->have_status = true;
+	s->status.safety_trips = trips;
+	s->status.safety_state = state;
+	for (uint64_t seq = 1; seq <= n; seq++) {
+		pamhil_SafetyEvent *ev = &s->events[s->events_received++ % PAMCTL_EVENT_RING];
+		memset(ev, 0, sizeof *ev);
+		ev->seq = seq;
+		ev->from_state = seq % 2 ? pamhil_SAFETY_NORMAL : pamhil_SAFETY_TRIPPED;
+		ev->to_state = seq % 2 ? pamhil_SAFETY_TRIPPED : pamhil_SAFETY_NORMAL;
+	}
+}
+
+static void test_events_complete(void **state)
+{
+	(void)state;
+	const int32_t N = pamhil_SAFETY_NORMAL, T = pamhil_SAFETY_TRIPPED;
+	struct pamctl_session s;
+	memset(&s, 0, sizeof s);
+	assert_true(pamctl_session_events_complete(&s)); /* no status: nothing to wait for */
+	fake_session(&s, 0, N, 0);
+	assert_true(pamctl_session_events_complete(&s)); /* never tripped */
+	fake_session(&s, 1, T, 0);
+	assert_false(pamctl_session_events_complete(&s)); /* history not in yet */
+	fake_session(&s, 1, T, 1);
+	assert_true(pamctl_session_events_complete(&s));
+	fake_session(&s, 3, T, 4);
+	assert_false(pamctl_session_events_complete(&s)); /* the 3rd trip not in yet */
+	fake_session(&s, 3, T, 5);
+	assert_true(pamctl_session_events_complete(&s));
+	fake_session(&s, 3, N, 6);
+	assert_true(pamctl_session_events_complete(&s)); /* after the reset */
+	fake_session(&s, 3, N, 5);
+	assert_false(pamctl_session_events_complete(&s)); /* the reset's event not in yet */
+	/* a status older than the newest event: wait for the next status */
+	fake_session(&s, 0, N, 1);
+	assert_false(pamctl_session_events_complete(&s));
+	fake_session(&s, 2, T, 4);
+	assert_false(pamctl_session_events_complete(&s));
+	/* more events than the ring holds: the newest counts */
+	fake_session(&s, 100, T, 199);
+	assert_true(pamctl_session_events_complete(&s));
+	assert_int_equal(pamctl_session_last_event(&s)->seq, 199);
+}
+
 static void test_json_string_escaping(void **state)
 {
 	(void)state;
@@ -255,6 +306,7 @@ int main(void)
 		cmocka_unit_test(test_names_match_libraries),
 		cmocka_unit_test(test_status_json),
 		cmocka_unit_test(test_safety_json),
+		cmocka_unit_test(test_events_complete),
 		cmocka_unit_test(test_json_string_escaping),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
