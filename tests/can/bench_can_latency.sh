@@ -36,6 +36,7 @@ set +e
   -b "$build/tests/can/pamcan-latency" "${extra[@]}" \
   -f "$root/tests/cyclonedds-loopback.xml:/etc/pamhil/cyclonedds-loopback.xml" \
   -f "$here/guest/rig_common.sh:/etc/pamhil/rig_common.sh" \
+  -f "$here/guest/guest_common.sh:/etc/pamhil/guest_common.sh" \
   -e CYCLONEDDS_URI=file:///etc/pamhil/cyclonedds-loopback.xml \
   -e "BENCH_S=${BENCH_S:-3}" -e "BASE_S=${BASE_S:-5}" -e "BENCH_DECIMATION=${BENCH_DECIMATION:-1}" "$@" -K 2> "$log"
 rc=$?

@@ -35,6 +35,8 @@ pamcan_testmaster = executable('pamcan-testmaster', 'pamcan_testmaster.c', can_a
 
 if not get_option('can_qemu_tests').disabled()
   qemu_run = find_program('qemu-run.sh')
+  # every guest script waits on conditions with guest_common.sh
+  guest_common = ['-f', meson.current_source_dir() / 'guest' / 'guest_common.sh' + ':/etc/pamhil/guest_common.sh']
   can_guest_tests = {
     'can_lift_lower' : 'guest/lift_lower.sh',
     'can_heartbeat' : 'guest/heartbeat.sh',
@@ -44,15 +46,17 @@ if not get_option('can_qemu_tests').disabled()
   foreach name, script : can_guest_tests
     # one qemu boot per test; serial, since TCG wants both cores
     test(name, qemu_run,
-      args : ['-t', '240', '-g', files(script), '-b', pamrig_emu, '-b', pamcan_testmaster],
+      args : ['-t', '240', '-g', files(script), '-b', pamrig_emu, '-b', pamcan_testmaster] + guest_common,
       depends : [pamrig_emu, pamcan_testmaster],
       suite : 'can', env : test_env, timeout : 300, is_parallel : false)
   endforeach
 
   # pamhild --mode rig in the guest with pamrig-emu and pamctl as the DDS
   # controller (Cyclone pinned to the guest's lo); dynamic binaries bring
-  # their libraries (qemu-run.sh copies what ldd names)
-  rig_guest_files = [
+  # their libraries (qemu-run.sh copies what ldd names). Each measures the
+  # guest's speed first and picks the rig rate (rig_common.sh); a slow host
+  # makes them longer (60-120 s at 40 % of the cores): wider timeouts.
+  rig_guest_files = guest_common + [
     '-f', meson.project_source_root() / 'tests' / 'cyclonedds-loopback.xml' + ':/etc/pamhil/cyclonedds-loopback.xml',
     '-f', meson.current_source_dir() / 'guest' / 'rig_common.sh' + ':/etc/pamhil/rig_common.sh',
     '-e', 'CYCLONEDDS_URI=file:///etc/pamhil/cyclonedds-loopback.xml',
@@ -64,9 +68,9 @@ if not get_option('can_qemu_tests').disabled()
   }
   foreach name, script : rig_guest_tests
     test(name, qemu_run,
-      args : ['-t', '240', '-g', files(script), '-b', pamrig_emu, '-b', pamhild,
+      args : ['-t', '420', '-g', files(script), '-b', pamrig_emu, '-b', pamhild,
               '-b', pamctl_exe, '-b', pamsim_exe] + rig_guest_files,
       depends : [pamrig_emu, pamhild, pamctl_exe, pamsim_exe],
-      suite : 'can', env : test_env, timeout : 300, is_parallel : false)
+      suite : 'can', env : test_env, timeout : 480, is_parallel : false)
   endforeach
 endif

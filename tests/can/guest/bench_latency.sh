@@ -34,9 +34,10 @@ if command -v cyclictest >/dev/null; then
 else CT="nan nan nan"; echo "note: no cyclictest in the guest"; fi
 
 echo "== baseline: CAN echo round trip, 1 kHz, ${B}000 frames (echo SCHED_FIFO 90 cpu 0, ping 80 cpu 1)"
+rx0=$(can_receivers vcan0)
 taskset -c 0 pamcan-latency echo -i vcan0 --rt 90 &
 echo_pid=$!
-sleep 0.3
+wait_until 30 more_receivers vcan0 $rx0 || echo "note: the echo registered no CAN receiver"
 taskset -c 1 pamcan-latency ping -i vcan0 --count ${B}000 --rate 1000 --rt 80 > /tmp/ping.out
 stop $echo_pid
 cat /tmp/ping.out
@@ -46,7 +47,7 @@ echo "== baseline: ddsperf ping 1000Hz / pong for $B s (it prints half the round
 if command -v ddsperf >/dev/null; then
   ddsperf -D $((B + 3)) pong > /dev/null 2>&1 &
   pong=$!
-  sleep 0.5
+  sleep 0.5 # a head start only: the figures are the median of per-second windows
   ddsperf -D $B ping 1000Hz > /tmp/dds.out 2>&1
   wait $pong
   # per-second windows: the median of their p50 and of their p99
@@ -66,10 +67,14 @@ write_rig_ini "watchdog_enabled = false" "can_enabled = false" "residual_enabled
 # the probe first: it must see the NMT start (TPDO2 k answers the k-th SYNC
 # after it), and the kernel turns receive timestamps on for everyone a moment
 # after the first socket asks (frames before that are stamped when read)
+rx0=$(can_receivers vcan0)
 taskset -c 1 pamcan-latency listen -i vcan0 --node 5 --rt 70 --period-us 1000 --csv /tmp/lat.csv \
   > /tmp/lat.out 2>&1 &
 lat=$!
-sleep 1
+wait_until 30 more_receivers vcan0 $rx0 || echo "note: the probe registered no CAN receiver"
+# (the timestamps: the kernel enables them in deferred work, a moment after
+# the socket asked; nothing shows when, so this one is a pause)
+sleep 0.5
 start_emu /tmp/emu.log
 start_hild /tmp/hild.log --set server.state_decimation=${BENCH_DECIMATION:-1}
 for v in fill exhaust fill exhaust; do

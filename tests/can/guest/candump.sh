@@ -1,23 +1,30 @@
 # candump.sh (guest) - candump -L of a short rig run on vcan0 (classic) and
 # vcan1 (CAN FD) must contain the frames docs/can.md describes, byte for
 # byte where they are fixed (node 5, default mapping and scaling).
+# candump listens before anything is sent (a marker frame it has written
+# proves it), and everything sent is in its file before it is stopped (a
+# second marker after the last frame: a socket receives in order), whatever
+# the guest's speed and whoever the scheduler runs first.
+. /etc/pamhil/guest_common.sh
 command -v candump >/dev/null || { echo "SKIP: no candump (can-utils) in the guest"; exit 77; }
 NODE="--can node_id=5"
-candump -L -D vcan0,0:0,#FFFFFFFF > /tmp/dump0.log &
+rc=0
+candump -L -D vcan0,0:0,#FFFFFFFF > /tmp/dump0.raw &
 dump=$!
-sleep 0.3
+wait_dump_mark vcan0 /tmp/dump0.raw 01 || { echo "FAIL: candump on vcan0 wrote nothing"; rc=1; }
 pamrig-emu -i vcan0 $NODE --no-stdin --log /tmp/emu.log \
   --fault 0.3:emcy:0x8130 --fault 0.35:emcy:0 --fault 0.6:bus-off:0.05 \
   --fault 0.9:garbage --fault 1.0:preop &
 emu=$!
-pamcan-testmaster -i vcan0 $NODE --cycle 0:0.5:1.5 --expect-count nmt_starts:2
-rc=$?
+pamcan-testmaster -i vcan0 $NODE --cycle 0:0.5:1.5 --expect-count nmt_starts:2 || rc=1
 kill $emu; wait $emu
-sleep 0.2; kill $dump; wait $dump
+wait_dump_mark vcan0 /tmp/dump0.raw 02 || { echo "FAIL: candump on vcan0 fell behind"; rc=1; }
+kill $dump; wait $dump
+drop_marks /tmp/dump0.raw > /tmp/dump0.log
 echo "--- CAN FD on vcan1"
-candump -L vcan1 > /tmp/dump1.log &
+candump -L vcan1 > /tmp/dump1.raw &
 dump=$!
-sleep 0.3
+wait_dump_mark vcan1 /tmp/dump1.raw 01 || { echo "FAIL: candump on vcan1 wrote nothing"; rc=1; }
 # the emulator reads the same INI file pamhild would (sections other than [can]
 # and [plant] are pamhild's); plant time follows the measured SYNC period and
 # TPDOs carry the state at the SYNC, as a real node samples
@@ -37,7 +44,9 @@ pamrig-emu --config /tmp/rig.ini --period-ms measured --sample at-sync --no-stdi
 emu=$!
 pamcan-testmaster -i vcan1 $NODE --can fd=true --can sync_counter=16 --hold 0.3 || rc=1
 kill $emu; wait $emu
-sleep 0.2; kill $dump; wait $dump
+wait_dump_mark vcan1 /tmp/dump1.raw 02 || { echo "FAIL: candump on vcan1 fell behind"; rc=1; }
+kill $dump; wait $dump
+drop_marks /tmp/dump1.raw > /tmp/dump1.log
 
 expect() { # file, pattern (grep -E), what
   n=$(grep -cE "$2" "$1")

@@ -9,22 +9,44 @@ command -v candump >/dev/null || { echo "SKIP: no candump (can-utils) in the gue
 
 # three pamctl runs one after the other: the gaps between them (DDS
 # discovery takes seconds in a slow guest) are no controller fault here
+rig_rate_choose
 write_rig_ini "watchdog_enabled = false"
 # every frame, error frames too (there must be none), with kernel timestamps
 # (8 MiB of socket buffer: candump runs at normal priority beside SCHED_FIFO
 # pamhild and node and would drop frames; -d reports drops)
 candump -L -d -r 8388608 vcan0,0:0,#FFFFFFFF > /tmp/dump.raw 2> /tmp/dump.err &
 dump=$!
-sleep 0.3
+# listening before the node boots (its boot-up is its first frame): a marker
+# frame written proves it; another one after the run proves that every frame
+# is in the file before candump is stopped (guest_common.sh)
+wait_dump_mark vcan0 /tmp/dump.raw 01 || fail "candump wrote nothing"
 start_emu /tmp/emu.log
 start_hild /tmp/hild.log
-pamctl --timeout 30s valve fill --for 1.5s > /tmp/ctl.out 2>&1 &&
-  pamctl --timeout 30s valve exhaust --for 1s >> /tmp/ctl.out 2>&1 &&
-  pamctl --timeout 30s valve hold --for 0.5s >> /tmp/ctl.out 2>&1 || fail "pamctl valve: $(cat /tmp/ctl.out)"
+# the controller: each phase streams its valve mode until the frames it must
+# cause are on the bus (a slow guest skips periods, so its plant time runs
+# behind the wall clock: a fixed --for would not always reach the lift)
+LIFT_TPDO2='285#[0-9A-F]{2}[2-6][0-9A-F]{3}[0-7][0-9A-F]' # 0.26..0.9 MPa gauge, x > 0
+dump_after() { tail -n +$(($1 + 1)) /tmp/dump.raw | grep -qE " vcan0 $2\$"; }
+# phase MODE FRAME... - pamctl valve MODE --repeat 200 until each FRAME
+# (grep -E) has come after the phase began
+phase() {
+  mode=$1; shift
+  n0=$(wc -l < /tmp/dump.raw)
+  pamctl --timeout 30s valve $mode --repeat 200 >> /tmp/ctl.out 2>&1 &
+  ctl=$!
+  for f in "$@"; do
+    wait_until_slow 120 dump_after $n0 "$f" || { fail "valve $mode: no $f on the bus"; break; }
+  done
+  stop $ctl || fail "pamctl valve $mode: $(tail -2 /tmp/ctl.out)"
+}
+phase fill '205#01' '185#00' "$LIFT_TPDO2" # off the lower stop, lifting
+phase exhaust '205#02' '185#01'            # back on the stop
+phase hold '205#00'
 stop $HILD_PID
 stop_emu
-sleep 0.2; stop $dump
-grep -v DROPCOUNT /tmp/dump.raw > /tmp/dump.log
+wait_dump_mark vcan0 /tmp/dump.raw 02 || fail "candump fell behind"
+stop $dump
+drop_marks /tmp/dump.raw | grep -v DROPCOUNT > /tmp/dump.log
 D=/tmp/dump.log
 drops=$(cat /tmp/dump.raw /tmp/dump.err | grep -c DROPCOUNT)
 [ "$drops" = 0 ] && pass "candump dropped no frame" || fail "candump dropped frames: $(grep -h DROPCOUNT /tmp/dump.raw /tmp/dump.err | tail -1)"
@@ -77,12 +99,24 @@ awk '{ i = substr($3, 1, 3) } i == "000" || i == "205" || i == "305" || i == "08
      END { for (k = 3; k <= n; k++) if (id[k] == "080") { s++; if (id[k-1] == "305" && id[k-2] == "205") ok++ }
            printf "%d of %d SYNCs right after RPDO1 + RPDO2 (master frames)\n", ok, s; exit !(s > 0 && ok == s) }' $D \
   && pass "each period pamhild sends RPDO1, RPDO2, then SYNC" || fail "RPDO1, RPDO2, SYNC not together"
-# SYNC spacing: the period (TCG: overruns skip periods, so the median only)
+# SYNC spacing. A guest that cannot keep up overruns and skips periods
+# (overrun_policy skip), so the intervals stretch with the guest's speed;
+# what does not depend on it: never faster than the rate (median >= 0.8
+# period), and the time from the first to the last SYNC is the periods
+# pamhild ran plus the ones it says it skipped (its summary), within 5 %.
 awk '/ 080#$/ { t = substr($1, 2, length($1) - 2); if (p) print (t - p) * 1e3; p = t }' $D > /tmp/sync_dt
 med=$(pctl /tmp/sync_dt 0.5)
-awk -v m="$med" -v t="$RIG_PERIOD_MS" 'BEGIN { exit !(m >= 0.8 * t && m <= 1.5 * t) }' \
-  && pass "SYNC every period: median interval $med ms (period $RIG_PERIOD_MS ms)" \
+skipped=$(sed -n 's/.* periods, [0-9]* overruns (\([0-9]*\) periods skipped).*/\1/p' /tmp/hild.log)
+span=$(awk '/ 080#$/ { t = substr($1, 2, length($1) - 2); if (!f) f = t; l = t } END { printf "%.3f", (l - f) * 1e3 }' $D)
+echo "SYNC intervals: median $med ms (period $RIG_PERIOD_MS ms); first to last SYNC $span ms;" \
+  "pamhild ran $periods periods and skipped ${skipped:-?}"
+awk -v m="$med" -v t="$RIG_PERIOD_MS" 'BEGIN { exit !(m != "" && m >= 0.8 * t) }' \
+  && pass "SYNC never faster than the rate: median interval $med ms (period $RIG_PERIOD_MS ms)" \
   || fail "SYNC median interval $med ms, period $RIG_PERIOD_MS ms"
+awk -v s="$span" -v p="$periods" -v k="$skipped" -v t="$RIG_PERIOD_MS" \
+  'BEGIN { w = (p - 1 + k) * t; d = s - w; if (d < 0) d = -d; exit !(k != "" && p > 1 && d <= 0.05 * w) }' \
+  && pass "SYNCs span the periods run + skipped: $span ms vs ($periods - 1 + $skipped) x $RIG_PERIOD_MS ms" \
+  || fail "SYNCs span $span ms, not ($periods - 1 + ${skipped:-?}) x $RIG_PERIOD_MS ms within 5 %"
 # the node answers each SYNC with TPDO1 + TPDO2 (once operational)
 tp=$(sed -n 's/.* tpdo_pairs=\([0-9]*\) .*/\1/p' /tmp/emu.log)
 t1=$(grep -c ' 185#' $D) t2=$(grep -c ' 285#' $D)

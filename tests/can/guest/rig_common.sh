@@ -1,23 +1,67 @@
 # rig_common.sh (guest, sourced) - what the pamhild rig-mode guest scripts
-# share: one INI file for pamhild and pamrig-emu, starting and stopping them,
-# PASS/FAIL bookkeeping and number extraction from the JSON pamctl and
-# pamsim print. qemu-run.sh copies it to /etc/pamhil/rig_common.sh.
+# share: the rig rate measured for this guest, one INI file for pamhild and
+# pamrig-emu, starting and stopping them, PASS/FAIL bookkeeping and number
+# extraction from the JSON pamctl and pamsim print. qemu-run.sh copies it to
+# /etc/pamhil/rig_common.sh (and guest_common.sh beside it).
 #
 # The guest is one machine with one clock: every time compared here is the
 # guest's CLOCK_MONOTONIC (pamrig-emu's log, pamhild's PlantState.t_mono_ns).
 # TCG stalls of tens of ms happen, so bounds are generous.
+. /etc/pamhil/guest_common.sh
 
 RC=0
 pass() { echo "PASS: $*"; }
 fail() { echo "FAIL: $*"; RC=1; }
 
-# the rig: node 5 with the default mapping (docs/can.md's byte vectors).
-# RIG_RATE (Hz, default 500): the functional tests run the rig at half the
-# benchmark's 1 kHz, so that a TCG guest on a busy two-core host keeps up
-# (at 1 kHz a loaded host left the guest at 40 % of real time and the
-# controller seconds behind); the 1 kHz path is bench_can_latency.sh's.
-RIG_RATE=${RIG_RATE:-500}
-RIG_PERIOD_MS=$(awk -v r=$RIG_RATE 'BEGIN { print 1000 / r }')
+# ---- the rig rate, measured in this guest (rig_rate_choose)
+# How fast a TCG guest runs depends on the host's processor and on what else
+# runs there: pamhild's compute p50 at 500 Hz was 250-430 us on an AMD EPYC
+# and 986 us on an Intel Xeon at 2.0 GHz, where the rig scenario at 500 Hz
+# never completed. pamhild's RT thread and the node run SCHED_FIFO and take
+# what they need; the DDS side (pamhild's publisher, the pamctl controller)
+# gets what is left and falls seconds behind when that is too little. Every
+# period costs CAN frames, wake-ups and a PlantState over DDS; the plant
+# costs the same per second at any rate up to 1 kHz (steps of at most 1 ms),
+# so a lower rate leaves more to the DDS side. The lift-lower figures of
+# pamsim differ by < 0.01 % between 100 and 1000 Hz, and the tests compare
+# against pamsim at the rate chosen.
+RIG_RATES=${RIG_RATES:-500 250 100}
+RIG_CAL_S=${RIG_CAL_S:-1}
+set_rig_rate() { RIG_RATE=$1; RIG_PERIOD_MS=$(awk -v r="$1" 'BEGIN { print 1000 / r }'); }
+RIG_RATE_GIVEN=${RIG_RATE:+1}
+set_rig_rate ${RIG_RATE:-500}
+
+# rig_rate_choose - set RIG_RATE: the first of RIG_RATES (highest first) at
+# which this guest keeps up. Each candidate: a fresh node and pamhild alone
+# (no DDS client) for RIG_CAL_S s; kept up = pamhild ran >= 90 % of its
+# periods (the others skipped after overruns) with its compute p50 <= 25 %
+# of the period, which leaves the DDS side most of the guest. None kept up:
+# the lowest. RIG_RATE given in the environment: that rate, not measured.
+rig_rate_choose() {
+  if [ -n "$RIG_RATE_GIVEN" ]; then echo "rig rate: $RIG_RATE Hz (given)"; return; fi
+  ok=1 t0=$(uptime_s)
+  for r in $RIG_RATES; do
+    set_rig_rate $r
+    write_rig_ini
+    start_emu /tmp/cal_emu.log
+    pamhild --config $RIG_INI --duration $RIG_CAL_S > /tmp/cal_hild.log 2>&1
+    stop_emu
+    set -- $(sed -n 's/.*: \([0-9]*\) periods, [0-9]* overruns (\([0-9]*\) periods skipped), wake latency p50 \([0-9.]*\) .*compute p50 \([0-9.]*\) .*/\1 \2 \3 \4/p' /tmp/cal_hild.log)
+    if [ $# != 4 ]; then
+      echo "rig rate $r Hz: pamhild gave no summary:"; cat /tmp/cal_hild.log; continue
+    fi
+    verdict=$(awk -v p=$1 -v k=$2 -v w=$3 -v c=$4 -v t=$RIG_PERIOD_MS -v r=$r 'BEGIN {
+      run = p / (p + k); load = c / (1e3 * t)
+      printf "rig rate %d Hz: pamhild ran %d of %d periods (%.0f %%), compute p50 %.0f us = %.0f %% of the period, wake p50 %.0f us: %s\n",
+        r, p, p + k, 100 * run, c, 100 * load, w, (run >= 0.9 && load <= 0.25) ? "kept up" : "too slow"
+      exit !(run >= 0.9 && load <= 0.25) }')
+    ok=$?
+    echo "$verdict"
+    [ $ok = 0 ] && break
+  done
+  [ $ok = 0 ] || echo "rig rate: no rate kept up, running at the lowest"
+  echo "rig rate: $RIG_RATE Hz (period $RIG_PERIOD_MS ms; measured in $(awk -v a=$t0 '{ printf "%.1f", $1 - a }' /proc/uptime) s)"
+}
 RIG_INI=/tmp/rig.ini
 # write_rig_ini [extra INI lines...] - [server] rig mode on vcan0, the [can]
 # keys both programs read, and the [safety] margins a TCG guest needs
@@ -37,8 +81,13 @@ pdo_stale_syncs = 200
 heartbeat_timeout_ms = 500
 [safety]
 ; the controller streams at 200 Hz, but a TCG guest on a busy host runs at a
-; third of real time with stalls of 0.2 s: no false watchdog trips
-watchdog_timeout_s = 2
+; third of real time with stalls of 0.2 s, and pamctl at normal priority
+; beside two SCHED_FIFO programs may wait seconds: no false watchdog trips
+watchdog_timeout_s = 5
+; the residual compares the twin after the period's step with the sample of
+; the period start: one period of motion (0.5 mm per ms at the peak speed);
+; at the lower rates that is more than the default 5 mm
+residual_max_m = $(awk -v t=$RIG_PERIOD_MS 'BEGIN { r = 1.5e-3 * t; print (r > 5e-3 ? r : 5e-3) }')
 INI
   for l in "$@"; do echo "$l" >> $RIG_INI; done
 }
@@ -67,15 +116,14 @@ start_hild() {
   log=$1; shift
   pamhild --config $RIG_INI "$@" > "$log" 2>&1 &
   HILD_PID=$!
-  for i in $(seq 50); do
-    grep -q 'serving rig' "$log" && break
-    kill -0 $HILD_PID 2>/dev/null || break
-    sleep 0.1
-  done
+  wait_until 60 hild_up "$log"
   if grep -q 'RT thread: SCHED_FIFO' "$log"; then echo "note: pamhild runs SCHED_FIFO in the guest"
   else echo "note: pamhild has no SCHED_FIFO in the guest, running anyway: $(grep -m1 'SCHED_FIFO' "$log")"; fi
   grep -q 'serving rig' "$log" || { fail "pamhild did not start"; cat "$log"; }
 }
+
+# hild_up LOG - pamhild serves, or has exited (then it never will)
+hild_up() { grep -q 'serving rig' "$1" || ! kill -0 $HILD_PID 2>/dev/null; }
 
 # stop PID... - SIGTERM and wait
 stop() { for p in "$@"; do kill $p 2>/dev/null; wait $p 2>/dev/null; done; }

@@ -13,6 +13,7 @@
 
 HB_TIMEOUT_MS=500 # rig_common.sh's heartbeat_timeout_ms
 HB_PERIOD_MS=100
+rig_rate_choose
 write_rig_ini
 start_emu /tmp/emu.log
 start_hild /tmp/hild.log
@@ -22,15 +23,6 @@ ctl_pid=$!
 # lines of the emulator log after line $1 (the log of one phase)
 log_after() { awk -v n="$1" 'NR > n' /tmp/emu.log; }
 lines() { wc -l < /tmp/emu.log; }
-# wait_for SECONDS COMMAND... - retry COMMAND (0.1 s apart) until it
-# succeeds or SECONDS of guest uptime have passed
-wait_for() {
-  end=$(awk -v t="$1" '{ print $1 + t }' /proc/uptime); shift
-  until "$@"; do
-    awk -v e="$end" '{ exit !($1 >= e) }' /proc/uptime && return 1
-    sleep 0.1
-  done
-}
 applied_after() { log_after "$1" | grep -q "APPLY valve=$2"; }
 # the node's outputs now are valve $1 (its last APPLY line)
 node_is() { [ "$(grep 'APPLY valve=' /tmp/emu.log | tail -1 | sed 's/.*APPLY valve=\([a-z]*\).*/\1/')" = "$1" ]; }
@@ -41,8 +33,9 @@ ctl() { pamctl --timeout 30s "$@"; }
 status_json() { ctl status --json > /tmp/status.json 2>&1; }
 safety_json() { ctl safety status --json > /tmp/safety.json 2>&1; }
 event_cause() { sed 's/.*"last_event"://' /tmp/safety.json | sed -n 's/^[^}]*"cause": *"\([^"]*\)".*/\1/p'; }
-# tripped, and the last SafetyEvent has cause $1 (the TRANSIENT_LOCAL history
-# may take longer than pamctl's 200 ms to arrive in a slow guest: retried)
+# tripped, and the last SafetyEvent has cause $1 (pamctl waits for the
+# TRANSIENT_LOCAL history the status names; retried: the first status may
+# still be the one from before the trip)
 event_is() { safety_json; [ "$(jstr /tmp/safety.json state)" = tripped ] && [ "$(event_cause)" = "$1" ]; }
 
 # fault_case NAME FAULT CAUSE MAX_MS MIN_MS [CLEAR] - inject FAULT at the
@@ -57,10 +50,10 @@ fault_case() {
   [ "$(jstr /tmp/status.json safety_state)" = normal ] \
     || fail "$name: tripped before the fault ($(jstr /tmp/status.json safety_cause))"
   b0=$(jnum /tmp/status.json blocked)
-  wait_for 20 node_is fill || fail "$name: the node is not in FILL before the fault"
+  wait_until 60 node_is fill || fail "$name: the node is not in FILL before the fault"
   n0=$(lines)
   emu_fault "$fault"
-  wait_for 20 applied_after $n0 hold
+  wait_until 60 applied_after $n0 hold
   t_fault=$(log_after $n0 | awk '/ FAULT / { print $2; exit }')
   t_safe=$(log_after $n0 | awk '/APPLY valve=hold/ { print $2; exit }')
   if [ -z "$t_fault" ] || [ -z "$t_safe" ]; then
@@ -79,7 +72,7 @@ fault_case() {
     else pass "$name: reset refused while the cause is present: $(cat /tmp/reset.out)"; fi
     emu_fault "$clear"
   fi
-  wait_for 30 event_is $cause \
+  wait_until 60 event_is $cause \
     && pass "$name: SafetyEvent cause $cause, state tripped (pamctl safety status)" \
     || { fail "$name: pamctl safety status: want tripped / $cause"; cat /tmp/safety.json; }
   # the controller streamed FILL all along: refused while tripped
@@ -91,10 +84,10 @@ fault_case() {
   applied_after $n0 fill && fail "$name: FILL reached the node while tripped"
   # the cause goes away (heartbeats / PDOs back, bus restarted, TEC down)
   n1=$(lines)
-  if wait_for 20 ctl safety reset > /tmp/reset.out 2>&1; then
+  if wait_until 60 ctl safety reset > /tmp/reset.out 2>&1; then
     pass "$name: reset accepted once the cause is gone: $(tail -1 /tmp/reset.out)"
   else fail "$name: reset refused after the cause went: $(cat /tmp/reset.out)"; fi
-  wait_for 20 applied_after $n1 fill && pass "$name: FILL reaches the node again after the reset" \
+  wait_until 60 applied_after $n1 fill && pass "$name: FILL reaches the node again after the reset" \
     || fail "$name: FILL did not reach the node after the reset"
 }
 

@@ -7,6 +7,7 @@
 # (the same plant offline); every PlantState must be flagged measured and the
 # measured - twin residual must stay small; no safety trip during the run.
 . /etc/pamhil/rig_common.sh
+rig_rate_choose
 
 # the reference: the same plant offline at the rig's rate (the 1 kHz
 # figures differ from these by < 0.01 %)
@@ -20,7 +21,8 @@ pamctl --timeout 30s scenario lift-lower --json --verbose > /tmp/rig.json 2> /tm
 src=$?
 # PlantState as a DDS client sees it, after the run (a second subscriber
 # during the run would only load the guest)
-pamctl record /tmp/states.csv --for 1s > /tmp/record.out 2>&1
+rec_s=$(awk -v r=$RIG_RATE 'BEGIN { s = 200 / r; print (s > 1 ? s : 1) }') # 200 periods, >= 1 s
+pamctl --timeout 30s record /tmp/states.csv --for ${rec_s}s > /tmp/record.out 2>&1
 echo "pamhild rig ($RIG_RATE Hz): $(cat /tmp/rig.json)"
 cat /tmp/scenario.err /tmp/record.out
 [ $src = 0 ] && pass "pamctl scenario lift-lower in rig mode (exit 0)" || fail "pamctl scenario lift-lower exit $src"
@@ -36,8 +38,9 @@ done
 awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
   { n++; if ($c["measured"] != 1) u++ } END { print n + 0, u + 0 }' /tmp/states.csv > /tmp/states.sum
 read n unmeasured < /tmp/states.sum
-[ "$n" -ge 100 ] && [ "$unmeasured" = 0 ] && pass "all $n PlantStates (pamctl record, 1 s) flagged measured" \
-  || fail "PlantStates: $unmeasured of $n not flagged measured (want >= 100, all measured)"
+# (>= 50 of the 200 periods: a slow guest skips periods, UDP may drop some)
+[ "$n" -ge 50 ] && [ "$unmeasured" = 0 ] && pass "all $n PlantStates (pamctl record, $rec_s s) flagged measured" \
+  || fail "PlantStates: $unmeasured of $n not flagged measured (want >= 50, all measured)"
 
 stop $HILD_PID # the recording is complete when pamhild has exited
 # the residual measured - twin over the scenario (FILL and EXHAUST periods)
@@ -52,18 +55,21 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
     p = $c["residual_pressure_MPa"]; print (p < 0 ? -p : p) > "/tmp/res_p" }
   END { print m + 0, tripped + 0, u + 0 }' /tmp/rec.csv > /tmp/rec.sum
 read m tripped unmeasured < /tmp/rec.sum
-if [ "$m" -lt 1000 ]; then fail "only $m scenario periods in pamhild's recording"
+m_min=$((15 * RIG_RATE / 2)) # FILL 4 s + EXHAUST 4 s, 0.5 s of slack
+if [ "$m" -lt $m_min ]; then fail "only $m scenario periods in pamhild's recording (want >= $m_min)"
 else
   [ "$tripped" = 0 ] && [ "$unmeasured" = 0 ] && pass "$m scenario periods measured, none tripped" \
     || fail "scenario periods: $tripped tripped, $unmeasured not measured (of $m)"
   rx50=$(pctl /tmp/res_x 0.5) rx99=$(pctl /tmp/res_x 0.99) rxmax=$(pctl /tmp/res_x 1)
   rp99=$(pctl /tmp/res_p 0.99)
   echo "residual |x meas - x twin| over $m periods: p50 $rx50 p99 $rx99 max $rxmax m; |p| p99 $rp99 MPa"
-  # single late answers may exceed residual_max_m (5 mm); the safety layer
-  # trips only after residual_debounce (20) periods in a row over it
+  # single late answers may exceed residual_max_m (rig_common.sh: 5 mm, or
+  # 3 periods of peak motion at the lower rates); the safety layer trips
+  # only after residual_debounce (20 ms of periods) in a row over it
   lim99=$(awk -v t=$RIG_PERIOD_MS 'BEGIN { print 1e-3 * t }') # 2 periods of peak motion
-  awk -v a="$rx99" -v b="$rxmax" -v l="$lim99" 'BEGIN { exit !(a <= l && b <= 10e-3) }' \
-    && pass "x residual small (p99 <= $lim99 m, max <= 10 mm)" \
+  limmax=$(awk -v t=$RIG_PERIOD_MS 'BEGIN { r = 2e-3 * t; print (r > 10e-3 ? r : 10e-3) }') # 4, >= 10 mm
+  awk -v a="$rx99" -v b="$rxmax" -v l="$lim99" -v x="$limmax" 'BEGIN { exit !(a <= l && b <= x) }' \
+    && pass "x residual small (p99 <= $lim99 m, max <= $limmax m)" \
     || fail "x residual too large (p99 $rx99, max $rxmax m)"
   # the sensor saturates at 0 gauge where the model dips below atmosphere
   awk -v a="$rp99" 'BEGIN { exit !(a <= 0.02) }' && pass "pressure residual p99 <= 0.02 MPa" \
