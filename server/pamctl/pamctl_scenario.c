@@ -4,7 +4,9 @@
  * bit), and computes the headline figures from the PlantStates it receives
  * with libpamplant's pam_headline, the same code as `pamsim scenario`.
  *
- * lift-lower: plant reset, FILL at t = 0, EXHAUST at t = 4 s, run to 8 s.
+ * lift-lower: plant reset, FILL at t = 0, EXHAUST at t = 4 s, run to 8 s,
+ * or to 4 s after the EXHAUST took effect if that was late (a controller on
+ * a slow machine works through its states behind the plant).
  * separation: plant reset, FILL at t = 0, the load separated at t = 3 s by
  * a Disturbance (issue 4), run to 5 s; the safety layer's reaction is read
  * from PlantState (damper) and SafetyEvent (cause, time); --json prints the
@@ -27,6 +29,8 @@
 
 #define LIFT_LOWER_EXHAUST_S 4.0
 #define LIFT_LOWER_END_S 8.0
+#define LIFT_LOWER_LOWER_S 4.0 /* run at least this long after the EXHAUST took effect */
+#define LIFT_LOWER_GIVE_UP_S 30.0 /* plant time after which a missing EXHAUST is an error */
 #define SEPARATION_AT_S 3.0
 #define SEPARATION_END_S 5.0
 
@@ -123,7 +127,10 @@ static int run_lift_lower(struct scenario_run *r)
 			exhaust_applied = true;
 		}
 		sample(r, &st);
-		if (reached(r, st.t_sim_s, LIFT_LOWER_END_S))
+		if (exhaust_applied && reached(r, st.t_sim_s, LIFT_LOWER_END_S) &&
+		    reached(r, st.t_sim_s, r->t_exhaust_s - r->t_fill_s + LIFT_LOWER_LOWER_S))
+			break;
+		if (reached(r, st.t_sim_s, LIFT_LOWER_GIVE_UP_S))
 			break;
 	}
 	if (!exhaust_applied) {

@@ -63,6 +63,9 @@ rig_rate_choose() {
   echo "rig rate: $RIG_RATE Hz (period $RIG_PERIOD_MS ms; measured in $(awk -v a=$t0 '{ printf "%.1f", $1 - a }' /proc/uptime) s)"
 }
 RIG_INI=/tmp/rig.ini
+# heartbeat_timeout_ms of the rig tests: a host that starves the guest (a
+# busy machine, qemu at a low priority) stalls a vCPU for hundreds of ms
+RIG_HB_TIMEOUT_MS=1500
 # write_rig_ini [extra INI lines...] - [server] rig mode on vcan0, the [can]
 # keys both programs read, and the [safety] margins a TCG guest needs
 write_rig_ini() {
@@ -78,16 +81,17 @@ node_id = 5
 velocity_period_ms = $RIG_PERIOD_MS
 ; TCG: the node may answer tens of ms late and heartbeats come late
 pdo_stale_syncs = 200
-heartbeat_timeout_ms = 500
+heartbeat_timeout_ms = $RIG_HB_TIMEOUT_MS
 [safety]
 ; the controller streams at 200 Hz, but a TCG guest on a busy host runs at a
 ; third of real time with stalls of 0.2 s, and pamctl at normal priority
 ; beside two SCHED_FIFO programs may wait seconds: no false watchdog trips
 watchdog_timeout_s = 5
 ; the residual compares the twin after the period's step with the sample of
-; the period start: one period of motion (0.5 mm per ms at the peak speed);
-; at the lower rates that is more than the default 5 mm
-residual_max_m = $(awk -v t=$RIG_PERIOD_MS 'BEGIN { r = 1.5e-3 * t; print (r > 5e-3 ? r : 5e-3) }')
+; the period start: one period of motion (0.5 mm per ms at the peak speed),
+; more when the node answers periods late (TCG); at the lower rates more
+; than the default 5 mm: 5 periods of peak motion, at least 5 mm
+residual_max_m = $(awk -v t=$RIG_PERIOD_MS 'BEGIN { r = 2.5e-3 * t; print (r > 5e-3 ? r : 5e-3) }')
 INI
   for l in "$@"; do echo "$l" >> $RIG_INI; done
 }

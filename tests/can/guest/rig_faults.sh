@@ -11,7 +11,7 @@
 #    present, accepted once it is gone; then FILL reaches the node again.
 . /etc/pamhil/rig_common.sh
 
-HB_TIMEOUT_MS=500 # rig_common.sh's heartbeat_timeout_ms
+HB_TIMEOUT_MS=$RIG_HB_TIMEOUT_MS # rig_common.sh's heartbeat_timeout_ms
 HB_PERIOD_MS=100
 rig_rate_choose
 write_rig_ini

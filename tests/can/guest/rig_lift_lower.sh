@@ -5,7 +5,8 @@
 # reset in rig mode, so pamctl starts the run from the rest the fresh node is
 # in. The headline figures must be within 5 % of pamsim scenario lift-lower
 # (the same plant offline); every PlantState must be flagged measured and the
-# measured - twin residual must stay small; no safety trip during the run.
+# measured - twin residual, aligned on the lag of the node's answers, must stay
+# small; no safety trip during the run.
 . /etc/pamhil/rig_common.sh
 rig_rate_choose
 
@@ -45,35 +46,57 @@ read n unmeasured < /tmp/states.sum
 stop $HILD_PID # the recording is complete when pamhild has exited
 # the residual measured - twin over the scenario (FILL and EXHAUST periods)
 # from pamhild's own recording, which is what PlantState carries. It
-# compares the sample drained at the period start with the twin after the
-# period's step, so it holds one period of motion (0.5 mm per ms at the
-# peak speed) plus whatever the node's answers lag under TCG.
-awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
-  { v = $c["valve_mode"]; if (v != 0 && v != 2) next
-    m++; if ($c["safety_state"] != 0) tripped++; if ($c["measured"] != 1) u++
-    r = $c["residual_x_m"]; print (r < 0 ? -r : r) > "/tmp/res_x"
-    p = $c["residual_pressure_MPa"]; print (p < 0 ? -p : p) > "/tmp/res_p" }
-  END { print m + 0, tripped + 0, u + 0 }' /tmp/rec.csv > /tmp/rec.sum
+# compares the sample drained at the period start (the node's answer to the
+# SYNC before) with the twin after the period's step: one period of motion
+# (0.5 mm per ms at the peak speed), and more when the node's answer comes
+# periods late, as it does in a guest that the host starves. That part
+# depends on the guest's speed; what does not: the node and the twin are
+# the same plant with the same commands stepped on the same periods, so each
+# sample equals the twin of this or a recent period (to the TPDO's
+# resolution; at rest any lag fits).
+# Checked: that aligned residual (the closest of the last LAG_MAX twins),
+# with the lags reported; the raw one is printed.
+LAG_MAX=50
+awk -F, -v lmax=$LAG_MAX 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+  { n++; xm[n] = $c["x_m"]; xt[n] = xm[n] - $c["residual_x_m"]
+    pm[n] = $c["pressure_MPa_gauge"]; pt[n] = pm[n] - $c["residual_pressure_MPa"]
+    v = $c["valve_mode"]; if (v != 0 && v != 2) next
+    sc[n] = 1; m++; if ($c["safety_state"] != 0) tripped++; if ($c["measured"] != 1) u++
+    r = $c["residual_x_m"]; print (r < 0 ? -r : r) > "/tmp/res_x" }
+  END {
+    for (k = 1; k <= n; k++) {
+      if (!sc[k]) continue
+      best = -1
+      for (l = 0; l <= lmax && l < k; l++) {
+        d = xm[k] - xt[k - l]; if (d < 0) d = -d
+        if (best < 0 || d < best) { best = d; bl = l }
+      }
+      if (best < 0) continue
+      print best > "/tmp/ares_x"
+      d = pm[k] - pt[k - bl]; print (d < 0 ? -d : d) > "/tmp/ares_p"
+      lag[bl]++
+    }
+    for (l = 0; l <= lmax; l++) g[l < 3 ? l : l < 10 ? 3 : 4] += lag[l]
+    printf "0: %d, 1: %d, 2: %d, 3-9: %d, 10-%d: %d\n", g[0], g[1], g[2], g[3], lmax, g[4] > "/tmp/lags"
+    print m + 0, tripped + 0, u + 0 }' /tmp/rec.csv > /tmp/rec.sum
 read m tripped unmeasured < /tmp/rec.sum
 m_min=$((15 * RIG_RATE / 2)) # FILL 4 s + EXHAUST 4 s, 0.5 s of slack
 if [ "$m" -lt $m_min ]; then fail "only $m scenario periods in pamhild's recording (want >= $m_min)"
 else
   [ "$tripped" = 0 ] && [ "$unmeasured" = 0 ] && pass "$m scenario periods measured, none tripped" \
     || fail "scenario periods: $tripped tripped, $unmeasured not measured (of $m)"
-  rx50=$(pctl /tmp/res_x 0.5) rx99=$(pctl /tmp/res_x 0.99) rxmax=$(pctl /tmp/res_x 1)
-  rp99=$(pctl /tmp/res_p 0.99)
-  echo "residual |x meas - x twin| over $m periods: p50 $rx50 p99 $rx99 max $rxmax m; |p| p99 $rp99 MPa"
-  # single late answers may exceed residual_max_m (rig_common.sh: 5 mm, or
-  # 3 periods of peak motion at the lower rates); the safety layer trips
-  # only after residual_debounce (20 ms of periods) in a row over it
-  lim99=$(awk -v t=$RIG_PERIOD_MS 'BEGIN { print 1e-3 * t }') # 2 periods of peak motion
-  limmax=$(awk -v t=$RIG_PERIOD_MS 'BEGIN { r = 2e-3 * t; print (r > 10e-3 ? r : 10e-3) }') # 4, >= 10 mm
-  awk -v a="$rx99" -v b="$rxmax" -v l="$lim99" -v x="$limmax" 'BEGIN { exit !(a <= l && b <= x) }' \
-    && pass "x residual small (p99 <= $lim99 m, max <= $limmax m)" \
-    || fail "x residual too large (p99 $rx99, max $rxmax m)"
+  echo "raw residual |x meas - x twin| over $m periods: p50 $(pctl /tmp/res_x 0.5)" \
+    "p99 $(pctl /tmp/res_x 0.99) max $(pctl /tmp/res_x 1) m"
+  echo "periods by the lag that aligns the sample with the twin: $(cat /tmp/lags)"
+  ax50=$(pctl /tmp/ares_x 0.5) ax99=$(pctl /tmp/ares_x 0.99) axmax=$(pctl /tmp/ares_x 1)
+  ap99=$(pctl /tmp/ares_p 0.99)
+  echo "aligned residual |x meas - x twin(lag)|: p50 $ax50 p99 $ax99 max $axmax m; |p| p99 $ap99 MPa"
+  awk -v a="$ax99" -v b="$axmax" 'BEGIN { exit !(a <= 0.1e-3 && b <= 1e-3) }' \
+    && pass "each sample is the twin of a recent period: aligned x residual p99 <= 0.1 mm, max <= 1 mm" \
+    || fail "aligned x residual too large (p99 $ax99, max $axmax m)"
   # the sensor saturates at 0 gauge where the model dips below atmosphere
-  awk -v a="$rp99" 'BEGIN { exit !(a <= 0.02) }' && pass "pressure residual p99 <= 0.02 MPa" \
-    || fail "pressure residual p99 $rp99 MPa > 0.02"
+  awk -v a="$ap99" 'BEGIN { exit !(a <= 0.02) }' && pass "aligned pressure residual p99 <= 0.02 MPa" \
+    || fail "aligned pressure residual p99 $ap99 MPa > 0.02"
 fi
 
 stop_emu
