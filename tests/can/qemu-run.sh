@@ -166,6 +166,10 @@ grc=$(tr -d '\r' < "$WORK/console.log" | sed -n 's/^GUEST_RC=\([0-9]*\).*/\1/p' 
 printf 'qemu-run.sh: initramfs %s built in %.1f s, qemu wall %.1f s (%s), qemu rc %s, guest rc %s\n' \
   "$(du -h "$WORK/initrd.gz" | cut -f1)" "$(awk "BEGIN{print $T1-$T0}")" "$(awk "BEGIN{print $T2-$T1}")" \
   "${ACCEL[1]%%,*}" "$qrc" "${grc:-none}" >&2
+# the guest's speed follows the host's: say what the host was
+printf 'qemu-run.sh: host %s, %s cpus, load %s\n' \
+  "$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1)" "$(nproc)" \
+  "$(cut -d' ' -f1-3 /proc/loadavg)" >&2
 [ "$qrc" = 124 ] && { echo "qemu-run.sh: timeout after $TIMEOUT s" >&2; exit 124; }
 [ -n "$grc" ] && exit "$grc"
 exit 125
