@@ -87,11 +87,12 @@ heartbeat_timeout_ms = $RIG_HB_TIMEOUT_MS
 ; third of real time with stalls of 0.2 s, and pamctl at normal priority
 ; beside two SCHED_FIFO programs may wait seconds: no false watchdog trips
 watchdog_timeout_s = 5
-; the residual compares the twin after the period's step with the sample of
-; the period start: one period of motion (0.5 mm per ms at the peak speed),
-; more when the node answers periods late (TCG); at the lower rates more
-; than the default 5 mm: 5 periods of peak motion, at least 5 mm
-residual_max_m = $(awk -v t=$RIG_PERIOD_MS 'BEGIN { r = 2.5e-3 * t; print (r > 5e-3 ? r : 5e-3) }')
+; the residual monitor compares each sample with the twin of the same
+; period: a node that answers periods late (a vCPU the host starved for tens
+; of ms) trips it at peak speed, whatever the CAN path does. Off here: the
+; host tests (rig_core) check it, rig_lift_lower checks the residual aligned
+; on the node's lag
+residual_enabled = false
 INI
   for l in "$@"; do echo "$l" >> $RIG_INI; done
 }

@@ -45,6 +45,8 @@ event_is() { safety_json; [ "$(jstr /tmp/safety.json state)" = tripped ] && [ "$
 fault_case() {
   name=$1 fault=$2 cause=$3 max_ms=$4 min_ms=$5 clear=$6
   echo "--- $name"
+  # each case starts where the one before left the rig
+  [ $RC = 0 ] || { echo "(not run: an earlier case failed)"; return; }
   # the start: safety normal and the controller's FILL at the node
   status_json
   [ "$(jstr /tmp/status.json safety_state)" = normal ] \

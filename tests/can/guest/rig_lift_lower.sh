@@ -49,7 +49,8 @@ stop $HILD_PID # the recording is complete when pamhild has exited
 # compares the sample drained at the period start (the node's answer to the
 # SYNC before) with the twin after the period's step: one period of motion
 # (0.5 mm per ms at the peak speed), and more when the node's answer comes
-# periods late, as it does in a guest that the host starves. That part
+# periods late, as it does in a guest that the host starves (the residual
+# monitor is off in these tests for that reason: rig_common.sh). That part
 # depends on the guest's speed; what does not: the node and the twin are
 # the same plant with the same commands stepped on the same periods, so each
 # sample equals the twin of this or a recent period (to the TPDO's
