@@ -63,6 +63,9 @@ rig_rate_choose() {
   echo "rig rate: $RIG_RATE Hz (period $RIG_PERIOD_MS ms; measured in $(awk -v a=$t0 '{ printf "%.1f", $1 - a }' /proc/uptime) s)"
 }
 RIG_INI=/tmp/rig.ini
+# pdo_stale_syncs of the rig tests: a sample this many SYNCs old is still
+# flagged measured (a starved guest answers tens of periods late)
+RIG_PDO_STALE_SYNCS=200
 # heartbeat_timeout_ms of the rig tests: a host that starves the guest (a
 # busy machine, qemu at a low priority) stalls a vCPU for hundreds of ms
 RIG_HB_TIMEOUT_MS=1500
@@ -80,7 +83,7 @@ node_id = 5
 ; does: differentiate on that time base (docs/can.md, "Velocity")
 velocity_period_ms = $RIG_PERIOD_MS
 ; TCG: the node may answer tens of ms late and heartbeats come late
-pdo_stale_syncs = 200
+pdo_stale_syncs = $RIG_PDO_STALE_SYNCS
 heartbeat_timeout_ms = $RIG_HB_TIMEOUT_MS
 [safety]
 ; the controller streams at 200 Hz, but a TCG guest on a busy host runs at a

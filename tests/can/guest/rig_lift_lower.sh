@@ -55,10 +55,12 @@ stop $HILD_PID # the recording is complete when pamhild has exited
 # the same plant with the same commands stepped on the same periods, so each
 # sample equals the twin of this or a recent period (to the TPDO's
 # resolution; at rest any lag fits).
-# Checked: that aligned residual (the closest of the last LAG_MAX twins),
-# with the lags reported; the raw one is printed.
-LAG_MAX=50
-awk -F, -v lmax=$LAG_MAX 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+# Checked: that aligned residual (the first of the last LAG_MAX twins within
+# LAG_TOL_M, else the closest; LAG_MAX: as old as a sample flagged measured
+# can be), with the lags reported; the raw one is printed.
+LAG_MAX=$RIG_PDO_STALE_SYNCS
+LAG_TOL_M=10e-6
+awk -F, -v lmax=$LAG_MAX -v tol=$LAG_TOL_M 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
   { n++; xm[n] = $c["x_m"]; xt[n] = xm[n] - $c["residual_x_m"]
     pm[n] = $c["pressure_MPa_gauge"]; pt[n] = pm[n] - $c["residual_pressure_MPa"]
     v = $c["valve_mode"]; if (v != 0 && v != 2) next
@@ -71,14 +73,16 @@ awk -F, -v lmax=$LAG_MAX 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
       for (l = 0; l <= lmax && l < k; l++) {
         d = xm[k] - xt[k - l]; if (d < 0) d = -d
         if (best < 0 || d < best) { best = d; bl = l }
+        if (d <= tol) break
       }
       if (best < 0) continue
       print best > "/tmp/ares_x"
       d = pm[k] - pt[k - bl]; print (d < 0 ? -d : d) > "/tmp/ares_p"
       lag[bl]++
     }
-    for (l = 0; l <= lmax; l++) g[l < 3 ? l : l < 10 ? 3 : 4] += lag[l]
-    printf "0: %d, 1: %d, 2: %d, 3-9: %d, 10-%d: %d\n", g[0], g[1], g[2], g[3], lmax, g[4] > "/tmp/lags"
+    for (l = 0; l <= lmax; l++) g[l < 3 ? l : l < 10 ? 3 : l < 50 ? 4 : 5] += lag[l]
+    printf "0: %d, 1: %d, 2: %d, 3-9: %d, 10-49: %d, 50-%d: %d\n", g[0], g[1], g[2], g[3], g[4],
+      lmax, g[5] > "/tmp/lags"
     print m + 0, tripped + 0, u + 0 }' /tmp/rec.csv > /tmp/rec.sum
 read m tripped unmeasured < /tmp/rec.sum
 m_min=$((15 * RIG_RATE / 2)) # FILL 4 s + EXHAUST 4 s, 0.5 s of slack
@@ -88,7 +92,7 @@ else
     || fail "scenario periods: $tripped tripped, $unmeasured not measured (of $m)"
   echo "raw residual |x meas - x twin| over $m periods: p50 $(pctl /tmp/res_x 0.5)" \
     "p99 $(pctl /tmp/res_x 0.99) max $(pctl /tmp/res_x 1) m"
-  echo "periods by the lag that aligns the sample with the twin: $(cat /tmp/lags)"
+  echo "periods by the lag that aligns the sample with the twin (at rest: 0): $(cat /tmp/lags)"
   ax50=$(pctl /tmp/ares_x 0.5) ax99=$(pctl /tmp/ares_x 0.99) axmax=$(pctl /tmp/ares_x 1)
   ap99=$(pctl /tmp/ares_p 0.99)
   echo "aligned residual |x meas - x twin(lag)|: p50 $ax50 p99 $ax99 max $axmax m; |p| p99 $ap99 MPa"
