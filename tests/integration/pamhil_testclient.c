@@ -83,8 +83,13 @@ static int cmd_status(void)
 {
 	dds_entity_t rd = pamhil_create_reader(participant, &topics, PAMHIL_TOPIC_SERVER_STATUS, DDS_INFINITY);
 	wait_matched_reader(rd, 10000);
-	/* the newest status is transient-local: it is there, or comes within 0.1 s */
-	for (int t = 0; t < 3000; t += 20) {
+	/* the newest status is transient-local history, or the next one comes
+	 * (10 Hz); Cyclone 0.10.2 returns at once here, so the loop waits too,
+	 * with room for a slow machine */
+	dds_return_t hrc = dds_reader_wait_for_historical_data(rd, DDS_SECS(10));
+	if (hrc < 0 && hrc != DDS_RETCODE_TIMEOUT)
+		die("wait for historical data", hrc);
+	for (int t = 0; t < 10000; t += 20) {
 		void *buf[1] = {NULL};
 		dds_sample_info_t info;
 		if (dds_take(rd, buf, &info, 1, 1) > 0 && info.valid_data) {
