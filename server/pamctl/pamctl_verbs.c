@@ -639,12 +639,15 @@ static int safety_status(struct pamctl_session *s, bool json)
 		int64_t left = s->discovery_deadline_ns - pamhil_monotonic_ns();
 		if (left <= 0) {
 			const pamhil_SafetyEvent *ev = pamctl_session_last_event(s);
+			char newest[32] = "none";
+			if (ev != NULL)
+				snprintf(newest, sizeof newest, "seq %" PRIu64, ev->seq);
 			fprintf(stderr,
 				"pamctl: the last SafetyEvent of rig %u (%" PRIu64 " trips, %s) did not "
-				"arrive within %.1f s; newest received: %s%" PRIu64 "\n",
+				"arrive within %.1f s; newest received: %s\n",
 				s->opt.rig_id, s->status.safety_trips,
 				pamctl_safety_state_name(s->status.safety_state), s->opt.timeout_s,
-				ev != NULL ? "seq " : "none", ev != NULL ? ev->seq : 0);
+				newest);
 			rc = PAMCTL_EXIT_NO_SERVER;
 			break;
 		}

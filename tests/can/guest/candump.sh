@@ -9,7 +9,11 @@
 command -v candump >/dev/null || { echo "SKIP: no candump (can-utils) in the guest"; exit 77; }
 NODE="--can node_id=5"
 rc=0
-candump -L -D vcan0,0:0,#FFFFFFFF > /tmp/dump0.raw &
+# 8 MiB of socket buffer (-r), drops reported (-d): candump runs at normal
+# priority beside the SCHED_FIFO master and node (5 frames per 1 ms period);
+# a guest the host starves for tens of ms overflowed the default buffer
+DUMP_OPTS="-L -d -r 8388608"
+candump $DUMP_OPTS -D vcan0,0:0,#FFFFFFFF > /tmp/dump0.raw 2> /tmp/dump0.err &
 dump=$!
 wait_dump_mark vcan0 /tmp/dump0.raw 01 || { echo "FAIL: candump on vcan0 wrote nothing"; rc=1; }
 pamrig-emu -i vcan0 $NODE --no-stdin --log /tmp/emu.log \
@@ -20,9 +24,9 @@ pamcan-testmaster -i vcan0 $NODE --cycle 0:0.5:1.5 --expect-count nmt_starts:2 |
 kill $emu; wait $emu
 wait_dump_mark vcan0 /tmp/dump0.raw 02 || { echo "FAIL: candump on vcan0 fell behind"; rc=1; }
 kill $dump; wait $dump
-drop_marks /tmp/dump0.raw > /tmp/dump0.log
+drop_marks /tmp/dump0.raw | grep -v DROPCOUNT > /tmp/dump0.log
 echo "--- CAN FD on vcan1"
-candump -L vcan1 > /tmp/dump1.raw &
+candump $DUMP_OPTS vcan1 > /tmp/dump1.raw 2> /tmp/dump1.err &
 dump=$!
 wait_dump_mark vcan1 /tmp/dump1.raw 01 || { echo "FAIL: candump on vcan1 wrote nothing"; rc=1; }
 # the emulator reads the same INI file pamhild would (sections other than [can]
@@ -46,7 +50,12 @@ pamcan-testmaster -i vcan1 $NODE --can fd=true --can sync_counter=16 --hold 0.3 
 kill $emu; wait $emu
 wait_dump_mark vcan1 /tmp/dump1.raw 02 || { echo "FAIL: candump on vcan1 fell behind"; rc=1; }
 kill $dump; wait $dump
-drop_marks /tmp/dump1.raw > /tmp/dump1.log
+drop_marks /tmp/dump1.raw | grep -v DROPCOUNT > /tmp/dump1.log
+for i in 0 1; do
+  if cat /tmp/dump$i.raw /tmp/dump$i.err | grep -q DROPCOUNT; then
+    echo "FAIL: candump on vcan$i dropped frames: $(grep -h DROPCOUNT /tmp/dump$i.raw /tmp/dump$i.err | tail -1)"; rc=1
+  else echo "PASS: candump on vcan$i dropped no frame"; fi
+done
 
 expect() { # file, pattern (grep -E), what
   n=$(grep -cE "$2" "$1")
