@@ -4,7 +4,9 @@
  * bit), and computes the headline figures from the PlantStates it receives
  * with libpamplant's pam_headline, the same code as `pamsim scenario`.
  *
- * lift-lower: plant reset, FILL at t = 0, EXHAUST at t = 4 s, run to 8 s.
+ * lift-lower: plant reset, FILL at t = 0, EXHAUST at t = 4 s, run to 8 s,
+ * or to 4 s after the EXHAUST took effect if that was late (a controller on
+ * a slow machine works through its states behind the plant).
  * separation: plant reset, FILL at t = 0, the load separated at t = 3 s by
  * a Disturbance (issue 4), run to 5 s; the safety layer's reaction is read
  * from PlantState (damper) and SafetyEvent (cause, time); --json prints the
@@ -27,6 +29,8 @@
 
 #define LIFT_LOWER_EXHAUST_S 4.0
 #define LIFT_LOWER_END_S 8.0
+#define LIFT_LOWER_LOWER_S 4.0 /* run at least this long after the EXHAUST took effect */
+#define LIFT_LOWER_GIVE_UP_S 30.0 /* plant time after which a missing EXHAUST is an error */
 #define SEPARATION_AT_S 3.0
 #define SEPARATION_END_S 5.0
 
@@ -123,7 +127,10 @@ static int run_lift_lower(struct scenario_run *r)
 			exhaust_applied = true;
 		}
 		sample(r, &st);
-		if (reached(r, st.t_sim_s, LIFT_LOWER_END_S))
+		if (exhaust_applied && reached(r, st.t_sim_s, LIFT_LOWER_END_S) &&
+		    reached(r, st.t_sim_s, r->t_exhaust_s - r->t_fill_s + LIFT_LOWER_LOWER_S))
+			break;
+		if (reached(r, st.t_sim_s, LIFT_LOWER_GIVE_UP_S))
 			break;
 	}
 	if (!exhaust_applied) {
@@ -165,7 +172,7 @@ static int run_separation(struct scenario_run *r, const pamhil_SafetyEvent **tri
 	rc = pamctl_drive_disturb(&r->d, &dist);
 	if (rc != PAMCTL_EXIT_OK)
 		return rc;
-	bool separated = false;
+	bool separated = false, tripped_before = false, tripped_after = false;
 	pamhil_PlantState st, prev;
 	for (;;) {
 		if (pamctl_interrupted) {
@@ -187,6 +194,8 @@ static int run_separation(struct scenario_run *r, const pamhil_SafetyEvent **tri
 		sample(r, &st);
 		if (separated && st.damper_engaged)
 			r->damper_after_separation = true;
+		if (st.safety_state != pamhil_SAFETY_NORMAL)
+			*(separated ? &tripped_after : &tripped_before) = true;
 		if (reached(r, st.t_sim_s, SEPARATION_END_S))
 			break;
 	}
@@ -195,8 +204,12 @@ static int run_separation(struct scenario_run *r, const pamhil_SafetyEvent **tri
 		return PAMCTL_EXIT_NO_SERVER;
 	}
 	/* the SafetyEvent is reliable and published with its period's state:
-	 * take what is still in flight */
-	int64_t until = pamhil_monotonic_ns() + DDS_MSECS(200);
+	 * take what is still in flight; a trip after the separation says it
+	 * exists: then wait for it up to the --timeout (a slow machine delays
+	 * it) */
+	bool expected = tripped_after && !tripped_before;
+	int64_t until = pamhil_monotonic_ns() +
+			(expected ? pamctl_session_timeout_ns(r->d.s) : DDS_MSECS(200));
 	*trip = trip_after(r->d.s, r->start_period, r->t_separation_s);
 	while (*trip == NULL && pamhil_monotonic_ns() < until) {
 		if (pamctl_session_poll(r->d.s, DDS_MSECS(20)) < 0)
