@@ -1,4 +1,6 @@
-# idlc turns pamhil.idl into the C types and their serialization descriptors.
+# idl/: the wire contract every program links. idlc turns pamhil.idl into the
+# C types and their serialization descriptors; pamhil_topics.c adds what the
+# IDL cannot say (topic names, QoS, reject-cause names).
 pamhil_idl_gen = custom_target('pamhil_idl',
   input : 'pamhil.idl',
   output : ['pamhil.c', 'pamhil.h'],
@@ -13,3 +15,9 @@ pamhil_idl_dep = declare_dependency(
   sources : pamhil_idl_gen[1],   # the header, so dependents wait for it
   include_directories : include_directories('.'),
   dependencies : cyclonedds_dep)
+
+pamhil_common_lib = static_library('pamhil_common', 'pamhil_topics.c',
+  dependencies : pamhil_idl_dep)
+pamhil_common_dep = declare_dependency(link_with : pamhil_common_lib,
+  include_directories : include_directories('.'),
+  dependencies : pamhil_idl_dep)

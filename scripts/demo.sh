@@ -24,7 +24,7 @@ echo "== offline: pamsim scenario lift-lower (Table 5, fill at 0 s, exhaust at 4
 "$pamsim" scenario lift-lower --json --csv "$out/offline-lift-lower.csv" > "$out/offline.json"
 
 echo "== real time: pamhild (sim, 1 kHz) + pamctl scenario lift-lower over DDS (domain $domain)"
-"$build/server/pamhild" --domain "$domain" --mode sim --rate 1000 \
+"$build/server/pamhild/pamhild" --domain "$domain" --mode sim --rate 1000 \
 	--record "$out/server-recording.csv" 2> "$out/pamhild.log" &
 server=$!
 trap 'kill -TERM $server 2>/dev/null || true' EXIT

@@ -89,7 +89,7 @@ def run_cyclictest(dur):
 
 def run_pamhild(dur, rnd):
     """pamhild + a streaming controller (the round-trip client): ServerStatus and round trips [us]."""
-    srv = subprocess.Popen([os.path.join(a.build, "server", "pamhild"), "--domain", str(a.domain),
+    srv = subprocess.Popen([os.path.join(a.build, "server", "pamhild", "pamhild"), "--domain", str(a.domain),
                             "--rate", str(a.rate), "--priority", str(a.priority), "--cpu", str(a.cpu), "--quiet",
                             "--set", "safety.watchdog_enabled=false"])
     beside = None

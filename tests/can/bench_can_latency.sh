@@ -20,7 +20,7 @@ build=${1:-build}
 [ $# -gt 0 ] && shift
 [ "${1:-}" = "--" ] && shift
 case $build in /*) ;; *) build=$root/$build;; esac
-for b in server/pamhild server/pamctl/pamctl server/can/pamrig-emu tests/can/pamcan-latency; do
+for b in server/pamhild/pamhild server/pamctl/pamctl server/pamrig-emu/pamrig-emu tests/can/pamcan-latency; do
   [ -x "$build/$b" ] || { echo "bench_can_latency.sh: no $build/$b (meson compile -C $build)" >&2; exit 2; }
 done
 extra=()
@@ -32,7 +32,7 @@ log=$(mktemp "${TMPDIR:-/tmp}/bench_can_latency.XXXXXX")
 trap 'rm -f "$log"' EXIT
 set +e
 "$here/qemu-run.sh" -q -t 600 -g "${BENCH_GUEST:-$here/guest/bench_latency.sh}" \
-  -b "$build/server/pamhild" -b "$build/server/pamctl/pamctl" -b "$build/server/can/pamrig-emu" \
+  -b "$build/server/pamhild/pamhild" -b "$build/server/pamctl/pamctl" -b "$build/server/pamrig-emu/pamrig-emu" \
   -b "$build/tests/can/pamcan-latency" "${extra[@]}" \
   -f "$root/tests/cyclonedds-loopback.xml:/etc/pamhil/cyclonedds-loopback.xml" \
   -f "$here/guest/rig_common.sh:/etc/pamhil/rig_common.sh" \

@@ -30,12 +30,12 @@ plant_src=($(cd "$top" && echo plant/*.c))
 safety_src=($(cd "$top" && echo safety/*.c))
 can_src=(server/can/canopen401.c server/can/can_config.c)
 
-src_fuzz_config=(tests/fuzz/fuzz_config.c server/config.c server/hil_core.c
+src_fuzz_config=(tests/fuzz/fuzz_config.c server/pamhild/config.c server/core/hil_core.c
 	"${plant_src[@]}" "${safety_src[@]}" "${can_src[@]}")
 libs_fuzz_config="inih gsl"
 extra_fuzz_config="-lsundials_arkode -lsundials_cvode -lsundials_nvecserial -lsundials_sunmatrixdense -lsundials_sunlinsoldense"
 
-src_fuzz_validate=(tests/fuzz/fuzz_validate.c server/validate.c server/common/pamhil_topics.c @IDL@/pamhil.c)
+src_fuzz_validate=(tests/fuzz/fuzz_validate.c server/pamhild/validate.c idl/pamhil_topics.c @IDL@/pamhil.c)
 libs_fuzz_validate="CycloneDDS"
 extra_fuzz_validate=""
 
@@ -43,7 +43,7 @@ src_fuzz_can=(tests/fuzz/fuzz_can.c server/can/rig_master.c server/can/socketcan
 libs_fuzz_can=""
 extra_fuzz_can=""
 
-incs=(-I"$top/tests/fuzz" -I"$top/server" -I"$top/server/common" -I"$top/server/can" -I"$top/plant" -I"$top/safety")
+incs=(-I"$top/tests/fuzz" -I"$top/server/pamhild" -I"$top/server/core" -I"$top/idl" -I"$top/server/can" -I"$top/plant" -I"$top/safety")
 
 # libFuzzer's defaults exit 77 (= skipped for meson) on a crash and 70 on a timeout
 fuzz_opts=(-error_exitcode=1 -timeout_exitcode=1 -timeout=10 -rss_limit_mb=2048
@@ -114,7 +114,7 @@ build_one() {
 	# rebuild when a source, a header next to one, or this script is newer
 	if [ -x "$bin" ]; then
 		newest=1
-		for s in "${srcs[@]}" "$top"/tests/fuzz/*.h "$top"/server/*.h "$top"/server/can/*.h \
+		for s in "${srcs[@]}" "$top"/tests/fuzz/*.h "$top"/server/*/*.h "$top"/idl/*.h \
 			"$top"/plant/*.h "$top"/safety/*.h "$out/idl/pamhil.h" "$here/fuzz.sh"; do
 			if [ "$s" -nt "$bin" ]; then newest=0; break; fi
 		done
@@ -257,7 +257,7 @@ cmd_cmin() {
 }
 
 cmd_dict() {
-	local pamhild=${PAMHIL_PAMHILD:-$top/build/server/pamhild}
+	local pamhild=${PAMHIL_PAMHILD:-$top/build/server/pamhild/pamhild}
 	[ -x "$pamhild" ] || die "no $pamhild (PAMHIL_PAMHILD=path/to/pamhild)"
 	{
 		echo "# fuzz_config.dict - libFuzzer dictionary of fuzz_config: INI syntax, the sections and"

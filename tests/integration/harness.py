@@ -12,7 +12,7 @@ import time
 
 BUILD = os.environ.get("PAMHIL_BUILD_ROOT", os.path.join(os.path.dirname(__file__), "../../build"))
 SOURCE = os.environ.get("PAMHIL_SOURCE_ROOT", os.path.join(os.path.dirname(__file__), "../.."))
-PAMHILD = os.path.join(BUILD, "server", "pamhild")
+PAMHILD = os.path.join(BUILD, "server", "pamhild", "pamhild")
 TESTCLIENT = os.path.join(BUILD, "tests", "integration", "pamhil_testclient")
 PAMCTL = os.path.join(BUILD, "server", "pamctl", "pamctl")
 PAMSIM = os.path.join(BUILD, "server", "pamsim", "pamsim")

@@ -408,7 +408,7 @@ def find_program(name, args_path):
     env_build = os.environ.get("PAMHIL_BUILD_ROOT")
     for b in (env_build, BUILD_ROOT):
         if b and not b.startswith("@"):
-            roots += [os.path.join(b, "server"), os.path.join(b, "server", "pamctl"),
+            roots += [os.path.join(b, "server", "pamhild"), os.path.join(b, "server", "pamctl"),
                       os.path.join(b, "tests", "soak")]
     for r in roots:
         p = os.path.join(r, name)

@@ -538,7 +538,7 @@ int comms_start(struct server *s)
 		s->comms = NULL;
 		return -1;
 	}
-	server_comms_priority(s, s->comms_thread, "comms");
+	server_thread_priority(s->comms_thread, s->cfg.comms_priority, "comms");
 	atomic_store(&s->comms_ready, true);
 	return 0;
 }

@@ -18,6 +18,7 @@
 
 #include "config.h"
 #include "hil_core.h"
+#include "runtime.h"
 #include "rig_master.h"
 #include "spsc_ring.h"
 #include "timing_hist.h"
@@ -128,13 +129,6 @@ struct server {
 	struct pam_rig_master *rig;   /* rig mode: the CANopen master, RT thread only after start */
 	uint64_t rig_samples_seen;    /* RT: TPDO2 samples already used */
 };
-
-int64_t server_now_ns(void);
-/* [rt] comms_priority > 0: SCHED_FIFO for a comms-side thread (the DDS path
- * of a loaded machine); one line if refused, the thread runs on. */
-void server_comms_priority(struct server *s, pthread_t t, const char *name);
-void server_log(int level, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-extern int server_verbosity;
 
 /* rt_loop.c */
 /* --require-rt: 0 if a thread of the RT thread's scheduling can be

@@ -11,7 +11,6 @@
 #include <getopt.h>
 #include <sched.h>
 #include <signal.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,38 +20,6 @@
 
 #include "comms.h"
 #include "server.h"
-
-int server_verbosity = 1;
-
-int64_t server_now_ns(void)
-{
-	struct timespec t;
-	clock_gettime(CLOCK_MONOTONIC, &t);
-	return (int64_t)t.tv_sec * 1000000000 + t.tv_nsec;
-}
-
-void server_log(int level, const char *fmt, ...)
-{
-	if (level > server_verbosity)
-		return;
-	char line[512];
-	va_list ap;
-	va_start(ap, fmt);
-	vsnprintf(line, sizeof line, fmt, ap);
-	va_end(ap);
-	fprintf(stderr, "pamhild: %s\n", line);
-}
-
-void server_comms_priority(struct server *s, pthread_t t, const char *name)
-{
-	if (s->cfg.comms_priority <= 0)
-		return;
-	struct sched_param sp = {.sched_priority = s->cfg.comms_priority};
-	int rc = pthread_setschedparam(t, SCHED_FIFO, &sp);
-	if (rc != 0)
-		server_log(0, "%s thread: no SCHED_FIFO %d (%s): normal priority", name,
-			   s->cfg.comms_priority, strerror(rc));
-}
 
 static void usage(FILE *out)
 {
@@ -374,7 +341,7 @@ int main(int argc, char **argv)
 	atomic_store(&s.phase, "configuration");
 	if (parse_args(argc, argv, &s.cfg, &print_config) != 0)
 		return 2;
-	server_verbosity = s.cfg.verbosity;
+	server_set_verbosity(s.cfg.verbosity);
 	if (print_config) {
 		config_print(&s.cfg, stdout);
 		return 0;

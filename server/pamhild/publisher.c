@@ -237,7 +237,7 @@ int publisher_start(struct server *s)
 {
 	if (pthread_create(&s->pub_thread, NULL, publisher_main, s) != 0)
 		return -1;
-	server_comms_priority(s, s->pub_thread, "publisher");
+	server_thread_priority(s->pub_thread, s->cfg.comms_priority, "publisher");
 	return 0;
 }
 

@@ -1,0 +1,15 @@
+# server/pamhild: the daemon. Everything but main() is in pamhild_parts, which
+# the unit tests and fuzz targets link on their own.
+pamhild_parts_lib = static_library('pamhild_parts',
+  'runtime.c', 'spsc_ring.c', 'timing_hist.c', 'validate.c', 'config.c', 'recorder.c',
+  'rt_loop.c', 'comms.c', 'publisher.c',
+  dependencies : [hil_core_dep, pamhil_common_dep, inih_dep, pamcan_dep, thread_dep, m_dep])
+pamhild_parts_dep = declare_dependency(link_with : pamhild_parts_lib,
+  include_directories : include_directories('.'),
+  dependencies : [hil_core_dep, pamhil_common_dep, inih_dep, pamcan_dep, thread_dep, m_dep])
+
+pamhild = executable('pamhild',
+  'pamhild.c',
+  dependencies : [pamhild_parts_dep],
+  export_dynamic : false,
+  install : true)
