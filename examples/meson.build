@@ -1,5 +1,5 @@
 # examples/: controllers written only against the pamhil DDS topics
-# (idl/pamhil.idl with the QoS of server/common/pamhil_topics.h), as a user
+# (idl/: pamhil.idl, the QoS of pamhil_topics.h, the bounds of pamhil_limits.h), as a user
 # outside this repository would write them.
 example_laws_lib = static_library('example_laws', 'control_laws.c',
   dependencies : pamhil_idl_dep)

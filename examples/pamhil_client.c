@@ -10,6 +10,7 @@
 #include <time.h>
 
 #include "pamhil_client.h"
+#include "pamhil_limits.h"
 
 struct client {
 	const struct pamhil_client_opts *opts;
@@ -91,9 +92,9 @@ int pamhil_client_parse_opt(struct pamhil_client_opts *o, int argc, char **argv,
 		return 1;
 	}
 	if (strcmp(a, "--rig-id") == 0)
-		rc = parse_integer(argv[0], "--rig-id", v, 0, 65535, &o->rig_id);
+		rc = parse_integer(argv[0], "--rig-id", v, 0, PAMHIL_RIG_ID_MAX, &o->rig_id);
 	else if (strcmp(a, "--domain") == 0)
-		rc = parse_integer(argv[0], "--domain", v, 0, 232, &o->domain);
+		rc = parse_integer(argv[0], "--domain", v, 0, PAMHIL_DOMAIN_MAX, &o->domain);
 	else if (strcmp(a, "--rate") == 0)
 		rc = pamhil_parse_number(argv[0], "--rate HZ", v, 100, 10000, &o->rate_hz);
 	else if (strcmp(a, "--duration") == 0)

@@ -6,13 +6,10 @@
 #include <string.h>
 
 #include "pamctl_args.h"
+#include "pamhil_limits.h"
 #include "pamctl_session.h"
 #include "pamctl_verbs.h"
 
-/* pamhild's bounds for the same settings (server/config.c) */
-#define RIG_ID_MAX 65535
-#define DOMAIN_MAX 232
-#define DEFAULT_RIG_ID 1 /* pamhild's default rig_id */
 #define DEFAULT_TIMEOUT_S 5.0
 
 static const struct verb {
@@ -56,7 +53,7 @@ static void usage(FILE *f)
 int main(int argc, char **argv)
 {
 	struct pamctl_opts opt = {
-		.rig_id = DEFAULT_RIG_ID,
+		.rig_id = PAMHIL_RIG_ID_DEFAULT,
 		.domain = 0,
 		.timeout_s = DEFAULT_TIMEOUT_S,
 	};
@@ -70,11 +67,11 @@ int main(int argc, char **argv)
 			usage(stdout);
 			return PAMCTL_EXIT_OK;
 		} else if (strcmp(a, "--rig-id") == 0) {
-			if (pamctl_parse_u64(v, "--rig-id", 0, RIG_ID_MAX, &n, &err) < 0)
+			if (pamctl_parse_u64(v, "--rig-id", 0, PAMHIL_RIG_ID_MAX, &n, &err) < 0)
 				return pamctl_usage_error(err.msg);
 			opt.rig_id = (uint32_t)n;
 		} else if (strcmp(a, "--domain") == 0) {
-			if (pamctl_parse_u64(v, "--domain", 0, DOMAIN_MAX, &n, &err) < 0)
+			if (pamctl_parse_u64(v, "--domain", 0, PAMHIL_DOMAIN_MAX, &n, &err) < 0)
 				return pamctl_usage_error(err.msg);
 			opt.domain = (uint32_t)n;
 		} else if (strcmp(a, "--timeout") == 0) {

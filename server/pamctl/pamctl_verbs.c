@@ -1,7 +1,7 @@
 /* pamctl_verbs.c - pamctl's one-shot commands (valve, operator, disturb,
  * safety, record-server, reset-plant, step) and its observers (status,
- * watch, record). Bounds checked here mirror pamhild's defaults
- * (server/validate.c) so that an obviously bad value is refused before it
+ * watch, record). Bounds checked here are pamhild's defaults
+ * (idl/pamhil_limits.h) so that an obviously bad value is refused before it
  * is sent; the server checks again and counts what it rejects.
  */
 #include <errno.h>
@@ -17,17 +17,10 @@
 #include "pamctl_args.h"
 #include "pamctl_json.h"
 #include "pamctl_names.h"
+#include "pamhil_limits.h"
 #include "pamhil_topics.h"
 #include "pamctl_verbs.h"
 
-/* pamhild's default input bounds (server/validate.c validate_limits_default) */
-#define OPERATOR_FORCE_MAX_N 200.0
-#define LOAD_MAX_KG 1000.0
-#define SENSOR_BIAS_MAX_M 1.0
-#define SENSOR_BIAS_MAX_MPA 1.0
-#define LEAK_AREA_MAX_M2 1.0e-3
-#define FAULT_TIME_MAX_S 1.0e6
-#define STEP_PERIODS_MAX 100000
 #define REPEAT_HZ_MAX 10000.0
 #define FOR_MAX_S 86400.0
 #define WATCH_LINE_PERIOD_NS DDS_MSECS(100) /* ~10 lines/s */
@@ -190,7 +183,7 @@ int pamctl_verb_operator(const struct pamctl_opts *opt, int argc, char **argv)
 	SCAN_POS_OR_USAGE("operator", pos, npos);
 	double q;
 	if (pamctl_parse_double(npos ? pos[0] : NULL, "operator Q [N, up positive]",
-				-OPERATOR_FORCE_MAX_N, OPERATOR_FORCE_MAX_N, &q, &err) < 0)
+				-PAMHIL_OPERATOR_FORCE_MAX_N, PAMHIL_OPERATOR_FORCE_MAX_N, &q, &err) < 0)
 		return pamctl_usage_error(err.msg);
 	struct pamctl_session s;
 	int rc = pamctl_session_open(&s, opt);
@@ -246,7 +239,7 @@ int pamctl_verb_disturb(const struct pamctl_opts *opt, int argc, char **argv)
 	} else if (strcmp(kind, "load") == 0) {
 		d.kind = pamhil_FAULT_LOAD_CHANGE;
 		want_pos = 1;
-		if (pamctl_parse_double(npos > 1 ? pos[1] : NULL, "disturb load KG", 0.0, LOAD_MAX_KG,
+		if (pamctl_parse_double(npos > 1 ? pos[1] : NULL, "disturb load KG", 0.0, PAMHIL_LOAD_MAX_KG,
 					&d.value, &err) < 0)
 			return pamctl_usage_error(err.msg);
 	} else if (strcmp(kind, "sensor-bias") == 0) {
@@ -258,12 +251,12 @@ int pamctl_verb_disturb(const struct pamctl_opts *opt, int argc, char **argv)
 			double mpa;
 			if (pamctl_parse_double(npos > 2 ? pos[2] : NULL,
 						"disturb sensor-bias pressure VALUE [MPa]",
-						-SENSOR_BIAS_MAX_MPA, SENSOR_BIAS_MAX_MPA, &mpa, &err) < 0)
+						-PAMHIL_SENSOR_BIAS_MAX_PA * 1e-6, PAMHIL_SENSOR_BIAS_MAX_PA * 1e-6, &mpa, &err) < 0)
 				return pamctl_usage_error(err.msg);
 			d.value = mpa * 1e6; /* the topic carries SI: Pa */
 		} else if (pamctl_parse_double(npos > 2 ? pos[2] : NULL,
 					       "disturb sensor-bias position VALUE [m]",
-					       -SENSOR_BIAS_MAX_M, SENSOR_BIAS_MAX_M, &d.value, &err) < 0) {
+					       -PAMHIL_SENSOR_BIAS_MAX_M, PAMHIL_SENSOR_BIAS_MAX_M, &d.value, &err) < 0) {
 			return pamctl_usage_error(err.msg);
 		}
 	} else if (strcmp(kind, "sensor-stuck") == 0) {
@@ -278,7 +271,7 @@ int pamctl_verb_disturb(const struct pamctl_opts *opt, int argc, char **argv)
 		d.kind = pamhil_FAULT_LEAK;
 		want_pos = 1;
 		if (pamctl_parse_double(npos > 1 ? pos[1] : NULL, "disturb leak AREA_M2", 0.0,
-					LEAK_AREA_MAX_M2, &d.value, &err) < 0)
+					PAMHIL_LEAK_AREA_MAX_M2, &d.value, &err) < 0)
 			return pamctl_usage_error(err.msg);
 	} else if (strcmp(kind, "clear") == 0) {
 		d.kind = pamhil_FAULT_CLEAR;
@@ -297,7 +290,7 @@ int pamctl_verb_disturb(const struct pamctl_opts *opt, int argc, char **argv)
 	}
 	struct pamctl_flag *at = pamctl_flag_get(flags, N_OF(flags), "--at");
 	if (at->present && pamctl_parse_double(at->value, "disturb --at T [s of plant time]", 0.0,
-					       FAULT_TIME_MAX_S, &d.at_time_s, &err) < 0)
+					       PAMHIL_FAULT_TIME_MAX_S, &d.at_time_s, &err) < 0)
 		return pamctl_usage_error(err.msg);
 
 	struct pamctl_session s;
@@ -806,7 +799,7 @@ int pamctl_verb_step(const struct pamctl_opts *opt, int argc, char **argv)
 	struct pamctl_err err;
 	SCAN_POS_OR_USAGE("step", pos, npos);
 	uint64_t periods = 1;
-	if (npos > 0 && pamctl_parse_u64(pos[0], "step N [periods]", 1, STEP_PERIODS_MAX, &periods,
+	if (npos > 0 && pamctl_parse_u64(pos[0], "step N [periods]", 1, PAMHIL_STEP_PERIODS_MAX, &periods,
 					 &err) < 0)
 		return pamctl_usage_error(err.msg);
 	if (npos > 1) {

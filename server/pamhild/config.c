@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "config.h"
+#include "pamhil_limits.h"
 
 enum key_type { K_DOUBLE, K_U32, K_INT, K_BOOL, K_ENUM, K_PATH };
 
@@ -31,13 +32,13 @@ struct key_desc {
 static const struct key_desc keys[] = {
 	{"server", "mode", K_ENUM, OFF(mode), 0, 2, "sim|lockstep|rig", "", "sim: free-running real time; lockstep: one period per StepRequest; rig: CAN I/O"},
 	{"server", "rate_hz", K_DOUBLE, OFF(rate_hz), 100, 10000, NULL, "Hz", "plant and safety rate"},
-	{"server", "rig_id", K_U32, OFF(rig_id), 0, 65535, NULL, "", "key of every sample this server takes and gives"},
+	{"server", "rig_id", K_U32, OFF(rig_id), 0, PAMHIL_RIG_ID_MAX, NULL, "", "key of every sample this server takes and gives"},
 	{"server", "duration_s", K_DOUBLE, OFF(duration_s), 0, 1e7, NULL, "s", "run time, 0: until SIGINT/SIGTERM"},
 	{"server", "overrun_policy", K_ENUM, OFF(overrun), 0, 1, "skip|catch-up", "", "after a missed period: skip it, or run it late"},
 	{"server", "status_hz", K_DOUBLE, OFF(status_hz), 0.5, 100, NULL, "Hz", "ServerStatus rate"},
 	{"server", "state_decimation", K_U32, OFF(state_decimation), 1, 10000, NULL, "", "publish every Nth PlantState (the recording has all)"},
 	{"server", "command_max_age_ms", K_DOUBLE, OFF(command_max_age_s), 0, 60000, NULL, "ms", "reject commands older than this (source_time_ns, same clock); 0: off"},
-	{"server", "operator_force_max_N", K_DOUBLE, OFF(operator_force_max_N), 0, 10000, NULL, "N", "|Q| bound of OperatorInput"},
+	{"server", "operator_force_max_N", K_DOUBLE, OFF(operator_force_max_N), 0, PAMHIL_OPERATOR_FORCE_MAX_LIMIT_N, NULL, "N", "|Q| bound of OperatorInput"},
 	{"server", "damper_always_on", K_BOOL, OFF(damper_always_on), 0, 1, NULL, "", "engage the hydraulic damper in every period (comparison runs)"},
 	{"rt", "priority", K_INT, OFF(priority), 1, 99, NULL, "", "SCHED_FIFO priority of the RT thread"},
 	{"rt", "cpu", K_INT, OFF(cpu), -1, 1023, NULL, "", "core of the RT thread, -1: not pinned"},
@@ -46,7 +47,7 @@ static const struct key_desc keys[] = {
 	{"rt", "require_rt", K_BOOL, OFF(require_rt), 0, 1, NULL, "", "fail instead of running without SCHED_FIFO"},
 	{"rt", "lock_memory", K_BOOL, OFF(lock_memory), 0, 1, NULL, "", "mlockall(MCL_CURRENT|MCL_FUTURE)"},
 	{"rt", "warmup_periods", K_U32, OFF(warmup_periods), 1, 100000, NULL, "", "periods before the loop counts as steady (allocation probe)"},
-	{"dds", "domain", K_U32, OFF(domain), 0, 232, NULL, "", "DDS domain id"},
+	{"dds", "domain", K_U32, OFF(domain), 0, PAMHIL_DOMAIN_MAX, NULL, "", "DDS domain id"},
 	{"log", "record", K_PATH, OFF(record_path), 0, 0, NULL, "", "CSV file of every period's state ('' = none)"},
 	{"log", "verbosity", K_INT, OFF(verbosity), 0, 2, NULL, "", "0 quiet, 1 info, 2 debug"},
 	{"safety", "enabled", K_BOOL, OFF(safety_enabled), 0, 1, NULL, "", "run the safety monitors every period"},
@@ -68,13 +69,13 @@ static void set_defaults(struct server_config *c)
 	memset(c, 0, sizeof *c);
 	c->mode = HIL_MODE_SIM;
 	c->rate_hz = 1000.0;
-	c->rig_id = 1;
+	c->rig_id = PAMHIL_RIG_ID_DEFAULT;
 	c->duration_s = 0.0;
 	c->overrun = OVERRUN_SKIP;
 	c->status_hz = 10.0;
 	c->state_decimation = 1;
 	c->command_max_age_s = 0.0;
-	c->operator_force_max_N = 200.0;
+	c->operator_force_max_N = PAMHIL_OPERATOR_FORCE_MAX_N;
 	c->priority = 80;
 	c->cpu = 1;
 	c->comms_cpu = 0;

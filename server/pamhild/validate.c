@@ -7,18 +7,19 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "pamhil_limits.h"
 #include "validate.h"
 
 void validate_limits_default(struct validate_limits *l)
 {
-	l->rig_id = 1;
-	l->operator_force_max_N = 200.0; /* 4x the 50 N of GOST EN 1005-3 */
-	l->load_max_kg = 1000.0;
-	l->sensor_bias_max_m = 1.0;
-	l->sensor_bias_max_Pa = 1.0e6;
-	l->leak_area_max_m2 = 1.0e-3;    /* 10x the 10 mm port */
-	l->fault_time_max_s = 1.0e6;
-	l->step_periods_max = 100000;
+	l->rig_id = PAMHIL_RIG_ID_DEFAULT;
+	l->operator_force_max_N = PAMHIL_OPERATOR_FORCE_MAX_N;
+	l->load_max_kg = PAMHIL_LOAD_MAX_KG;
+	l->sensor_bias_max_m = PAMHIL_SENSOR_BIAS_MAX_M;
+	l->sensor_bias_max_Pa = PAMHIL_SENSOR_BIAS_MAX_PA;
+	l->leak_area_max_m2 = PAMHIL_LEAK_AREA_MAX_M2;
+	l->fault_time_max_s = PAMHIL_FAULT_TIME_MAX_S;
+	l->step_periods_max = PAMHIL_STEP_PERIODS_MAX;
 	l->lockstep = false;
 }
 
