@@ -1,7 +1,7 @@
 # server/: the period core, the CAN library and the programs, one folder each
 # (docs/architecture.md).
-subdir('core')
 subdir('can')
+subdir('core')
 subdir('pamhild')
 subdir('pamsim')
 subdir('pamctl')

@@ -6,22 +6,24 @@
  *      any valid command still feeds the watchdog: the controller is alive);
  *   2. faults due at t_k (a separation at 3 s changes the load of the step
  *      that starts at 3 s);
- *   3. measurement of the state at t_k (sensor faults applied);
+ *   3. measurement of the state at t_k by the mode's backend (hil_backend.h:
+ *      the model through the sensor faults, or the rig's newest sample);
  *   4. safety monitors on that measurement, then an explicit reset if asked;
  *   5. plant inputs = commands, overridden by the safety layer, then by a
  *      stuck valve (a stuck valve ignores everybody);
- *   6. plant step t_k -> t_k + dt; the sample is the measurement at t_k + dt.
+ *   6. plant step t_k -> t_k + dt; the sample is the measurement at t_k + dt
+ *      (a rig's: its newest sample, the next one is the next period's).
  * So a separation applied in period k is seen by the monitors in period k+1
  * and the damper acts from the step that starts at t_k + dt.
  */
-#include <math.h>
+#include <stdio.h>
 #include <string.h>
 
-#include "hil_core.h"
+#include "backend_impl.h"
 
 static double plant_time(const struct hil_core *c)
 {
-	return pam_plant_state(c->plant)->t_s;
+	return hil_plant_time_s(c);
 }
 
 void hil_core_safety_model(struct pam_safety_config *s, const struct pam_params *p)
@@ -50,6 +52,13 @@ int hil_core_init(struct hil_core *c, const struct hil_core_config *cfg,
 		  const struct pam_params *params, struct pam_error *err)
 {
 	memset(c, 0, sizeof *c);
+	c->backend.ops = hil_backend_for_mode(cfg->mode);
+	if (c->backend.ops == NULL) {
+		err->code = PAM_ERR_PARAM;
+		snprintf(err->msg, sizeof err->msg, "mode = %d: must be 0..2 (sim, lockstep, rig)",
+			 (int)cfg->mode);
+		return PAM_ERR_PARAM;
+	}
 	c->cfg = *cfg;
 	c->params = *params;
 	int rc = pam_plant_create(params, NULL, &c->plant, err);
@@ -151,60 +160,6 @@ static void faults_take(struct hil_core *c, const struct hil_period_in *in)
 	}
 }
 
-/* ---- measurement ---- */
-
-struct measurement {
-	double x_m, v_m_s, a_m_s2, p_Pa;
-	bool accel_valid;
-};
-
-static void measure_sim(const struct hil_core *c, struct measurement *m)
-{
-	const struct hil_fault_state *fs = &c->faults;
-	const struct pam_outputs *o = &c->plant_out;
-	m->x_m = o->x_m + fs->bias[HIL_SENSOR_POSITION];
-	m->v_m_s = o->v_m_s;
-	m->a_m_s2 = o->a_m_s2;
-	m->accel_valid = true;
-	m->p_Pa = o->p_Pa + fs->bias[HIL_SENSOR_PRESSURE];
-	if (fs->stuck[HIL_SENSOR_POSITION]) {
-		m->x_m = fs->stuck_value[HIL_SENSOR_POSITION];
-		m->v_m_s = 0.0; /* a frozen transducer shows no motion */
-		m->a_m_s2 = 0.0;
-	}
-	if (fs->stuck[HIL_SENSOR_PRESSURE])
-		m->p_Pa = fs->stuck_value[HIL_SENSOR_PRESSURE];
-}
-
-/* Rig: only x and p are measured; x' from the CAN side (differentiated over
- * the SYNC times of the samples) or else a backward difference here; x''
- * is left to the safety layer (accel_valid false). */
-static void measure_rig(struct hil_core *c, const struct hil_rig_inputs *rig, struct measurement *m)
-{
-	double dt = c->cfg.period_s;
-	if (!rig->valid && !c->meas_have_prev) {
-		/* no sensor sample yet: the twin's rest, and the sample says it is
-		 * not measured (else it would read 0 Pa absolute) */
-		measure_sim(c, m);
-		m->accel_valid = false;
-		return;
-	}
-	m->x_m = rig->x_m;
-	m->p_Pa = rig->p_Pa;
-	if (rig->v_valid)
-		m->v_m_s = rig->v_m_s;
-	else
-		m->v_m_s = c->meas_have_prev ? (rig->x_m - c->meas_x_prev_m) / dt : 0.0;
-	m->a_m_s2 = c->meas_have_prev ? (m->v_m_s - c->meas_v_prev_m_s) / dt : 0.0;
-	m->accel_valid = false;
-	if (rig->valid) {
-		c->meas_x_prev_m = m->x_m;
-		c->meas_v_prev_m_s = m->v_m_s;
-		c->meas_have_prev = true;
-		c->meas_t_s = rig->t_sample_s;
-	}
-}
-
 /* ---- the period ---- */
 
 static void take_commands(struct hil_core *c, const struct hil_period_in *in,
@@ -227,20 +182,6 @@ static void take_commands(struct hil_core *c, const struct hil_period_in *in,
 		c->cmd.operator_force_N = in->op->force_N;
 		c->last_operator_seq = in->op->seq;
 	}
-}
-
-/* The watchdog judges the controller's silence, not the server's: time in
- * which the server itself did not run (a late wake: a hypervisor stall of the
- * whole machine freezes the controller too, and its next command is just
- * behind) does not count. A dead controller's age still grows at wall-clock
- * speed. */
-static double command_age_s(const struct hil_core *c, int64_t now_ns)
-{
-	if (!c->have_command)
-		return -1.0;
-	if (c->cfg.mode == HIL_MODE_LOCKSTEP) /* plant time: reproducible */
-		return (double)(c->period - c->last_command_period) * c->cfg.period_s;
-	return (double)(now_ns - c->last_command_ns - c->stalled_since_command_ns) * 1e-9;
 }
 
 static void plant_reset(struct hil_core *c, struct hil_period_out *out)
@@ -271,19 +212,10 @@ static void plant_reset(struct hil_core *c, struct hil_period_out *out)
 }
 
 static void run_safety(struct hil_core *c, const struct hil_period_in *in,
-		       const struct measurement *m, struct hil_period_out *out)
+		       const struct hil_measurement *m, struct hil_period_out *out)
 {
-	const double age = command_age_s(c, in->now_ns);
-	/* Rig: the monitors differentiate v over the samples' own times (the
-	 * base the CAN side differentiated x on), not over periods: answers
-	 * that come late and several in one period (a node that lags, then
-	 * catches up) would read as a jump in acceleration, a false load drop.
-	 * A period without a new sample has dt = 0 (no estimate). Events keep
-	 * plant time. */
-	bool rig = c->cfg.mode == HIL_MODE_RIG;
 	struct pam_safety_inputs si = {
 		.period = c->period,
-		.t_s = rig ? c->meas_t_s : plant_time(c),
 		.x_m = m->x_m,
 		.v_m_s = m->v_m_s,
 		.a_m_s2 = m->a_m_s2,
@@ -292,18 +224,14 @@ static void run_safety(struct hil_core *c, const struct hil_period_in *in,
 		.muscle_force_N = pam_force(&c->params.muscle, m->x_m, m->p_Pa, c->params.pneu.p_atm_Pa),
 		.damper_force_N = c->plant_out.damper_force_N,
 		.operator_force_N = c->cmd.operator_force_N,
-		.command_age_s = age,
-		/* DDS's deadline timer runs on wall-clock time too: after a stall of
-		 * the server it fires although the controller is alive; it counts
-		 * once half the timeout has passed by the stall-corrected age */
-		.deadline_missed = in->deadline_missed && c->cfg.mode != HIL_MODE_LOCKSTEP &&
-				   age > 0.5 * c->cfg.safety.watchdog_timeout_s,
+		.command_age_s = c->backend.ops->command_age_s(c, in->now_ns),
 		.can_heartbeat_lost = in->rig.heartbeat_lost,
 		.can_bus_off = in->rig.bus_off,
 		.can_error_passive = in->rig.error_passive,
 		.can_pdo_stale = in->rig.pdo_stale,
-		.residual_x_m = c->cfg.mode == HIL_MODE_RIG ? m->x_m - c->plant_out.x_m : 0.0,
 	};
+	/* the time base, the DDS deadline and the twin residual: the mode's */
+	c->backend.ops->safety_inputs(c, in, m, &si);
 	struct pam_safety_output so;
 	if (pam_safety_step(&c->safety, &c->cfg.safety, &si, &so) > 0 && out->n_events < 2) {
 		so.event.t_s = plant_time(c);
@@ -344,7 +272,7 @@ static void compose_inputs(struct hil_core *c, struct pam_inputs *pin)
 	}
 }
 
-static void fill_sample(const struct hil_core *c, const struct measurement *m, struct hil_sample *s)
+static void fill_sample(const struct hil_core *c, const struct hil_measurement *m, struct hil_sample *s)
 {
 	const struct pam_outputs *o = &c->plant_out;
 	double K = c->params.manip.K;
@@ -371,21 +299,15 @@ static void fill_sample(const struct hil_core *c, const struct measurement *m, s
 	s->last_valve_seq = c->last_valve_seq;
 	s->last_operator_seq = c->last_operator_seq;
 	s->faults = c->faults.active;
-	s->measured = c->cfg.mode == HIL_MODE_RIG && c->meas_have_prev;
+	s->measured = c->meas_have_prev; /* only a rig's backend measures */
 	s->residual_x_m = s->measured ? m->x_m - o->x_m : 0.0;
 	s->residual_p_Pa = s->measured ? m->p_Pa - o->p_Pa : 0.0;
 }
 
-void hil_core_fill_sample(const struct hil_core *c, struct hil_sample *s)
-{
-	struct measurement m;
-	measure_sim(c, &m);
-	fill_sample(c, &m, s);
-}
-
 int hil_core_period(struct hil_core *c, const struct hil_period_in *in, struct hil_period_out *out)
 {
-	struct measurement m;
+	const struct hil_backend_ops *ops = c->backend.ops;
+	struct hil_measurement m;
 	struct pam_inputs pin;
 
 	out->n_events = 0;
@@ -393,17 +315,14 @@ int hil_core_period(struct hil_core *c, const struct hil_period_in *in, struct h
 	out->reset_refused = false;
 	out->plant_status = PAM_OK;
 
-	if (in->plant_reset && c->cfg.mode != HIL_MODE_RIG)
+	if (in->plant_reset && ops->plant_resettable)
 		plant_reset(c, out);
 	if (in->stall_ns > 0)
 		c->stalled_since_command_ns += in->stall_ns;
 	take_commands(c, in, out);
 	faults_take(c, in);
 
-	if (c->cfg.mode == HIL_MODE_RIG)
-		measure_rig(c, &in->rig, &m);
-	else
-		measure_sim(c, &m);
+	ops->measure(c, in, &m);
 
 	if (c->cfg.safety_enabled)
 		run_safety(c, in, &m, out);
@@ -416,8 +335,7 @@ int hil_core_period(struct hil_core *c, const struct hil_period_in *in, struct h
 	pam_plant_outputs(c->plant, &c->plant_out);
 	c->period++;
 
-	if (c->cfg.mode != HIL_MODE_RIG)
-		measure_sim(c, &m); /* the state at the end of the period */
+	ops->measure_after_step(c, &m);
 	fill_sample(c, &m, &out->sample);
 	out->event_faults = c->faults.active;
 	out->event_fault_time_s = c->faults.last_fault_time_s;

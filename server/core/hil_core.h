@@ -10,6 +10,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "hil_backend.h"
 #include "pam_plant.h"
 #include "pam_safety.h"
 
@@ -136,6 +137,7 @@ struct hil_period_out {
 
 struct hil_core {
 	struct hil_core_config cfg;
+	struct hil_backend backend;          /* the mode's ops, chosen by hil_core_init */
 	struct pam_plant *plant;             /* the plant (sim) or the twin (rig) */
 	struct pam_params params;
 	struct pam_safety safety;
@@ -167,7 +169,9 @@ void hil_core_safety_defaults(struct pam_safety_config *s, const struct pam_para
  * model must still describe these params). */
 void hil_core_safety_model(struct pam_safety_config *s, const struct pam_params *p);
 
-/* Creates the plant (allocates); everything after is allocation-free. */
+/* Chooses the mode's backend and creates the plant (allocates); everything
+ * after is allocation-free. A backend with hardware is opened by the caller
+ * (backend.ops->open) before the first period and closed after the last. */
 int hil_core_init(struct hil_core *c, const struct hil_core_config *cfg,
 		  const struct pam_params *params, struct pam_error *err);
 void hil_core_fini(struct hil_core *c);
@@ -178,6 +182,5 @@ const struct pam_inputs *hil_core_applied(const struct hil_core *c);
 /* Shutdown: from now on every period applies the shutdown valve mode,
  * whatever controller, safety layer or a stuck-valve fault say. */
 void hil_core_safe_stop(struct hil_core *c);
-void hil_core_fill_sample(const struct hil_core *c, struct hil_sample *s);
 
 #endif /* HIL_CORE_H */

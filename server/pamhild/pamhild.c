@@ -129,34 +129,6 @@ static int parse_args(int argc, char **argv, struct server_config *cfg, bool *pr
 	return 0;
 }
 
-static int init_rings(struct server *s)
-{
-	if (spsc_ring_init(&s->valve_ring, sizeof(struct hil_valve_cmd), 256) ||
-	    spsc_ring_init(&s->op_ring, sizeof(struct hil_operator_cmd), 256) ||
-	    spsc_ring_init(&s->fault_ring, sizeof(struct hil_fault), 64) ||
-	    spsc_ring_init(&s->ctrl_ring, sizeof(int), 64) ||
-	    spsc_ring_init(&s->step_ring, sizeof(struct rt_step_request), 256) ||
-	    spsc_ring_init(&s->out_ring, sizeof(struct rt_msg), 1 << 15) ||
-	    spsc_ring_init(&s->rec_ring, sizeof(struct rec_request), 16))
-		return -1;
-	if (sem_init(&s->step_sem, 0, 0) || sem_init(&s->out_sem, 0, 0))
-		return -1;
-	return 0;
-}
-
-static void fini_rings(struct server *s)
-{
-	spsc_ring_fini(&s->rec_ring);
-	spsc_ring_fini(&s->out_ring);
-	spsc_ring_fini(&s->step_ring);
-	spsc_ring_fini(&s->ctrl_ring);
-	spsc_ring_fini(&s->fault_ring);
-	spsc_ring_fini(&s->op_ring);
-	spsc_ring_fini(&s->valve_ring);
-	sem_destroy(&s->out_sem);
-	sem_destroy(&s->step_sem);
-}
-
 static void pin_self(int cpu)
 {
 	if (cpu < 0)
@@ -275,7 +247,7 @@ static int start_signal_thread(struct server *s)
  * failed thread; lockstep: also the end of --duration in wall time. */
 static void wait_for_stop(struct server *s)
 {
-	int64_t end_ns = s->cfg.duration_s > 0 && s->cfg.mode == HIL_MODE_LOCKSTEP
+	int64_t end_ns = s->cfg.duration_s > 0 && s->core.backend.ops->steps_on_request
 		? s->start_mono_ns + (int64_t)(s->cfg.duration_s * 1e9) : INT64_MAX;
 	while (!atomic_load(&s->stop) && !atomic_load(&s->rt_done) && !atomic_load(&s->failed) &&
 	       server_now_ns() < end_ns) {
@@ -312,16 +284,16 @@ static int init_core(struct server *s)
 	return 0;
 }
 
-static int open_rig(struct server *s)
+/* the backend's hardware (rig: the CANopen master on its interface) */
+static int open_backend(struct server *s)
 {
 	char msg[256];
-	if (pam_rig_master_create(&s->cfg.can, &s->rig, msg, sizeof msg) != 0 ||
-	    pam_rig_master_open(s->rig, msg, sizeof msg) != 0) {
-		server_log(0, "rig mode: %s", msg);
+	struct hil_backend *b = &s->core.backend;
+	if (b->ops->open(b, &s->cfg.can, msg, sizeof msg) != 0) {
+		server_log(0, "%s mode: %s", b->ops->name, msg);
 		return -1;
 	}
-	server_log(1, "rig mode: CANopen node %u on %s", s->cfg.can.node_id, s->cfg.can.iface);
-	pam_rig_master_start(s->rig, server_now_ns());
+	server_log(1, "%s mode: %s", b->ops->name, msg);
 	return 0;
 }
 
@@ -368,7 +340,7 @@ int main(int argc, char **argv)
 		status = 0;
 		goto out_core;
 	}
-	if (init_rings(&s) != 0) {
+	if (server_rings_init(&s) != 0) {
 		server_log(0, "out of memory for the rings");
 		goto out_rings;
 	}
@@ -376,12 +348,12 @@ int main(int argc, char **argv)
 	timing_hist_init(&s.stats.compute);
 	s.alloc_probe = (void (*)(void))dlsym(RTLD_DEFAULT, "pamhil_alloc_probe_rt_steady");
 
-	if (s.cfg.mode == HIL_MODE_RIG) {
-		if (!enter_phase(&s, "rig master")) {
+	if (s.core.backend.ops->open != NULL) {
+		if (!enter_phase(&s, s.core.backend.ops->open_phase)) {
 			status = 0;
 			goto out_rig;
 		}
-		if (open_rig(&s) != 0)
+		if (open_backend(&s) != 0)
 			goto out_rig;
 	}
 
@@ -436,9 +408,9 @@ out_recording:
 out_comms:
 	comms_stop(&s);
 out_rig:
-	pam_rig_master_destroy(s.rig);
+	s.core.backend.ops->close(&s.core.backend);
 out_rings:
-	fini_rings(&s);
+	server_rings_fini(&s);
 out_core:
 	hil_core_fini(&s.core);
 	return status;

@@ -20,6 +20,7 @@
 #include <unistd.h>
 
 #include "pamhil.h"
+#include "rt_plan.h"
 #include "server.h"
 
 #define RT_STACK_BYTES (1024 * 1024)
@@ -67,7 +68,7 @@ static unsigned take_valve(struct server *s, uint64_t limit, struct hil_valve_cm
 	unsigned taken = 0;
 	const struct hil_valve_cmd *p;
 	while ((p = spsc_ring_peek(&s->valve_ring)) != NULL) {
-		if (limit != 0 && p->seq > limit)
+		if (!rt_plan_releases(p->seq, limit))
 			break;
 		*out = *p;
 		spsc_ring_drop(&s->valve_ring);
@@ -81,7 +82,7 @@ static bool take_operator(struct server *s, uint64_t limit, struct hil_operator_
 	bool have = false;
 	const struct hil_operator_cmd *p;
 	while ((p = spsc_ring_peek(&s->op_ring)) != NULL) {
-		if (limit != 0 && p->seq > limit)
+		if (!rt_plan_releases(p->seq, limit))
 			break;
 		*out = *p;
 		spsc_ring_drop(&s->op_ring);
@@ -94,29 +95,6 @@ static void publish(struct server *s, const struct rt_msg *m, _Atomic uint64_t *
 {
 	if (!spsc_ring_push(&s->out_ring, m))
 		count(drops, 1);
-}
-
-/* Rig mode: drain the CAN socket and hand the newest measurement and the
- * bus / node state to hil_core. Non-blocking (rig_master.h). */
-static void rig_rx(struct server *s, int64_t now_ns, struct hil_rig_inputs *r)
-{
-	pam_rig_master_rx(s->rig, now_ns);
-	const struct pam_rig_measurement *m = pam_rig_master_measurement(s->rig);
-	const struct pam_rig_status *st = pam_rig_master_status(s->rig);
-	r->valid = m->valid && m->samples != s->rig_samples_seen;
-	s->rig_samples_seen = m->samples;
-	r->x_m = m->x_m;
-	r->p_Pa = m->p_Pa;
-	r->v_valid = m->valid;
-	r->v_m_s = m->v_m_s;
-	r->t_sample_s = m->sample_t_s;
-	r->heartbeat_lost = st->heartbeat_lost;
-	r->bus_off = st->bus_off;
-	r->error_passive = st->error_passive;
-	r->pdo_stale = st->pdo_stale;
-	/* malformed and unexpected frames: the RT thread is this counter's only writer */
-	atomic_store_explicit(&s->rejected[pamhil_REJECT_CAN_FRAME],
-			      st->c.rx_rejected_total + st->c.rx_unexpected, memory_order_relaxed);
 }
 
 static void run_period(struct server *s, int64_t now_ns, int64_t stall_ns, uint64_t valve_limit,
@@ -148,17 +126,16 @@ static void run_period(struct server *s, int64_t now_ns, int64_t stall_ns, uint6
 			in.plant_reset = true;
 	}
 	in.deadline_missed = atomic_load_explicit(&s->deadline_missed, memory_order_relaxed);
-	if (s->rig != NULL)
-		rig_rx(s, now_ns, &in.rig);
+	struct hil_backend *b = &s->core.backend;
+	struct hil_backend_status bst;
+	b->ops->read(b, now_ns, &in.rig, &bst);
+	/* malformed and unexpected frames: the RT thread is this counter's only writer */
+	atomic_store_explicit(&s->rejected[pamhil_REJECT_CAN_FRAME], bst.frames_rejected,
+			      memory_order_relaxed);
 
 	hil_core_period(&s->core, &in, &out);
 
-	if (s->rig != NULL) {
-		const struct pam_inputs *a = hil_core_applied(&s->core);
-		struct pam_rig_command rc = {.valve_mode = a->valve, .valve_u = a->valve_u,
-					     .damper = a->damper_engaged};
-		pam_rig_master_tx(s->rig, &rc, now_ns);
-	}
+	b->ops->write(b, hil_core_applied(&s->core), now_ns);
 
 	struct rt_stats *st = &s->stats;
 	if (in.valve != NULL) {
@@ -209,8 +186,8 @@ static void loop_timed(struct server *s)
 {
 	struct rt_stats *st = &s->stats;
 	const int64_t period = s->period_ns;
-	const uint64_t max_periods = s->cfg.duration_s > 0
-		? (uint64_t)(s->cfg.duration_s * s->cfg.rate_hz + 0.5) : UINT64_MAX;
+	const uint64_t max_periods = rt_plan_periods(s->cfg.duration_s, s->cfg.rate_hz);
+	const bool skip = s->cfg.overrun == OVERRUN_SKIP;
 	uint64_t done = 0;
 	int64_t next = mono_ns() + period;
 
@@ -219,7 +196,7 @@ static void loop_timed(struct server *s)
 		while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, NULL) == EINTR)
 			;
 		int64_t wake = mono_ns();
-		run_period(s, wake, wake - next > period ? wake - next - period : 0, 0, 0);
+		run_period(s, wake, rt_plan_stall_ns(wake, next, period), 0, 0);
 		int64_t end = mono_ns();
 		timing_hist_add(&st->wake, wake - next);
 		timing_hist_add(&st->compute, end - wake);
@@ -227,15 +204,12 @@ static void loop_timed(struct server *s)
 		if (done == s->cfg.warmup_periods)
 			mark_steady(s);
 
-		next += period;
-		if (end > next) { /* the next period should have started already */
-			int64_t missed = (end - next) / period + 1;
+		struct rt_plan_next n = rt_plan_after_period(next, end, period, skip);
+		if (n.overrun)
 			count(&st->overruns, 1);
-			if (s->cfg.overrun == OVERRUN_SKIP) {
-				next += missed * period;
-				count(&st->missed_periods, (uint64_t)missed);
-			}
-		}
+		if (n.missed > 0)
+			count(&st->missed_periods, n.missed);
+		next = n.next_ns;
 		sem_post(&s->out_sem); /* never blocks: wakes the publisher */
 	}
 }
@@ -265,7 +239,6 @@ static void loop_lockstep(struct server *s)
 		if (sem_clockwait(&s->step_sem, CLOCK_MONOTONIC, &t) != 0)
 			continue; /* timeout or EINTR: look at the stop flag */
 		while (spsc_ring_pop(&s->step_ring, &req)) {
-			int64_t t0 = mono_ns();
 			for (uint32_t i = 0; i < req.periods; i++) {
 				int64_t w = mono_ns();
 				run_period(s, w, 0, req.valve_seq, req.operator_seq);
@@ -278,7 +251,6 @@ static void loop_lockstep(struct server *s)
 			msg.u.step.period = s->core.period;
 			msg.u.step.t_s = pam_plant_state(s->core.plant)->t_s;
 			msg.u.step.status = 0;
-			(void)t0;
 			publish_reply(s, &msg);
 		}
 	}
@@ -290,7 +262,7 @@ static void *rt_main(void *arg)
 	atomic_store(&s->stats.rt_tid, (int)syscall(SYS_gettid));
 	pthread_setname_np(pthread_self(), "pamhil-rtwarm");
 	prefault_stack();
-	if (s->cfg.mode == HIL_MODE_LOCKSTEP)
+	if (s->core.backend.ops->steps_on_request)
 		loop_lockstep(s);
 	else
 		loop_timed(s);

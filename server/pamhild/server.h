@@ -71,7 +71,6 @@ struct rt_stats {
 	_Atomic uint64_t events_dropped;
 	_Atomic uint64_t commands_applied;
 	_Atomic uint64_t commands_superseded; /* taken with a newer one in the same period */
-	_Atomic uint64_t commands_blocked;
 	_Atomic uint64_t plant_errors;
 	_Atomic uint64_t safety_trips;
 	_Atomic uint64_t reset_refused;
@@ -126,10 +125,12 @@ struct server {
 
 	pthread_t rt_thread, comms_thread, pub_thread;
 	struct comms *comms;
-	struct pam_rig_master *rig;   /* rig mode: the CANopen master, RT thread only after start */
-	uint64_t rig_samples_seen;    /* RT: TPDO2 samples already used */
 };
 
+/* server.c: the rings and semaphores between the threads; 0 or -1 (out of
+ * memory). */
+int server_rings_init(struct server *s);
+void server_rings_fini(struct server *s);
 /* rt_loop.c */
 /* --require-rt: 0 if a thread of the RT thread's scheduling can be
  * created, else one line naming the refusal and -1 */

@@ -1,0 +1,30 @@
+/* server.c - the channels between pamhild's threads (see server.h). */
+#include "server.h"
+
+int server_rings_init(struct server *s)
+{
+	if (spsc_ring_init(&s->valve_ring, sizeof(struct hil_valve_cmd), 256) ||
+	    spsc_ring_init(&s->op_ring, sizeof(struct hil_operator_cmd), 256) ||
+	    spsc_ring_init(&s->fault_ring, sizeof(struct hil_fault), 64) ||
+	    spsc_ring_init(&s->ctrl_ring, sizeof(int), 64) ||
+	    spsc_ring_init(&s->step_ring, sizeof(struct rt_step_request), 256) ||
+	    spsc_ring_init(&s->out_ring, sizeof(struct rt_msg), 1 << 15) ||
+	    spsc_ring_init(&s->rec_ring, sizeof(struct rec_request), 16))
+		return -1;
+	if (sem_init(&s->step_sem, 0, 0) || sem_init(&s->out_sem, 0, 0))
+		return -1;
+	return 0;
+}
+
+void server_rings_fini(struct server *s)
+{
+	spsc_ring_fini(&s->rec_ring);
+	spsc_ring_fini(&s->out_ring);
+	spsc_ring_fini(&s->step_ring);
+	spsc_ring_fini(&s->ctrl_ring);
+	spsc_ring_fini(&s->fault_ring);
+	spsc_ring_fini(&s->op_ring);
+	spsc_ring_fini(&s->valve_ring);
+	sem_destroy(&s->out_sem);
+	sem_destroy(&s->step_sem);
+}
