@@ -1,16 +1,21 @@
 #!/usr/bin/env python3
-"""check-layers.py - the include graph of pamhil's own sources: no cycle
-between files, no cycle between modules, and every module includes only the
-modules its layer may (docs/architecture.md). Prints the module graph and
-exits 1 on a violation, naming the file and the include.
+"""check-layers.py - the include graph of pamhil's own sources and, given a
+build directory, their link graph: no cycle between files, no cycle between
+modules, and every module includes and links only the modules its layer may
+(docs/architecture.md). Prints the module graph and exits 1 on a violation,
+naming the file and the include or symbol.
 
-    python3 scripts/check-layers.py [--dot FILE]
+    python3 scripts/check-layers.py [--build DIR] [--dot FILE]
 
 A module is a source folder (plant, safety, idl, server/core, ...); the
 generated IDL header (pamhil.h) belongs to idl. System headers are ignored.
+The link graph comes from `nm` on the objects of the build's own libraries
+and programs (not the tests'): object A -> object B when A uses a symbol B
+defines.
 """
 import os
 import re
+import subprocess
 import sys
 
 TOP = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -94,10 +99,56 @@ def cycles(graph):
     return out
 
 
+def object_module(build, obj):
+    """the module of an object: the source it was compiled from, as meson
+    names it (DIR/TARGET.p/SOURCE.c.o, or with ../ for a source elsewhere)"""
+    rel = os.path.relpath(obj, build)
+    d = os.path.dirname(os.path.dirname(rel))  # the folder of the target
+    src = os.path.basename(rel)[:-2]           # x.c from x.c.o
+    if src.startswith("pamhil.c") or "pamhil_idl" in rel:
+        return "idl", "idl/pamhil.c (generated)"
+    return module_of(d), os.path.join(d, src)
+
+
+def link_graph(build):
+    """(object graph, module graph edges with a symbol each) from nm"""
+    objs = []
+    for root, _, names in os.walk(build):
+        if os.sep + "tests" in root[len(build):] or "meson-" in root:
+            continue
+        objs += [os.path.join(root, n) for n in names if n.endswith(".o")]
+    defs, uses = {}, {}
+    for o in objs:
+        out = subprocess.run(["nm", "-g", o], capture_output=True, text=True, check=True).stdout
+        for line in out.splitlines():
+            p = line.split()
+            if len(p) == 2 and p[0] == "U":
+                uses.setdefault(o, set()).add(p[1])
+            elif len(p) == 3 and p[1] in "TDBRVWC" and p[2] != "main":
+                defs.setdefault(p[2], []).append(o)
+    graph, medges = {}, {}
+    for o, syms in uses.items():
+        for sym in sorted(syms):
+            for d in defs.get(sym, []):
+                if d != o:
+                    graph.setdefault(o, set()).add(d)
+                    ma, mb = object_module(build, o)[0], object_module(build, d)[0]
+                    if ma and mb and ma != mb:
+                        medges.setdefault((ma, mb), (o, sym))
+    return graph, medges
+
+
 def main():
-    dot = None
-    if len(sys.argv) == 3 and sys.argv[1] == "--dot":
-        dot = sys.argv[2]
+    dot, build = None, None
+    args = sys.argv[1:]
+    while args:
+        if args[0] == "--dot" and len(args) > 1:
+            dot, args = args[1], args[2:]
+        elif args[0] == "--build" and len(args) > 1:
+            build, args = os.path.abspath(args[1]), args[2:]
+        else:
+            print(__doc__)
+            return 2
     files = sources()
     by_name = {}
     for f in files:
@@ -125,6 +176,20 @@ def main():
         bad.append("include cycle between files: " + " -> ".join(comp))
     for comp in cycles(mgraph):
         bad.append("cycle between modules: " + " -> ".join(comp))
+    if build:
+        ograph, medges = link_graph(build)
+        for comp in cycles(ograph):
+            bad.append("link cycle between objects: " + " -> ".join(
+                object_module(build, o)[1] for o in comp))
+        lgraph = {}
+        for (ma, mb), (o, sym) in sorted(medges.items()):
+            lgraph.setdefault(ma, set()).add(mb)
+            if mb not in ALLOWED[ma]:
+                bad.append("%s uses %s from %s: %s may link only %s" % (
+                    object_module(build, o)[1], sym, mb, ma, ", ".join(sorted(ALLOWED[ma])) or "itself"))
+        for comp in cycles(lgraph):
+            bad.append("link cycle between modules: " + " -> ".join(comp))
+        print("check-layers: link graph of %d objects" % len(set(ograph) | {d for v in ograph.values() for d in v}))
     print("check-layers: %d files in %d modules" % (len(files), len(ALLOWED)))
     for m in ALLOWED:
         print("  %-18s -> %s" % (m, ", ".join(sorted(mgraph[m])) or "-"))

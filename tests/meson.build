@@ -13,3 +13,11 @@ subdir('can')
 subdir('soak')
 subdir('fuzz')
 subdir('bench')
+
+# the layers of docs/architecture.md: no include or link cycle between files
+# or modules, every include and every linked symbol allowed by its layer
+test('layers', find_program('python3'),
+  args : [meson.project_source_root() / 'scripts' / 'check-layers.py',
+          '--build', meson.project_build_root()],
+  depends : [pamhild, pamctl_exe, pamsim_exe, pamrig_emu],
+  suite : ['unit'], timeout : 120)

@@ -141,13 +141,3 @@ const struct hil_backend_ops hil_backend_lockstep = {
 	.command_age_s = command_age_plant_s,
 	.safety_inputs = lockstep_safety_inputs,
 };
-
-const struct hil_backend_ops *hil_backend_for_mode(int mode)
-{
-	switch (mode) {
-	case HIL_MODE_SIM: return &hil_backend_sim;
-	case HIL_MODE_LOCKSTEP: return &hil_backend_lockstep;
-	case HIL_MODE_RIG: return &hil_backend_rig;
-	default: return NULL;
-	}
-}

@@ -2,7 +2,7 @@
 # threads.
 # One backend per mode behind an ops table (hil_backend.h); the rig's drives
 # libpamcan's rig master.
-hil_core_lib = static_library('hil_core', 'hil_core.c', 'backend_model.c', 'backend_rig.c',
+hil_core_lib = static_library('hil_core', 'hil_core.c', 'backend.c', 'backend_model.c', 'backend_rig.c',
   dependencies : [pamplant_dep, pamsafety_dep, pamcan_dep])
 hil_core_dep = declare_dependency(link_with : hil_core_lib,
   include_directories : include_directories('.'),
