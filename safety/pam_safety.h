@@ -72,7 +72,7 @@ struct pam_safety_model {
 	double inertia_factor;    /* mu of the motion equation (1, K or K^2) */
 	double g_m_s2;
 	double x_max_m;           /* contraction limit (upper stop) */
-	double p_supply_Pa;       /* added: p_S absolute, for the "auto" p_max */
+	double p_supply_Pa;       /* p_S absolute, for the "auto" p_max */
 };
 
 struct pam_safety_config {
@@ -105,7 +105,7 @@ struct pam_safety_config {
 	int safe_valve_mode;               /* pam_valve_mode for PAM_ACTION_VALVE_SAFE */
 	double safe_valve_u;
 
-	/* --- added by the safety work (docs/safety.md) --- */
+	/* the force balance's tuning and the pressure reference (docs/safety.md) */
 	double p_atm_Pa;                   /* p_A, converts p_max_MPa_gauge */
 	double separation_baseline_tau_s;  /* time constant of the tracked load baseline */
 	double separation_stop_margin_m;   /* no force balance within this of x = 0 / x_max */
@@ -142,7 +142,7 @@ struct pam_safety_event {
 	double load_estimate_kg;
 	double value; /* the monitored value that crossed its bound */
 	double bound;
-	uint32_t active_causes; /* added: bit (1 << cause) of every cause present */
+	uint32_t active_causes; /* bit (1 << cause) of every cause present */
 };
 
 struct pam_safety_output {
@@ -158,7 +158,6 @@ struct pam_safety_output {
 	bool transition;              /* event is valid: publish a SafetyEvent */
 	struct pam_safety_event event;
 	double load_estimate_kg;
-	/* --- added --- */
 	bool load_estimate_valid;     /* the force balance held this period */
 	double load_baseline_kg;      /* the tracked load the estimate is compared with */
 	uint32_t latched_causes;      /* every cause seen since the trip (bits) */
@@ -175,7 +174,6 @@ struct pam_safety {
 	bool have_prev;
 	bool watchdog_armed;
 	uint64_t trips;
-	/* --- added --- */
 	uint32_t active_causes;       /* of the last step */
 	uint32_t latched_causes;      /* every cause seen since the trip */
 	uint32_t rest_count;          /* periods at rest after a separation */
@@ -200,7 +198,7 @@ int pam_safety_step(struct pam_safety *s, const struct pam_safety_config *cfg,
 int pam_safety_reset(struct pam_safety *s, const struct pam_safety_config *cfg,
 		     const struct pam_safety_inputs *in, struct pam_safety_output *out);
 
-/* ---- added by the safety work ---- */
+/* ---- the text interface of the configuration ---- */
 
 /* Set one value from text, as the server's INI [safety] section gives it:
  * "v_max_m_s" "3.0", "actions.load_separation" "damper,hold",

@@ -1,8 +1,8 @@
 /* scenario.h - the paper's time-domain scenarios as data plus one runner
  * that steps the plant at a fixed rate, feeds the headline figures and
  * optionally writes a CSV trace. A per-period hook lets a caller change the
- * inputs before each step (e.g. a safety layer engaging the damper:
- * `separation-triggered` is meant to be added here with such a hook). */
+ * inputs before each step (e.g. a safety layer engaging the damper;
+ * `separation-triggered` runs the server's own period instead: safety_run.c). */
 #ifndef PAMSIM_SCENARIO_H
 #define PAMSIM_SCENARIO_H
 
