@@ -9,7 +9,7 @@ pamhild_parts_dep = declare_dependency(link_with : pamhild_parts_lib,
   dependencies : [hil_core_dep, pamhil_common_dep, inih_dep, pamcan_dep, thread_dep, m_dep])
 
 pamhild = executable('pamhild',
-  'pamhild.c',
+  'pamhild.c', 'args.c', 'lifecycle.c',
   dependencies : [pamhild_parts_dep],
   export_dynamic : false,
   install : true)
