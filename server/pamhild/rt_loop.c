@@ -97,76 +97,102 @@ static void publish(struct server *s, const struct rt_msg *m, _Atomic uint64_t *
 		count(drops, 1);
 }
 
-static void run_period(struct server *s, int64_t now_ns, int64_t stall_ns, uint64_t valve_limit,
-		       uint64_t op_limit)
+/* The period's inputs from the rings and the backend's hardware. The
+ * commands and faults live in static storage: the RT thread's only. Returns
+ * how many valve commands were taken (all but the newest are superseded). */
+static unsigned take_inputs(struct server *s, int64_t now_ns, int64_t stall_ns,
+			    uint64_t valve_limit, uint64_t op_limit, struct hil_period_in *in)
 {
-	static struct hil_fault faults[HIL_FAULT_QUEUE]; /* RT thread only */
-	static struct rt_msg msg;
-	struct hil_valve_cmd vc;
-	struct hil_operator_cmd oc;
-	struct hil_period_in in;
-	struct hil_period_out out;
+	static struct hil_fault faults[HIL_FAULT_QUEUE];
+	static struct hil_valve_cmd vc;
+	static struct hil_operator_cmd oc;
 	int ctrl;
 
-	memset(&in, 0, sizeof in);
-	in.now_ns = now_ns;
-	in.stall_ns = stall_ns;
+	memset(in, 0, sizeof *in);
+	in->now_ns = now_ns;
+	in->stall_ns = stall_ns;
 	unsigned valves = take_valve(s, valve_limit, &vc);
 	if (valves > 0)
-		in.valve = &vc;
+		in->valve = &vc;
 	if (take_operator(s, op_limit, &oc))
-		in.op = &oc;
-	while (in.n_faults < HIL_FAULT_QUEUE && spsc_ring_pop(&s->fault_ring, &faults[in.n_faults]))
-		in.n_faults++;
-	in.faults = faults;
+		in->op = &oc;
+	while (in->n_faults < HIL_FAULT_QUEUE && spsc_ring_pop(&s->fault_ring, &faults[in->n_faults]))
+		in->n_faults++;
+	in->faults = faults;
 	while (spsc_ring_pop(&s->ctrl_ring, &ctrl)) {
 		if (ctrl == RT_CTRL_SAFETY_RESET)
-			in.safety_reset = true;
+			in->safety_reset = true;
 		else if (ctrl == RT_CTRL_PLANT_RESET)
-			in.plant_reset = true;
+			in->plant_reset = true;
 	}
-	in.deadline_missed = atomic_load_explicit(&s->deadline_missed, memory_order_relaxed);
+	in->deadline_missed = atomic_load_explicit(&s->deadline_missed, memory_order_relaxed);
 	struct hil_backend *b = &s->core.backend;
 	struct hil_backend_status bst;
-	b->ops->read(b, now_ns, &in.rig, &bst);
+	b->ops->read(b, now_ns, &in->rig, &bst);
 	/* malformed and unexpected frames: the RT thread is this counter's only writer */
 	atomic_store_explicit(&s->rejected[pamhil_REJECT_CAN_FRAME], bst.frames_rejected,
 			      memory_order_relaxed);
+	return valves;
+}
 
-	hil_core_period(&s->core, &in, &out);
-
-	b->ops->write(b, hil_core_applied(&s->core), now_ns);
-
+static void count_outcome(struct server *s, const struct hil_period_in *in, unsigned valves,
+			  const struct hil_period_out *out)
+{
 	struct rt_stats *st = &s->stats;
-	if (in.valve != NULL) {
+	if (in->valve != NULL) {
 		if (valves > 1)
 			count(&st->commands_superseded, valves - 1);
-		if (out.command_blocked)
+		if (out->command_blocked)
 			count(&s->rejected[pamhil_REJECT_BLOCKED], 1);
 		else
 			count(&st->commands_applied, 1);
 	}
-	if (out.plant_status != PAM_OK)
+	if (out->plant_status != PAM_OK)
 		count(&st->plant_errors, 1);
-	if (out.reset_refused)
+	if (out->reset_refused)
 		count(&st->reset_refused, 1);
+}
 
+/* the period's safety events and its sample to the publisher, stamped with
+ * the time the period ended */
+static void publish_outcome(struct server *s, const struct hil_period_out *out)
+{
+	static struct rt_msg msg;
+	struct rt_stats *st = &s->stats;
 	int64_t end_ns = mono_ns();
-	for (unsigned i = 0; i < out.n_events; i++) {
+	for (unsigned i = 0; i < out->n_events; i++) {
 		msg.kind = RT_MSG_EVENT;
-		msg.u.event.ev = out.safety_event[i];
-		msg.u.event.faults = out.event_faults;
-		msg.u.event.fault_time_s = out.event_fault_time_s;
+		msg.u.event.ev = out->safety_event[i];
+		msg.u.event.faults = out->event_faults;
+		msg.u.event.fault_time_s = out->event_fault_time_s;
 		msg.u.event.t_mono_ns = end_ns;
-		if (out.safety_event[i].to == PAM_SAFETY_TRIPPED)
+		if (out->safety_event[i].to == PAM_SAFETY_TRIPPED)
 			count(&st->safety_trips, 1);
 		publish(s, &msg, &st->events_dropped);
 	}
 	msg.kind = RT_MSG_SAMPLE;
-	msg.u.sample = out.sample;
+	msg.u.sample = out->sample;
 	msg.u.sample.t_mono_ns = end_ns;
 	publish(s, &msg, &st->states_dropped);
+}
 
+/* One period: the inputs, the core (read, period, write through the
+ * backend), the counters, the outputs. */
+static void run_period(struct server *s, int64_t now_ns, int64_t stall_ns, uint64_t valve_limit,
+		       uint64_t op_limit)
+{
+	struct hil_period_in in;
+	struct hil_period_out out;
+	unsigned valves = take_inputs(s, now_ns, stall_ns, valve_limit, op_limit, &in);
+
+	hil_core_period(&s->core, &in, &out);
+	struct hil_backend *b = &s->core.backend;
+	b->ops->write(b, hil_core_applied(&s->core), now_ns);
+
+	count_outcome(s, &in, valves, &out);
+	publish_outcome(s, &out);
+
+	struct rt_stats *st = &s->stats;
 	atomic_store_explicit(&st->safety_state, out.sample.safety_state, memory_order_relaxed);
 	atomic_store_explicit(&st->safety_cause, out.sample.safety_cause, memory_order_relaxed);
 	atomic_store_explicit(&st->t_sim_ns, (int64_t)(out.sample.t_s * 1e9), memory_order_relaxed);
