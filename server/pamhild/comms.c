@@ -39,20 +39,6 @@ static void count_reject(struct server *s, const struct validate_result *r)
 	c->reject_logged[r->cause] = n;
 }
 
-static bool too_old(struct server *s, int64_t source_time_ns, const char *topic,
-		    struct validate_result *r)
-{
-	if (s->cfg.command_max_age_s <= 0.0)
-		return false;
-	double age = (double)(server_now_ns() - source_time_ns) * 1e-9;
-	if (age <= s->cfg.command_max_age_s)
-		return false;
-	r->cause = pamhil_REJECT_STALE;
-	snprintf(r->msg, sizeof r->msg, "%s.source_time_ns is %.3f s old: must be <= %.3f s", topic,
-		 age, s->cfg.command_max_age_s);
-	return true;
-}
-
 static bool push_or_count(struct server *s, struct spsc_ring *ring, const void *elem, const char *what)
 {
 	if (!spsc_ring_push(ring, elem)) {
@@ -74,75 +60,51 @@ static void refuse_command(struct server *s, struct comms_seqs *q, uint64_t seq,
 	q->refused_cause = r->cause;
 }
 
-/* Per writer, seq and the seq tracker's verdict; a gap in a writer's seqs is
- * commands superseded before this thread saw them (see server.h). */
-static bool accept_seq(struct server *s, struct seq_tracker *t, const char *topic, uint64_t writer,
-		       uint64_t seq, bool count_gaps, struct validate_result *r)
-{
-	uint64_t last;
-	bool known = seq_tracker_last(t, writer, &last);
-	if (!seq_tracker_accept(t, writer, seq)) {
-		r->cause = pamhil_REJECT_OUT_OF_ORDER;
-		snprintf(r->msg, sizeof r->msg, "%s.seq = %llu: not newer than this writer's last (%llu)", topic,
-			 (unsigned long long)seq, (unsigned long long)last);
-		return false;
-	}
-	if (count_gaps && known && seq > last + 1)
-		atomic_fetch_add(&s->commands_unseen, seq - last - 1);
-	return true;
-}
-
 static void on_valve(struct server *s, const pamhil_ValveCommand *v, const dds_sample_info_t *info)
 {
 	struct comms *c = s->comms;
 	struct validate_result r;
-	if (!validate_valve_command(v, &c->limits, &r) || too_old(s, v->source_time_ns, "ValveCommand", &r) ||
-	    !accept_seq(s, &c->valve_seqs, "ValveCommand", info->publication_handle, v->seq, true, &r)) {
-		refuse_command(s, &c->valve, v->seq, &r);
+	if (!validate_valve_sample(v, info->publication_handle, server_now_ns(), &c->limits, &c->valve_seqs,
+				   &r)) {
+		refuse_command(s, &c->gate.valve, v->seq, &r);
 		return;
 	}
+	/* gaps in a writer's seqs: commands superseded before this thread saw them (see server.h) */
+	if (r.gap > 0)
+		atomic_fetch_add(&s->commands_unseen, r.gap);
 	struct hil_valve_cmd cmd = {.seq = v->seq, .source_time_ns = v->source_time_ns,
 				    .mode = v->mode, .u = v->u};
 	atomic_store(&s->deadline_missed, false);
 	if (!push_or_count(s, &s->valve_ring, &cmd, "ValveCommand")) {
-		c->valve.refused = v->seq;
-		c->valve.refused_cause = pamhil_REJECT_MAILBOX_FULL;
+		c->gate.valve.refused = v->seq;
+		c->gate.valve.refused_cause = pamhil_REJECT_MAILBOX_FULL;
 		return;
 	}
-	c->valve.pushed = v->seq;
+	c->gate.valve.pushed = v->seq;
 }
 
 static void on_operator(struct server *s, const pamhil_OperatorInput *o, const dds_sample_info_t *info)
 {
 	struct comms *c = s->comms;
 	struct validate_result r;
-	if (!validate_operator_input(o, &c->limits, &r) || too_old(s, o->source_time_ns, "OperatorInput", &r) ||
-	    !accept_seq(s, &c->operator_seqs, "OperatorInput", info->publication_handle, o->seq, false, &r)) {
-		refuse_command(s, &c->op, o->seq, &r);
+	if (!validate_operator_sample(o, info->publication_handle, server_now_ns(), &c->limits,
+				      &c->operator_seqs, &r)) {
+		refuse_command(s, &c->gate.op, o->seq, &r);
 		return;
 	}
 	struct hil_operator_cmd cmd = {.seq = o->seq, .force_N = o->force_N};
 	if (!push_or_count(s, &s->op_ring, &cmd, "OperatorInput")) {
-		c->op.refused = o->seq;
-		c->op.refused_cause = pamhil_REJECT_MAILBOX_FULL;
+		c->gate.op.refused = o->seq;
+		c->gate.op.refused_cause = pamhil_REJECT_MAILBOX_FULL;
 		return;
 	}
-	c->op.pushed = o->seq;
+	c->gate.op.pushed = o->seq;
 }
 
 static void on_disturbance(struct server *s, const pamhil_Disturbance *d)
 {
 	struct validate_result r;
 	if (!validate_disturbance(d, &s->comms->limits, &r)) {
-		count_reject(s, &r);
-		return;
-	}
-	if (s->cfg.mode == HIL_MODE_RIG && d->kind != pamhil_FAULT_CLEAR &&
-	    d->kind != pamhil_FAULT_SENSOR_BIAS && d->kind != pamhil_FAULT_SENSOR_STUCK) {
-		/* a real rig's load cannot be changed by a sample; the twin's could */
-		r.cause = pamhil_REJECT_FAULT_RANGE;
-		snprintf(r.msg, sizeof r.msg, "Disturbance.kind = %d: not possible in rig mode (only sensor faults)",
-			 (int)d->kind);
 		count_reject(s, &r);
 		return;
 	}
@@ -169,12 +131,6 @@ static void on_server_command(struct server *s, const pamhil_ServerCommand *cmd)
 		server_log(1, "safety reset requested");
 		break;
 	case pamhil_SERVER_PLANT_RESET:
-		if (s->cfg.mode == HIL_MODE_RIG) {
-			r.cause = pamhil_REJECT_MODE_RANGE;
-			snprintf(r.msg, sizeof r.msg, "ServerCommand PLANT_RESET: a real rig cannot be reset");
-			count_reject(s, &r);
-			return;
-		}
 		ctrl = RT_CTRL_PLANT_RESET;
 		push_or_count(s, &s->ctrl_ring, &ctrl, "ServerCommand");
 		break;
@@ -211,16 +167,30 @@ static void refuse_step(struct server *s, const pamhil_StepRequest *q, int reply
 	reply_refused(s, q, reply_cause);
 }
 
-/* Why a pending step cannot go, or -1 while it may still: a command it
- * names was refused, or has not come within COMMS_STEP_WAIT_NS. */
-static int step_blocker(struct server *s, const struct comms_pending_step *p, int64_t now,
-			struct validate_result *r)
+bool step_gate_hold(struct step_gate *g, const pamhil_StepRequest *q, int64_t now_ns,
+		    struct validate_result *r)
 {
-	struct comms *c = s->comms;
+	if (g->n_pending >= COMMS_PENDING_STEPS) {
+		r->cause = pamhil_REJECT_MAILBOX_FULL;
+		snprintf(r->msg, sizeof r->msg, "StepRequest %llu: %d requests already wait for their commands",
+			 (unsigned long long)q->seq, COMMS_PENDING_STEPS);
+		return false;
+	}
+	g->pending[g->n_pending].req = *q;
+	g->pending[g->n_pending].since_ns = now_ns;
+	g->n_pending++;
+	return true;
+}
+
+enum step_verdict step_gate_verdict(const struct step_gate *g, const struct comms_pending_step *p,
+				    int64_t now_ns, int *reply_cause, struct validate_result *r)
+{
 	const pamhil_StepRequest *q = &p->req;
+	if (q->valve_seq <= g->valve.pushed && q->operator_seq <= g->op.pushed)
+		return STEP_GO;
 	static const char *const names[2] = {"ValveCommand", "OperatorInput"};
 	const uint64_t want[2] = {q->valve_seq, q->operator_seq};
-	const struct comms_seqs *have[2] = {&c->valve, &c->op};
+	const struct comms_seqs *have[2] = {&g->valve, &g->op};
 	for (int i = 0; i < 2; i++) {
 		if (want[i] <= have[i]->pushed || want[i] != have[i]->refused)
 			continue;
@@ -228,45 +198,50 @@ static int step_blocker(struct server *s, const struct comms_pending_step *p, in
 		snprintf(r->msg, sizeof r->msg, "StepRequest %llu: its %s seq %llu was refused (%s): not stepped",
 			 (unsigned long long)q->seq, names[i], (unsigned long long)want[i],
 			 pamhil_reject_name(have[i]->refused_cause));
-		return have[i]->refused_cause;
+		*reply_cause = have[i]->refused_cause;
+		return STEP_REFUSED;
 	}
-	if (now - p->since_ns <= COMMS_STEP_WAIT_NS)
-		return -1;
+	if (now_ns - p->since_ns <= COMMS_STEP_WAIT_NS)
+		return STEP_WAIT;
 	r->cause = pamhil_REJECT_LOCKSTEP;
 	snprintf(r->msg, sizeof r->msg,
 		 "StepRequest %llu: ValveCommand seq %llu / OperatorInput seq %llu not here after %.0f s: not stepped",
 		 (unsigned long long)q->seq, (unsigned long long)q->valve_seq,
 		 (unsigned long long)q->operator_seq, COMMS_STEP_WAIT_NS * 1e-9);
-	return pamhil_REJECT_LOCKSTEP;
+	*reply_cause = pamhil_REJECT_LOCKSTEP;
+	return STEP_REFUSED;
 }
 
 /* Lockstep: a step goes once the commands it names are here; it is refused
  * (answered, not stepped) if one of them was refused or never comes. */
 static void release_steps(struct server *s)
 {
-	struct comms *c = s->comms;
+	struct step_gate *g = &s->comms->gate;
 	unsigned kept = 0;
 	int64_t now = server_now_ns();
-	for (unsigned i = 0; i < c->n_pending; i++) {
-		const pamhil_StepRequest *q = &c->pending[i].req;
+	for (unsigned i = 0; i < g->n_pending; i++) {
+		const pamhil_StepRequest *q = &g->pending[i].req;
 		struct validate_result r;
-		bool ready = q->valve_seq <= c->valve.pushed && q->operator_seq <= c->op.pushed;
-		if (ready) {
+		int cause;
+		switch (step_gate_verdict(g, &g->pending[i], now, &cause, &r)) {
+		case STEP_GO: {
 			struct rt_step_request rq = {.seq = q->seq, .periods = q->periods,
 						     .valve_seq = q->valve_seq, .operator_seq = q->operator_seq};
 			if (push_or_count(s, &s->step_ring, &rq, "StepRequest"))
 				sem_post(&s->step_sem);
 			else
 				reply_refused(s, q, pamhil_REJECT_MAILBOX_FULL);
-			continue;
+			break;
 		}
-		int cause = step_blocker(s, &c->pending[i], now, &r);
-		if (cause >= 0)
+		case STEP_REFUSED:
 			refuse_step(s, q, cause, &r);
-		else
-			c->pending[kept++] = c->pending[i];
+			break;
+		case STEP_WAIT:
+			g->pending[kept++] = g->pending[i];
+			break;
+		}
 	}
-	c->n_pending = kept;
+	g->n_pending = kept;
 }
 
 static void on_step(struct server *s, const pamhil_StepRequest *q)
@@ -282,16 +257,8 @@ static void on_step(struct server *s, const pamhil_StepRequest *q)
 			refuse_step(s, q, r.cause, &r);
 		return;
 	}
-	if (c->n_pending >= COMMS_PENDING_STEPS) {
-		r.cause = pamhil_REJECT_MAILBOX_FULL;
-		snprintf(r.msg, sizeof r.msg, "StepRequest %llu: %d requests already wait for their commands",
-			 (unsigned long long)q->seq, COMMS_PENDING_STEPS);
+	if (!step_gate_hold(&c->gate, q, server_now_ns(), &r))
 		refuse_step(s, q, r.cause, &r);
-		return;
-	}
-	c->pending[c->n_pending].req = *q;
-	c->pending[c->n_pending].since_ns = server_now_ns();
-	c->n_pending++;
 }
 
 typedef void (*sample_fn)(struct server *s, const void *sample, const dds_sample_info_t *info);
@@ -373,7 +340,7 @@ static void *comms_main(void *arg)
 		drain(s, c->rd_disturbance, fn_disturbance);
 		drain(s, c->rd_server_cmd, fn_server_cmd);
 		drain(s, c->rd_step, fn_step);
-		if (c->n_pending > 0)
+		if (c->gate.n_pending > 0)
 			release_steps(s);
 	}
 	return NULL;
@@ -514,7 +481,9 @@ int comms_start(struct server *s)
 	validate_limits_default(&c->limits);
 	c->limits.rig_id = s->cfg.rig_id;
 	c->limits.operator_force_max_N = s->cfg.operator_force_max_N;
+	c->limits.command_max_age_s = s->cfg.command_max_age_s;
 	c->limits.lockstep = s->cfg.mode == HIL_MODE_LOCKSTEP;
+	c->limits.rig = s->cfg.mode == HIL_MODE_RIG;
 	seq_tracker_init(&c->valve_seqs);
 	seq_tracker_init(&c->operator_seqs);
 

@@ -33,6 +33,32 @@ struct comms_pending_step {
 	int64_t since_ns;
 };
 
+/* Lockstep: the StepRequests that wait for the commands they name, and
+ * what has become of those commands. Plain data of the comms thread; the
+ * functions below are pure, so that the unit tests drive them with a fake
+ * clock. */
+struct step_gate {
+	struct comms_seqs valve, op;
+	struct comms_pending_step pending[COMMS_PENDING_STEPS];
+	unsigned n_pending;
+};
+
+/* Holds a validated request from now_ns on; false (r: MAILBOX_FULL) if
+ * COMMS_PENDING_STEPS already wait. */
+bool step_gate_hold(struct step_gate *g, const pamhil_StepRequest *q, int64_t now_ns,
+		    struct validate_result *r);
+
+enum step_verdict {
+	STEP_WAIT,    /* a command it names may still come */
+	STEP_GO,      /* every command it names is in its ring: release it */
+	STEP_REFUSED, /* answer it, do not step: a command it names was refused, or not
+		       * here within COMMS_STEP_WAIT_NS */
+};
+/* STEP_REFUSED: *reply_cause is the cause its StepReply carries (the
+ * refused command's, or REJECT_LOCKSTEP), r the REJECT_LOCKSTEP line. */
+enum step_verdict step_gate_verdict(const struct step_gate *g, const struct comms_pending_step *p,
+				    int64_t now_ns, int *reply_cause, struct validate_result *r);
+
 struct comms {
 	dds_entity_t participant;
 	struct pamhil_topics topics;
@@ -42,9 +68,7 @@ struct comms {
 	struct comms_rig_filter filters[COMMS_INPUT_TOPICS]; /* topic filters' args */
 	struct validate_limits limits;
 	struct seq_tracker valve_seqs, operator_seqs;
-	struct comms_seqs valve, op;
-	struct comms_pending_step pending[COMMS_PENDING_STEPS];
-	unsigned n_pending;
+	struct step_gate gate;
 	uint32_t deadline_missed_total;
 	uint64_t reject_logged[16];
 	uint64_t status_seq, event_seq;

@@ -20,7 +20,9 @@ void validate_limits_default(struct validate_limits *l)
 	l->leak_area_max_m2 = PAMHIL_LEAK_AREA_MAX_M2;
 	l->fault_time_max_s = PAMHIL_FAULT_TIME_MAX_S;
 	l->step_periods_max = PAMHIL_STEP_PERIODS_MAX;
+	l->command_max_age_s = 0.0;
 	l->lockstep = false;
+	l->rig = false;
 }
 
 static bool reject(struct validate_result *r, int cause, const char *fmt, ...)
@@ -39,6 +41,7 @@ static bool reject(struct validate_result *r, int cause, const char *fmt, ...)
 static bool accept(struct validate_result *r)
 {
 	r->cause = -1;
+	r->gap = 0;
 	r->msg[0] = '\0';
 	return true;
 }
@@ -127,6 +130,12 @@ bool validate_disturbance(const pamhil_Disturbance *s, const struct validate_lim
 		return reject(r, pamhil_REJECT_FAULT_RANGE, "Disturbance.kind = %d: must be 0..%d",
 			      (int)s->kind, pamhil_FAULT_KIND_COUNT - 1);
 	}
+	/* a real rig's load cannot be changed by a sample; the twin's could */
+	if (l->rig && s->kind != pamhil_FAULT_CLEAR && s->kind != pamhil_FAULT_SENSOR_BIAS &&
+	    s->kind != pamhil_FAULT_SENSOR_STUCK)
+		return reject(r, pamhil_REJECT_FAULT_RANGE,
+			      "Disturbance.kind = %d: not possible in rig mode (only sensor faults)",
+			      (int)s->kind);
 	return accept(r);
 }
 
@@ -151,7 +160,11 @@ bool validate_server_command(const pamhil_ServerCommand *s, const struct validat
 	switch (s->kind) {
 	case pamhil_SERVER_SAFETY_RESET:
 	case pamhil_SERVER_RECORD_STOP:
+		break;
 	case pamhil_SERVER_PLANT_RESET:
+		if (l->rig)
+			return reject(r, pamhil_REJECT_MODE_RANGE,
+				      "ServerCommand PLANT_RESET: a real rig cannot be reset");
 		break;
 	case pamhil_SERVER_RECORD_START:
 		if (s->arg[0] == '\0')
@@ -161,6 +174,54 @@ bool validate_server_command(const pamhil_ServerCommand *s, const struct validat
 		return reject(r, pamhil_REJECT_MODE_RANGE, "ServerCommand.kind = %d: must be 0..3", (int)s->kind);
 	}
 	return accept(r);
+}
+
+/* now - source_time_ns with the wrap of two's complement: a source time
+ * from the far past or future gives a wrong age, never undefined behaviour */
+static bool check_age(int64_t source_time_ns, int64_t now_ns, const char *topic,
+		      const struct validate_limits *l, struct validate_result *r)
+{
+	if (l->command_max_age_s <= 0.0)
+		return true;
+	double age = (double)(int64_t)((uint64_t)now_ns - (uint64_t)source_time_ns) * 1e-9;
+	if (age <= l->command_max_age_s)
+		return true;
+	return reject(r, pamhil_REJECT_STALE, "%s.source_time_ns is %.3f s old: must be <= %.3f s", topic,
+		      age, l->command_max_age_s);
+}
+
+/* the last check of a command: it changes the tracker, so nothing may
+ * refuse the command after it */
+static bool check_seq(uint64_t seq, uint64_t writer, const char *topic, struct seq_tracker *t,
+		      struct validate_result *r)
+{
+	uint64_t last;
+	bool known = seq_tracker_last(t, writer, &last);
+	if (!seq_tracker_accept(t, writer, seq))
+		return reject(r, pamhil_REJECT_OUT_OF_ORDER,
+			      "%s.seq = %llu: not newer than this writer's last (%llu)", topic,
+			      (unsigned long long)seq, (unsigned long long)last);
+	accept(r);
+	r->gap = known && seq > last + 1 ? seq - last - 1 : 0;
+	return true;
+}
+
+bool validate_valve_sample(const pamhil_ValveCommand *s, uint64_t writer, int64_t now_ns,
+			   const struct validate_limits *l, struct seq_tracker *seqs,
+			   struct validate_result *r)
+{
+	return validate_valve_command(s, l, r) &&
+	       check_age(s->source_time_ns, now_ns, "ValveCommand", l, r) &&
+	       check_seq(s->seq, writer, "ValveCommand", seqs, r);
+}
+
+bool validate_operator_sample(const pamhil_OperatorInput *s, uint64_t writer, int64_t now_ns,
+			      const struct validate_limits *l, struct seq_tracker *seqs,
+			      struct validate_result *r)
+{
+	return validate_operator_input(s, l, r) &&
+	       check_age(s->source_time_ns, now_ns, "OperatorInput", l, r) &&
+	       check_seq(s->seq, writer, "OperatorInput", seqs, r);
 }
 
 void seq_tracker_init(struct seq_tracker *t)

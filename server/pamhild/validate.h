@@ -1,14 +1,22 @@
 /* validate.h - validation of every sample that reaches pamhild over DDS.
- * Pure functions of (sample, limits): the comms thread calls them before a
- * sample may go near the plant, and the fuzz target calls them with random
- * bytes. A rejection names the field and its bound and maps to a REJECT_*
- * cause of idl/pamhil.idl (counted in ServerStatus.rejected[]).
+ * Pure functions of (sample, writer, now, limits, per-writer seqs): the comms
+ * thread calls one per topic before a sample may go near the plant, the
+ * unit tests call them without DDS, and the fuzz target with random bytes.
+ * A rejection names the field and its bound and maps to a REJECT_* cause of
+ * idl/pamhil.idl (counted in ServerStatus.rejected[]).
+ *
+ * The step of each topic, in the order its checks run:
+ *   ValveCommand   validate_valve_sample: fields, age, the writer's seq
+ *   OperatorInput  validate_operator_sample: fields, age, the writer's seq
+ *   Disturbance    validate_disturbance: fields, what a real rig allows
+ *   StepRequest    validate_step_request: fields, lockstep only
+ *   ServerCommand  validate_server_command: fields, what a real rig allows
+ * validate_valve_command and validate_operator_input are the fields alone.
  */
 #ifndef VALIDATE_H
 #define VALIDATE_H
 
 #include <stdbool.h>
-#include <stddef.h>
 #include <stdint.h>
 
 #include "pamhil.h"
@@ -22,12 +30,17 @@ struct validate_limits {
 	double leak_area_max_m2;
 	double fault_time_max_s;       /* at_time_s bound */
 	uint32_t step_periods_max;
+	double command_max_age_s;      /* now - source_time_ns bound of commands, <= 0: none */
 	bool lockstep;                 /* StepRequest accepted only in lockstep */
+	bool rig;                      /* a real rig: sensor faults only, no plant reset */
 };
 
 /* Result: 0 accepted, else a REJECT_* cause + 1 ... kept simple: */
 struct validate_result {
 	int cause;          /* -1 accepted, else pamhil_REJECT_* */
+	/* accepted command: seqs of its writer skipped since the last accepted
+	 * one (superseded on the way); 0 for a writer's first */
+	uint64_t gap;
 	char msg[160];      /* "ValveCommand.u = 1.5: must be in [-1, 1]" */
 };
 
@@ -46,7 +59,9 @@ bool validate_server_command(const pamhil_ServerCommand *s, const struct validat
 
 /* Per-writer sequence check: a command is applied only if its seq is newer
  * than the last accepted one of the same writer; a writer seen for the first
- * time (or again after it went away) starts a new baseline. */
+ * time (or again after it went away) starts a new baseline. Tracks up to
+ * SEQ_TRACK_WRITERS writers at once; one more takes the slot assigned
+ * longest ago. */
 #define SEQ_TRACK_WRITERS 16
 struct seq_tracker {
 	uint64_t writer[SEQ_TRACK_WRITERS]; /* dds_instance_handle_t of the writer, 0 = free */
@@ -59,5 +74,15 @@ bool seq_tracker_accept(struct seq_tracker *t, uint64_t writer, uint64_t seq);
 void seq_tracker_forget(struct seq_tracker *t, uint64_t writer);
 /* true (and the writer's last accepted seq) if the writer is known */
 bool seq_tracker_last(const struct seq_tracker *t, uint64_t writer, uint64_t *last);
+
+/* A command's whole step. writer: the publication handle of its writer
+ * (never 0); now_ns: CLOCK_MONOTONIC, the clock of source_time_ns; seqs:
+ * the topic's tracker, which takes the seq only if every check passes. */
+bool validate_valve_sample(const pamhil_ValveCommand *s, uint64_t writer, int64_t now_ns,
+			   const struct validate_limits *l, struct seq_tracker *seqs,
+			   struct validate_result *r);
+bool validate_operator_sample(const pamhil_OperatorInput *s, uint64_t writer, int64_t now_ns,
+			      const struct validate_limits *l, struct seq_tracker *seqs,
+			      struct validate_result *r);
 
 #endif /* VALIDATE_H */

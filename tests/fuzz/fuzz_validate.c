@@ -4,7 +4,8 @@
  *
  * Input: 4 header bytes (the limits, within their config bounds: rig_id u16,
  * operator_force_max_N = f * 10000 / 255 N (f = 1: the default 200 N),
- * flags: bit 0 lockstep), then records until
+ * flags: bit 0 lockstep, bit 1 a command age bound of FUZZ_MAX_AGE_S at a
+ * clock of FUZZ_NOW_NS), then records until
  * the bytes run out, each a tag byte and its payload (fuzz_bytes.h readers):
  *   tag & 7 = 0..4  a sample built field by field (ValveCommand,
  *                   OperatorInput, Disturbance, StepRequest, ServerCommand);
@@ -20,16 +21,19 @@
  *   tag & 7 = 7     topic byte + a sample as for 0..4, serialized by Cyclone
  *                   and read back: the wire path must give the same sample
  *                   and the same verdict
- * ValveCommand and OperatorInput that pass validation go through their
- * seq tracker with writer handle 0x1000 + (tag >> 3) (handles are never 0).
+ * ValveCommand and OperatorInput go through their whole step
+ * (validate_valve_sample, validate_operator_sample: fields, age, seq) with
+ * writer handle 0x1000 + (tag >> 3) (handles are never 0).
  *
  * Checked: an accepted sample is within every documented bound (rig, mode,
  * finite, |u| <= 1, |Q| <= bound, fault kind/channel/value, step periods,
  * command kind, RECORD_START path); a rejection has a REJECT_* cause with a
  * name and one NUL-terminated line naming the topic's field; strings out of
- * the deserializer are terminated within their bound; the seq tracker accepts
- * every newer seq, refuses a repeat at once, and while at most
- * SEQ_TRACK_WRITERS writers are live refuses every seq that is not newer.
+ * the deserializer are terminated within their bound; a command's step
+ * gives its fields' verdict, refuses one older than the age bound as STALE
+ * and leaves the tracker then; it accepts every newer seq, refuses a repeat
+ * at once (OUT_OF_ORDER), and while at most SEQ_TRACK_WRITERS writers are
+ * live refuses every seq that is not newer.
  */
 #include <math.h>
 #include <stdbool.h>
@@ -102,10 +106,14 @@ static uint64_t writer_handle(unsigned w)
 	return 0x1000u + w;
 }
 
-static void model_accept(struct seq_model *m, unsigned w, uint64_t seq)
+/* got: the step's verdict on a sample whose fields and age passed; again:
+ * the same step once more, for the repeat */
+typedef bool (*step_fn)(const union sample *s, unsigned w, struct seq_tracker *t,
+			struct validate_result *r);
+
+static void model_accept(struct seq_model *m, unsigned w, uint64_t seq, bool got,
+			 const union sample *s, step_fn again)
 {
-	uint64_t h = writer_handle(w);
-	bool got = seq_tracker_accept(&m->t, h, seq);
 	if (trace)
 		fprintf(stderr, "fuzz_validate:   seq %llu of writer %u: %s\n", (unsigned long long)seq, w,
 			got ? "applied" : "out of order");
@@ -127,9 +135,10 @@ static void model_accept(struct seq_model *m, unsigned w, uint64_t seq)
 	if (got) {
 		m->known[w] = true;
 		m->last[w] = seq;
-		/* the same seq again at once: always a repeat */
-		FUZZ_CHECK(!seq_tracker_accept(&m->t, h, seq), "writer %u: seq %llu taken twice", w,
-			   (unsigned long long)seq);
+		/* the same sample again at once: always a repeat */
+		struct validate_result r;
+		FUZZ_CHECK(!again(s, w, &m->t, &r) && r.cause == pamhil_REJECT_OUT_OF_ORDER,
+			   "writer %u: seq %llu taken twice", w, (unsigned long long)seq);
 	}
 }
 
@@ -397,7 +406,60 @@ static bool same_sample(enum topic t, const union sample *a, const union sample 
 	return false;
 }
 
-/* comms.c: validate, then (commands) the writer's seq. */
+/* ---- a command's whole step, as comms.c runs it ---- */
+
+#define FUZZ_NOW_NS (INT64_C(1) << 40)
+#define FUZZ_MAX_AGE_S 0.5
+
+static struct validate_limits step_limits; /* the run's limits, for the step_fn */
+
+static bool valve_step(const union sample *s, unsigned w, struct seq_tracker *t,
+		       struct validate_result *r)
+{
+	return validate_valve_sample(&s->valve, writer_handle(w), FUZZ_NOW_NS, &step_limits, t, r);
+}
+
+static bool operator_step(const union sample *s, unsigned w, struct seq_tracker *t,
+			  struct validate_result *r)
+{
+	return validate_operator_sample(&s->op, writer_handle(w), FUZZ_NOW_NS, &step_limits, t, r);
+}
+
+/* The step's verdict against the fields' verdict and the model: a sample
+ * whose fields fail is refused for the same cause and leaves the tracker;
+ * a stale one is STALE and leaves it; the others are the seq's. */
+static void take_command(enum topic t, const union sample *s, bool fields_ok,
+			 const struct validate_result *fields, struct seq_model *m, unsigned w)
+{
+	step_fn step = t == T_VALVE ? valve_step : operator_step;
+	int64_t src = t == T_VALVE ? s->valve.source_time_ns : s->op.source_time_ns;
+	uint64_t seq = t == T_VALVE ? s->valve.seq : s->op.seq;
+	struct seq_tracker before = m->t;
+	struct validate_result r;
+	bool ok = step(s, w, &m->t, &r);
+	if (!fields_ok) {
+		FUZZ_CHECK(!ok && r.cause == fields->cause && !strcmp(r.msg, fields->msg),
+			   "%s: the step's verdict '%s' is not the fields' '%s'", topic_names[t], r.msg,
+			   fields->msg);
+		FUZZ_CHECK(!memcmp(&before, &m->t, sizeof before),
+			   "%s refused by its fields moved the tracker", topic_names[t]);
+		return;
+	}
+	if (!ok)
+		check_rejection(t, &r);
+	double age = (double)(int64_t)((uint64_t)FUZZ_NOW_NS - (uint64_t)src) * 1e-9;
+	if (step_limits.command_max_age_s > 0.0 && age > step_limits.command_max_age_s) {
+		FUZZ_CHECK(!ok && r.cause == pamhil_REJECT_STALE, "%s %.3f s old: not refused as stale",
+			   topic_names[t], age);
+		FUZZ_CHECK(!memcmp(&before, &m->t, sizeof before), "a stale %s moved the tracker",
+			   topic_names[t]);
+		return;
+	}
+	FUZZ_CHECK(ok || r.cause == pamhil_REJECT_OUT_OF_ORDER, "%s: refused by the step as %s",
+		   topic_names[t], pamhil_reject_name(r.cause));
+	model_accept(m, w, seq, ok, s, step);
+}
+
 static void take(enum topic t, const union sample *s, const struct validate_limits *l,
 		 struct seq_model *valve, struct seq_model *op, unsigned w)
 {
@@ -406,12 +468,10 @@ static void take(enum topic t, const union sample *s, const struct validate_limi
 	if (trace)
 		fprintf(stderr, "fuzz_validate: %s writer %u: %s\n", topic_names[t], w,
 			ok ? "accepted" : r.msg);
-	if (!ok)
-		return;
 	if (t == T_VALVE)
-		model_accept(valve, w, s->valve.seq);
+		take_command(t, s, ok, &r, valve, w);
 	else if (t == T_OPERATOR)
-		model_accept(op, w, s->op.seq);
+		take_command(t, s, ok, &r, op, w);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -423,7 +483,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	l.rig_id = fb_u16(&in);
 	uint8_t f = fb_u8(&in);
 	l.operator_force_max_N = f == 1 ? 200.0 : f * 10000.0 / 255.0; /* 1: the default */
-	l.lockstep = fb_u8(&in) & 1;
+	uint8_t flags = fb_u8(&in);
+	l.lockstep = flags & 1;
+	l.command_max_age_s = flags & 2 ? FUZZ_MAX_AGE_S : 0.0;
+	step_limits = l;
 
 	static struct seq_model valve, op;
 	model_init(&valve);
