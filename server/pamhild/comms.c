@@ -25,18 +25,24 @@ _Static_assert(HIL_FAULT_LOAD_SEPARATION == pamhil_FAULT_LOAD_SEPARATION &&
 _Static_assert((int)PAM_VALVE_PROPORTIONAL == pamhil_VALVE_PROPORTIONAL &&
 	       (int)PAM_VALVE_HOLD == pamhil_VALVE_HOLD, "valve modes: plant and IDL alike");
 _Static_assert((int)PAM_CAUSE_COUNT == pamhil_CAUSE_COUNT, "trip causes: safety and IDL alike");
+_Static_assert(sizeof(((pamhil_ServerStatus *)0)->rejected) / sizeof(((pamhil_ServerStatus *)0)->rejected[0]) ==
+		       sizeof(((struct server *)0)->rejected) / sizeof(((struct server *)0)->rejected[0]),
+	       "one counter per REJECT_* cause, as ServerStatus.rejected[] carries them");
+
+/* the first few of each cause, then every 1000th: a flood must not drown the log */
+static bool log_reject(uint64_t n)
+{
+	return n <= 10 || n % 1000 == 0;
+}
 
 static void count_reject(struct server *s, const struct validate_result *r)
 {
-	struct comms *c = s->comms;
 	if (r->cause < 0 || r->cause >= pamhil_REJECT_COUNT)
 		return;
 	uint64_t n = atomic_fetch_add(&s->rejected[r->cause], 1) + 1;
-	/* the first few of each cause, then every 1000th: a flood must not drown the log */
-	if (n <= 10 || n % 1000 == 0)
+	if (log_reject(n))
 		server_log(1, "rejected (%s, %llu so far): %s", pamhil_reject_name(r->cause),
 			   (unsigned long long)n, r->msg);
-	c->reject_logged[r->cause] = n;
 }
 
 static bool push_or_count(struct server *s, struct spsc_ring *ring, const void *elem, const char *what)
@@ -48,7 +54,6 @@ static bool push_or_count(struct server *s, struct spsc_ring *ring, const void *
 		count_reject(s, &r);
 		return false;
 	}
-	atomic_fetch_add(&s->accepted, 1);
 	return true;
 }
 
@@ -295,10 +300,8 @@ static void check_valve_status(struct server *s)
 		return;
 	if (st & DDS_REQUESTED_DEADLINE_MISSED_STATUS) {
 		dds_requested_deadline_missed_status_t d;
-		if (dds_get_requested_deadline_missed_status(c->rd_valve, &d) == 0 && d.total_count_change > 0) {
+		if (dds_get_requested_deadline_missed_status(c->rd_valve, &d) == 0 && d.total_count_change > 0)
 			atomic_store(&s->deadline_missed, true);
-			c->deadline_missed_total = d.total_count;
-		}
 	}
 	if (st & DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS) {
 		dds_requested_incompatible_qos_status_t q;
@@ -400,7 +403,7 @@ static bool rig_filter(const void *sample, void *arg)
 	if (rig == s->cfg.rig_id)
 		return true;
 	uint64_t n = atomic_fetch_add(&s->rejected[pamhil_REJECT_UNKNOWN_RIG], 1) + 1;
-	if (n <= 10 || n % 1000 == 0)
+	if (log_reject(n))
 		server_log(1, "rejected (unknown_rig, %llu so far): %s.rig_id = %u: this server is rig %u",
 			   (unsigned long long)n, f->topic, rig, s->cfg.rig_id);
 	return false;
@@ -508,7 +511,6 @@ int comms_start(struct server *s)
 		return -1;
 	}
 	server_thread_priority(s->comms_thread, s->cfg.comms_priority, "comms");
-	atomic_store(&s->comms_ready, true);
 	return 0;
 }
 

@@ -69,8 +69,6 @@ struct comms {
 	struct validate_limits limits;
 	struct seq_tracker valve_seqs, operator_seqs;
 	struct step_gate gate;
-	uint32_t deadline_missed_total;
-	uint64_t reject_logged[16];
 	uint64_t status_seq, event_seq;
 };
 

@@ -4,7 +4,6 @@
  * its rate from the RT thread's atomic statistics. Normal priority, on the
  * comms core; a slow disk or DDS write delays only this thread.
  */
-#include <math.h>
 #include <string.h>
 #include <time.h>
 

@@ -18,6 +18,7 @@
 
 #include "config.h"
 #include "hil_core.h"
+#include "pamhil.h"
 #include "runtime.h"
 #include "rig_master.h"
 #include "spsc_ring.h"
@@ -106,8 +107,9 @@ struct server {
 	struct spsc_ring rec_ring;    /* struct rec_request */
 
 	struct rt_stats stats;
-	_Atomic uint64_t rejected[16]; /* by REJECT_* (comms thread + blocked from RT) */
-	_Atomic uint64_t accepted;
+	/* by REJECT_* cause: the comms thread, Cyclone's receive thread (unknown
+	 * rig), the RT thread (blocked, CAN frames) */
+	_Atomic uint64_t rejected[pamhil_REJECT_COUNT];
 	/* ValveCommands superseded before the comms thread saw them: the gaps in
 	 * a writer's seqs (a newer one replaced them in a KEEP_LAST history on
 	 * the way). Exact for writers that number their commands 1, 2, 3, ...
@@ -116,7 +118,6 @@ struct server {
 
 	atomic_bool stop;             /* main or the signal thread -> all: shut down */
 	atomic_bool rt_done;          /* the RT thread has left its loop */
-	atomic_bool comms_ready;      /* DDS entities exist */
 	atomic_bool failed;           /* a thread failed at run time: stop, exit 1 */
 	atomic_bool serving;          /* start-up is over */
 	_Atomic int stop_signal;      /* the signal that asked for the stop, 0: none */

@@ -35,7 +35,6 @@ struct validate_limits {
 	bool rig;                      /* a real rig: sensor faults only, no plant reset */
 };
 
-/* Result: 0 accepted, else a REJECT_* cause + 1 ... kept simple: */
 struct validate_result {
 	int cause;          /* -1 accepted, else pamhil_REJECT_* */
 	/* accepted command: seqs of its writer skipped since the last accepted
