@@ -69,7 +69,6 @@ struct comms {
 	struct validate_limits limits;
 	struct seq_tracker valve_seqs, operator_seqs;
 	struct step_gate gate;
-	uint64_t status_seq, event_seq;
 };
 
 #endif /* COMMS_H */

@@ -4,36 +4,39 @@
  * its rate from the RT thread's atomic statistics. Normal priority, on the
  * comms core; a slow disk or DDS write delays only this thread.
  */
+#include <stdio.h>
 #include <string.h>
 #include <time.h>
 
 #include "comms.h"
-#include "recorder.h"
+#include "publisher.h"
 
 struct publisher {
 	struct recorder rec;
 	uint64_t next_status_ns;
 	uint64_t state_count;
+	uint64_t status_seq, event_seq; /* the last ServerStatus / SafetyEvent seq written */
 };
 
 static struct publisher pub; /* one per process */
 
-static double gauge_MPa(const struct server *s, double p_Pa)
+static double gauge_MPa(double p_Pa, double p_atm_Pa)
 {
-	return (p_Pa - s->cfg.params.pneu.p_atm_Pa) / 1e6;
+	return (p_Pa - p_atm_Pa) / 1e6;
 }
 
-static void write_state(struct server *s, const struct hil_sample *x)
+void publisher_fill_state(pamhil_PlantState *m, const struct hil_sample *x, uint32_t rig_id,
+			  double p_atm_Pa)
 {
-	pamhil_PlantState m = {
-		.rig_id = s->cfg.rig_id,
+	*m = (pamhil_PlantState){
+		.rig_id = rig_id,
 		.seq = x->period,
 		.t_sim_s = x->t_s,
 		.t_mono_ns = x->t_mono_ns,
 		.x_m = x->x_m,
 		.v_m_s = x->v_m_s,
 		.a_m_s2 = x->a_m_s2,
-		.pressure_MPa_gauge = gauge_MPa(s, x->p_Pa),
+		.pressure_MPa_gauge = gauge_MPa(x->p_Pa, p_atm_Pa),
 		.force_N = x->force_N,
 		.arm_position_m = x->arm_position_m,
 		.arm_velocity_m_s = x->arm_velocity_m_s,
@@ -52,15 +55,15 @@ static void write_state(struct server *s, const struct hil_sample *x)
 		.residual_x_m = x->residual_x_m,
 		.residual_pressure_MPa = x->residual_p_Pa / 1e6,
 	};
-	dds_write(s->comms->wr_state, &m);
 }
 
-static void write_event(struct server *s, const struct rt_msg *msg)
+void publisher_fill_event(pamhil_SafetyEvent *m, const struct rt_msg *msg, uint32_t rig_id,
+			  uint64_t seq, double p_atm_Pa)
 {
 	const struct pam_safety_event *e = &msg->u.event.ev;
-	pamhil_SafetyEvent m = {
-		.rig_id = s->cfg.rig_id,
-		.seq = ++s->comms->event_seq,
+	*m = (pamhil_SafetyEvent){
+		.rig_id = rig_id,
+		.seq = seq,
 		.period = e->period,
 		.t_sim_s = e->t_s,
 		.t_mono_ns = msg->u.event.t_mono_ns,
@@ -71,32 +74,33 @@ static void write_event(struct server *s, const struct rt_msg *msg)
 		.arm_position_m = e->arm_position_m,
 		.arm_velocity_m_s = e->arm_velocity_m_s,
 		.arm_accel_m_s2 = e->arm_accel_m_s2,
-		.pressure_MPa_gauge = gauge_MPa(s, e->p_Pa),
+		.pressure_MPa_gauge = gauge_MPa(e->p_Pa, p_atm_Pa),
 		.load_estimate_kg = e->load_estimate_kg,
 		.detail = e->value,
 		.bound = e->bound,
 		.faults = msg->u.event.faults,
 		.fault_time_s = msg->u.event.fault_time_s,
 	};
-	char actions[64];
-	pam_safety_actions_format(e->actions, actions, sizeof actions);
-	server_log(1, "safety %s -> %s: %s at t = %.4f s (period %llu): value %g, bound %g; actions %s",
-		   pam_safety_state_name(e->from), pam_safety_state_name(e->to),
-		   pam_trip_cause_name(e->cause), e->t_s, (unsigned long long)e->period, e->value,
-		   e->bound, actions);
-	dds_write(s->comms->wr_event, &m);
 }
 
-static void write_step_reply(struct server *s, const struct rt_msg *msg)
+void publisher_format_event(char *buf, size_t len, const struct pam_safety_event *e)
 {
-	pamhil_StepReply m = {
-		.rig_id = s->cfg.rig_id,
+	char actions[64];
+	pam_safety_actions_format(e->actions, actions, sizeof actions);
+	snprintf(buf, len, "safety %s -> %s: %s at t = %.4f s (period %llu): value %g, bound %g; actions %s",
+		 pam_safety_state_name(e->from), pam_safety_state_name(e->to), pam_trip_cause_name(e->cause),
+		 e->t_s, (unsigned long long)e->period, e->value, e->bound, actions);
+}
+
+void publisher_fill_step_reply(pamhil_StepReply *m, const struct rt_msg *msg, uint32_t rig_id)
+{
+	*m = (pamhil_StepReply){
+		.rig_id = rig_id,
 		.seq = msg->u.step.seq,
 		.period = msg->u.step.period,
 		.t_sim_s = msg->u.step.t_s,
 		.status = msg->u.step.status,
 	};
-	dds_write(s->comms->wr_step_reply, &m);
 }
 
 static void fill_timing(pamhil_TimingStats *t, const struct timing_summary *x)
@@ -108,53 +112,87 @@ static void fill_timing(pamhil_TimingStats *t, const struct timing_summary *x)
 	t->max_us = x->max_us;
 }
 
-static void write_status(struct server *s, struct publisher *p)
+void publisher_fill_status(pamhil_ServerStatus *m, const struct server *s, uint64_t seq,
+			   int64_t now_ns, bool recording)
 {
-	struct rt_stats *st = &s->stats;
+	const struct rt_stats *st = &s->stats;
 	struct timing_summary w, c;
 	timing_hist_summarize(&st->wake, &w);
 	timing_hist_summarize(&st->compute, &c);
-	pamhil_ServerStatus m;
-	memset(&m, 0, sizeof m);
-	m.rig_id = s->cfg.rig_id;
-	m.seq = ++s->comms->status_seq;
-	m.rate_hz = s->cfg.rate_hz;
-	m.mode = s->cfg.mode;
-	m.uptime_s = (double)(server_now_ns() - s->start_mono_ns) * 1e-9;
-	m.t_sim_s = (double)atomic_load(&st->t_sim_ns) * 1e-9;
-	m.periods = atomic_load(&st->periods);
-	m.overruns = atomic_load(&st->overruns);
-	m.missed_periods = atomic_load(&st->missed_periods);
-	fill_timing(&m.wake_latency, &w);
-	fill_timing(&m.compute, &c);
-	m.commands_applied = atomic_load(&st->commands_applied);
-	m.commands_superseded = atomic_load(&st->commands_superseded) + atomic_load(&s->commands_unseen);
+	memset(m, 0, sizeof *m);
+	m->rig_id = s->cfg.rig_id;
+	m->seq = seq;
+	m->rate_hz = s->cfg.rate_hz;
+	m->mode = s->cfg.mode;
+	m->uptime_s = (double)(now_ns - s->start_mono_ns) * 1e-9;
+	m->t_sim_s = (double)atomic_load(&st->t_sim_ns) * 1e-9;
+	m->periods = atomic_load(&st->periods);
+	m->overruns = atomic_load(&st->overruns);
+	m->missed_periods = atomic_load(&st->missed_periods);
+	fill_timing(&m->wake_latency, &w);
+	fill_timing(&m->compute, &c);
+	m->commands_applied = atomic_load(&st->commands_applied);
+	m->commands_superseded = atomic_load(&st->commands_superseded) + atomic_load(&s->commands_unseen);
 	for (int i = 0; i < pamhil_REJECT_COUNT; i++)
-		m.rejected[i] = atomic_load(&s->rejected[i]);
-	m.safety_state = atomic_load(&st->safety_state);
-	m.safety_cause = atomic_load(&st->safety_cause);
-	m.safety_trips = atomic_load(&st->safety_trips);
-	m.rt_scheduling = atomic_load(&st->rt_granted);
-	m.recording = recorder_active(&p->rec);
-	m.states_dropped = atomic_load(&st->states_dropped);
+		m->rejected[i] = atomic_load(&s->rejected[i]);
+	m->safety_state = atomic_load(&st->safety_state);
+	m->safety_cause = atomic_load(&st->safety_cause);
+	m->safety_trips = atomic_load(&st->safety_trips);
+	m->rt_scheduling = atomic_load(&st->rt_granted);
+	m->recording = recording;
+	m->states_dropped = atomic_load(&st->states_dropped);
+}
+
+void publisher_recording_request(struct recorder *rec, const struct rec_request *rq)
+{
+	char msg[256];
+	if (rq->start) {
+		if (recorder_open(rec, rq->path, msg, sizeof msg) != 0)
+			server_log(0, "%s", msg);
+		else
+			server_log(1, "recording every period to %s", rq->path);
+	} else if (recorder_active(rec)) {
+		server_log(1, "recording stopped: %llu rows in %s", rec->rows, rec->path);
+		recorder_close(rec);
+	}
+}
+
+static void write_state(struct server *s, const struct hil_sample *x)
+{
+	pamhil_PlantState m;
+	publisher_fill_state(&m, x, s->cfg.rig_id, s->cfg.params.pneu.p_atm_Pa);
+	dds_write(s->comms->wr_state, &m);
+}
+
+static void write_event(struct server *s, struct publisher *p, const struct rt_msg *msg)
+{
+	pamhil_SafetyEvent m;
+	char line[320];
+	publisher_fill_event(&m, msg, s->cfg.rig_id, ++p->event_seq, s->cfg.params.pneu.p_atm_Pa);
+	publisher_format_event(line, sizeof line, &msg->u.event.ev);
+	server_log(1, "%s", line);
+	dds_write(s->comms->wr_event, &m);
+}
+
+static void write_step_reply(struct server *s, const struct rt_msg *msg)
+{
+	pamhil_StepReply m;
+	publisher_fill_step_reply(&m, msg, s->cfg.rig_id);
+	dds_write(s->comms->wr_step_reply, &m);
+}
+
+static void write_status(struct server *s, struct publisher *p)
+{
+	pamhil_ServerStatus m;
+	publisher_fill_status(&m, s, ++p->status_seq, server_now_ns(), recorder_active(&p->rec));
 	dds_write(s->comms->wr_status, &m);
 }
 
 static void handle_recording(struct server *s, struct publisher *p)
 {
 	struct rec_request rq;
-	char msg[256];
-	while (spsc_ring_pop(&s->rec_ring, &rq)) {
-		if (rq.start) {
-			if (recorder_open(&p->rec, rq.path, msg, sizeof msg) != 0)
-				server_log(0, "%s", msg);
-			else
-				server_log(1, "recording every period to %s", rq.path);
-		} else if (recorder_active(&p->rec)) {
-			server_log(1, "recording stopped: %llu rows in %s", p->rec.rows, p->rec.path);
-			recorder_close(&p->rec);
-		}
-	}
+	while (spsc_ring_pop(&s->rec_ring, &rq))
+		publisher_recording_request(&p->rec, &rq);
 }
 
 static void drain_ring(struct server *s, struct publisher *p)
@@ -169,7 +207,7 @@ static void drain_ring(struct server *s, struct publisher *p)
 				write_state(s, &msg.u.sample);
 			break;
 		case RT_MSG_EVENT:
-			write_event(s, &msg);
+			write_event(s, p, &msg);
 			break;
 		case RT_MSG_STEP_REPLY:
 			write_step_reply(s, &msg);

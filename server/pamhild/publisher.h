@@ -1,0 +1,36 @@
+/* publisher.h - what pamhild's publisher thread makes of the RT thread's
+ * messages and statistics, as functions of plain structs: the samples it
+ * writes, the log line of a safety transition, and what a recording request
+ * does. The thread itself (publisher.c, started through server.h) only pops
+ * the rings, calls these and writes; the unit tests call them without DDS.
+ */
+#ifndef PUBLISHER_H
+#define PUBLISHER_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "pamhil.h"
+#include "recorder.h"
+#include "server.h"
+
+/* p_atm_Pa: the plant's atmosphere, the zero of every gauge pressure */
+void publisher_fill_state(pamhil_PlantState *m, const struct hil_sample *x, uint32_t rig_id,
+			  double p_atm_Pa);
+/* msg->kind == RT_MSG_EVENT; seq: this event's number (1, 2, ...) */
+void publisher_fill_event(pamhil_SafetyEvent *m, const struct rt_msg *msg, uint32_t rig_id,
+			  uint64_t seq, double p_atm_Pa);
+/* The log line of a transition (what follows "pamhild: "); cut to len. */
+void publisher_format_event(char *buf, size_t len, const struct pam_safety_event *e);
+/* msg->kind == RT_MSG_STEP_REPLY */
+void publisher_fill_step_reply(pamhil_StepReply *m, const struct rt_msg *msg, uint32_t rig_id);
+/* ServerStatus from s's configuration and counters (relaxed reads: they
+ * are statistics); seq: this status's number; recording: a CSV is open. */
+void publisher_fill_status(pamhil_ServerStatus *m, const struct server *s, uint64_t seq,
+			   int64_t now_ns, bool recording);
+/* RECORD_START opens rq->path (one after another: the open one is closed
+ * first), RECORD_STOP closes the open one, if any; one log line each. */
+void publisher_recording_request(struct recorder *rec, const struct rec_request *rq);
+
+#endif /* PUBLISHER_H */
