@@ -1,0 +1,250 @@
+/* test_publisher.c - what the publisher thread makes of the RT thread's
+ * messages and counters (publisher.h): ServerStatus from rt_stats and the
+ * comms counters (superseded = the RT thread's + the unseen gaps, one
+ * rejected[] entry per REJECT_* cause), PlantState and SafetyEvent with
+ * gauge pressures, the safety transition's log line, the StepReply, and the
+ * recording requests (start, a second start, stop, stop with none open, a
+ * path that cannot be written). */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <cmocka.h>
+
+#include "publisher.h"
+
+#define P_ATM 101325.0
+
+static bool near(double a, double b)
+{
+	return fabs(a - b) <= 1e-12 * (fabs(b) + 1.0);
+}
+
+static void test_status(void **state)
+{
+	(void)state;
+	struct server *s = calloc(1, sizeof *s);
+	assert_non_null(s);
+	s->cfg.rig_id = 3;
+	s->cfg.rate_hz = 1000.0;
+	s->cfg.mode = HIL_MODE_LOCKSTEP;
+	s->start_mono_ns = INT64_C(2000000000);
+	timing_hist_init(&s->stats.wake);
+	timing_hist_init(&s->stats.compute);
+	timing_hist_add(&s->stats.wake, 10000);
+	timing_hist_add(&s->stats.compute, 3000);
+	atomic_store(&s->stats.t_sim_ns, INT64_C(1500000000));
+	atomic_store(&s->stats.periods, 1500);
+	atomic_store(&s->stats.overruns, 4);
+	atomic_store(&s->stats.missed_periods, 9);
+	atomic_store(&s->stats.commands_applied, 1400);
+	atomic_store(&s->stats.commands_superseded, 20);
+	atomic_store(&s->commands_unseen, 5);
+	atomic_store(&s->stats.safety_state, 1);
+	atomic_store(&s->stats.safety_cause, 2);
+	atomic_store(&s->stats.safety_trips, 1);
+	atomic_store(&s->stats.rt_granted, true);
+	atomic_store(&s->stats.states_dropped, 6);
+	for (int i = 0; i < pamhil_REJECT_COUNT; i++)
+		atomic_store(&s->rejected[i], (uint64_t)(100 + i));
+
+	pamhil_ServerStatus m;
+	memset(&m, 0x5a, sizeof m);
+	publisher_fill_status(&m, s, 42, INT64_C(12000000000), true);
+	assert_int_equal(m.rig_id, 3);
+	assert_int_equal(m.seq, 42);
+	assert_true(m.rate_hz == 1000.0);
+	assert_int_equal(m.mode, pamhil_MODE_LOCKSTEP);
+	assert_true(near(m.uptime_s, 10.0));
+	assert_true(near(m.t_sim_s, 1.5));
+	assert_int_equal(m.periods, 1500);
+	assert_int_equal(m.overruns, 4);
+	assert_int_equal(m.missed_periods, 9);
+	assert_int_equal(m.commands_applied, 1400);
+	assert_int_equal(m.commands_superseded, 25);
+	_Static_assert(sizeof m.rejected / sizeof m.rejected[0] == pamhil_REJECT_COUNT, "rejected[]");
+	for (int i = 0; i < pamhil_REJECT_COUNT; i++)
+		assert_int_equal(m.rejected[i], 100 + i);
+	assert_int_equal(m.safety_state, 1);
+	assert_int_equal(m.safety_cause, 2);
+	assert_int_equal(m.safety_trips, 1);
+	assert_true(m.rt_scheduling);
+	assert_true(m.recording);
+	assert_int_equal(m.states_dropped, 6);
+	/* one sample each: min = max, within a bucket's width (3 %) */
+	assert_true(m.wake_latency.min_us > 9.6 && m.wake_latency.max_us < 10.4);
+	assert_true(m.compute.p99_us > 2.8 && m.compute.p99_us < 3.2);
+
+	publisher_fill_status(&m, s, 43, s->start_mono_ns, false);
+	assert_true(m.uptime_s == 0.0);
+	assert_false(m.recording);
+	free(s);
+}
+
+static void test_state(void **state)
+{
+	(void)state;
+	struct hil_sample x = {.period = 77, .t_s = 0.077, .t_mono_ns = 123, .x_m = 0.1, .p_Pa = P_ATM + 250000.0,
+			       .valve_mode = 3, .valve_u = -0.25, .safety_state = 1, .last_valve_seq = 70,
+			       .last_operator_seq = 60, .faults = 5, .measured = true, .residual_x_m = 0.002,
+			       .residual_p_Pa = 3000.0, .load_kg = 12.5, .damper_engaged = true};
+	pamhil_PlantState m;
+	memset(&m, 0x5a, sizeof m);
+	publisher_fill_state(&m, &x, 9, P_ATM);
+	assert_int_equal(m.rig_id, 9);
+	assert_int_equal(m.seq, 77);
+	assert_true(m.t_sim_s == 0.077);
+	assert_int_equal(m.t_mono_ns, 123);
+	assert_true(m.x_m == 0.1);
+	assert_true(m.pressure_MPa_gauge == 0.25);
+	assert_int_equal(m.valve_mode, 3);
+	assert_true(m.valve_u == -0.25);
+	assert_true(m.damper_engaged);
+	assert_int_equal(m.last_valve_seq, 70);
+	assert_int_equal(m.last_operator_seq, 60);
+	assert_int_equal(m.faults, 5);
+	assert_true(m.measured);
+	assert_true(m.residual_x_m == 0.002);
+	assert_true(m.residual_pressure_MPa == 0.003);
+	assert_true(m.load_kg == 12.5);
+	assert_true(m.a_m_s2 == 0.0); /* what the sample does not set is 0, not left over */
+}
+
+static struct rt_msg trip(void)
+{
+	struct rt_msg msg = {.kind = RT_MSG_EVENT};
+	msg.u.event.ev = (struct pam_safety_event){
+		.period = 1234, .t_s = 1.234, .from = PAM_SAFETY_NORMAL, .to = PAM_SAFETY_TRIPPED,
+		.cause = PAM_CAUSE_OVERSPEED, .actions = PAM_ACTION_DAMPER | PAM_ACTION_VALVE_HOLD,
+		.arm_velocity_m_s = 1.5, .p_Pa = P_ATM + 100000.0, .load_estimate_kg = 20.0,
+		.value = 1.5, .bound = 1.2};
+	msg.u.event.faults = 2;
+	msg.u.event.fault_time_s = 1.0;
+	msg.u.event.t_mono_ns = 999;
+	return msg;
+}
+
+static void test_event(void **state)
+{
+	(void)state;
+	struct rt_msg msg = trip();
+	pamhil_SafetyEvent m;
+	publisher_fill_event(&m, &msg, 4, 2, P_ATM);
+	assert_int_equal(m.rig_id, 4);
+	assert_int_equal(m.seq, 2);
+	assert_int_equal(m.period, 1234);
+	assert_true(m.t_sim_s == 1.234);
+	assert_int_equal(m.t_mono_ns, 999);
+	assert_int_equal(m.from_state, pamhil_SAFETY_NORMAL);
+	assert_int_equal(m.to_state, pamhil_SAFETY_TRIPPED);
+	assert_int_equal(m.cause, PAM_CAUSE_OVERSPEED);
+	assert_int_equal(m.actions, PAM_ACTION_DAMPER | PAM_ACTION_VALVE_HOLD);
+	assert_true(m.arm_velocity_m_s == 1.5);
+	assert_true(m.pressure_MPa_gauge == 0.1);
+	assert_true(m.load_estimate_kg == 20.0);
+	assert_true(m.detail == 1.5);
+	assert_true(m.bound == 1.2);
+	assert_int_equal(m.faults, 2);
+	assert_true(m.fault_time_s == 1.0);
+
+	char line[320];
+	publisher_format_event(line, sizeof line, &msg.u.event.ev);
+	assert_string_equal(line, "safety normal -> tripped: overspeed at t = 1.2340 s (period 1234): "
+				  "value 1.5, bound 1.2; actions damper,hold");
+	msg.u.event.ev = (struct pam_safety_event){.period = 2000, .t_s = 2.0, .from = PAM_SAFETY_TRIPPED,
+						   .to = PAM_SAFETY_NORMAL, .cause = PAM_CAUSE_NONE};
+	publisher_format_event(line, sizeof line, &msg.u.event.ev);
+	assert_string_equal(line, "safety tripped -> normal: none at t = 2.0000 s (period 2000): "
+				  "value 0, bound 0; actions none");
+	char small[16];
+	publisher_format_event(small, sizeof small, &msg.u.event.ev);
+	assert_string_equal(small, "safety tripped ");
+}
+
+static void test_step_reply(void **state)
+{
+	(void)state;
+	struct rt_msg msg = {.kind = RT_MSG_STEP_REPLY};
+	msg.u.step.seq = 5;
+	msg.u.step.period = 500;
+	msg.u.step.t_s = 0.5;
+	msg.u.step.status = -11;
+	pamhil_StepReply m;
+	publisher_fill_step_reply(&m, &msg, 6);
+	assert_int_equal(m.rig_id, 6);
+	assert_int_equal(m.seq, 5);
+	assert_int_equal(m.period, 500);
+	assert_true(m.t_sim_s == 0.5);
+	assert_int_equal(m.status, -11);
+}
+
+static long file_size(const char *path)
+{
+	FILE *f = fopen(path, "r");
+	if (f == NULL)
+		return -1;
+	fseek(f, 0, SEEK_END);
+	long n = ftell(f);
+	fclose(f);
+	return n;
+}
+
+static void test_recording_requests(void **state)
+{
+	(void)state;
+	char dir[] = "/tmp/pamhil-test-publisher-XXXXXX";
+	assert_non_null(mkdtemp(dir));
+	char a[128], b[128], bad[160];
+	snprintf(a, sizeof a, "%s/a.csv", dir);
+	snprintf(b, sizeof b, "%s/b.csv", dir);
+	snprintf(bad, sizeof bad, "%s/no/such/dir.csv", dir);
+	struct recorder rec = {0};
+	struct rec_request stop = {.start = 0};
+	struct rec_request start = {.start = 1};
+
+	publisher_recording_request(&rec, &stop); /* none open: nothing */
+	assert_false(recorder_active(&rec));
+
+	snprintf(start.path, sizeof start.path, "%s", a);
+	publisher_recording_request(&rec, &start);
+	assert_true(recorder_active(&rec));
+	assert_string_equal(rec.path, a);
+	assert_int_equal(rec.rows, 0);
+
+	/* a second start: the first is closed (its header on disk), the new one open */
+	snprintf(start.path, sizeof start.path, "%s", b);
+	publisher_recording_request(&rec, &start);
+	assert_true(recorder_active(&rec));
+	assert_string_equal(rec.path, b);
+	assert_int_equal(file_size(a), (long)strlen(recorder_header()) + 1);
+
+	publisher_recording_request(&rec, &stop);
+	assert_false(recorder_active(&rec));
+	assert_int_equal(file_size(b), (long)strlen(recorder_header()) + 1);
+
+	/* a path that cannot be written: logged, nothing open */
+	snprintf(start.path, sizeof start.path, "%s", bad);
+	publisher_recording_request(&rec, &start);
+	assert_false(recorder_active(&rec));
+
+	unlink(a);
+	unlink(b);
+	rmdir(dir);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test(test_status),
+		cmocka_unit_test(test_state),
+		cmocka_unit_test(test_event),
+		cmocka_unit_test(test_step_reply),
+		cmocka_unit_test(test_recording_requests),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
