@@ -146,7 +146,7 @@ static void on_server_command(struct server *s, const pamhil_ServerCommand *cmd)
 		push_or_count(s, &s->rec_ring, &rq, "ServerCommand");
 		break;
 	}
-	if (s->cfg.mode == HIL_MODE_LOCKSTEP)
+	if (s->core.backend.ops->steps_on_request)
 		sem_post(&s->step_sem); /* let a waiting RT thread see it with the next step */
 }
 
@@ -447,7 +447,7 @@ static int dds_setup(struct server *s, struct comms *c)
 	 * its deadline (controllers offer <= it); off -> infinite. Lockstep
 	 * has no wall-clock deadline: its watchdog counts plant time. */
 	dds_duration_t deadline = s->cfg.safety_enabled && s->cfg.safety.watchdog_enabled &&
-					  s->cfg.mode != HIL_MODE_LOCKSTEP
+					  !s->core.backend.ops->steps_on_request
 		? (dds_duration_t)(s->cfg.safety.watchdog_timeout_s * 1e9) : DDS_INFINITY;
 	if ((rc = c->rd_valve = make_reader(c, PAMHIL_TOPIC_VALVE_COMMAND, deadline)) < 0 ||
 	    (rc = c->rd_operator = make_reader(c, PAMHIL_TOPIC_OPERATOR_INPUT, DDS_INFINITY)) < 0 ||
@@ -485,8 +485,10 @@ int comms_start(struct server *s)
 	c->limits.rig_id = s->cfg.rig_id;
 	c->limits.operator_force_max_N = s->cfg.operator_force_max_N;
 	c->limits.command_max_age_s = s->cfg.command_max_age_s;
-	c->limits.lockstep = s->cfg.mode == HIL_MODE_LOCKSTEP;
-	c->limits.rig = s->cfg.mode == HIL_MODE_RIG;
+	const struct hil_backend_ops *mode = s->core.backend.ops;
+	c->limits.lockstep = mode->steps_on_request;
+	c->limits.faults_possible = mode->faults_possible;
+	c->limits.plant_resettable = mode->plant_resettable;
 	seq_tracker_init(&c->valve_seqs);
 	seq_tracker_init(&c->operator_seqs);
 

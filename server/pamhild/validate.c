@@ -22,7 +22,8 @@ void validate_limits_default(struct validate_limits *l)
 	l->step_periods_max = PAMHIL_STEP_PERIODS_MAX;
 	l->command_max_age_s = 0.0;
 	l->lockstep = false;
-	l->rig = false;
+	l->faults_possible = (1u << pamhil_FAULT_KIND_COUNT) - 1u;
+	l->plant_resettable = true;
 }
 
 static bool reject(struct validate_result *r, int cause, const char *fmt, ...)
@@ -130,9 +131,9 @@ bool validate_disturbance(const pamhil_Disturbance *s, const struct validate_lim
 		return reject(r, pamhil_REJECT_FAULT_RANGE, "Disturbance.kind = %d: must be 0..%d",
 			      (int)s->kind, pamhil_FAULT_KIND_COUNT - 1);
 	}
-	/* a real rig's load cannot be changed by a sample; the twin's could */
-	if (l->rig && s->kind != pamhil_FAULT_CLEAR && s->kind != pamhil_FAULT_SENSOR_BIAS &&
-	    s->kind != pamhil_FAULT_SENSOR_STUCK)
+	/* a real rig's load cannot be changed by a sample; the twin's could (only
+	 * the rig's backend restricts the kinds) */
+	if (!(l->faults_possible & (1u << s->kind)))
 		return reject(r, pamhil_REJECT_FAULT_RANGE,
 			      "Disturbance.kind = %d: not possible in rig mode (only sensor faults)",
 			      (int)s->kind);
@@ -162,7 +163,7 @@ bool validate_server_command(const pamhil_ServerCommand *s, const struct validat
 	case pamhil_SERVER_RECORD_STOP:
 		break;
 	case pamhil_SERVER_PLANT_RESET:
-		if (l->rig)
+		if (!l->plant_resettable)
 			return reject(r, pamhil_REJECT_MODE_RANGE,
 				      "ServerCommand PLANT_RESET: a real rig cannot be reset");
 		break;

@@ -32,7 +32,10 @@ struct validate_limits {
 	uint32_t step_periods_max;
 	double command_max_age_s;      /* now - source_time_ns bound of commands, <= 0: none */
 	bool lockstep;                 /* StepRequest accepted only in lockstep */
-	bool rig;                      /* a real rig: sensor faults only, no plant reset */
+	/* what the mode's backend allows (hil_backend.h; a real rig: sensor
+	 * faults only, no plant reset) */
+	uint32_t faults_possible;      /* bit (1 << pamhil_FAULT_*) */
+	bool plant_resettable;
 };
 
 struct validate_result {

@@ -28,9 +28,10 @@ die() { echo "fuzz.sh: $*" >&2; exit 1; }
 # the libraries whole (every .c of their folder), so a new file cannot be missed
 plant_src=($(cd "$top" && echo plant/*.c))
 safety_src=($(cd "$top" && echo safety/*.c))
-can_src=(server/can/canopen401.c server/can/can_config.c)
+can_src=($(cd "$top" && echo server/can/*.c))
+core_src=($(cd "$top" && echo server/core/*.c))
 
-src_fuzz_config=(tests/fuzz/fuzz_config.c server/pamhild/config.c server/core/hil_core.c
+src_fuzz_config=(tests/fuzz/fuzz_config.c server/pamhild/config.c "${core_src[@]}"
 	"${plant_src[@]}" "${safety_src[@]}" "${can_src[@]}")
 libs_fuzz_config="inih gsl"
 extra_fuzz_config="-lsundials_arkode -lsundials_cvode -lsundials_nvecserial -lsundials_sunmatrixdense -lsundials_sunlinsoldense"
@@ -39,7 +40,7 @@ src_fuzz_validate=(tests/fuzz/fuzz_validate.c server/pamhild/validate.c idl/pamh
 libs_fuzz_validate="CycloneDDS"
 extra_fuzz_validate=""
 
-src_fuzz_can=(tests/fuzz/fuzz_can.c server/can/rig_master.c server/can/socketcan.c "${can_src[@]}")
+src_fuzz_can=(tests/fuzz/fuzz_can.c "${can_src[@]}")
 libs_fuzz_can=""
 extra_fuzz_can=""
 

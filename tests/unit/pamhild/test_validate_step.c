@@ -13,6 +13,7 @@
 #include <cmocka.h>
 
 #include "pamhil_topics.h"
+#include "hil_backend.h"
 #include "validate.h"
 
 #define RIG 7
@@ -222,7 +223,8 @@ static void test_disturbance(void **state)
 	REJECTS(validate_disturbance(&d, &lim, &res), pamhil_REJECT_UNKNOWN_RIG,
 		"Disturbance.rig_id = 9: this server is rig 7");
 
-	lim.rig = true;
+	lim.faults_possible = hil_backend_rig.faults_possible;
+	lim.plant_resettable = hil_backend_rig.plant_resettable;
 	d = (pamhil_Disturbance){.rig_id = RIG, .kind = pamhil_FAULT_LOAD_CHANGE, .at_time_s = -1, .value = 5};
 	REJECTS(validate_disturbance(&d, &lim, &res), pamhil_REJECT_FAULT_RANGE,
 		"Disturbance.kind = 1: not possible in rig mode (only sensor faults)");
@@ -281,7 +283,8 @@ static void test_server_command(void **state)
 	REJECTS(validate_server_command(&c, &lim, &res), pamhil_REJECT_UNKNOWN_RIG,
 		"ServerCommand.rig_id = 70: this server is rig 7");
 
-	lim.rig = true;
+	lim.faults_possible = hil_backend_rig.faults_possible;
+	lim.plant_resettable = hil_backend_rig.plant_resettable;
 	c.rig_id = RIG;
 	assert_true(validate_server_command(&c, &lim, &res));
 	c.kind = pamhil_SERVER_PLANT_RESET;
