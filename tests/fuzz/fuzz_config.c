@@ -1,4 +1,4 @@
-/* fuzz_config.c - libFuzzer target: pamhild's configuration (server/config.c
+/* fuzz_config.c - libFuzzer target: pamhild's configuration (server/pamhild/config.c
  * through libinih, and the [plant] [safety] [can] setters behind it).
  *
  * Input: an INI file, then optionally a NUL byte and command-line arguments

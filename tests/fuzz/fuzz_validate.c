@@ -1,6 +1,6 @@
 /* fuzz_validate.c - libFuzzer target: the validation of every DDS sample
- * pamhild takes (server/validate.c) and the per-writer seq tracker, as the
- * comms thread (server/comms.c) runs them.
+ * pamhild takes (server/pamhild/validate.c) and the per-writer seq tracker, as the
+ * comms thread (server/pamhild/comms.c) runs them.
  *
  * Input: 4 header bytes (the limits, within their config bounds: rig_id u16,
  * operator_force_max_N = f * 10000 / 255 N (f = 1: the default 200 N),

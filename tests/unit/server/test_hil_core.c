@@ -1,4 +1,4 @@
-/* test_hil_core.c - one period of pamhil (server/hil_core.c) without
+/* test_hil_core.c - one period of pamhil (server/core/hil_core.c) without
  * threads or DDS: the watchdog judges the controller's silence and not the
  * server's own stalls, a DDS deadline miss right after a stall does not
  * trip, faults apply at their plant time, commands are refused while

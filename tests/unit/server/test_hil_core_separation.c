@@ -1,5 +1,5 @@
 /* test_hil_core_separation.c - the load-separation monitor through one
- * period of pamhil (server/hil_core.c, sim mode), on the sequences that
+ * period of pamhil (server/core/hil_core.c, sim mode), on the sequences that
  * matter for a false trip (docs/safety.md, "Load separation"):
  *  - the soak's false trip, exactly: a position bias of 4 mm set at a set
  *    point, a watchdog trip that cuts the fault script short (its
