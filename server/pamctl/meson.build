@@ -6,9 +6,10 @@ pamctl_core_lib = static_library('pamctl_core',
   'pamctl_json.c',
   'pamctl_session.c',
   'pamctl_drive.c',
-  'pamctl_verbs.c',
+  'pamctl_verbs.c',     # the one-shot commands
+  'pamctl_disturb.c',   # disturb: its kinds table, parser and help
+  'pamctl_observe.c',   # status, watch, record
   'pamctl_scenario.c',
-  c_args : ['-DPAMCTL_HAVE_PAMSAFETY'],   # cause names from pam_trip_cause_name()
   dependencies : [pamhil_common_dep, pamplant_dep, pamsafety_dep, m_dep])
 pamctl_core_dep = declare_dependency(link_with : pamctl_core_lib,
   include_directories : include_directories('.'),

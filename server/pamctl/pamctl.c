@@ -33,11 +33,10 @@ static void usage(FILE *f)
 {
 	fputs("usage: pamctl [--rig-id N] [--domain N] [--timeout S] VERB ...\n"
 	      "  valve fill|hold|exhaust|prop U [--repeat HZ] [--for DURATION]\n"
-	      "  operator Q                         operator force [N], up positive\n"
-	      "  disturb separate [--at T] | load KG [--at T] | sensor-bias pressure|position VALUE\n"
-	      "          | sensor-stuck pressure|position | valve-stuck | leak AREA_M2 | clear\n"
-	      "                                     (pressure in MPa, position in m, T plant time [s])\n"
-	      "  status [--json]                    the latest ServerStatus\n"
+	      "  operator Q                         operator force [N], up positive\n",
+	      f);
+	pamctl_disturb_usage(f);
+	fputs("  status [--json]                    the latest ServerStatus\n"
 	      "  watch [--all] [--for DURATION]     one line per PlantState (~10 lines/s unless --all)\n"
 	      "  record FILE.csv --for DURATION     every PlantState into CSV\n"
 	      "  scenario lift-lower|separation [--json]\n"

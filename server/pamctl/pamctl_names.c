@@ -1,16 +1,13 @@
 /* pamctl_names.c - names of the pamhil.idl enumerations (pamctl_names.h).
- * Trip cause and safety state names come from libpamsafety when it is linked
- * (PAMCTL_HAVE_PAMSAFETY), so pamctl and pamsim spell them the same way;
- * the table below is the fallback and carries the same spellings.
+ * Trip cause and safety state names come from libpamsafety, so pamctl and
+ * pamsim spell them the same way.
  */
 #include <string.h>
 
 #include "pamhil.h"
 #include "pamctl_names.h"
 
-#ifdef PAMCTL_HAVE_PAMSAFETY
 #include "pam_safety.h"
-#endif
 
 #define COUNT_OF(a) (sizeof(a) / sizeof((a)[0]))
 
@@ -50,27 +47,6 @@ static const char *const sensor_names[] = {
 	[pamhil_SENSOR_POSITION] = "position",
 };
 
-#ifndef PAMCTL_HAVE_PAMSAFETY
-static const char *const safety_state_names[] = {
-	[pamhil_SAFETY_NORMAL] = "normal",
-	[pamhil_SAFETY_TRIPPED] = "tripped",
-};
-
-static const char *const cause_names[pamhil_CAUSE_COUNT] = {
-	[pamhil_CAUSE_NONE] = "none",
-	[pamhil_CAUSE_OVERSPEED] = "overspeed",
-	[pamhil_CAUSE_LOAD_SEPARATION] = "load_separation",
-	[pamhil_CAUSE_WATCHDOG] = "watchdog",
-	[pamhil_CAUSE_PRESSURE_LIMIT] = "pressure_limit",
-	[pamhil_CAUSE_STROKE_LIMIT] = "stroke_limit",
-	[pamhil_CAUSE_POSITION_LIMIT] = "position_limit",
-	[pamhil_CAUSE_CAN_HEARTBEAT] = "can_heartbeat",
-	[pamhil_CAUSE_CAN_BUS_OFF] = "can_bus_off",
-	[pamhil_CAUSE_CAN_ERROR_PASSIVE] = "can_error_passive",
-	[pamhil_CAUSE_CAN_STALE_PDO] = "can_stale_pdo",
-	[pamhil_CAUSE_RESIDUAL] = "residual",
-};
-#endif
 
 const char *pamctl_mode_name(int32_t mode)
 {
@@ -111,7 +87,6 @@ int32_t pamctl_sensor_from_name(const char *name)
 	return -1;
 }
 
-#ifdef PAMCTL_HAVE_PAMSAFETY
 const char *pamctl_safety_state_name(int32_t state)
 {
 	if (state != PAM_SAFETY_NORMAL && state != PAM_SAFETY_TRIPPED)
@@ -125,14 +100,3 @@ const char *pamctl_cause_name(int32_t cause)
 		return "unknown";
 	return pam_trip_cause_name((enum pam_trip_cause)cause);
 }
-#else
-const char *pamctl_safety_state_name(int32_t state)
-{
-	return lookup(safety_state_names, COUNT_OF(safety_state_names), state);
-}
-
-const char *pamctl_cause_name(int32_t cause)
-{
-	return lookup(cause_names, COUNT_OF(cause_names), cause);
-}
-#endif

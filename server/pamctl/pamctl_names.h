@@ -14,7 +14,6 @@ const char *pamctl_mode_name(int32_t mode);
 const char *pamctl_valve_name(int32_t valve_mode);
 /* Parse "fill", "hold", "exhaust", "prop"/"proportional"; -1 if unknown. */
 int32_t pamctl_valve_from_name(const char *name);
-/* REJECT_* as "not_finite", "mode_range", ...; "unknown" out of range. */
 /* FAULT_* as "load_separation", "load_change", ...; "unknown" out of range. */
 const char *pamctl_fault_name(int32_t kind);
 /* SENSOR_*: "pressure", "position"; parse: -1 if unknown. */

@@ -1,29 +1,26 @@
-/* pamctl_verbs.c - pamctl's one-shot commands (valve, operator, disturb,
- * safety, record-server, reset-plant, step) and its observers (status,
- * watch, record). Bounds checked here are pamhild's defaults
+/* pamctl_verbs.c - pamctl's one-shot commands (valve, operator, safety,
+ * record-server, reset-plant, step) and what every verb shares (signals, the
+ * usage error). disturb is in pamctl_disturb.c, the observers status, watch
+ * and record in pamctl_observe.c. Bounds checked here are pamhild's defaults
  * (idl/pamhil_limits.h) so that an obviously bad value is refused before it
  * is sent; the server checks again and counts what it rejects.
  */
 #include <errno.h>
 #include <inttypes.h>
 #include <limits.h>
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
 
-#include "pamctl_args.h"
 #include "pamctl_json.h"
 #include "pamctl_names.h"
 #include "pamhil_limits.h"
 #include "pamhil_topics.h"
-#include "pamctl_verbs.h"
+#include "pamctl_verb_scan.h"
 
 #define REPEAT_HZ_MAX 10000.0
-#define FOR_MAX_S 86400.0
-#define WATCH_LINE_PERIOD_NS DDS_MSECS(100) /* ~10 lines/s */
 
 volatile sig_atomic_t pamctl_interrupted;
 
@@ -49,26 +46,6 @@ int pamctl_usage_error(const char *msg)
 	return PAMCTL_EXIT_USAGE;
 }
 
-#define N_OF(a) (sizeof(a) / sizeof((a)[0]))
-
-/* Scan the verb's words; on a bad one print it and return the usage code. */
-#define SCAN_OR_USAGE(verb, flags, pos, npos)                                                    \
-	do {                                                                                     \
-		struct pamctl_err e_;                                                            \
-		if (pamctl_scan_args((verb), argc, argv, (flags), N_OF(flags), (pos), N_OF(pos), \
-				     &(npos), &e_) < 0)                                          \
-			return pamctl_usage_error(e_.msg);                                       \
-	} while (0)
-
-/* The same for a verb without flags. */
-#define SCAN_POS_OR_USAGE(verb, pos, npos)                                                       \
-	do {                                                                                     \
-		struct pamctl_err e_;                                                            \
-		if (pamctl_scan_args((verb), argc, argv, NULL, 0, (pos), N_OF(pos), &(npos),     \
-				     &e_) < 0)                                                   \
-			return pamctl_usage_error(e_.msg);                                       \
-	} while (0)
-
 static void note_if_tripped(const struct pamctl_session *s)
 {
 	if (s->have_status && s->status.safety_state != pamhil_SAFETY_NORMAL)
@@ -80,6 +57,60 @@ static void note_if_tripped(const struct pamctl_session *s)
 
 /* ---- valve ---- */
 
+/* What `valve` sends: the command, and how often for how long. */
+struct valve_plan {
+	int32_t mode;
+	double u;
+	double repeat_hz; /* 0: once */
+	double for_s;     /* < 0: until interrupted */
+};
+
+/* The mode and U words. 0, or the usage code (printed). */
+static int parse_valve_mode(const char *const *pos, size_t npos, struct valve_plan *p)
+{
+	struct pamctl_err err;
+	if (npos == 0)
+		return pamctl_usage_error("valve: missing mode (fill, hold, exhaust or prop U)");
+	p->mode = pamctl_valve_from_name(pos[0]);
+	if (p->mode < 0) {
+		snprintf(err.msg, sizeof err.msg,
+			 "valve: mode '%s' is unknown: must be fill, hold, exhaust or prop", pos[0]);
+		return pamctl_usage_error(err.msg);
+	}
+	p->u = 0.0;
+	if (p->mode == pamhil_VALVE_PROPORTIONAL) {
+		if (npos < 2)
+			return pamctl_usage_error("valve prop: missing U (a number in [-1, 1])");
+		if (pamctl_parse_double(pos[1], "valve prop U", -1.0, 1.0, &p->u, &err) < 0)
+			return pamctl_usage_error(err.msg);
+	} else if (npos > 1) {
+		snprintf(err.msg, sizeof err.msg, "valve %s: takes no U (only prop does), got '%s'",
+			 pos[0], pos[1]);
+		return pamctl_usage_error(err.msg);
+	}
+	return 0;
+}
+
+/* --repeat HZ and --for DURATION. 0, or the usage code (printed). */
+static int parse_valve_timing(struct pamctl_flag *flags, size_t nflags, struct valve_plan *p)
+{
+	struct pamctl_err err;
+	p->repeat_hz = 0.0;
+	p->for_s = -1.0;
+	struct pamctl_flag *f = pamctl_flag_get(flags, nflags, "--repeat");
+	if (f->present && pamctl_parse_double(f->value, "valve --repeat HZ", 1.0, REPEAT_HZ_MAX,
+					      &p->repeat_hz, &err) < 0)
+		return pamctl_usage_error(err.msg);
+	f = pamctl_flag_get(flags, nflags, "--for");
+	if (f->present) {
+		if (pamctl_parse_duration(f->value, "valve --for", 1e-3, FOR_MAX_S, &p->for_s, &err) < 0)
+			return pamctl_usage_error(err.msg);
+		if (p->repeat_hz == 0.0)
+			p->repeat_hz = 200.0; /* --for alone: stream at 200 Hz */
+	}
+	return 0;
+}
+
 static void sleep_until_ns(int64_t t_ns)
 {
 	struct timespec ts = {.tv_sec = t_ns / 1000000000, .tv_nsec = t_ns % 1000000000};
@@ -88,87 +119,65 @@ static void sleep_until_ns(int64_t t_ns)
 			return;
 }
 
+/* Write the command once, or at repeat_hz for for_s or until interrupted;
+ * each with a fresh seq. PAMCTL_EXIT_OK, or NO_SERVER when a write fails. */
+static int stream_valve(struct pamctl_session *s, const struct valve_plan *p, uint64_t *sent)
+{
+	pamhil_ValveCommand cmd = {.rig_id = s->opt.rig_id, .mode = p->mode, .u = p->u};
+	pamctl_catch_signals();
+	int64_t start = pamhil_monotonic_ns();
+	int64_t period_ns = p->repeat_hz > 0.0 ? (int64_t)(1e9 / p->repeat_hz) : 0;
+	for (int64_t next = start;; next += period_ns) {
+		cmd.seq = pamctl_session_next_valve_seq(s);
+		cmd.source_time_ns = pamhil_monotonic_ns();
+		if (pamctl_session_write(s, PAMHIL_TOPIC_VALVE_COMMAND, &cmd) < 0)
+			return PAMCTL_EXIT_NO_SERVER;
+		(*sent)++;
+		if (period_ns == 0 || pamctl_interrupted)
+			break;
+		if (p->for_s >= 0.0 && (double)(next + period_ns - start) * 1e-9 >= p->for_s)
+			break;
+		sleep_until_ns(next + period_ns);
+		if (pamctl_interrupted)
+			break;
+	}
+	return PAMCTL_EXIT_OK;
+}
+
 int pamctl_verb_valve(const struct pamctl_opts *opt, int argc, char **argv)
 {
 	struct pamctl_flag flags[] = {{.name = "--repeat", .takes_value = true},
 				      {.name = "--for", .takes_value = true}};
 	const char *pos[2];
 	size_t npos;
-	struct pamctl_err err;
+	struct valve_plan p;
 	SCAN_OR_USAGE("valve", flags, pos, npos);
-	if (npos == 0)
-		return pamctl_usage_error("valve: missing mode (fill, hold, exhaust or prop U)");
-	int32_t mode = pamctl_valve_from_name(pos[0]);
-	if (mode < 0) {
-		snprintf(err.msg, sizeof err.msg,
-			 "valve: mode '%s' is unknown: must be fill, hold, exhaust or prop", pos[0]);
-		return pamctl_usage_error(err.msg);
-	}
-	double u = 0.0;
-	if (mode == pamhil_VALVE_PROPORTIONAL) {
-		if (npos < 2)
-			return pamctl_usage_error("valve prop: missing U (a number in [-1, 1])");
-		if (pamctl_parse_double(pos[1], "valve prop U", -1.0, 1.0, &u, &err) < 0)
-			return pamctl_usage_error(err.msg);
-	} else if (npos > 1) {
-		snprintf(err.msg, sizeof err.msg, "valve %s: takes no U (only prop does), got '%s'",
-			 pos[0], pos[1]);
-		return pamctl_usage_error(err.msg);
-	}
-	double repeat_hz = 0.0, for_s = -1.0; /* for_s < 0: until interrupted */
-	struct pamctl_flag *f = pamctl_flag_get(flags, N_OF(flags), "--repeat");
-	if (f->present && pamctl_parse_double(f->value, "valve --repeat HZ", 1.0, REPEAT_HZ_MAX,
-					      &repeat_hz, &err) < 0)
-		return pamctl_usage_error(err.msg);
-	f = pamctl_flag_get(flags, N_OF(flags), "--for");
-	if (f->present) {
-		if (pamctl_parse_duration(f->value, "valve --for", 1e-3, FOR_MAX_S, &for_s, &err) < 0)
-			return pamctl_usage_error(err.msg);
-		if (repeat_hz == 0.0)
-			repeat_hz = 200.0; /* --for alone: stream at 200 Hz */
-	}
-
+	int rc = parse_valve_mode(pos, npos, &p);
+	if (rc == 0)
+		rc = parse_valve_timing(flags, N_OF(flags), &p);
+	if (rc != 0)
+		return rc;
 	struct pamctl_session s;
-	int rc = pamctl_session_open(&s, opt);
+	rc = pamctl_session_open(&s, opt);
 	if (rc != PAMCTL_EXIT_OK)
 		return rc;
 	rc = pamctl_session_wait_server(&s);
 	if (rc == PAMCTL_EXIT_OK)
 		rc = pamctl_session_wait_matched(&s, PAMHIL_TOPIC_VALVE_COMMAND);
-	if (rc != PAMCTL_EXIT_OK)
-		goto out_close;
-	pamhil_ValveCommand cmd = {.rig_id = opt->rig_id, .mode = mode, .u = u};
 	uint64_t sent = 0;
-	pamctl_catch_signals();
-	int64_t start = pamhil_monotonic_ns();
-	int64_t period_ns = repeat_hz > 0.0 ? (int64_t)(1e9 / repeat_hz) : 0;
-	for (int64_t next = start;; next += period_ns) {
-		cmd.seq = pamctl_session_next_valve_seq(&s);
-		cmd.source_time_ns = pamhil_monotonic_ns();
-		if (pamctl_session_write(&s, PAMHIL_TOPIC_VALVE_COMMAND, &cmd) < 0) {
-			rc = PAMCTL_EXIT_NO_SERVER;
-			goto out_close;
-		}
-		sent++;
-		if (period_ns == 0 || pamctl_interrupted)
-			break;
-		if (for_s >= 0.0 && (double)(next + period_ns - start) * 1e-9 >= for_s)
-			break;
-		sleep_until_ns(next + period_ns);
-		if (pamctl_interrupted)
-			break;
-	}
-	rc = pamctl_session_wait_acks(&s, PAMHIL_TOPIC_VALVE_COMMAND);
+	if (rc == PAMCTL_EXIT_OK)
+		rc = stream_valve(&s, &p, &sent);
+	if (rc == PAMCTL_EXIT_OK)
+		rc = pamctl_session_wait_acks(&s, PAMHIL_TOPIC_VALVE_COMMAND);
 	if (rc == PAMCTL_EXIT_OK) {
-		if (mode == pamhil_VALVE_PROPORTIONAL)
+		if (p.mode == pamhil_VALVE_PROPORTIONAL)
 			printf("valve proportional u %g: %" PRIu64 " command%s acknowledged by pamhild rig %u\n",
-			       u, sent, sent == 1 ? "" : "s", opt->rig_id);
+			       p.u, sent, sent == 1 ? "" : "s", opt->rig_id);
 		else
 			printf("valve %s: %" PRIu64 " command%s acknowledged by pamhild rig %u\n",
-			       pamctl_valve_name(mode), sent, sent == 1 ? "" : "s", opt->rig_id);
+			       pamctl_valve_name(p.mode), sent, sent == 1 ? "" : "s", opt->rig_id);
 		note_if_tripped(&s);
 	}
-out_close:
 	pamctl_session_close(&s);
 	return rc;
 }
@@ -199,354 +208,6 @@ int pamctl_verb_operator(const struct pamctl_opts *opt, int argc, char **argv)
 	if (rc == PAMCTL_EXIT_OK)
 		printf("operator force %g N: acknowledged by pamhild rig %u\n", q, opt->rig_id);
 	pamctl_session_close(&s);
-	return rc;
-}
-
-/* ---- disturb ---- */
-
-static int parse_channel(const char *verb, const char *text, int32_t *out)
-{
-	char msg[160];
-	if (text == NULL) {
-		snprintf(msg, sizeof msg, "%s: missing sensor (pressure or position)", verb);
-		return pamctl_usage_error(msg);
-	}
-	*out = pamctl_sensor_from_name(text);
-	if (*out < 0) {
-		snprintf(msg, sizeof msg, "%s: sensor '%s' is unknown: must be pressure or position",
-			 verb, text);
-		return pamctl_usage_error(msg);
-	}
-	return 0;
-}
-
-int pamctl_verb_disturb(const struct pamctl_opts *opt, int argc, char **argv)
-{
-	struct pamctl_flag flags[] = {{.name = "--at", .takes_value = true}};
-	const char *pos[3];
-	size_t npos;
-	struct pamctl_err err;
-	SCAN_OR_USAGE("disturb", flags, pos, npos);
-	if (npos == 0)
-		return pamctl_usage_error("disturb: missing kind (separate, load, sensor-bias, "
-					  "sensor-stuck, valve-stuck, leak or clear)");
-	pamhil_Disturbance d = {.rig_id = opt->rig_id, .at_time_s = -1.0, .channel = 0};
-	const char *kind = pos[0];
-	size_t want_pos; /* words after the kind */
-	if (strcmp(kind, "separate") == 0) {
-		d.kind = pamhil_FAULT_LOAD_SEPARATION;
-		want_pos = 0;
-	} else if (strcmp(kind, "load") == 0) {
-		d.kind = pamhil_FAULT_LOAD_CHANGE;
-		want_pos = 1;
-		if (pamctl_parse_double(npos > 1 ? pos[1] : NULL, "disturb load KG", 0.0, PAMHIL_LOAD_MAX_KG,
-					&d.value, &err) < 0)
-			return pamctl_usage_error(err.msg);
-	} else if (strcmp(kind, "sensor-bias") == 0) {
-		d.kind = pamhil_FAULT_SENSOR_BIAS;
-		want_pos = 2;
-		if (parse_channel("disturb sensor-bias", npos > 1 ? pos[1] : NULL, &d.channel) != 0)
-			return PAMCTL_EXIT_USAGE;
-		if (d.channel == pamhil_SENSOR_PRESSURE) {
-			double mpa;
-			if (pamctl_parse_double(npos > 2 ? pos[2] : NULL,
-						"disturb sensor-bias pressure VALUE [MPa]",
-						-PAMHIL_SENSOR_BIAS_MAX_PA * 1e-6, PAMHIL_SENSOR_BIAS_MAX_PA * 1e-6, &mpa, &err) < 0)
-				return pamctl_usage_error(err.msg);
-			d.value = mpa * 1e6; /* the topic carries SI: Pa */
-		} else if (pamctl_parse_double(npos > 2 ? pos[2] : NULL,
-					       "disturb sensor-bias position VALUE [m]",
-					       -PAMHIL_SENSOR_BIAS_MAX_M, PAMHIL_SENSOR_BIAS_MAX_M, &d.value, &err) < 0) {
-			return pamctl_usage_error(err.msg);
-		}
-	} else if (strcmp(kind, "sensor-stuck") == 0) {
-		d.kind = pamhil_FAULT_SENSOR_STUCK;
-		want_pos = 1;
-		if (parse_channel("disturb sensor-stuck", npos > 1 ? pos[1] : NULL, &d.channel) != 0)
-			return PAMCTL_EXIT_USAGE;
-	} else if (strcmp(kind, "valve-stuck") == 0) {
-		d.kind = pamhil_FAULT_VALVE_STUCK;
-		want_pos = 0;
-	} else if (strcmp(kind, "leak") == 0) {
-		d.kind = pamhil_FAULT_LEAK;
-		want_pos = 1;
-		if (pamctl_parse_double(npos > 1 ? pos[1] : NULL, "disturb leak AREA_M2", 0.0,
-					PAMHIL_LEAK_AREA_MAX_M2, &d.value, &err) < 0)
-			return pamctl_usage_error(err.msg);
-	} else if (strcmp(kind, "clear") == 0) {
-		d.kind = pamhil_FAULT_CLEAR;
-		want_pos = 0;
-	} else {
-		snprintf(err.msg, sizeof err.msg,
-			 "disturb: kind '%s' is unknown: must be separate, load, sensor-bias, "
-			 "sensor-stuck, valve-stuck, leak or clear",
-			 kind);
-		return pamctl_usage_error(err.msg);
-	}
-	if (npos > want_pos + 1) {
-		snprintf(err.msg, sizeof err.msg, "disturb %s: unexpected argument '%s'", kind,
-			 pos[want_pos + 1]);
-		return pamctl_usage_error(err.msg);
-	}
-	struct pamctl_flag *at = pamctl_flag_get(flags, N_OF(flags), "--at");
-	if (at->present && pamctl_parse_double(at->value, "disturb --at T [s of plant time]", 0.0,
-					       PAMHIL_FAULT_TIME_MAX_S, &d.at_time_s, &err) < 0)
-		return pamctl_usage_error(err.msg);
-
-	struct pamctl_session s;
-	int rc = pamctl_session_open(&s, opt);
-	if (rc != PAMCTL_EXIT_OK)
-		return rc;
-	d.seq = pamctl_session_next_seq(&s);
-	d.source_time_ns = pamhil_monotonic_ns();
-	rc = pamctl_session_send_once(&s, PAMHIL_TOPIC_DISTURBANCE, &d);
-	if (rc == PAMCTL_EXIT_OK) {
-		printf("disturb %s", pamctl_fault_name(d.kind));
-		if (d.kind == pamhil_FAULT_SENSOR_BIAS || d.kind == pamhil_FAULT_SENSOR_STUCK)
-			printf(" %s", pamctl_sensor_name(d.channel));
-		if (d.kind == pamhil_FAULT_SENSOR_BIAS || d.kind == pamhil_FAULT_LOAD_CHANGE ||
-		    d.kind == pamhil_FAULT_LEAK)
-			printf(" %g", d.kind == pamhil_FAULT_SENSOR_BIAS &&
-					      d.channel == pamhil_SENSOR_PRESSURE
-				      ? d.value * 1e-6
-				      : d.value);
-		if (d.at_time_s >= 0.0)
-			printf(" at plant time %g s", d.at_time_s);
-		else
-			printf(" now");
-		printf(": acknowledged by pamhild rig %u\n", opt->rig_id);
-	}
-	pamctl_session_close(&s);
-	return rc;
-}
-
-/* ---- status ---- */
-
-int pamctl_verb_status(const struct pamctl_opts *opt, int argc, char **argv)
-{
-	struct pamctl_flag flags[] = {{.name = "--json"}};
-	const char *pos[1];
-	size_t npos;
-	SCAN_OR_USAGE("status", flags, pos, npos);
-	if (npos > 0) {
-		char msg[160];
-		snprintf(msg, sizeof msg, "status: unexpected argument '%s'", pos[0]);
-		return pamctl_usage_error(msg);
-	}
-	struct pamctl_session s;
-	int rc = pamctl_session_open(&s, opt);
-	if (rc != PAMCTL_EXIT_OK)
-		return rc;
-	rc = pamctl_session_wait_server(&s);
-	if (rc == PAMCTL_EXIT_OK) {
-		if (flags[0].present)
-			pamctl_status_json(stdout, &s.status);
-		else
-			pamctl_status_text(stdout, &s.status);
-	}
-	pamctl_session_close(&s);
-	return rc;
-}
-
-/* ---- watch ---- */
-
-static void watch_header(void)
-{
-	printf("# %8s %9s %9s %10s %9s %12s %6s %6s %6s %s\n", "t_sim_s", "X_M_m", "X_M'_m/s",
-	       "p_MPa_g", "T_N", "valve", "u", "load", "damper", "safety");
-}
-
-/* A value as printed with that resolution, without a sign on zero:
- * "-0.0 N" at rest reads like a fault. */
-static double shown(double v, double resolution)
-{
-	return fabs(v) < 0.5 * resolution ? 0.0 : v;
-}
-
-static void watch_line(const pamhil_PlantState *st)
-{
-	printf("%10.3f %9.4f %9.4f %10.5f %9.1f %12s %+6.2f %6.1f %6s %s%s%s\n", st->t_sim_s,
-	       shown(st->arm_position_m, 1e-4), shown(st->arm_velocity_m_s, 1e-4),
-	       shown(st->pressure_MPa_gauge, 1e-5), shown(st->force_N, 0.1),
-	       pamctl_valve_name(st->valve_mode), shown(st->valve_u, 0.01), st->load_kg,
-	       st->damper_engaged ? "on" : "off", pamctl_safety_state_name(st->safety_state),
-	       st->safety_state != pamhil_SAFETY_NORMAL ? ":" : "",
-	       st->safety_state != pamhil_SAFETY_NORMAL ? pamctl_cause_name(st->safety_cause) : "");
-}
-
-int pamctl_verb_watch(const struct pamctl_opts *opt, int argc, char **argv)
-{
-	struct pamctl_flag flags[] = {{.name = "--all"}, {.name = "--for", .takes_value = true}};
-	const char *pos[1];
-	size_t npos;
-	struct pamctl_err err;
-	SCAN_OR_USAGE("watch", flags, pos, npos);
-	if (npos > 0) {
-		snprintf(err.msg, sizeof err.msg, "watch: unexpected argument '%s'", pos[0]);
-		return pamctl_usage_error(err.msg);
-	}
-	bool all = flags[0].present;
-	double for_s = -1.0;
-	if (flags[1].present &&
-	    pamctl_parse_duration(flags[1].value, "watch --for", 1e-3, FOR_MAX_S, &for_s, &err) < 0)
-		return pamctl_usage_error(err.msg);
-
-	struct pamctl_session s;
-	int rc = pamctl_session_open(&s, opt);
-	if (rc != PAMCTL_EXIT_OK)
-		return rc;
-	if (pamctl_session_reader(&s, PAMHIL_TOPIC_PLANT_STATE) < 0) {
-		rc = PAMCTL_EXIT_NO_SERVER;
-		goto out_close;
-	}
-	rc = pamctl_session_wait_server(&s);
-	if (rc != PAMCTL_EXIT_OK)
-		goto out_close;
-	pamctl_catch_signals();
-	watch_header();
-	int64_t start = pamhil_monotonic_ns(), last_state = start, last_line = 0;
-	bool pending = false;
-	pamhil_PlantState newest, st;
-	while (!pamctl_interrupted) {
-		int64_t now = pamhil_monotonic_ns();
-		if (for_s >= 0.0 && (double)(now - start) * 1e-9 >= for_s)
-			break;
-		if (now - last_state > pamctl_session_timeout_ns(&s)) {
-			fprintf(stderr, "pamctl: pamhild (rig %u, domain %u) published no PlantState "
-					"for %.1f s\n",
-				opt->rig_id, opt->domain, opt->timeout_s);
-			rc = PAMCTL_EXIT_NO_SERVER;
-			break;
-		}
-		int n = pamctl_session_poll(&s, all ? DDS_MSECS(50) : DDS_MSECS(20));
-		if (n < 0) {
-			rc = PAMCTL_EXIT_NO_SERVER;
-			break;
-		}
-		while (pamctl_session_pop_state(&s, &st)) {
-			last_state = pamhil_monotonic_ns();
-			if (all) {
-				watch_line(&st);
-				continue;
-			}
-			newest = st;
-			pending = true;
-		}
-		now = pamhil_monotonic_ns();
-		if (pending && now - last_line >= WATCH_LINE_PERIOD_NS) {
-			watch_line(&newest);
-			pending = false;
-			last_line = now;
-		}
-		fflush(stdout);
-	}
-out_close:
-	pamctl_session_close(&s);
-	return rc;
-}
-
-/* ---- record ---- */
-
-static void csv_header(FILE *f)
-{
-	fputs("seq,t_sim_s,t_mono_ns,x_m,v_m_s,a_m_s2,pressure_MPa_gauge,force_N,"
-	      "arm_position_m,arm_velocity_m_s,arm_accel_m_s2,load_kg,operator_force_N,"
-	      "valve_mode,valve_u,damper_engaged,safety_state,safety_cause,last_valve_seq,"
-	      "last_operator_seq,faults,measured,residual_x_m,residual_pressure_MPa\n",
-	      f);
-}
-
-/* %.17g: the CSV round-trips every double bit for bit */
-static void csv_row(FILE *f, const pamhil_PlantState *st)
-{
-	fprintf(f,
-		"%" PRIu64 ",%.17g,%" PRId64 ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-		"%.17g,%.17g,%d,%.17g,%d,%d,%d,%" PRIu64 ",%" PRIu64 ",%u,%d,%.17g,%.17g\n",
-		st->seq, st->t_sim_s, st->t_mono_ns, st->x_m, st->v_m_s, st->a_m_s2,
-		st->pressure_MPa_gauge, st->force_N, st->arm_position_m, st->arm_velocity_m_s,
-		st->arm_accel_m_s2, st->load_kg, st->operator_force_N, (int)st->valve_mode,
-		st->valve_u, st->damper_engaged ? 1 : 0, (int)st->safety_state,
-		(int)st->safety_cause, st->last_valve_seq, st->last_operator_seq,
-		(unsigned)st->faults, st->measured ? 1 : 0, st->residual_x_m,
-		st->residual_pressure_MPa);
-}
-
-int pamctl_verb_record(const struct pamctl_opts *opt, int argc, char **argv)
-{
-	struct pamctl_flag flags[] = {{.name = "--for", .takes_value = true}};
-	const char *pos[1];
-	size_t npos;
-	struct pamctl_err err;
-	SCAN_OR_USAGE("record", flags, pos, npos);
-	if (npos == 0)
-		return pamctl_usage_error("record: missing FILE.csv");
-	if (!flags[0].present)
-		return pamctl_usage_error("record: missing --for DURATION (e.g. --for 10s)");
-	double for_s;
-	if (pamctl_parse_duration(flags[0].value, "record --for", 1e-3, FOR_MAX_S, &for_s, &err) < 0)
-		return pamctl_usage_error(err.msg);
-	FILE *csv = fopen(pos[0], "w");
-	if (csv == NULL) {
-		snprintf(err.msg, sizeof err.msg, "record: cannot write '%s': %s", pos[0],
-			 strerror(errno));
-		return pamctl_usage_error(err.msg);
-	}
-	csv_header(csv);
-
-	struct pamctl_session s;
-	int rc = pamctl_session_open(&s, opt);
-	if (rc != PAMCTL_EXIT_OK)
-		goto out_close_file;
-	if (pamctl_session_reader(&s, PAMHIL_TOPIC_PLANT_STATE) < 0) {
-		rc = PAMCTL_EXIT_NO_SERVER;
-		goto out_close_session;
-	}
-	rc = pamctl_session_wait_server(&s);
-	if (rc != PAMCTL_EXIT_OK)
-		goto out_close_session;
-	pamctl_catch_signals();
-	uint64_t rows = 0, first = 0, last = 0;
-	int64_t start = pamhil_monotonic_ns(), end = start + (int64_t)(for_s * 1e9);
-	pamhil_PlantState st;
-	while (!pamctl_interrupted) {
-		int64_t now = pamhil_monotonic_ns();
-		if (now >= end)
-			break;
-		int n = pamctl_session_poll(&s, end - now < DDS_MSECS(50) ? end - now : DDS_MSECS(50));
-		if (n < 0) {
-			rc = PAMCTL_EXIT_NO_SERVER;
-			break;
-		}
-		while (pamctl_session_pop_state(&s, &st)) {
-			if (rows > 0 && st.seq <= last)
-				continue; /* a duplicate or an older period */
-			if (rows == 0)
-				first = st.seq;
-			last = st.seq;
-			rows++;
-			csv_row(csv, &st);
-		}
-	}
-	if (rows == 0) {
-		fprintf(stderr, "pamctl: record: no PlantState received from pamhild rig %u in %.1f s\n",
-			opt->rig_id, (double)(pamhil_monotonic_ns() - start) * 1e-9);
-		if (rc == PAMCTL_EXIT_OK)
-			rc = PAMCTL_EXIT_NO_SERVER;
-	} else {
-		uint64_t covered = last - first + 1;
-		printf("recorded %" PRIu64 " PlantStates into %s: periods %" PRIu64 "..%" PRIu64
-		       ", %" PRIu64 " covered, %" PRIu64 " missing (%.3f %%)\n",
-		       rows, pos[0], first, last, covered, covered - rows,
-		       100.0 * (double)(covered - rows) / (double)covered);
-	}
-out_close_session:
-	pamctl_session_close(&s);
-out_close_file:
-	if (fclose(csv) != 0) {
-		fprintf(stderr, "pamctl: record: writing '%s' failed: %s\n", pos[0], strerror(errno));
-		if (rc == PAMCTL_EXIT_OK)
-			rc = PAMCTL_EXIT_USAGE;
-	}
 	return rc;
 }
 

@@ -6,6 +6,7 @@
 #define PAMCTL_VERBS_H
 
 #include <signal.h>
+#include <stdio.h>
 
 #include "pamctl_session.h"
 
@@ -16,16 +17,21 @@ void pamctl_catch_signals(void);
 /* Print "pamctl: <msg>" to stderr and return PAMCTL_EXIT_USAGE. */
 int pamctl_usage_error(const char *msg);
 
+/* pamctl_verbs.c: the one-shot commands */
 int pamctl_verb_valve(const struct pamctl_opts *opt, int argc, char **argv);
 int pamctl_verb_operator(const struct pamctl_opts *opt, int argc, char **argv);
-int pamctl_verb_disturb(const struct pamctl_opts *opt, int argc, char **argv);
-int pamctl_verb_status(const struct pamctl_opts *opt, int argc, char **argv);
-int pamctl_verb_watch(const struct pamctl_opts *opt, int argc, char **argv);
-int pamctl_verb_record(const struct pamctl_opts *opt, int argc, char **argv);
 int pamctl_verb_safety(const struct pamctl_opts *opt, int argc, char **argv);
 int pamctl_verb_record_server(const struct pamctl_opts *opt, int argc, char **argv);
 int pamctl_verb_reset_plant(const struct pamctl_opts *opt, int argc, char **argv);
 int pamctl_verb_step(const struct pamctl_opts *opt, int argc, char **argv);
+/* pamctl_disturb.c */
+int pamctl_verb_disturb(const struct pamctl_opts *opt, int argc, char **argv);
+/* The disturb lines of pamctl --help, from the table the parser reads. */
+void pamctl_disturb_usage(FILE *f);
+/* pamctl_observe.c: the observers */
+int pamctl_verb_status(const struct pamctl_opts *opt, int argc, char **argv);
+int pamctl_verb_watch(const struct pamctl_opts *opt, int argc, char **argv);
+int pamctl_verb_record(const struct pamctl_opts *opt, int argc, char **argv);
 /* pamctl_scenario.c */
 int pamctl_verb_scenario(const struct pamctl_opts *opt, int argc, char **argv);
 

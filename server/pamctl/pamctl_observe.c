@@ -1,0 +1,260 @@
+/* pamctl_observe.c - pamctl's observers: `status` (the latest ServerStatus),
+ * `watch` (one line per PlantState) and `record` (every PlantState into a
+ * CSV). They only read topics; the server does not know they are there.
+ */
+#include <errno.h>
+#include <inttypes.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "pamctl_json.h"
+#include "pamctl_names.h"
+#include "pamhil_topics.h"
+#include "pamctl_verb_scan.h"
+
+#define WATCH_LINE_PERIOD_NS DDS_MSECS(100) /* ~10 lines/s */
+
+/* ---- status ---- */
+
+int pamctl_verb_status(const struct pamctl_opts *opt, int argc, char **argv)
+{
+	struct pamctl_flag flags[] = {{.name = "--json"}};
+	const char *pos[1];
+	size_t npos;
+	SCAN_OR_USAGE("status", flags, pos, npos);
+	if (npos > 0) {
+		char msg[160];
+		snprintf(msg, sizeof msg, "status: unexpected argument '%s'", pos[0]);
+		return pamctl_usage_error(msg);
+	}
+	struct pamctl_session s;
+	int rc = pamctl_session_open(&s, opt);
+	if (rc != PAMCTL_EXIT_OK)
+		return rc;
+	rc = pamctl_session_wait_server(&s);
+	if (rc == PAMCTL_EXIT_OK) {
+		if (flags[0].present)
+			pamctl_status_json(stdout, &s.status);
+		else
+			pamctl_status_text(stdout, &s.status);
+	}
+	pamctl_session_close(&s);
+	return rc;
+}
+
+/* ---- watch ---- */
+
+static void watch_header(void)
+{
+	printf("# %8s %9s %9s %10s %9s %12s %6s %6s %6s %s\n", "t_sim_s", "X_M_m", "X_M'_m/s",
+	       "p_MPa_g", "T_N", "valve", "u", "load", "damper", "safety");
+}
+
+/* A value as printed with that resolution, without a sign on zero:
+ * "-0.0 N" at rest reads like a fault. */
+static double shown(double v, double resolution)
+{
+	return fabs(v) < 0.5 * resolution ? 0.0 : v;
+}
+
+static void watch_line(const pamhil_PlantState *st)
+{
+	printf("%10.3f %9.4f %9.4f %10.5f %9.1f %12s %+6.2f %6.1f %6s %s%s%s\n", st->t_sim_s,
+	       shown(st->arm_position_m, 1e-4), shown(st->arm_velocity_m_s, 1e-4),
+	       shown(st->pressure_MPa_gauge, 1e-5), shown(st->force_N, 0.1),
+	       pamctl_valve_name(st->valve_mode), shown(st->valve_u, 0.01), st->load_kg,
+	       st->damper_engaged ? "on" : "off", pamctl_safety_state_name(st->safety_state),
+	       st->safety_state != pamhil_SAFETY_NORMAL ? ":" : "",
+	       st->safety_state != pamhil_SAFETY_NORMAL ? pamctl_cause_name(st->safety_cause) : "");
+}
+
+/* Lines until --for is over, an interrupt, or the server falls silent for
+ * the --timeout. Without --all, the newest state at most every 100 ms. */
+static int watch_loop(struct pamctl_session *s, bool all, double for_s)
+{
+	const struct pamctl_opts *opt = &s->opt;
+	int64_t start = pamhil_monotonic_ns(), last_state = start, last_line = 0;
+	bool pending = false;
+	pamhil_PlantState newest, st;
+	while (!pamctl_interrupted) {
+		int64_t now = pamhil_monotonic_ns();
+		if (for_s >= 0.0 && (double)(now - start) * 1e-9 >= for_s)
+			break;
+		if (now - last_state > pamctl_session_timeout_ns(s)) {
+			fprintf(stderr, "pamctl: pamhild (rig %u, domain %u) published no PlantState "
+					"for %.1f s\n",
+				opt->rig_id, opt->domain, opt->timeout_s);
+			return PAMCTL_EXIT_NO_SERVER;
+		}
+		if (pamctl_session_poll(s, all ? DDS_MSECS(50) : DDS_MSECS(20)) < 0)
+			return PAMCTL_EXIT_NO_SERVER;
+		while (pamctl_session_pop_state(s, &st)) {
+			last_state = pamhil_monotonic_ns();
+			if (all) {
+				watch_line(&st);
+				continue;
+			}
+			newest = st;
+			pending = true;
+		}
+		now = pamhil_monotonic_ns();
+		if (pending && now - last_line >= WATCH_LINE_PERIOD_NS) {
+			watch_line(&newest);
+			pending = false;
+			last_line = now;
+		}
+		fflush(stdout);
+	}
+	return PAMCTL_EXIT_OK;
+}
+
+int pamctl_verb_watch(const struct pamctl_opts *opt, int argc, char **argv)
+{
+	struct pamctl_flag flags[] = {{.name = "--all"}, {.name = "--for", .takes_value = true}};
+	const char *pos[1];
+	size_t npos;
+	struct pamctl_err err;
+	SCAN_OR_USAGE("watch", flags, pos, npos);
+	if (npos > 0) {
+		snprintf(err.msg, sizeof err.msg, "watch: unexpected argument '%s'", pos[0]);
+		return pamctl_usage_error(err.msg);
+	}
+	double for_s = -1.0;
+	if (flags[1].present &&
+	    pamctl_parse_duration(flags[1].value, "watch --for", 1e-3, FOR_MAX_S, &for_s, &err) < 0)
+		return pamctl_usage_error(err.msg);
+	struct pamctl_session s;
+	int rc = pamctl_session_open(&s, opt);
+	if (rc != PAMCTL_EXIT_OK)
+		return rc;
+	if (pamctl_session_reader(&s, PAMHIL_TOPIC_PLANT_STATE) < 0)
+		rc = PAMCTL_EXIT_NO_SERVER;
+	else
+		rc = pamctl_session_wait_server(&s);
+	if (rc == PAMCTL_EXIT_OK) {
+		pamctl_catch_signals();
+		watch_header();
+		rc = watch_loop(&s, flags[0].present, for_s);
+	}
+	pamctl_session_close(&s);
+	return rc;
+}
+
+/* ---- record ---- */
+
+static void csv_header(FILE *f)
+{
+	fputs("seq,t_sim_s,t_mono_ns,x_m,v_m_s,a_m_s2,pressure_MPa_gauge,force_N,"
+	      "arm_position_m,arm_velocity_m_s,arm_accel_m_s2,load_kg,operator_force_N,"
+	      "valve_mode,valve_u,damper_engaged,safety_state,safety_cause,last_valve_seq,"
+	      "last_operator_seq,faults,measured,residual_x_m,residual_pressure_MPa\n",
+	      f);
+}
+
+/* %.17g: the CSV round-trips every double bit for bit */
+static void csv_row(FILE *f, const pamhil_PlantState *st)
+{
+	fprintf(f,
+		"%" PRIu64 ",%.17g,%" PRId64 ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
+		"%.17g,%.17g,%d,%.17g,%d,%d,%d,%" PRIu64 ",%" PRIu64 ",%u,%d,%.17g,%.17g\n",
+		st->seq, st->t_sim_s, st->t_mono_ns, st->x_m, st->v_m_s, st->a_m_s2,
+		st->pressure_MPa_gauge, st->force_N, st->arm_position_m, st->arm_velocity_m_s,
+		st->arm_accel_m_s2, st->load_kg, st->operator_force_N, (int)st->valve_mode,
+		st->valve_u, st->damper_engaged ? 1 : 0, (int)st->safety_state,
+		(int)st->safety_cause, st->last_valve_seq, st->last_operator_seq,
+		(unsigned)st->faults, st->measured ? 1 : 0, st->residual_x_m,
+		st->residual_pressure_MPa);
+}
+
+/* The periods a recording holds: first..last, rows of them (a gap is lost). */
+struct record_span {
+	uint64_t rows, first, last;
+};
+
+/* Every new PlantState into csv until end (monotonic ns) or an interrupt. */
+static int record_loop(struct pamctl_session *s, FILE *csv, int64_t end, struct record_span *sp)
+{
+	pamhil_PlantState st;
+	while (!pamctl_interrupted) {
+		int64_t now = pamhil_monotonic_ns();
+		if (now >= end)
+			break;
+		if (pamctl_session_poll(s, end - now < DDS_MSECS(50) ? end - now : DDS_MSECS(50)) < 0)
+			return PAMCTL_EXIT_NO_SERVER;
+		while (pamctl_session_pop_state(s, &st)) {
+			if (sp->rows > 0 && st.seq <= sp->last)
+				continue; /* a duplicate or an older period */
+			if (sp->rows == 0)
+				sp->first = st.seq;
+			sp->last = st.seq;
+			sp->rows++;
+			csv_row(csv, &st);
+		}
+	}
+	return PAMCTL_EXIT_OK;
+}
+
+/* Open the session and record; the report line or the reason for none. */
+static int record_session(const struct pamctl_opts *opt, FILE *csv, const char *path, double for_s)
+{
+	struct pamctl_session s;
+	struct record_span sp = {0};
+	int rc = pamctl_session_open(&s, opt);
+	if (rc != PAMCTL_EXIT_OK)
+		return rc;
+	if (pamctl_session_reader(&s, PAMHIL_TOPIC_PLANT_STATE) < 0)
+		rc = PAMCTL_EXIT_NO_SERVER;
+	else
+		rc = pamctl_session_wait_server(&s);
+	if (rc != PAMCTL_EXIT_OK)
+		goto out_close;
+	pamctl_catch_signals();
+	int64_t start = pamhil_monotonic_ns();
+	rc = record_loop(&s, csv, start + (int64_t)(for_s * 1e9), &sp);
+	if (sp.rows == 0) {
+		fprintf(stderr, "pamctl: record: no PlantState received from pamhild rig %u in %.1f s\n",
+			opt->rig_id, (double)(pamhil_monotonic_ns() - start) * 1e-9);
+		if (rc == PAMCTL_EXIT_OK)
+			rc = PAMCTL_EXIT_NO_SERVER;
+	} else {
+		uint64_t covered = sp.last - sp.first + 1;
+		printf("recorded %" PRIu64 " PlantStates into %s: periods %" PRIu64 "..%" PRIu64
+		       ", %" PRIu64 " covered, %" PRIu64 " missing (%.3f %%)\n",
+		       sp.rows, path, sp.first, sp.last, covered, covered - sp.rows,
+		       100.0 * (double)(covered - sp.rows) / (double)covered);
+	}
+out_close:
+	pamctl_session_close(&s);
+	return rc;
+}
+
+int pamctl_verb_record(const struct pamctl_opts *opt, int argc, char **argv)
+{
+	struct pamctl_flag flags[] = {{.name = "--for", .takes_value = true}};
+	const char *pos[1];
+	size_t npos;
+	struct pamctl_err err;
+	SCAN_OR_USAGE("record", flags, pos, npos);
+	if (npos == 0)
+		return pamctl_usage_error("record: missing FILE.csv");
+	if (!flags[0].present)
+		return pamctl_usage_error("record: missing --for DURATION (e.g. --for 10s)");
+	double for_s;
+	if (pamctl_parse_duration(flags[0].value, "record --for", 1e-3, FOR_MAX_S, &for_s, &err) < 0)
+		return pamctl_usage_error(err.msg);
+	FILE *csv = fopen(pos[0], "w");
+	if (csv == NULL) {
+		snprintf(err.msg, sizeof err.msg, "record: cannot write '%s': %s", pos[0],
+			 strerror(errno));
+		return pamctl_usage_error(err.msg);
+	}
+	csv_header(csv);
+	int rc = record_session(opt, csv, pos[0], for_s);
+	if (fclose(csv) != 0) {
+		fprintf(stderr, "pamctl: record: writing '%s' failed: %s\n", pos[0], strerror(errno));
+		if (rc == PAMCTL_EXIT_OK)
+			rc = PAMCTL_EXIT_USAGE;
+	}
+	return rc;
+}
