@@ -16,7 +16,9 @@ pamhil_idl_dep = declare_dependency(
   include_directories : include_directories('.'),
   dependencies : cyclonedds_dep)
 
-pamhil_common_lib = static_library('pamhil_common', 'pamhil_topics.c',
+pamhil_common_lib = static_library('pamhil_common',
+  'pamhil_topics.c',      # topic names, QoS, reject-cause names
+  'pamhil_recording.c',   # the CSV schema of a recording and its writer
   dependencies : pamhil_idl_dep)
 pamhil_common_dep = declare_dependency(link_with : pamhil_common_lib,
   include_directories : include_directories('.'),

@@ -1,6 +1,7 @@
 /* pamctl_observe.c - pamctl's observers: `status` (the latest ServerStatus),
  * `watch` (one line per PlantState) and `record` (every PlantState into a
- * CSV). They only read topics; the server does not know they are there.
+ * CSV in the columns of pamhild's own recording, idl/pamhil_recording.h).
+ * They only read topics; the server does not know they are there.
  */
 #include <errno.h>
 #include <inttypes.h>
@@ -10,6 +11,7 @@
 
 #include "pamctl_json.h"
 #include "pamctl_names.h"
+#include "pamhil_recording.h"
 #include "pamhil_topics.h"
 #include "pamctl_verb_scan.h"
 
@@ -143,28 +145,12 @@ int pamctl_verb_watch(const struct pamctl_opts *opt, int argc, char **argv)
 
 /* ---- record ---- */
 
-static void csv_header(FILE *f)
-{
-	fputs("seq,t_sim_s,t_mono_ns,x_m,v_m_s,a_m_s2,pressure_MPa_gauge,force_N,"
-	      "arm_position_m,arm_velocity_m_s,arm_accel_m_s2,load_kg,operator_force_N,"
-	      "valve_mode,valve_u,damper_engaged,safety_state,safety_cause,last_valve_seq,"
-	      "last_operator_seq,faults,measured,residual_x_m,residual_pressure_MPa\n",
-	      f);
-}
-
-/* %.17g: the CSV round-trips every double bit for bit */
+/* A PlantState as a row of the recording schema: the server's own columns
+ * (true x and p, contact) are not on the wire and stay empty. */
 static void csv_row(FILE *f, const pamhil_PlantState *st)
 {
-	fprintf(f,
-		"%" PRIu64 ",%.17g,%" PRId64 ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-		"%.17g,%.17g,%d,%.17g,%d,%d,%d,%" PRIu64 ",%" PRIu64 ",%u,%d,%.17g,%.17g\n",
-		st->seq, st->t_sim_s, st->t_mono_ns, st->x_m, st->v_m_s, st->a_m_s2,
-		st->pressure_MPa_gauge, st->force_N, st->arm_position_m, st->arm_velocity_m_s,
-		st->arm_accel_m_s2, st->load_kg, st->operator_force_N, (int)st->valve_mode,
-		st->valve_u, st->damper_engaged ? 1 : 0, (int)st->safety_state,
-		(int)st->safety_cause, st->last_valve_seq, st->last_operator_seq,
-		(unsigned)st->faults, st->measured ? 1 : 0, st->residual_x_m,
-		st->residual_pressure_MPa);
+	struct pamhil_recording_row row = {.state = *st, .have_server_columns = false};
+	pamhil_recording_write_row(f, &row);
 }
 
 /* The periods a recording holds: first..last, rows of them (a gap is lost). */
@@ -249,7 +235,7 @@ int pamctl_verb_record(const struct pamctl_opts *opt, int argc, char **argv)
 			 strerror(errno));
 		return pamctl_usage_error(err.msg);
 	}
-	csv_header(csv);
+	pamhil_recording_write_header(csv);
 	int rc = record_session(opt, csv, pos[0], for_s);
 	if (fclose(csv) != 0) {
 		fprintf(stderr, "pamctl: record: writing '%s' failed: %s\n", pos[0], strerror(errno));

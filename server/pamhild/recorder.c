@@ -1,26 +1,16 @@
-/* recorder.c - CSV of every period (see recorder.h). Pressures in gauge MPa
- * as everywhere at the edges; the "true_" columns are the plant's own values
- * (sim) or the digital twin's (rig), the others what the sensors report.
- * Every number as %.17g: it reads back to the same double, so a recording is
- * the exact state sequence (tests/integration/test_golden_lockstep.py).
+/* recorder.c - CSV of every period (see recorder.h), in the schema of
+ * idl/pamhil_recording.h with the server's own columns filled. Pressures in
+ * gauge MPa as everywhere at the edges; the "true_" columns are the plant's
+ * own values (sim) or the digital twin's (rig), the others what the sensors
+ * report. Every number as %.17g: it reads back to the same double, so a
+ * recording is the exact state sequence (tests/integration/test_golden_lockstep.py).
  */
 #include <errno.h>
-#include <inttypes.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "pamhil_recording.h"
 #include "recorder.h"
-
-static const char header[] =
-	"period,t_s,t_mono_ns,x_m,v_m_s,a_m_s2,pressure_MPa_gauge,force_N,arm_position_m,"
-	"arm_velocity_m_s,arm_accel_m_s2,true_x_m,true_pressure_MPa_gauge,load_kg,operator_force_N,"
-	"valve_mode,valve_u,damper,contact,safety_state,safety_cause,last_valve_seq,"
-	"last_operator_seq,faults,measured,residual_x_m,residual_pressure_MPa";
-
-const char *recorder_header(void)
-{
-	return header;
-}
 
 int recorder_open(struct recorder *r, const char *path, char *msg, size_t len)
 {
@@ -36,7 +26,7 @@ int recorder_open(struct recorder *r, const char *path, char *msg, size_t len)
 		setvbuf(r->f, r->buf, _IOFBF, 1 << 20);
 	snprintf(r->path, sizeof r->path, "%s", path);
 	r->rows = 0;
-	fprintf(r->f, "%s\n", header);
+	pamhil_recording_write_header(r->f);
 	return 0;
 }
 
@@ -45,19 +35,57 @@ bool recorder_active(const struct recorder *r)
 	return r->f != NULL;
 }
 
+static double gauge_MPa(double p_Pa, double p_atm_Pa)
+{
+	return (p_Pa - p_atm_Pa) / 1e6;
+}
+
+/* The row of a period: the PlantState the publisher sends for it, and the
+ * plant's own x, p and contact. */
+static void row_of_sample(const struct hil_sample *s, double p_atm_Pa,
+			  struct pamhil_recording_row *row)
+{
+	*row = (struct pamhil_recording_row){
+		.state = {
+			.seq = s->period,
+			.t_sim_s = s->t_s,
+			.t_mono_ns = s->t_mono_ns,
+			.x_m = s->x_m,
+			.v_m_s = s->v_m_s,
+			.a_m_s2 = s->a_m_s2,
+			.pressure_MPa_gauge = gauge_MPa(s->p_Pa, p_atm_Pa),
+			.force_N = s->force_N,
+			.arm_position_m = s->arm_position_m,
+			.arm_velocity_m_s = s->arm_velocity_m_s,
+			.arm_accel_m_s2 = s->arm_accel_m_s2,
+			.load_kg = s->load_kg,
+			.operator_force_N = s->operator_force_N,
+			.valve_mode = s->valve_mode,
+			.valve_u = s->valve_u,
+			.damper_engaged = s->damper_engaged,
+			.safety_state = s->safety_state,
+			.safety_cause = s->safety_cause,
+			.last_valve_seq = s->last_valve_seq,
+			.last_operator_seq = s->last_operator_seq,
+			.faults = s->faults,
+			.measured = s->measured,
+			.residual_x_m = s->residual_x_m,
+			.residual_pressure_MPa = s->residual_p_Pa / 1e6,
+		},
+		.have_server_columns = true,
+		.true_x_m = s->true_x_m,
+		.true_pressure_MPa_gauge = gauge_MPa(s->true_p_Pa, p_atm_Pa),
+		.contact = s->contact,
+	};
+}
+
 void recorder_write(struct recorder *r, const struct hil_sample *s, double p_atm_Pa)
 {
+	struct pamhil_recording_row row;
 	if (r->f == NULL)
 		return;
-	fprintf(r->f,
-		"%" PRIu64 ",%.17g,%" PRId64 ",%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-		"%.17g,%.17g,%.17g,%d,%.17g,%d,%d,%d,%d,%" PRIu64 ",%" PRIu64 ",%u,%d,%.17g,%.17g\n",
-		s->period, s->t_s, s->t_mono_ns, s->x_m, s->v_m_s, s->a_m_s2, (s->p_Pa - p_atm_Pa) / 1e6,
-		s->force_N, s->arm_position_m, s->arm_velocity_m_s, s->arm_accel_m_s2, s->true_x_m,
-		(s->true_p_Pa - p_atm_Pa) / 1e6, s->load_kg, s->operator_force_N, s->valve_mode,
-		s->valve_u, s->damper_engaged, s->contact, s->safety_state, s->safety_cause,
-		s->last_valve_seq, s->last_operator_seq, s->faults, s->measured, s->residual_x_m,
-		s->residual_p_Pa / 1e6);
+	row_of_sample(s, p_atm_Pa, &row);
+	pamhil_recording_write_row(r->f, &row);
 	r->rows++;
 }
 

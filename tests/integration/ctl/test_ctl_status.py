@@ -61,14 +61,14 @@ with Server(args, args.pamhild, args.pamctl, mode="sim") as srv:
     n = len([l for l in p.stdout.splitlines() if l and not l.startswith("#")])
     check(p.returncode == 0 and n >= 500, f"watch --all --for 1s: {n} lines (about 1000)")
 
-    # record: a CSV with a header, seqs increasing, the report line
+    # record: a CSV in the columns of the server's recording, periods increasing, the report line
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "states.csv")
         p = srv.ctl("record", path, "--for", "2s")
         check(p.returncode == 0 and "covered" in p.stdout, f"record: {p.stdout.strip()}")
         with open(path) as f:
             rows = list(csv.DictReader(f))
-        seqs = [int(r["seq"]) for r in rows]
+        seqs = [int(r["period"]) for r in rows]
         check(len(rows) >= 1000 and all(b > a for a, b in zip(seqs, seqs[1:])),
               f"record --for 2s: {len(rows)} rows, seq increasing")
         covered = seqs[-1] - seqs[0] + 1
@@ -88,6 +88,13 @@ with Server(args, args.pamhild, args.pamctl, mode="sim") as srv:
         with open(server_csv) as f:
             n = sum(1 for _ in f)
         check(n >= 300, f"the server's recording has {n} lines")
+        with open(server_csv) as f, open(path) as g:
+            server_header, client_header = f.readline().strip(), g.readline().strip()
+        check(client_header == server_header,
+              "pamctl record writes the columns of the server's recording (idl/pamhil_recording.h)")
+        server_only = ("true_x_m", "true_pressure_MPa_gauge", "contact")
+        check(all(r[c] == "" for r in rows for c in server_only),
+              f"pamctl record leaves the server's own columns {server_only} empty")
 
     p = srv.ctl("step")
     check(p.returncode == 1 and "lockstep" in p.stderr, "step in sim mode: refused, exit 1")
