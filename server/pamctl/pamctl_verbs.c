@@ -366,11 +366,39 @@ static int server_command(const struct pamctl_opts *opt, int32_t kind, const cha
 	return pamctl_session_send_once(s, PAMHIL_TOPIC_SERVER_COMMAND, &cmd);
 }
 
+/* FILE as the absolute path the server opens: relative to pamctl's
+ * directory, as the usual case is a server on this machine; it must fit
+ * ServerCommand.arg. 0, or the usage code (printed). */
+static int record_path(const char *file, char path[PATH_MAX])
+{
+	char msg[160];
+	if (file[0] != '/') {
+		char cwd[PATH_MAX];
+		if (getcwd(cwd, sizeof cwd) == NULL)
+			return pamctl_usage_error("record-server start: cannot read the "
+						  "working directory for a relative FILE");
+		if ((size_t)snprintf(path, PATH_MAX, "%s/%s", cwd, file) >= PATH_MAX)
+			path[0] = '\0';
+	} else {
+		snprintf(path, PATH_MAX, "%s", file);
+	}
+	size_t len = strlen(path);
+	if (len == 0 || len > sizeof(((pamhil_ServerCommand *)0)->arg) - 1) {
+		snprintf(msg, sizeof msg,
+			 "record-server start FILE: the absolute path has %zu characters, "
+			 "must be 1..256",
+			 len);
+		return pamctl_usage_error(msg);
+	}
+	return 0;
+}
+
 int pamctl_verb_record_server(const struct pamctl_opts *opt, int argc, char **argv)
 {
 	const char *pos[3];
 	size_t npos;
 	char msg[PATH_MAX + 96];
+	int rc;
 	SCAN_POS_OR_USAGE("record-server", pos, npos);
 	if (npos == 0)
 		return pamctl_usage_error("record-server: missing action (start FILE or stop)");
@@ -389,30 +417,11 @@ int pamctl_verb_record_server(const struct pamctl_opts *opt, int argc, char **ar
 		return pamctl_usage_error(msg);
 	}
 	char path[PATH_MAX] = "";
-	if (start) {
-		/* relative to pamctl's directory: the usual case is a server on this machine */
-		if (pos[1][0] != '/') {
-			char cwd[PATH_MAX];
-			if (getcwd(cwd, sizeof cwd) == NULL)
-				return pamctl_usage_error("record-server start: cannot read the "
-							  "working directory for a relative FILE");
-			if ((size_t)snprintf(path, sizeof path, "%s/%s", cwd, pos[1]) >= sizeof path)
-				path[0] = '\0';
-		} else {
-			snprintf(path, sizeof path, "%s", pos[1]);
-		}
-		size_t len = strlen(path);
-		if (len == 0 || len > sizeof(((pamhil_ServerCommand *)0)->arg) - 1) {
-			snprintf(msg, sizeof msg,
-				 "record-server start FILE: the absolute path has %zu characters, "
-				 "must be 1..256",
-				 len);
-			return pamctl_usage_error(msg);
-		}
-	}
+	if (start && (rc = record_path(pos[1], path)) != 0)
+		return rc;
 	struct pamctl_session s;
-	int rc = server_command(opt, start ? pamhil_SERVER_RECORD_START : pamhil_SERVER_RECORD_STOP,
-				start ? path : NULL, &s);
+	rc = server_command(opt, start ? pamhil_SERVER_RECORD_START : pamhil_SERVER_RECORD_STOP,
+			    start ? path : NULL, &s);
 	if (rc == PAMCTL_EXIT_OK) {
 		bool want = start;
 		if (wait_status(&s, s.status.seq, DDS_SECS(2), is_recording, &want)) {
@@ -452,6 +461,21 @@ int pamctl_verb_reset_plant(const struct pamctl_opts *opt, int argc, char **argv
 }
 
 /* ---- step ---- */
+
+/* The StepReply to request seq, within the --timeout. */
+static int await_step_reply(struct pamctl_session *s, uint64_t seq, pamhil_StepReply *reply)
+{
+	int64_t give_up = pamhil_monotonic_ns() + pamctl_session_timeout_ns(s);
+	while (!pamctl_session_take_reply(s, seq, reply)) {
+		int64_t now = pamhil_monotonic_ns();
+		if (now >= give_up || pamctl_session_poll(s, give_up - now) < 0) {
+			fprintf(stderr, "pamctl: step: no StepReply from pamhild rig %u within %.1f s\n",
+				s->opt.rig_id, s->opt.timeout_s);
+			return PAMCTL_EXIT_NO_SERVER;
+		}
+	}
+	return PAMCTL_EXIT_OK;
+}
 
 int pamctl_verb_step(const struct pamctl_opts *opt, int argc, char **argv)
 {
@@ -494,16 +518,9 @@ int pamctl_verb_step(const struct pamctl_opts *opt, int argc, char **argv)
 	if (rc != PAMCTL_EXIT_OK)
 		goto out_close;
 	pamhil_StepReply reply;
-	int64_t give_up = pamhil_monotonic_ns() + pamctl_session_timeout_ns(&s);
-	while (!pamctl_session_take_reply(&s, req.seq, &reply)) {
-		int64_t now = pamhil_monotonic_ns();
-		if (now >= give_up || pamctl_session_poll(&s, give_up - now) < 0) {
-			fprintf(stderr, "pamctl: step: no StepReply from pamhild rig %u within %.1f s\n",
-				opt->rig_id, opt->timeout_s);
-			rc = PAMCTL_EXIT_NO_SERVER;
-			goto out_close;
-		}
-	}
+	rc = await_step_reply(&s, req.seq, &reply);
+	if (rc != PAMCTL_EXIT_OK)
+		goto out_close;
 	if (reply.status < 0) {
 		fprintf(stderr, "pamctl: step: pamhild rejected the request (%s)\n",
 			pamhil_reject_name(-reply.status - 1));
