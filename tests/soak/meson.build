@@ -30,6 +30,7 @@ soak_conf.set('BUILD_ROOT', meson.project_build_root())
 pamhil_soak = configure_file(input : 'pamhil-soak.py', output : 'pamhil-soak',
   configuration : soak_conf,
   install : true, install_dir : get_option('bindir'), install_mode : 'rwxr-xr-x')
+subdir('soaklib')
 # its default DDS configuration: loopback only (never Cyclone's default here)
 install_data(cyclone_loopback_xml, install_dir : get_option('datadir') / 'pamhil')
 
