@@ -98,15 +98,9 @@ static double now_s(void)
 	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-int pam_scenario_run(const struct pam_scenario *sc, const struct pam_params *params,
-		     const struct pam_run_cfg *cfg, struct pam_headline *hl,
-		     struct pam_run_result *res, struct pam_error *err)
+static int check_run(const struct pam_scenario *sc, const struct pam_run_cfg *cfg,
+		     struct pam_error *err)
 {
-	struct pam_plant *plant = NULL;
-	struct pam_outputs o;
-	struct pam_inputs in, prev;
-	int rc;
-
 	if (sc->kind != PAM_SCN_DYNAMIC) {
 		snprintf(err->msg, sizeof err->msg, "scenario %s: not a time run", sc->name);
 		return err->code = PAM_ERR_INPUT;
@@ -116,42 +110,56 @@ int pam_scenario_run(const struct pam_scenario *sc, const struct pam_params *par
 			 cfg->rate_hz);
 		return err->code = PAM_ERR_INPUT;
 	}
-	rc = pam_plant_create(params, &cfg->integ, &plant, err);
-	if (rc != PAM_OK)
-		return rc;
+	return PAM_OK;
+}
 
+/* the headline's command times: the period at which an input first changes */
+static void mark_commands(struct pam_headline *hl, const struct pam_inputs *in,
+			  const struct pam_inputs *prev, double t)
+{
+	if (in->valve == PAM_VALVE_FILL && prev->valve != PAM_VALVE_FILL)
+		pam_headline_command(hl, PAM_HL_FILL, t);
+	if (in->valve == PAM_VALVE_EXHAUST && prev->valve != PAM_VALVE_EXHAUST)
+		pam_headline_command(hl, PAM_HL_EXHAUST, t);
+	if (in->load_kg < prev->load_kg)
+		pam_headline_command(hl, PAM_HL_SEPARATION, t);
+}
+
+static int call_hook(const struct pam_scenario *sc, const struct pam_run_cfg *cfg,
+		     const struct pam_outputs *o, struct pam_inputs *in, struct pam_error *err)
+{
+	if (!cfg->hook)
+		return PAM_OK;
+	int rc = cfg->hook(cfg->hook_user, o, in);
+	if (rc != 0) {
+		snprintf(err->msg, sizeof err->msg, "scenario %s: hook stopped the run at t = %g s (%d)",
+			 sc->name, o->t_s, rc);
+		return err->code = PAM_ERR_INPUT;
+	}
+	return PAM_OK;
+}
+
+/* periods + 1 samples: the CSV row of period k shows the inputs that led to
+ * it (the first row its own) */
+static int run_periods(const struct pam_scenario *sc, const struct pam_params *params,
+		       const struct pam_run_cfg *cfg, struct pam_plant *plant, long periods,
+		       struct pam_headline *hl, struct pam_run_result *res, struct pam_error *err)
+{
 	const double dt = 1.0 / cfg->rate_hz;
-	const long periods = lround(sc->t_end_s * cfg->rate_hz);
 	const double pA = params->pneu.p_atm_Pa;
-	const double t_start = now_s();
+	struct pam_outputs o;
+	struct pam_inputs in, prev;
 
-	memset(res, 0, sizeof *res);
-	res->max_arm_velocity_m_s = -INFINITY;
-	pam_headline_init(hl, NULL);
 	pam_inputs_default(params, &prev);
 	prev.valve = PAM_VALVE_HOLD;
-	if (cfg->csv)
-		csv_header(cfg->csv);
 	for (long k = 0; k <= periods; k++) {
 		pam_plant_outputs(plant, &o);
 		const double t = o.t_s;
 		pam_scenario_inputs(sc, params, t, &in);
-		if (in.valve == PAM_VALVE_FILL && prev.valve != PAM_VALVE_FILL)
-			pam_headline_command(hl, PAM_HL_FILL, t);
-		if (in.valve == PAM_VALVE_EXHAUST && prev.valve != PAM_VALVE_EXHAUST)
-			pam_headline_command(hl, PAM_HL_EXHAUST, t);
-		if (in.load_kg < prev.load_kg)
-			pam_headline_command(hl, PAM_HL_SEPARATION, t);
-		if (cfg->hook) {
-			rc = cfg->hook(cfg->hook_user, &o, &in);
-			if (rc != 0) {
-				snprintf(err->msg, sizeof err->msg,
-					 "scenario %s: hook stopped the run at t = %g s (%d)",
-					 sc->name, t, rc);
-				rc = err->code = PAM_ERR_INPUT;
-				goto out_destroy;
-			}
-		}
+		mark_commands(hl, &in, &prev, t);
+		int rc = call_hook(sc, cfg, &o, &in, err);
+		if (rc != PAM_OK)
+			return rc;
 		pam_headline_sample(hl, t, o.arm_position_m, o.arm_velocity_m_s);
 		if (o.arm_velocity_m_s > res->max_arm_velocity_m_s)
 			res->max_arm_velocity_m_s = o.arm_velocity_m_s;
@@ -161,25 +169,53 @@ int pam_scenario_run(const struct pam_scenario *sc, const struct pam_params *par
 			break;
 		rc = pam_plant_step(plant, &in, dt, err);
 		if (rc != PAM_OK)
-			goto out_destroy;
+			return rc;
 		prev = in;
 	}
-	res->wall_s = now_s() - t_start;
-	res->periods = periods;
-	pam_headline_figures(hl, &res->fig);
-	pam_plant_get_stats(plant, &res->stats);
-	if (cfg->verbose) {
-		fprintf(cfg->verbose,
-			"scenario %s: %ld periods, %llu internal steps, %llu RHS evaluations, "
-			"%llu stop events, %.3f s wall (%.0fx real time)\n",
-			sc->name, periods, (unsigned long long)res->stats.internal_steps,
-			(unsigned long long)res->stats.rhs_evals,
-			(unsigned long long)res->stats.stop_events, res->wall_s,
-			sc->t_end_s / res->wall_s);
-		pam_plant_print_solver_stats(plant, cfg->verbose);
+	return PAM_OK;
+}
+
+static void print_stats(const struct pam_scenario *sc, struct pam_plant *plant, long periods,
+			const struct pam_run_result *res, FILE *f)
+{
+	fprintf(f,
+		"scenario %s: %ld periods, %llu internal steps, %llu RHS evaluations, "
+		"%llu stop events, %.3f s wall (%.0fx real time)\n",
+		sc->name, periods, (unsigned long long)res->stats.internal_steps,
+		(unsigned long long)res->stats.rhs_evals, (unsigned long long)res->stats.stop_events,
+		res->wall_s, sc->t_end_s / res->wall_s);
+	pam_plant_print_solver_stats(plant, f);
+}
+
+int pam_scenario_run(const struct pam_scenario *sc, const struct pam_params *params,
+		     const struct pam_run_cfg *cfg, struct pam_headline *hl,
+		     struct pam_run_result *res, struct pam_error *err)
+{
+	struct pam_plant *plant = NULL;
+	int rc = check_run(sc, cfg, err);
+	if (rc != PAM_OK)
+		return rc;
+	rc = pam_plant_create(params, &cfg->integ, &plant, err);
+	if (rc != PAM_OK)
+		return rc;
+
+	const long periods = lround(sc->t_end_s * cfg->rate_hz);
+	const double t_start = now_s();
+
+	memset(res, 0, sizeof *res);
+	res->max_arm_velocity_m_s = -INFINITY;
+	pam_headline_init(hl, NULL);
+	if (cfg->csv)
+		csv_header(cfg->csv);
+	rc = run_periods(sc, params, cfg, plant, periods, hl, res, err);
+	if (rc == PAM_OK) {
+		res->wall_s = now_s() - t_start;
+		res->periods = periods;
+		pam_headline_figures(hl, &res->fig);
+		pam_plant_get_stats(plant, &res->stats);
+		if (cfg->verbose)
+			print_stats(sc, plant, periods, res, cfg->verbose);
 	}
-	rc = PAM_OK;
-out_destroy:
 	pam_plant_destroy(plant);
 	return rc;
 }
