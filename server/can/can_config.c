@@ -186,6 +186,102 @@ static int parse_number(const struct key_def *k, const char *value, double *out,
 	return 0;
 }
 
+static int set_str(const struct key_def *k, char *p, const char *value, char *msg,
+		   size_t msglen)
+{
+	size_t n = strlen(value);
+	if (n < (size_t)k->lo || n > (size_t)k->hi || strpbrk(value, " \t/")) {
+		snprintf(msg, msglen, "[can] %s = \"%s\": must be 1..%d characters, no blank or /",
+			 k->key, value, (int)k->hi);
+		return -1;
+	}
+	memcpy(p, value, n + 1);
+	return 0;
+}
+
+static int set_bool(const struct key_def *k, char *p, const char *value, char *msg,
+		    size_t msglen)
+{
+	if (!strcmp(value, "true") || !strcmp(value, "1") || !strcmp(value, "yes") ||
+	    !strcmp(value, "on"))
+		*(bool *)p = true;
+	else if (!strcmp(value, "false") || !strcmp(value, "0") || !strcmp(value, "no") ||
+		 !strcmp(value, "off"))
+		*(bool *)p = false;
+	else {
+		snprintf(msg, msglen, "[can] %s = \"%s\": must be true or false", k->key, value);
+		return -1;
+	}
+	return 0;
+}
+
+static int set_enum(const struct key_def *k, char *p, const char *value, char *msg,
+		    size_t msglen)
+{
+	for (int i = 0; k->names[i]; i++)
+		if (!strcmp(value, k->names[i])) {
+			/* rx_all is a bool in the struct, an enum (node, all) in the file */
+			if (k->off == OFF(rx_all))
+				*(bool *)p = i == 1;
+			else
+				*(int *)p = i;
+			return 0;
+		}
+	char list[96] = "";
+	for (int i = 0; k->names[i]; i++) {
+		strncat(list, i ? ", " : "", sizeof list - strlen(list) - 1);
+		strncat(list, k->names[i], sizeof list - strlen(list) - 1);
+	}
+	snprintf(msg, msglen, "[can] %s = \"%s\": must be one of %s", k->key, value, list);
+	return -1;
+}
+
+static int set_uint(const struct key_def *k, char *p, const char *value, char *msg,
+		    size_t msglen)
+{
+	double v;
+	if (parse_number(k, value, &v, msg, msglen))
+		return -1;
+	if (k->off == OFF(sync_counter) && v == 1) {
+		snprintf(msg, msglen, "[can] sync_counter = 1: must be 0 (none) or 2..240 "
+			 "(CiA 301 reserves 1)");
+		return -1;
+	}
+	*(unsigned *)p = (unsigned)v;
+	return 0;
+}
+
+static int set_int(const struct key_def *k, char *p, const char *value, char *msg,
+		   size_t msglen)
+{
+	double v;
+	if (parse_number(k, value, &v, msg, msglen))
+		return -1;
+	if (k->off == OFF(pressure.raw_min) || k->off == OFF(pressure.raw_max) ||
+	    k->off == OFF(position.raw_min) || k->off == OFF(position.raw_max) ||
+	    k->off == OFF(prop_raw_min) || k->off == OFF(prop_raw_max))
+		*(int32_t *)p = (int32_t)v;
+	else
+		*(int *)p = (int)v;
+	return 0;
+}
+
+static int set_double(const struct key_def *k, char *p, const char *value, char *msg,
+		      size_t msglen)
+{
+	double v;
+	if (parse_number(k, value, &v, msg, msglen))
+		return -1;
+	if (k->off == OFF(velocity_period_ms) && v > 0 && v < 0.01) {
+		/* dx / (seq steps x this) overflows to inf for a tiny period */
+		snprintf(msg, msglen, "[can] velocity_period_ms = %s: must be 0 (SYNC times) "
+			 "or 0.01..100 ms", value);
+		return -1;
+	}
+	*(double *)p = v;
+	return 0;
+}
+
 int pam_can_config_set(struct pam_can_config *cfg, const char *key, const char *value,
 		       char *msg, size_t msglen)
 {
@@ -196,79 +292,13 @@ int pam_can_config_set(struct pam_can_config *cfg, const char *key, const char *
 		return -1;
 	}
 	char *p = (char *)cfg + k->off;
-	double v;
 	switch (k->type) {
-	case T_STR: {
-		size_t n = strlen(value);
-		if (n < (size_t)k->lo || n > (size_t)k->hi || strpbrk(value, " \t/")) {
-			snprintf(msg, msglen, "[can] %s = \"%s\": must be 1..%d characters, no blank or /",
-				 k->key, value, (int)k->hi);
-			return -1;
-		}
-		memcpy(p, value, n + 1);
-		return 0;
-	}
-	case T_BOOL:
-		if (!strcmp(value, "true") || !strcmp(value, "1") || !strcmp(value, "yes") ||
-		    !strcmp(value, "on"))
-			*(bool *)p = true;
-		else if (!strcmp(value, "false") || !strcmp(value, "0") || !strcmp(value, "no") ||
-			 !strcmp(value, "off"))
-			*(bool *)p = false;
-		else {
-			snprintf(msg, msglen, "[can] %s = \"%s\": must be true or false", k->key, value);
-			return -1;
-		}
-		return 0;
-	case T_ENUM:
-		for (int i = 0; k->names[i]; i++)
-			if (!strcmp(value, k->names[i])) {
-				if (k->off == OFF(rx_all))
-					*(bool *)p = i == 1;
-				else
-					*(int *)p = i;
-				return 0;
-			}
-		{
-			char list[96] = "";
-			for (int i = 0; k->names[i]; i++) {
-				strncat(list, i ? ", " : "", sizeof list - strlen(list) - 1);
-				strncat(list, k->names[i], sizeof list - strlen(list) - 1);
-			}
-			snprintf(msg, msglen, "[can] %s = \"%s\": must be one of %s", k->key, value, list);
-		}
-		return -1;
-	case T_UINT:
-		if (parse_number(k, value, &v, msg, msglen))
-			return -1;
-		if (k->off == OFF(sync_counter) && v == 1) {
-			snprintf(msg, msglen, "[can] sync_counter = 1: must be 0 (none) or 2..240 "
-				 "(CiA 301 reserves 1)");
-			return -1;
-		}
-		*(unsigned *)p = (unsigned)v;
-		return 0;
-	case T_INT:
-		if (parse_number(k, value, &v, msg, msglen))
-			return -1;
-		if (k->off == OFF(pressure.raw_min) || k->off == OFF(pressure.raw_max) ||
-		    k->off == OFF(position.raw_min) || k->off == OFF(position.raw_max) ||
-		    k->off == OFF(prop_raw_min) || k->off == OFF(prop_raw_max))
-			*(int32_t *)p = (int32_t)v;
-		else
-			*(int *)p = (int)v;
-		return 0;
-	case T_DOUBLE:
-		if (parse_number(k, value, &v, msg, msglen))
-			return -1;
-		if (k->off == OFF(velocity_period_ms) && v > 0 && v < 0.01) {
-			/* dx / (seq steps x this) overflows to inf for a tiny period */
-			snprintf(msg, msglen, "[can] velocity_period_ms = %s: must be 0 (SYNC times) "
-				 "or 0.01..100 ms", value);
-			return -1;
-		}
-		*(double *)p = v;
-		return 0;
+	case T_STR: return set_str(k, p, value, msg, msglen);
+	case T_BOOL: return set_bool(k, p, value, msg, msglen);
+	case T_ENUM: return set_enum(k, p, value, msg, msglen);
+	case T_UINT: return set_uint(k, p, value, msg, msglen);
+	case T_INT: return set_int(k, p, value, msg, msglen);
+	case T_DOUBLE: return set_double(k, p, value, msg, msglen);
 	}
 	return -1;
 }

@@ -92,7 +92,7 @@ static int bit_check(int bit, int nbits, bool optional, const char *name, char *
 	return -1;
 }
 
-int pam_co_map_check(const struct pam_co_map *m, char *msg, size_t msglen)
+static int check_sizes(const struct pam_co_map *m, char *msg, size_t msglen)
 {
 	if (m->node_id < PAM_CO_NODE_MIN || m->node_id > PAM_CO_NODE_MAX) {
 		snprintf(msg, msglen, "node_id = %u: must be 1..127", m->node_id);
@@ -114,6 +114,21 @@ int pam_co_map_check(const struct pam_co_map *m, char *msg, size_t msglen)
 		snprintf(msg, msglen, "ai_channels = %u: must be 1..4", m->ai_channels);
 		return -1;
 	}
+	return 0;
+}
+
+/* the first bit that two of bits[0..n) share, or -1 */
+static int shared_bit(const int *bits, int n)
+{
+	for (int i = 0; i < n; i++)
+		for (int j = i + 1; j < n; j++)
+			if (bits[i] >= 0 && bits[i] == bits[j])
+				return bits[i];
+	return -1;
+}
+
+static int check_bits(const struct pam_co_map *m, char *msg, size_t msglen)
+{
 	int dob = 8 * m->do_bytes, dib = 8 * m->di_bytes;
 	if (bit_check(m->bit_fill, dob, false, "bit_fill", msg, msglen) ||
 	    bit_check(m->bit_exhaust, dob, false, "bit_exhaust", msg, msglen) ||
@@ -123,22 +138,25 @@ int pam_co_map_check(const struct pam_co_map *m, char *msg, size_t msglen)
 	    bit_check(m->in_bit_upper_stop, dib, true, "in_bit_upper_stop", msg, msglen) ||
 	    bit_check(m->in_bit_damper, dib, true, "in_bit_damper", msg, msglen))
 		return -1;
-	int outs[4] = { m->bit_fill, m->bit_exhaust, m->bit_damper, m->bit_prop };
-	for (int i = 0; i < 4; i++)
-		for (int j = i + 1; j < 4; j++)
-			if (outs[i] >= 0 && outs[i] == outs[j]) {
-				snprintf(msg, msglen, "output bit %d is mapped twice (bit_fill, "
-					 "bit_exhaust, bit_damper, bit_prop must differ)", outs[i]);
-				return -1;
-			}
-	int ins[3] = { m->in_bit_lower_stop, m->in_bit_upper_stop, m->in_bit_damper };
-	for (int i = 0; i < 3; i++)
-		for (int j = i + 1; j < 3; j++)
-			if (ins[i] >= 0 && ins[i] == ins[j]) {
-				snprintf(msg, msglen, "input bit %d is mapped twice (in_bit_* must "
-					 "differ)", ins[i]);
-				return -1;
-			}
+	const int outs[4] = { m->bit_fill, m->bit_exhaust, m->bit_damper, m->bit_prop };
+	int twice = shared_bit(outs, 4);
+	if (twice >= 0) {
+		snprintf(msg, msglen, "output bit %d is mapped twice (bit_fill, "
+			 "bit_exhaust, bit_damper, bit_prop must differ)", twice);
+		return -1;
+	}
+	const int ins[3] = { m->in_bit_lower_stop, m->in_bit_upper_stop, m->in_bit_damper };
+	twice = shared_bit(ins, 3);
+	if (twice >= 0) {
+		snprintf(msg, msglen, "input bit %d is mapped twice (in_bit_* must "
+			 "differ)", twice);
+		return -1;
+	}
+	return 0;
+}
+
+static int check_channels(const struct pam_co_map *m, char *msg, size_t msglen)
+{
 	if (m->prop_channel >= m->ao_channels) {
 		snprintf(msg, msglen, "prop_channel = %u: must be 0..%u (ao_channels - 1)",
 			 m->prop_channel, m->ao_channels - 1u);
@@ -155,6 +173,11 @@ int pam_co_map_check(const struct pam_co_map *m, char *msg, size_t msglen)
 			 m->pressure_channel);
 		return -1;
 	}
+	return 0;
+}
+
+static int check_scales(const struct pam_co_map *m, char *msg, size_t msglen)
+{
 	if (scale_check(&m->prop, "prop", msg, msglen) ||
 	    scale_check(&m->pressure, "pressure", msg, msglen) ||
 	    scale_check(&m->position, "position", msg, msglen))
@@ -164,6 +187,14 @@ int pam_co_map_check(const struct pam_co_map *m, char *msg, size_t msglen)
 			 m->prop.si_min, m->prop.si_max);
 		return -1;
 	}
+	return 0;
+}
+
+int pam_co_map_check(const struct pam_co_map *m, char *msg, size_t msglen)
+{
+	if (check_sizes(m, msg, msglen) || check_bits(m, msg, msglen) ||
+	    check_channels(m, msg, msglen) || check_scales(m, msg, msglen))
+		return -1;
 	return 0;
 }
 

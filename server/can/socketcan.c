@@ -19,11 +19,8 @@ static int fail(char *msg, size_t msglen, const char *what, const char *iface)
 	return -1;
 }
 
-int pam_can_open(struct pam_can_socket *s, const struct pam_can_open_opts *o, char *msg,
-		 size_t msglen)
+static int check_opts(const struct pam_can_open_opts *o, char *msg, size_t msglen)
 {
-	memset(s, 0, sizeof *s);
-	s->fd = -1;
 	if (!o->iface || !o->iface[0] || strlen(o->iface) >= IFNAMSIZ) {
 		snprintf(msg, msglen, "CAN interface name \"%s\": must be 1..%d characters",
 			 o->iface ? o->iface : "", IFNAMSIZ - 1);
@@ -33,10 +30,11 @@ int pam_can_open(struct pam_can_socket *s, const struct pam_can_open_opts *o, ch
 		snprintf(msg, msglen, "CAN filter: %u ids, at most %d", o->n_ids, PAM_CAN_FILTER_MAX);
 		return -1;
 	}
-	int fd = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
-	if (fd < 0)
-		return fail(msg, msglen, "socket(PF_CAN, SOCK_RAW, CAN_RAW)", o->iface);
+	return 0;
+}
 
+static int set_filters(int fd, const struct pam_can_open_opts *o, char *msg, size_t msglen)
+{
 	struct can_filter flt[PAM_CAN_FILTER_MAX];
 	for (unsigned i = 0; i < o->n_ids; i++) {
 		/* 11-bit ids only; remote frames pass so that they are counted as rejects */
@@ -45,35 +43,44 @@ int pam_can_open(struct pam_can_socket *s, const struct pam_can_open_opts *o, ch
 	}
 	if (o->n_ids &&
 	    setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, flt, (socklen_t)(o->n_ids * sizeof flt[0])))
-		goto out_close_fd_err_filter;
+		return fail(msg, msglen, "setsockopt(CAN_RAW_FILTER)", o->iface);
 	can_err_mask_t em = o->err_mask;
 	if (setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &em, sizeof em))
-		goto out_close_fd_err_errfilter;
-	if (o->fd_frames) {
-		int on = 1;
-		if (setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof on))
-			goto out_close_fd_err_fd;
-	}
+		return fail(msg, msglen, "setsockopt(CAN_RAW_ERR_FILTER)", o->iface);
+	return 0;
+}
+
+static int set_socket_options(int fd, const struct pam_can_open_opts *o, char *msg,
+			      size_t msglen)
+{
 	int on = 1;
+	if (o->fd_frames && setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof on))
+		return fail(msg, msglen, "setsockopt(CAN_RAW_FD_FRAMES)", o->iface);
 	/* the kernel reports its cumulative receive-queue drop count per message */
 	if (setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on))
-		goto out_close_fd_err_ovfl;
+		return fail(msg, msglen, "setsockopt(SO_RXQ_OVFL)", o->iface);
 	/* beyond net.core.rmem_max needs CAP_NET_ADMIN (SO_RCVBUFFORCE) */
 	if (o->rcvbuf_bytes > 0 &&
 	    setsockopt(fd, SOL_SOCKET, SO_RCVBUFFORCE, &o->rcvbuf_bytes, sizeof o->rcvbuf_bytes) &&
 	    setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &o->rcvbuf_bytes, sizeof o->rcvbuf_bytes))
-		goto out_close_fd_err_rcvbuf;
+		return fail(msg, msglen, "setsockopt(SO_RCVBUF)", o->iface);
+	return 0;
+}
 
+static int bind_iface(int fd, const char *iface, char *msg, size_t msglen)
+{
 	struct sockaddr_can addr = { .can_family = AF_CAN };
-	addr.can_ifindex = (int)if_nametoindex(o->iface);
+	addr.can_ifindex = (int)if_nametoindex(iface);
 	if (addr.can_ifindex == 0)
-		goto out_close_fd_err_ifindex;
+		return fail(msg, msglen, "if_nametoindex", iface);
 	if (bind(fd, (struct sockaddr *)&addr, sizeof addr))
-		goto out_close_fd_err_bind;
+		return fail(msg, msglen, "bind", iface);
+	return 0;
+}
 
-	s->fd = fd;
-	s->fd_frames = o->fd_frames;
-	/* the mmsghdr array is set up once; recv only resets lengths */
+/* the mmsghdr array is set up once; recv only resets lengths */
+static void setup_rx_batch(struct pam_can_socket *s)
+{
 	for (int i = 0; i < PAM_CAN_RX_BATCH; i++) {
 		s->iov[i].iov_base = &s->rx[i];
 		s->iov[i].iov_len = sizeof s->rx[i];
@@ -82,31 +89,27 @@ int pam_can_open(struct pam_can_socket *s, const struct pam_can_open_opts *o, ch
 		s->msgs[i].msg_hdr.msg_control = s->ctl[i];
 		s->msgs[i].msg_hdr.msg_controllen = sizeof s->ctl[i];
 	}
-	return 0;
+}
 
-out_close_fd_err_filter:
-	fail(msg, msglen, "setsockopt(CAN_RAW_FILTER)", o->iface);
-	goto out_close_fd;
-out_close_fd_err_errfilter:
-	fail(msg, msglen, "setsockopt(CAN_RAW_ERR_FILTER)", o->iface);
-	goto out_close_fd;
-out_close_fd_err_fd:
-	fail(msg, msglen, "setsockopt(CAN_RAW_FD_FRAMES)", o->iface);
-	goto out_close_fd;
-out_close_fd_err_ovfl:
-	fail(msg, msglen, "setsockopt(SO_RXQ_OVFL)", o->iface);
-	goto out_close_fd;
-out_close_fd_err_rcvbuf:
-	fail(msg, msglen, "setsockopt(SO_RCVBUF)", o->iface);
-	goto out_close_fd;
-out_close_fd_err_ifindex:
-	fail(msg, msglen, "if_nametoindex", o->iface);
-	goto out_close_fd;
-out_close_fd_err_bind:
-	fail(msg, msglen, "bind", o->iface);
-out_close_fd:
-	close(fd);
-	return -1;
+int pam_can_open(struct pam_can_socket *s, const struct pam_can_open_opts *o, char *msg,
+		 size_t msglen)
+{
+	memset(s, 0, sizeof *s);
+	s->fd = -1;
+	if (check_opts(o, msg, msglen))
+		return -1;
+	int fd = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+	if (fd < 0)
+		return fail(msg, msglen, "socket(PF_CAN, SOCK_RAW, CAN_RAW)", o->iface);
+	if (set_filters(fd, o, msg, msglen) || set_socket_options(fd, o, msg, msglen) ||
+	    bind_iface(fd, o->iface, msg, msglen)) {
+		close(fd);
+		return -1;
+	}
+	s->fd = fd;
+	s->fd_frames = o->fd_frames;
+	setup_rx_batch(s);
+	return 0;
 }
 
 void pam_can_close(struct pam_can_socket *s)
