@@ -270,51 +270,42 @@ static enum pam_trip_cause actions_key_cause(const char *key)
 	return c == PAM_CAUSE_NONE ? PAM_CAUSE_COUNT : c;
 }
 
-int pam_safety_config_set(struct pam_safety_config *cfg, const char *key, const char *value,
-			  char *msg, size_t msglen)
+static int set_safe_valve(struct pam_safety_config *cfg, const char *value, char *msg,
+			  size_t msglen)
+{
+	if (parse_safe_valve(value, &cfg->safe_valve_mode, &cfg->safe_valve_u) != 0) {
+		snprintf(msg, msglen,
+			 "safety.safe_valve = \"%s\": must be hold, exhaust, fill or prop:U with U in [-1, 1]",
+			 value);
+		return -1;
+	}
+	return 0;
+}
+
+static int set_actions(struct pam_safety_config *cfg, enum pam_trip_cause cause, const char *key,
+		       const char *value, char *msg, size_t msglen)
+{
+	uint32_t actions;
+	if (pam_safety_actions_parse(value, &actions) != 0) {
+		snprintf(msg, msglen,
+			 "safety.%s = \"%s\": must be none or a list of damper, hold, safe, block",
+			 key, value);
+		return -1;
+	}
+	cfg->actions[cause] = actions;
+	return 0;
+}
+
+static int set_keyed(struct pam_safety_config *cfg, const struct key_def *k, const char *value,
+		     char *msg, size_t msglen)
 {
 	char bound[64];
-	if (msglen > 0)
-		msg[0] = '\0';
-	if (key == NULL || value == NULL) {
-		snprintf(msg, msglen, "safety: key and value are required");
-		return -1;
-	}
-
-	if (strcmp(key, "safe_valve") == 0) {
-		if (parse_safe_valve(value, &cfg->safe_valve_mode, &cfg->safe_valve_u) != 0) {
-			snprintf(msg, msglen,
-				 "safety.safe_valve = \"%s\": must be hold, exhaust, fill or prop:U with U in [-1, 1]",
-				 value);
-			return -1;
-		}
-		return 0;
-	}
-	enum pam_trip_cause cause = actions_key_cause(key);
-	if (cause != PAM_CAUSE_COUNT) {
-		uint32_t actions;
-		if (pam_safety_actions_parse(value, &actions) != 0) {
-			snprintf(msg, msglen,
-				 "safety.%s = \"%s\": must be none or a list of damper, hold, safe, block",
-				 key, value);
-			return -1;
-		}
-		cfg->actions[cause] = actions;
-		return 0;
-	}
-
-	const struct key_def *k = find_key(key);
-	if (k == NULL) {
-		snprintf(msg, msglen, "safety.%s: unknown key (docs/safety.md lists the keys)",
-			 key);
-		return -1;
-	}
 	format_bound(k, bound, sizeof bound);
 	char *field = (char *)cfg + k->offset;
 	if (k->type == KEY_BOOL) {
 		bool b;
 		if (parse_bool(value, &b) != 0) {
-			snprintf(msg, msglen, "safety.%s = \"%s\": must be true or false", key, value);
+			snprintf(msg, msglen, "safety.%s = \"%s\": must be true or false", k->name, value);
 			return -1;
 		}
 		memcpy(field, &b, sizeof b);
@@ -328,7 +319,7 @@ int pam_safety_config_set(struct pam_safety_config *cfg, const char *key, const 
 	}
 	if (parse_double(value, &v) != 0 || !in_bound(k, v) ||
 	    (k->type == KEY_UINT && v != floor(v))) {
-		snprintf(msg, msglen, "safety.%s = \"%s\": must be %s%s in %s", key, value,
+		snprintf(msg, msglen, "safety.%s = \"%s\": must be %s%s in %s", k->name, value,
 			 k->type == KEY_UINT ? "an integer" : "a number",
 			 k->type == KEY_GAUGE_MPA ? " (gauge)" : "", bound);
 		return -1;
@@ -343,6 +334,29 @@ int pam_safety_config_set(struct pam_safety_config *cfg, const char *key, const 
 		memcpy(field, &v, sizeof v);
 	}
 	return 0;
+}
+
+int pam_safety_config_set(struct pam_safety_config *cfg, const char *key, const char *value,
+			  char *msg, size_t msglen)
+{
+	if (msglen > 0)
+		msg[0] = '\0';
+	if (key == NULL || value == NULL) {
+		snprintf(msg, msglen, "safety: key and value are required");
+		return -1;
+	}
+	if (strcmp(key, "safe_valve") == 0)
+		return set_safe_valve(cfg, value, msg, msglen);
+	enum pam_trip_cause cause = actions_key_cause(key);
+	if (cause != PAM_CAUSE_COUNT)
+		return set_actions(cfg, cause, key, value, msg, msglen);
+	const struct key_def *k = find_key(key);
+	if (k == NULL) {
+		snprintf(msg, msglen, "safety.%s: unknown key (docs/safety.md lists the keys)",
+			 key);
+		return -1;
+	}
+	return set_keyed(cfg, k, value, msg, msglen);
 }
 
 int pam_safety_config_get(const struct pam_safety_config *cfg, const char *key, char *buf,
@@ -447,33 +461,51 @@ int pam_safety_config_describe(double period_s, char *buf, size_t buflen)
 		}                                        \
 	} while (0)
 
-int pam_safety_config_validate(const struct pam_safety_config *cfg, char *msg, size_t msglen)
+/* the fields that are not keys (the model comes from the plant) with their
+ * bounds; tail: the message after the value, units and bound as printed */
+struct range_def {
+	const char *name;
+	size_t offset;
+	double min, max;
+	bool min_open;
+	const char *tail;
+};
+
+static const struct range_def ranges[] = {
+	{"period_s", OFF(period_s), 1.0e-5, 0.1, false,
+	 " s: must be in [1e-05, 0.1] s (10 kHz .. 10 Hz)"},
+	{"model.K", OFF(model.K), 0.0, 100.0, true, ": must be in (0, 100]"},
+	{"model.moving_kg", OFF(model.moving_kg), 0.0, 1e4, true,
+	 " kg: must be in (0, 10000] kg"},
+	{"model.nominal_load_kg", OFF(model.nominal_load_kg), 0.0, 1e4, false,
+	 " kg: must be in [0, 10000] kg"},
+	{"model.h_N_s_per_m", OFF(model.h_N_s_per_m), 0.0, 1e6, false,
+	 " N s/m: must be in [0, 1e6] N s/m"},
+	{"model.inertia_factor", OFF(model.inertia_factor), 0.0, 1e4, true,
+	 ": must be in (0, 10000] (1, K or K^2)"},
+	{"model.g_m_s2", OFF(model.g_m_s2), 0.0, 100.0, true,
+	 " m/s^2: must be in (0, 100] m/s^2"},
+	{"model.x_max_m", OFF(model.x_max_m), 0.0, 10.0, true, " m: must be in (0, 10] m"},
+	{"p_atm_Pa", OFF(p_atm_Pa), 0.0, 2.0e5, true, " Pa: must be in (0, 2e5] Pa"},
+};
+#define RANGE_COUNT (sizeof ranges / sizeof ranges[0])
+
+static int check_ranges(const struct pam_safety_config *cfg, char *msg, size_t msglen)
 {
-	const struct pam_safety_model *m = &cfg->model;
-	if (msglen > 0)
-		msg[0] = '\0';
+	for (size_t i = 0; i < RANGE_COUNT; i++) {
+		const struct range_def *r = &ranges[i];
+		double v;
+		memcpy(&v, (const char *)cfg + r->offset, sizeof v);
+		CHECK((r->min_open ? v > r->min : v >= r->min) && v <= r->max, "safety.%s = %g%s",
+		      r->name, v, r->tail);
+	}
+	return 0;
+}
 
-	CHECK(cfg->period_s >= 1.0e-5 && cfg->period_s <= 0.1,
-	      "safety.period_s = %g s: must be in [1e-05, 0.1] s (10 kHz .. 10 Hz)", cfg->period_s);
-	CHECK(m->K > 0.0 && m->K <= 100.0, "safety.model.K = %g: must be in (0, 100]", m->K);
-	CHECK(m->moving_kg > 0.0 && m->moving_kg <= 1e4,
-	      "safety.model.moving_kg = %g kg: must be in (0, 10000] kg", m->moving_kg);
-	CHECK(m->nominal_load_kg >= 0.0 && m->nominal_load_kg <= 1e4,
-	      "safety.model.nominal_load_kg = %g kg: must be in [0, 10000] kg", m->nominal_load_kg);
-	CHECK(m->h_N_s_per_m >= 0.0 && m->h_N_s_per_m <= 1e6,
-	      "safety.model.h_N_s_per_m = %g N s/m: must be in [0, 1e6] N s/m", m->h_N_s_per_m);
-	CHECK(m->inertia_factor > 0.0 && m->inertia_factor <= 1e4,
-	      "safety.model.inertia_factor = %g: must be in (0, 10000] (1, K or K^2)",
-	      m->inertia_factor);
-	CHECK(m->g_m_s2 > 0.0 && m->g_m_s2 <= 100.0,
-	      "safety.model.g_m_s2 = %g m/s^2: must be in (0, 100] m/s^2", m->g_m_s2);
-	CHECK(m->x_max_m > 0.0 && m->x_max_m <= 10.0,
-	      "safety.model.x_max_m = %g m: must be in (0, 10] m", m->x_max_m);
-	CHECK(cfg->p_atm_Pa > 0.0 && cfg->p_atm_Pa <= 2.0e5,
-	      "safety.p_atm_Pa = %g Pa: must be in (0, 2e5] Pa", cfg->p_atm_Pa);
-
-	/* every keyed value within its own bound (the struct may have been
-	 * filled by hand rather than through pam_safety_config_set) */
+/* every keyed value within its own bound (the struct may have been filled by
+ * hand rather than through pam_safety_config_set) */
+static int check_keys(const struct pam_safety_config *cfg, char *msg, size_t msglen)
+{
 	for (size_t i = 0; i < KEY_COUNT; i++) {
 		const struct key_def *k = &keys[i];
 		const char *field = (const char *)cfg + k->offset;
@@ -495,7 +527,12 @@ int pam_safety_config_validate(const struct pam_safety_config *cfg, char *msg, s
 		format_bound(k, bound, sizeof bound);
 		CHECK(in_bound(k, v), "safety.%s = %g: must be in %s", k->name, v, bound);
 	}
+	return 0;
+}
 
+static int check_cross_fields(const struct pam_safety_config *cfg, char *msg, size_t msglen)
+{
+	const struct pam_safety_model *m = &cfg->model;
 	CHECK(m->p_supply_Pa > cfg->p_atm_Pa && m->p_supply_Pa <= 2.1e6,
 	      "safety.model.p_supply_Pa = %g Pa: must be in (p_atm, 2.1e6] Pa", m->p_supply_Pa);
 	CHECK(cfg->arm_min_m < safety_arm_max_m(cfg),
@@ -513,6 +550,11 @@ int pam_safety_config_validate(const struct pam_safety_config *cfg, char *msg, s
 	CHECK(cfg->watchdog_timeout_s >= 2.0 * cfg->period_s,
 	      "safety.watchdog_timeout_s = %g s: must be at least two periods (%g s)",
 	      cfg->watchdog_timeout_s, 2.0 * cfg->period_s);
+	return 0;
+}
+
+static int check_actions(const struct pam_safety_config *cfg, char *msg, size_t msglen)
+{
 	for (int c = 1; c < PAM_CAUSE_COUNT; c++)
 		CHECK((cfg->actions[c] & ~(uint32_t)(PAM_ACTION_DAMPER | PAM_ACTION_VALVE_HOLD |
 						      PAM_ACTION_VALVE_SAFE |
@@ -525,5 +567,15 @@ int pam_safety_config_validate(const struct pam_safety_config *cfg, char *msg, s
 	      cfg->safe_valve_mode);
 	CHECK(cfg->safe_valve_u >= -1.0 && cfg->safe_valve_u <= 1.0,
 	      "safety.safe_valve = prop:%g: U must be in [-1, 1]", cfg->safe_valve_u);
+	return 0;
+}
+
+int pam_safety_config_validate(const struct pam_safety_config *cfg, char *msg, size_t msglen)
+{
+	if (msglen > 0)
+		msg[0] = '\0';
+	if (check_ranges(cfg, msg, msglen) || check_keys(cfg, msg, msglen) ||
+	    check_cross_fields(cfg, msg, msglen) || check_actions(cfg, msg, msglen))
+		return -1;
 	return 0;
 }
