@@ -157,15 +157,9 @@ static int residuals(const gsl_vector *th, void *user, gsl_vector *f)
 	return GSL_SUCCESS;
 }
 
-int pam_fit_force_map(const struct pam_muscle *start, double p_atm_Pa,
-		      const struct pam_fit_point *pts, size_t n, bool fit_alpha0,
-		      struct pam_fit_result *out, struct pam_error *err)
+static int check_points(const struct pam_muscle *start, const struct pam_fit_point *pts,
+			size_t n, size_t np, struct pam_error *err)
 {
-	const size_t np = fit_alpha0 ? 3 : 2;
-	struct fit_data d = {*start, p_atm_Pa, pts, n, fit_alpha0, 0, 0, 0, 0, 0};
-	int rc = PAM_OK;
-	int info = 0;
-
 	if (n < np + 1)
 		return pam_set_error(err, PAM_ERR_INPUT, "fit: %zu points: need at least %zu", n,
 			       np + 1);
@@ -176,62 +170,90 @@ int pam_fit_force_map(const struct pam_muscle *start, double p_atm_Pa,
 				       "fit point %zu: contraction %g m outside [0, %g] m", i + 1,
 				       pts[i].x_m, xmax);
 	}
-	param_bound("r", &d.r_lo, &d.r_hi);
-	param_bound("q", &d.q_lo, &d.q_hi);
+	return PAM_OK;
+}
 
-	struct pam_muscle mu;
-	gsl_multifit_nlinear_workspace *w = NULL;
-	gsl_vector *th = NULL;
-	size_t iterations = 0;
-	if (fit_alpha0) {
-		gsl_multifit_nlinear_parameters fp = gsl_multifit_nlinear_default_parameters();
-		fp.trs = gsl_multifit_nlinear_trs_lm;
-		w = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &fp, n, 1);
-		th = gsl_vector_alloc(1);
-		if (w == NULL || th == NULL) {
-			rc = pam_set_error(err, PAM_ERR_NOMEM, "fit: out of memory");
-			goto out_free;
-		}
-		gsl_vector_set(th, 0, z_from_alpha(start->alpha0_rad));
-		gsl_multifit_nlinear_fdf fdf = {
-			.f = residuals, .df = NULL, .fvv = NULL, .n = n, .p = 1, .params = &d};
-		int status = gsl_multifit_nlinear_init(th, &fdf, w);
-		if (status == GSL_SUCCESS)
-			status = gsl_multifit_nlinear_driver(500, 1e-12, 1e-12, 0.0, NULL, NULL, &info,
-							     w);
-		if (status != GSL_SUCCESS) {
-			rc = pam_set_error(err, PAM_ERR_SOLVER, "fit: Levenberg-Marquardt failed: %s",
-				     gsl_strerror(status));
-			goto out_free;
-		}
-		unpack(&d, w->x, &mu);
-		iterations = gsl_multifit_nlinear_niter(w);
-	} else {
-		mu = *start;
-		best_rq(&d, &mu);
+/* alpha0 by Levenberg-Marquardt on z (r and q solved inside the residuals) */
+static int fit_alpha0_lm(struct fit_data *d, const struct pam_muscle *start, size_t n,
+			 struct pam_muscle *mu, size_t *iterations, struct pam_error *err)
+{
+	int rc = PAM_OK;
+	int info = 0;
+	gsl_multifit_nlinear_parameters fp = gsl_multifit_nlinear_default_parameters();
+	fp.trs = gsl_multifit_nlinear_trs_lm;
+	gsl_multifit_nlinear_workspace *w =
+		gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &fp, n, 1);
+	gsl_vector *th = gsl_vector_alloc(1);
+	if (w == NULL || th == NULL) {
+		rc = pam_set_error(err, PAM_ERR_NOMEM, "fit: out of memory");
+		goto out_free;
 	}
-
-	double sum2 = 0.0, maxr = 0.0;
-	for (size_t i = 0; i < n; i++) {
-		const double r = pam_force(&mu, pts[i].x_m, pts[i].p_abs_Pa, p_atm_Pa) - pts[i].force_N;
-		sum2 += r * r;
-		if (fabs(r) > maxr)
-			maxr = fabs(r);
+	gsl_vector_set(th, 0, z_from_alpha(start->alpha0_rad));
+	gsl_multifit_nlinear_fdf fdf = {
+		.f = residuals, .df = NULL, .fvv = NULL, .n = n, .p = 1, .params = d};
+	int status = gsl_multifit_nlinear_init(th, &fdf, w);
+	if (status == GSL_SUCCESS)
+		status = gsl_multifit_nlinear_driver(500, 1e-12, 1e-12, 0.0, NULL, NULL, &info, w);
+	if (status != GSL_SUCCESS) {
+		rc = pam_set_error(err, PAM_ERR_SOLVER, "fit: Levenberg-Marquardt failed: %s",
+			     gsl_strerror(status));
+		goto out_free;
 	}
-	out->r_m = mu.r_m;
-	out->q_N_per_m = mu.q_N_per_m;
-	out->alpha0_rad = mu.alpha0_rad;
-	out->rms_N = sqrt(sum2 / (double)n);
-	out->max_residual_N = maxr;
-	out->points = n;
-	out->iterations = iterations;
-	out->fitted_alpha0 = fit_alpha0;
-	out->active_bounds = d.active;
-
+	unpack(d, w->x, mu);
+	*iterations = gsl_multifit_nlinear_niter(w);
 out_free:
 	if (th)
 		gsl_vector_free(th);
 	if (w)
 		gsl_multifit_nlinear_free(w);
 	return rc;
+}
+
+static void write_result(const struct pam_muscle *mu, double p_atm_Pa,
+			 const struct pam_fit_point *pts, size_t n, const struct fit_data *d,
+			 size_t iterations, bool fit_alpha0, struct pam_fit_result *out)
+{
+	double sum2 = 0.0, maxr = 0.0;
+	for (size_t i = 0; i < n; i++) {
+		const double r = pam_force(mu, pts[i].x_m, pts[i].p_abs_Pa, p_atm_Pa) - pts[i].force_N;
+		sum2 += r * r;
+		if (fabs(r) > maxr)
+			maxr = fabs(r);
+	}
+	out->r_m = mu->r_m;
+	out->q_N_per_m = mu->q_N_per_m;
+	out->alpha0_rad = mu->alpha0_rad;
+	out->rms_N = sqrt(sum2 / (double)n);
+	out->max_residual_N = maxr;
+	out->points = n;
+	out->iterations = iterations;
+	out->fitted_alpha0 = fit_alpha0;
+	out->active_bounds = d->active;
+}
+
+int pam_fit_force_map(const struct pam_muscle *start, double p_atm_Pa,
+		      const struct pam_fit_point *pts, size_t n, bool fit_alpha0,
+		      struct pam_fit_result *out, struct pam_error *err)
+{
+	const size_t np = fit_alpha0 ? 3 : 2;
+	struct fit_data d = {*start, p_atm_Pa, pts, n, fit_alpha0, 0, 0, 0, 0, 0};
+
+	int rc = check_points(start, pts, n, np, err);
+	if (rc != PAM_OK)
+		return rc;
+	param_bound("r", &d.r_lo, &d.r_hi);
+	param_bound("q", &d.q_lo, &d.q_hi);
+
+	struct pam_muscle mu;
+	size_t iterations = 0;
+	if (fit_alpha0) {
+		rc = fit_alpha0_lm(&d, start, n, &mu, &iterations, err);
+		if (rc != PAM_OK)
+			return rc;
+	} else {
+		mu = *start;
+		best_rq(&d, &mu);
+	}
+	write_result(&mu, p_atm_Pa, pts, n, &d, iterations, fit_alpha0, out);
+	return PAM_OK;
 }
