@@ -444,19 +444,65 @@ static void observe(const struct pamhil_controller *ctl, const pamhil_PlantState
 		ctl->observe(ctl->ctx, st);
 }
 
+/* run_loop's bookkeeping, in PlantState seqs: where the run started, when
+ * the controller last acted */
+struct loop_state {
+	uint64_t per;   /* control every `per` plant periods */
+	uint64_t total; /* periods of the run */
+	uint64_t seq_start, last_act, last_seen, valve_seq;
+	bool started;
+	double t_last_control;
+};
+
+static int control_once(struct client *c, const struct pamhil_controller *ctl,
+			const pamhil_PlantState *st, struct loop_state *ls,
+			struct pamhil_client_result *res)
+{
+	int32_t mode = pamhil_VALVE_HOLD;
+	double u = 0.0;
+	double dt = res->commands_sent == 0 ? 0.0 : st->t_sim_s - ls->t_last_control;
+	ctl->control(ctl->ctx, st, dt, &mode, &u);
+	ls->t_last_control = st->t_sim_s;
+	ls->last_act = st->seq;
+	return send_valve(c, mode, u, &ls->valve_seq);
+}
+
+/* the next state; the 200 ms bound keeps the loop live if the state stream
+ * pauses, give_up ends it */
+static int await_next_state(struct client *c, int64_t give_up)
+{
+	int rc;
+	uint64_t seen = c->state.seq;
+	while (c->state.seq == seen) {
+		wait_data_alive(c, give_up, &rc);
+		if (rc != PAMHIL_EXIT_OK)
+			return rc;
+		if (c->state.seq == seen && now_ns() >= give_up)
+			return no_server(c, "no PlantState");
+	}
+	return PAMHIL_EXIT_OK;
+}
+
+/* lockstep: the periods up to the next control, at most the run's end */
+static int step_to_next_control(struct client *c, const pamhil_PlantState *st,
+				const struct loop_state *ls, struct pamhil_client_result *res)
+{
+	uint64_t left = ls->total - (st->seq - ls->seq_start);
+	uint32_t n = (uint32_t)(left < ls->per ? left : ls->per);
+	return step(c, n, ls->valve_seq, res);
+}
+
 static int run_loop(struct client *c, const struct pamhil_controller *ctl,
 		    struct pamhil_client_result *res)
 {
 	double rate = c->status.rate_hz;
 	bool lockstep = c->status.mode == pamhil_MODE_LOCKSTEP;
-	/* control every `per` plant periods: the controller's rate in plant time */
-	uint64_t per = (uint64_t)llround(rate / c->opts->rate_hz);
-	if (per < 1)
-		per = 1;
-	uint64_t total = (uint64_t)llround(c->opts->duration_s * rate);
-	uint64_t seq_start = 0, last_act = 0, last_seen = 0, valve_seq = 0;
-	bool started = false;
-	double t_last_control = 0.0;
+	struct loop_state ls = {0};
+	/* the controller's rate in plant time */
+	ls.per = (uint64_t)llround(rate / c->opts->rate_hz);
+	if (ls.per < 1)
+		ls.per = 1;
+	ls.total = (uint64_t)llround(c->opts->duration_s * rate);
 	int rc;
 
 	if (lockstep) { /* one period under the first HOLD: the state to start from */
@@ -474,45 +520,24 @@ static int run_loop(struct client *c, const struct pamhil_controller *ctl,
 			continue;
 		}
 		pamhil_PlantState st = c->state;
-		if (st.seq != last_seen) {
-			observe(ctl, &st, res, &last_seen);
+		if (st.seq != ls.last_seen) {
+			observe(ctl, &st, res, &ls.last_seen);
 			give_up = now_ns() + timeout_ns(c);
 		}
-		if (!started) {
-			started = true;
-			seq_start = st.seq;
-			last_act = st.seq - per; /* act on this first state */
-			t_last_control = st.t_sim_s;
+		if (!ls.started) {
+			ls.started = true;
+			ls.seq_start = st.seq;
+			ls.last_act = st.seq - ls.per; /* act on this first state */
+			ls.t_last_control = st.t_sim_s;
 		}
-		if (st.seq - seq_start >= total)
+		if (st.seq - ls.seq_start >= ls.total)
 			break;
-		if (st.seq - last_act >= per || lockstep) {
-			int32_t mode = pamhil_VALVE_HOLD;
-			double u = 0.0;
-			double dt = res->commands_sent == 0 ? 0.0 : st.t_sim_s - t_last_control;
-			ctl->control(ctl->ctx, &st, dt, &mode, &u);
-			t_last_control = st.t_sim_s;
-			last_act = st.seq;
-			if ((rc = send_valve(c, mode, u, &valve_seq)) != PAMHIL_EXIT_OK)
-				return rc;
-		}
-		if (lockstep) {
-			uint64_t left = total - (st.seq - seq_start);
-			uint32_t n = (uint32_t)(left < per ? left : per);
-			if ((rc = step(c, n, valve_seq, res)) != PAMHIL_EXIT_OK)
-				return rc;
-		} else {
-			/* next state; the 200 ms bound keeps the loop live if the state
-			 * stream pauses, the outer give_up ends it */
-			uint64_t seen = c->state.seq;
-			while (c->state.seq == seen) {
-				wait_data_alive(c, give_up, &rc);
-				if (rc != PAMHIL_EXIT_OK)
-					return rc;
-				if (c->state.seq == seen && now_ns() >= give_up)
-					return no_server(c, "no PlantState");
-			}
-		}
+		if ((st.seq - ls.last_act >= ls.per || lockstep) &&
+		    (rc = control_once(c, ctl, &st, &ls, res)) != PAMHIL_EXIT_OK)
+			return rc;
+		rc = lockstep ? step_to_next_control(c, &st, &ls, res) : await_next_state(c, give_up);
+		if (rc != PAMHIL_EXIT_OK)
+			return rc;
 	}
 	return PAMHIL_EXIT_OK;
 }
