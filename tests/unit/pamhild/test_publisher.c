@@ -16,6 +16,7 @@
 #include <unistd.h>
 #include <cmocka.h>
 
+#include "pamhil_recording.h"
 #include "publisher.h"
 
 #define P_ATM 101325.0
@@ -194,6 +195,19 @@ static long file_size(const char *path)
 	return n;
 }
 
+/* the bytes of a recording's header line (the CSV schema of idl/) */
+static long header_size(void)
+{
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f = open_memstream(&buf, &len);
+	assert_non_null(f);
+	pamhil_recording_write_header(f);
+	fclose(f);
+	free(buf);
+	return (long)len;
+}
+
 static void test_recording_requests(void **state)
 {
 	(void)state;
@@ -221,11 +235,11 @@ static void test_recording_requests(void **state)
 	publisher_recording_request(&rec, &start);
 	assert_true(recorder_active(&rec));
 	assert_string_equal(rec.path, b);
-	assert_int_equal(file_size(a), (long)strlen(recorder_header()) + 1);
+	assert_int_equal(file_size(a), header_size());
 
 	publisher_recording_request(&rec, &stop);
 	assert_false(recorder_active(&rec));
-	assert_int_equal(file_size(b), (long)strlen(recorder_header()) + 1);
+	assert_int_equal(file_size(b), header_size());
 
 	/* a path that cannot be written: logged, nothing open */
 	snprintf(start.path, sizeof start.path, "%s", bad);
