@@ -31,9 +31,20 @@ grep -q 'safety layer was tripped' /tmp/scenario.err && fail "the safety layer t
 grep -q 'PLANT_RESET: a real rig cannot be reset' /tmp/hild.log \
   && fail "pamctl asked a rig for a plant reset" || pass "pamctl did not ask the rig for a plant reset"
 
-for k in max_arm_position_m max_arm_velocity_m_s lift_time_s lower_time_s; do
+for k in max_arm_position_m max_arm_velocity_m_s lift_time_s; do
   within "$k rig vs sim" "$(jnum /tmp/rig.json $k)" "$(jnum /tmp/sim.json $k)" 0.05
 done
+# pamctl times the lowering from the PlantStates it received: when a starved
+# guest drops the ones around the EXHAUST, it sees the EXHAUST applied late
+# and the figure comes out short; then only the recording's figure (below)
+# is judged
+states_lost=0
+grep -q 'PlantStates of the run were lost' /tmp/scenario.err && states_lost=1
+if [ $states_lost = 0 ]; then
+  within "lower_time_s rig vs sim" "$(jnum /tmp/rig.json lower_time_s)" "$(jnum /tmp/sim.json lower_time_s)" 0.05
+else
+  echo "note: PlantStates lost: pamctl's lower_time_s $(jnum /tmp/rig.json lower_time_s) not judged"
+fi
 
 # PlantState over DDS: every state flagged measured
 awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
@@ -44,6 +55,19 @@ read n unmeasured < /tmp/states.sum
   || fail "PlantStates: $unmeasured of $n not flagged measured (want >= 50, all measured)"
 
 stop $HILD_PID # the recording is complete when pamhild has exited
+# lower_time_s from pamhild's own recording (every period), as pam_headline
+# takes it: the EXHAUST acts from the start of the first EXHAUST period after
+# the FILL (the row before's t_s); landed at the first row after with
+# X_M <= 1e-6 m, extrapolated from the row before with its velocity
+rec_lower=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+  { t = $c["t_s"]; v = $c["valve_mode"]; X = $c["arm_position_m"]; V = $c["arm_velocity_m_s"] }
+  filled && !ex && v == 0 { ex = 1; te = pt }
+  ex && !done && t > te && X <= 1e-6 {
+    tl = t; if (pt >= te && pv < 0) { tl = pt + px / -pv; if (tl < pt) tl = pt; if (tl > t) tl = t }
+    printf "%.6g\n", tl - te; done = 1 }
+  v == 2 { filled = 1 }
+  { pt = t; px = X; pv = V }' /tmp/rec.csv)
+within "lower_time_s (pamhild's recording) rig vs sim" "$rec_lower" "$(jnum /tmp/sim.json lower_time_s)" 0.05
 # the residual measured - twin over the scenario (FILL and EXHAUST periods)
 # from pamhild's own recording, which is what PlantState carries. It
 # compares the sample drained at the period start (the node's answer to the
