@@ -1,7 +1,7 @@
 # server/pamhild: the daemon. Everything but main() is in pamhild_parts, which
 # the unit tests and fuzz targets link on their own.
 pamhild_parts_lib = static_library('pamhild_parts',
-  'runtime.c', 'spsc_ring.c', 'timing_hist.c', 'validate.c', 'config.c', 'recorder.c',
+  'runtime.c', 'spsc_ring.c', 'timing_hist.c', 'validate.c', 'config.c', 'plant_state.c', 'recorder.c',
   'rt_plan.c', 'rt_loop.c', 'comms.c', 'publisher.c', 'server.c',
   dependencies : [hil_core_dep, pamhil_common_dep, inih_dep, pamcan_dep, thread_dep, m_dep])
 pamhild_parts_dep = declare_dependency(link_with : pamhild_parts_lib,

@@ -9,6 +9,7 @@
 #include <time.h>
 
 #include "comms.h"
+#include "plant_state.h"
 #include "publisher.h"
 
 struct publisher {
@@ -20,41 +21,10 @@ struct publisher {
 
 static struct publisher pub; /* one per process */
 
-static double gauge_MPa(double p_Pa, double p_atm_Pa)
-{
-	return (p_Pa - p_atm_Pa) / 1e6;
-}
-
 void publisher_fill_state(pamhil_PlantState *m, const struct hil_sample *x, uint32_t rig_id,
 			  double p_atm_Pa)
 {
-	*m = (pamhil_PlantState){
-		.rig_id = rig_id,
-		.seq = x->period,
-		.t_sim_s = x->t_s,
-		.t_mono_ns = x->t_mono_ns,
-		.x_m = x->x_m,
-		.v_m_s = x->v_m_s,
-		.a_m_s2 = x->a_m_s2,
-		.pressure_MPa_gauge = gauge_MPa(x->p_Pa, p_atm_Pa),
-		.force_N = x->force_N,
-		.arm_position_m = x->arm_position_m,
-		.arm_velocity_m_s = x->arm_velocity_m_s,
-		.arm_accel_m_s2 = x->arm_accel_m_s2,
-		.load_kg = x->load_kg,
-		.operator_force_N = x->operator_force_N,
-		.valve_mode = x->valve_mode,
-		.valve_u = x->valve_u,
-		.damper_engaged = x->damper_engaged,
-		.safety_state = x->safety_state,
-		.safety_cause = x->safety_cause,
-		.last_valve_seq = x->last_valve_seq,
-		.last_operator_seq = x->last_operator_seq,
-		.faults = x->faults,
-		.measured = x->measured,
-		.residual_x_m = x->residual_x_m,
-		.residual_pressure_MPa = x->residual_p_Pa / 1e6,
-	};
+	plant_state_of_sample(m, x, rig_id, p_atm_Pa);
 }
 
 void publisher_fill_event(pamhil_SafetyEvent *m, const struct rt_msg *msg, uint32_t rig_id,
@@ -74,7 +44,7 @@ void publisher_fill_event(pamhil_SafetyEvent *m, const struct rt_msg *msg, uint3
 		.arm_position_m = e->arm_position_m,
 		.arm_velocity_m_s = e->arm_velocity_m_s,
 		.arm_accel_m_s2 = e->arm_accel_m_s2,
-		.pressure_MPa_gauge = gauge_MPa(e->p_Pa, p_atm_Pa),
+		.pressure_MPa_gauge = plant_state_gauge_MPa(e->p_Pa, p_atm_Pa),
 		.load_estimate_kg = e->load_estimate_kg,
 		.detail = e->value,
 		.bound = e->bound,

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "pamhil_recording.h"
+#include "plant_state.h"
 #include "recorder.h"
 
 int recorder_open(struct recorder *r, const char *path, char *msg, size_t len)
@@ -35,48 +36,18 @@ bool recorder_active(const struct recorder *r)
 	return r->f != NULL;
 }
 
-static double gauge_MPa(double p_Pa, double p_atm_Pa)
-{
-	return (p_Pa - p_atm_Pa) / 1e6;
-}
-
 /* The row of a period: the PlantState the publisher sends for it, and the
  * plant's own x, p and contact. */
 static void row_of_sample(const struct hil_sample *s, double p_atm_Pa,
 			  struct pamhil_recording_row *row)
 {
 	*row = (struct pamhil_recording_row){
-		.state = {
-			.seq = s->period,
-			.t_sim_s = s->t_s,
-			.t_mono_ns = s->t_mono_ns,
-			.x_m = s->x_m,
-			.v_m_s = s->v_m_s,
-			.a_m_s2 = s->a_m_s2,
-			.pressure_MPa_gauge = gauge_MPa(s->p_Pa, p_atm_Pa),
-			.force_N = s->force_N,
-			.arm_position_m = s->arm_position_m,
-			.arm_velocity_m_s = s->arm_velocity_m_s,
-			.arm_accel_m_s2 = s->arm_accel_m_s2,
-			.load_kg = s->load_kg,
-			.operator_force_N = s->operator_force_N,
-			.valve_mode = s->valve_mode,
-			.valve_u = s->valve_u,
-			.damper_engaged = s->damper_engaged,
-			.safety_state = s->safety_state,
-			.safety_cause = s->safety_cause,
-			.last_valve_seq = s->last_valve_seq,
-			.last_operator_seq = s->last_operator_seq,
-			.faults = s->faults,
-			.measured = s->measured,
-			.residual_x_m = s->residual_x_m,
-			.residual_pressure_MPa = s->residual_p_Pa / 1e6,
-		},
 		.have_server_columns = true,
 		.true_x_m = s->true_x_m,
-		.true_pressure_MPa_gauge = gauge_MPa(s->true_p_Pa, p_atm_Pa),
+		.true_pressure_MPa_gauge = plant_state_gauge_MPa(s->true_p_Pa, p_atm_Pa),
 		.contact = s->contact,
 	};
+	plant_state_of_sample(&row->state, s, 0, p_atm_Pa); /* a recording is of one rig */
 }
 
 void recorder_write(struct recorder *r, const struct hil_sample *s, double p_atm_Pa)
