@@ -51,9 +51,6 @@ check(s["server_incarnations"] == 1, "one pamhild all along")
 check(s["commands_lost"] == 0, f"no command lost ({s['commands_lost']}: {s['lost_examples'][:3]})")
 check(s["commands_reordered"] == 0 and s["commands_applied_twice"] == 0,
       f"none applied out of order or twice ({s['commands_reordered']}, {s['commands_applied_twice']})")
-check(s["commands_applied"] == s["commands_applied_server"] == s["commands_applied_recording"],
-      f"applied counted alike: {s['commands_applied']} / server {s['commands_applied_server']} / recording "
-      f"{s['commands_applied_recording']}")
 kill_trips = [t for t in s["trips"] if t["kind"] == "expected (controller killed)"]
 other = [t for t in s["trips"] if not t["kind"].startswith("expected") and t["kind"] != "after the end"
          and max(t["server_stall_ms"], t["controller_stall_ms"]) * 1e3 < 250]
@@ -80,4 +77,12 @@ check(c["n_applied_not_in_log"] <= KILLS,
       f"recording: every applied command was logged as sent, but for at most one per SIGKILL "
       f"({c['applied_not_in_log']})")
 check(c["transitions"] == s["commands_applied_recording"], "both readings of the recording agree")
+# the soak counts the applied commands it logged as sent; a SIGKILL between
+# a command's write and its log line leaves one applied but not logged
+# (counted above, at most one per kill)
+check(s["commands_applied"] + c["n_applied_not_in_log"] == s["commands_applied_server"]
+      == s["commands_applied_recording"],
+      f"applied counted alike: {s['commands_applied']} logged + {c['n_applied_not_in_log']} applied but "
+      f"not logged (SIGKILL) / server {s['commands_applied_server']} / recording "
+      f"{s['commands_applied_recording']}")
 harness.finish()
