@@ -1,0 +1,25 @@
+/* rec_table.h - pamhild's CSV recording (idl/pamhil_recording.h) read back
+ * as a table of doubles, for the expectations and the plot. An empty cell
+ * (a server-only column of a pamctl recording) reads as NAN. */
+#ifndef PAMHIL_TEST_REC_TABLE_H
+#define PAMHIL_TEST_REC_TABLE_H
+
+#include <stddef.h>
+
+struct rec_table {
+	size_t n_rows, n_cols;
+	char **names;  /* n_cols header words */
+	double *data;  /* row-major, n_rows * n_cols */
+};
+
+/* 0, or -1 with "PATH:LINE:COLUMN: what" in err. */
+int rec_table_read(const char *path, struct rec_table *t, char *err, size_t errlen);
+/* The column's index, -1 if absent. */
+int rec_table_column(const struct rec_table *t, const char *name);
+static inline double rec_table_at(const struct rec_table *t, size_t row, int col)
+{
+	return t->data[row * t->n_cols + (size_t)col];
+}
+void rec_table_free(struct rec_table *t);
+
+#endif
