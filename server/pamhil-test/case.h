@@ -162,7 +162,7 @@ struct case_result {
 	size_t n_params;            /* the sweep draw's parameters (for the report) */
 	char param_name[16][32];
 	double param_value[16];
-	char recording[512], server_log[512], controller_log[512], plot[512]; /* "" if none */
+	char recording[1024], server_log[1024], controller_log[1024], plot[1024]; /* "" if none */
 	size_t n_verdicts;
 	struct verdict *verdicts;
 };

@@ -1,0 +1,483 @@
+/* run_case.c - one case end to end (run_case.h). The order matters:
+ * pamhild starts and announces itself (ServerStatus) before the faults are
+ * published (acknowledged by its reader, so they are scheduled before the
+ * first step), and both happen before the controller starts, so in
+ * lockstep nothing depends on wall-clock timing. */
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <signal.h>
+#include <spawn.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "case_ini.h"
+#include "expect.h"
+#include "pamhil_topics.h"
+#include "rec_table.h"
+#include "report.h"
+#include "run_case.h"
+#include "stimulus.h"
+
+extern char **environ;
+
+#define RIG_ID 1u
+#define SERVER_START_TIMEOUT_S 30.0
+#define STOP_GRACE_S 2.0
+#define SERVER_STOP_TIMEOUT_S 10.0
+#define POLL_MS 20
+
+struct run {
+	const struct test_case *c;
+	const struct runner_opts *o;
+	struct case_result *r;
+	unsigned domain;
+	char dir[900];
+	pid_t server, controller;
+	int server_status, controller_status; /* waitpid status once exited */
+	bool server_exited, controller_exited;
+	dds_entity_t participant, waitset, rd_state, rd_status, wr_fault;
+	struct pamhil_topics topics;
+	pamhil_ServerStatus status;
+	bool have_status;
+	double t_plant_s;
+	double stopped_s;    /* plant time the controller was killed, NAN */
+	double wall0_s;
+};
+
+static double wall_now_s(void)
+{
+	struct timespec t;
+	clock_gettime(CLOCK_MONOTONIC, &t);
+	return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* The case could not run; the first error is the cause. */
+__attribute__((format(printf, 2, 3))) static void fail(struct run *x, const char *fmt, ...)
+{
+	if (x->r->status == VERDICT_ERROR)
+		return;
+	x->r->status = VERDICT_ERROR;
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(x->r->error, sizeof x->r->error, fmt, ap);
+	va_end(ap);
+}
+
+static int mkdir_p(const char *path)
+{
+	char buf[1024];
+	snprintf(buf, sizeof buf, "%s", path);
+	for (char *p = buf + 1; *p; p++) {
+		if (*p != '/')
+			continue;
+		*p = '\0';
+		if (mkdir(buf, 0755) != 0 && errno != EEXIST)
+			return -1;
+		*p = '/';
+	}
+	return mkdir(buf, 0755) != 0 && errno != EEXIST ? -1 : 0;
+}
+
+void run_case_dir(const struct test_case *c, const struct runner_opts *o, char *buf, size_t len)
+{
+	snprintf(buf, len, "%s/%s/%s", o->out_dir, c->suite, c->name);
+}
+
+static void path_in(const struct run *x, char *buf, size_t len, const char *file)
+{
+	snprintf(buf, len, "%.900s/%.100s", x->dir, file);
+}
+
+/* argv run with stdout and stderr to log, in a process group of its own
+ * (the controller's shell and what it starts are stopped together).
+ * posix_spawn: this process has DDS threads, so no plain fork. */
+static pid_t spawn(char *const argv[], const char *log)
+{
+	posix_spawn_file_actions_t fa;
+	posix_spawnattr_t at;
+	pid_t pid = -1;
+	if (posix_spawn_file_actions_init(&fa) != 0)
+		return -1;
+	if (posix_spawnattr_init(&at) != 0) {
+		posix_spawn_file_actions_destroy(&fa);
+		return -1;
+	}
+	posix_spawn_file_actions_addopen(&fa, 1, log, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+	posix_spawn_file_actions_adddup2(&fa, 1, 2);
+	posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+	posix_spawnattr_setflags(&at, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK);
+	posix_spawnattr_setpgroup(&at, 0);
+	sigset_t none;
+	sigemptyset(&none);
+	posix_spawnattr_setsigmask(&at, &none);
+	if (posix_spawn(&pid, argv[0], &fa, &at, argv, environ) != 0)
+		pid = -1;
+	posix_spawnattr_destroy(&at);
+	posix_spawn_file_actions_destroy(&fa);
+	return pid;
+}
+
+static void reap(struct run *x)
+{
+	int st;
+	if (!x->server_exited && x->server > 0 && waitpid(x->server, &st, WNOHANG) == x->server) {
+		x->server_exited = true;
+		x->server_status = st;
+	}
+	if (!x->controller_exited && x->controller > 0 &&
+	    waitpid(x->controller, &st, WNOHANG) == x->controller) {
+		x->controller_exited = true;
+		x->controller_status = st;
+	}
+}
+
+/* Signal a process group, wait for its leader up to grace_s, then SIGKILL. */
+static void stop_group(struct run *x, pid_t pid, bool *exited, int *status, int sig, double grace_s)
+{
+	if (pid <= 0 || *exited)
+		return;
+	killpg(pid, sig);
+	double until = wall_now_s() + grace_s;
+	while (!*exited) {
+		int st;
+		if (waitpid(pid, &st, WNOHANG) == pid) {
+			*exited = true;
+			*status = st;
+			break;
+		}
+		if (wall_now_s() > until) {
+			killpg(pid, SIGKILL);
+			if (waitpid(pid, &st, 0) == pid) {
+				*exited = true;
+				*status = st;
+			}
+			break;
+		}
+		struct timespec ts = {0, 5 * 1000 * 1000};
+		nanosleep(&ts, NULL);
+	}
+	killpg(pid, SIGKILL); /* what the leader left behind */
+	(void)x;
+}
+
+/* The controller's command with its placeholders replaced. */
+static int expand_command(const struct run *x, char *out, size_t len)
+{
+	const struct test_case *c = x->c;
+	size_t o = 0;
+	for (const char *p = c->controller.command; *p; p++) {
+		char val[1000] = "";
+		if (*p != '{') {
+			if (o + 1 >= len)
+				return -1;
+			out[o++] = *p;
+			continue;
+		}
+		const char *e = strchr(p, '}');
+		if (e == NULL)
+			return -1;
+		size_t n = (size_t)(e - p - 1);
+		double rate = c->controller.rate_hz > 0 ? c->controller.rate_hz : c->rate_hz;
+		if (n == 6 && strncmp(p + 1, "rig_id", 6) == 0)
+			snprintf(val, sizeof val, "%u", RIG_ID);
+		else if (n == 6 && strncmp(p + 1, "domain", 6) == 0)
+			snprintf(val, sizeof val, "%u", x->domain);
+		else if (n == 4 && strncmp(p + 1, "rate", 4) == 0)
+			snprintf(val, sizeof val, "%.17g", rate);
+		else if (n == 8 && strncmp(p + 1, "duration", 8) == 0)
+			snprintf(val, sizeof val, "%.17g", c->duration_s);
+		else if (n == 4 && strncmp(p + 1, "seed", 4) == 0)
+			snprintf(val, sizeof val, "%llu", (unsigned long long)c->seed);
+		else if (n == 3 && strncmp(p + 1, "out", 3) == 0)
+			snprintf(val, sizeof val, "%s", x->dir);
+		else if (n == 8 && strncmp(p + 1, "examples", 8) == 0 && x->o->examples_dir != NULL)
+			snprintf(val, sizeof val, "%s", x->o->examples_dir);
+		else
+			return -1;
+		size_t vl = strlen(val);
+		if (o + vl + 1 >= len)
+			return -1;
+		memcpy(out + o, val, vl);
+		o += vl;
+		p = e;
+	}
+	out[o] = '\0';
+	return 0;
+}
+
+static int dds_open(struct run *x)
+{
+	x->participant = dds_create_participant((dds_domainid_t)x->domain, NULL, NULL);
+	if (x->participant < 0)
+		return -1;
+	if (pamhil_topics_create(x->participant, &x->topics) < 0)
+		return -1;
+	x->rd_state = pamhil_create_reader(x->participant, &x->topics, PAMHIL_TOPIC_PLANT_STATE, DDS_INFINITY);
+	x->rd_status = pamhil_create_reader(x->participant, &x->topics, PAMHIL_TOPIC_SERVER_STATUS, DDS_INFINITY);
+	x->wr_fault = pamhil_create_writer(x->participant, &x->topics, PAMHIL_TOPIC_DISTURBANCE, DDS_INFINITY);
+	x->waitset = dds_create_waitset(x->participant);
+	if (x->rd_state < 0 || x->rd_status < 0 || x->wr_fault < 0 || x->waitset < 0)
+		return -1;
+	dds_entity_t rc1 = dds_create_readcondition(x->rd_state, DDS_ANY_STATE);
+	dds_entity_t rc2 = dds_create_readcondition(x->rd_status, DDS_ANY_STATE);
+	if (rc1 < 0 || rc2 < 0 || dds_waitset_attach(x->waitset, rc1, 0) < 0 ||
+	    dds_waitset_attach(x->waitset, rc2, 0) < 0)
+		return -1;
+	return 0;
+}
+
+/* Wait up to POLL_MS for samples; take them; the newest plant time. */
+static void poll_dds(struct run *x)
+{
+	dds_waitset_wait(x->waitset, NULL, 0, DDS_MSECS(POLL_MS));
+	void *buf[16];
+	dds_sample_info_t info[16];
+	pamhil_PlantState st[16];
+	for (int i = 0; i < 16; i++)
+		buf[i] = &st[i];
+	int n;
+	while ((n = dds_take(x->rd_state, buf, info, 16, 16)) > 0)
+		for (int i = 0; i < n; i++)
+			if (info[i].valid_data && st[i].rig_id == RIG_ID && st[i].t_sim_s > x->t_plant_s)
+				x->t_plant_s = st[i].t_sim_s;
+	pamhil_ServerStatus ss[4];
+	void *sb[4] = {&ss[0], &ss[1], &ss[2], &ss[3]};
+	while ((n = dds_take(x->rd_status, sb, info, 4, 4)) > 0)
+		for (int i = 0; i < n; i++)
+			if (info[i].valid_data && ss[i].rig_id == RIG_ID) {
+				x->status = ss[i];
+				x->have_status = true;
+				if (ss[i].t_sim_s > x->t_plant_s)
+					x->t_plant_s = ss[i].t_sim_s;
+			}
+	reap(x);
+}
+
+static void last_log_line(const char *path, char *buf, size_t len)
+{
+	buf[0] = '\0';
+	FILE *f = fopen(path, "r");
+	if (f == NULL)
+		return;
+	char line[512];
+	while (fgets(line, sizeof line, f) != NULL)
+		if (line[0] != '\n')
+			snprintf(buf, len, "%s", line);
+	fclose(f);
+	buf[strcspn(buf, "\n")] = '\0';
+}
+
+static int start_server(struct run *x)
+{
+	char ini[1024], rec[1024], stim[1024], log[1024], err[600];
+	path_in(x, ini, sizeof ini, "case.ini");
+	path_in(x, rec, sizeof rec, "recording.csv");
+	path_in(x, stim, sizeof stim, "stimulus.csv");
+	path_in(x, log, sizeof log, "server.log");
+	unlink(rec);
+	bool need = stimulus_needed(x->c);
+	if (need && stimulus_write(x->c, stim, err, sizeof err) < 0) {
+		fail(x, "%s", err);
+		return -1;
+	}
+	struct case_ini_paths p = {.recording = rec, .stimulus = need ? stim : NULL, .domain = x->domain};
+	if (case_ini_write(x->c, &p, ini, err, sizeof err) < 0) {
+		fail(x, "%s", err);
+		return -1;
+	}
+	snprintf(x->r->recording, sizeof x->r->recording, "%s", rec);
+	snprintf(x->r->server_log, sizeof x->r->server_log, "%s", log);
+	char *argv[] = {(char *)x->o->pamhild, "--config", ini, NULL};
+	x->server = spawn(argv, log);
+	if (x->server < 0) {
+		fail(x, "cannot start %s: %s", x->o->pamhild, strerror(errno));
+		return -1;
+	}
+	double until = wall_now_s() + SERVER_START_TIMEOUT_S;
+	while (!x->have_status) {
+		poll_dds(x);
+		if (x->server_exited) {
+			char line[512];
+			last_log_line(log, line, sizeof line);
+			fail(x, "pamhild exited at start-up: %s", line);
+			return -1;
+		}
+		if (wall_now_s() > until) {
+			fail(x, "pamhild sent no ServerStatus within %g s (see %s)", SERVER_START_TIMEOUT_S, log);
+			return -1;
+		}
+	}
+	return 0;
+}
+
+/* Every fault as a Disturbance at its plant time, acknowledged by the
+ * server's reader before the controller starts. */
+static int publish_faults(struct run *x)
+{
+	if (x->c->n_faults == 0)
+		return 0;
+	double until = wall_now_s() + SERVER_START_TIMEOUT_S;
+	dds_publication_matched_status_t m = {0};
+	while (dds_get_publication_matched_status(x->wr_fault, &m) >= 0 && m.current_count == 0) {
+		if (wall_now_s() > until) {
+			fail(x, "pamhild's Disturbance reader did not match within %g s", SERVER_START_TIMEOUT_S);
+			return -1;
+		}
+		poll_dds(x);
+	}
+	for (size_t i = 0; i < x->c->n_faults; i++) {
+		const struct case_fault *f = &x->c->faults[i];
+		pamhil_Disturbance d = {.rig_id = RIG_ID, .seq = i + 1,
+					.source_time_ns = pamhil_monotonic_ns(), .kind = f->kind,
+					.at_time_s = f->at_s, .value = f->value, .channel = f->channel};
+		if (dds_write(x->wr_fault, &d) < 0) {
+			fail(x, "writing Disturbance %zu failed", i + 1);
+			return -1;
+		}
+	}
+	if (dds_wait_for_acks(x->wr_fault, DDS_SECS(10)) < 0) {
+		fail(x, "pamhild did not acknowledge the fault schedule within 10 s");
+		return -1;
+	}
+	return 0;
+}
+
+static int start_controller(struct run *x)
+{
+	char log[1024], cmd[4096];
+	path_in(x, log, sizeof log, "controller.log");
+	if (x->c->controller.attach)
+		return 0;
+	if (expand_command(x, cmd, sizeof cmd) < 0) {
+		fail(x, "controller.command: a placeholder is not one of {rig_id} {domain} {rate} "
+			"{duration} {seed} {out} {examples} (known here), or the command is too long");
+		return -1;
+	}
+	snprintf(x->r->controller_log, sizeof x->r->controller_log, "%s", log);
+	char *argv[] = {"/bin/sh", "-c", cmd, NULL};
+	x->controller = spawn(argv, log);
+	if (x->controller < 0) {
+		fail(x, "cannot start the controller: %s", strerror(errno));
+		return -1;
+	}
+	return 0;
+}
+
+/* Until the plant time reaches the duration (lockstep also: the controller
+ * exited, nothing steps the plant any more), the controller's stop_at
+ * applied on the way. */
+static void supervise(struct run *x)
+{
+	const struct test_case *c = x->c;
+	double end_s = c->duration_s - 0.5 / c->rate_hz;
+	double deadline = x->wall0_s + c->timeout_s;
+	for (;;) {
+		poll_dds(x);
+		if (!isnan(c->controller.stop_at_s) && isnan(x->stopped_s) && x->t_plant_s >= c->controller.stop_at_s &&
+		    x->controller > 0) {
+			killpg(x->controller, SIGKILL);
+			x->stopped_s = x->t_plant_s;
+		}
+		if (x->t_plant_s >= end_s)
+			return;
+		if (x->server_exited) {
+			fail(x, "pamhild exited during the case (see %s)", x->r->server_log);
+			return;
+		}
+		if (x->controller_exited && c->mode == CASE_MODE_LOCKSTEP)
+			return;
+		if (wall_now_s() > deadline) {
+			fail(x, "timeout: %g s of wall time passed at plant time %.3f s of %g s", c->timeout_s,
+			     x->t_plant_s, c->duration_s);
+			return;
+		}
+	}
+}
+
+/* A ServerStatus sent after everything the case did: two newer than now. */
+static void final_status(struct run *x)
+{
+	uint64_t seq = x->have_status ? x->status.seq : 0;
+	double until = wall_now_s() + 3.0;
+	while (wall_now_s() < until && !x->server_exited && (!x->have_status || x->status.seq < seq + 2))
+		poll_dds(x);
+}
+
+static void stop_all(struct run *x)
+{
+	stop_group(x, x->controller, &x->controller_exited, &x->controller_status, SIGTERM, STOP_GRACE_S);
+	final_status(x);
+	stop_group(x, x->server, &x->server_exited, &x->server_status, SIGTERM, SERVER_STOP_TIMEOUT_S);
+	if (x->r->status != VERDICT_ERROR && x->server_exited &&
+	    !(WIFEXITED(x->server_status) && WEXITSTATUS(x->server_status) == 0))
+		fail(x, "pamhild did not exit cleanly (see %s)", x->r->server_log);
+}
+
+static void judge(struct run *x)
+{
+	struct rec_table t = {0};
+	char err[600];
+	if (rec_table_read(x->r->recording, &t, err, sizeof err) < 0) {
+		fail(x, "the recording: %s", err);
+		return;
+	}
+	uint64_t rejected = 0;
+	for (int i = 0; i < pamhil_REJECT_COUNT; i++)
+		if (i != pamhil_REJECT_UNKNOWN_RIG)
+			rejected += x->status.rejected[i];
+	struct run_facts f = {.rec = &t, .have_status = x->have_status, .rejected = rejected,
+			      .controller_stopped_s = x->stopped_s,
+			      .watchdog_timeout_s = case_watchdog_timeout_s(x->c),
+			      .period_s = 1.0 / x->c->rate_hz};
+	int tcol = rec_table_column(&t, "t_sim_s");
+	if (t.n_rows > 0 && tcol >= 0)
+		x->r->plant_s = rec_table_at(&t, t.n_rows - 1, tcol);
+	expect_judge(x->c, &f, x->r);
+	if (x->o->plot) {
+		char png[1024];
+		path_in(x, png, sizeof png, "plot.png");
+		if (report_plot(x->c, x->r, &t, png, err, sizeof err) == 0)
+			snprintf(x->r->plot, sizeof x->r->plot, "%s", png);
+		else
+			fprintf(stderr, "pamhil-test: %s/%s: plot: %s\n", x->c->suite, x->c->name, err);
+	}
+	rec_table_free(&t);
+}
+
+static void result_init(const struct test_case *c, struct case_result *r)
+{
+	memset(r, 0, sizeof *r);
+	snprintf(r->suite, sizeof r->suite, "%s", c->suite);
+	snprintf(r->name, sizeof r->name, "%s", c->name);
+	snprintf(r->file, sizeof r->file, "%s", c->file);
+	r->seed = c->seed;
+	r->status = VERDICT_PASS;
+}
+
+void run_case(const struct test_case *c, const struct runner_opts *o, unsigned slot, struct case_result *r)
+{
+	struct run x = {.c = c, .o = o, .r = r, .domain = o->domain_base + slot, .stopped_s = NAN,
+			.wall0_s = wall_now_s()};
+	result_init(c, r);
+	run_case_dir(c, o, x.dir, sizeof x.dir);
+	if (mkdir_p(x.dir) < 0) {
+		fail(&x, "cannot create %s: %s", x.dir, strerror(errno));
+	} else if (dds_open(&x) < 0) {
+		fail(&x, "DDS: cannot join domain %u", x.domain);
+	} else if (start_server(&x) == 0 && publish_faults(&x) == 0 && start_controller(&x) == 0) {
+		supervise(&x);
+	}
+	stop_all(&x);
+	if (x.participant > 0)
+		dds_delete(x.participant);
+	if (r->status != VERDICT_ERROR)
+		judge(&x);
+	r->wall_s = wall_now_s() - x.wall0_s;
+}
