@@ -23,4 +23,8 @@ struct run_facts {
  * e.g. an unknown signal). */
 void expect_judge(const struct test_case *c, const struct run_facts *f, struct case_result *out);
 
+/* A fault kind (pamhil_FAULT_*) as the case file writes it: "separate",
+ * "load", "sensor-bias", ...; "fault" if unknown. */
+const char *expect_fault_kind_name(int32_t kind);
+
 #endif
