@@ -13,6 +13,7 @@
 #include <jansson.h>
 
 #include "report.h"
+#include "utf8.h"
 
 #define REPORT_TOOL "pamhil-test"
 #define REPORT_FORMAT 1
@@ -30,25 +31,30 @@ static json_t *str_or_null(const char *s)
 	return s[0] != '\0' ? json_string(s) : json_null();
 }
 
-/* json_string refuses text that is not UTF-8: such bytes (from a
- * controller's message, say) become U+FFFD rather than losing the field */
+/* json_string refuses text that is not well-formed UTF-8: such bytes
+ * (from a controller's message, say) become U+FFFD rather than losing the
+ * field */
 static json_t *text(const char *s)
 {
 	json_t *j = json_string(s);
 	if (j != NULL)
 		return j;
-	size_t n = strlen(s);
+	const unsigned char *u = (const unsigned char *)s;
+	size_t n = strlen(s), o = 0;
 	char *buf = malloc(3 * n + 1);
 	if (buf == NULL)
 		return json_string("");
-	size_t o = 0;
-	for (size_t i = 0; i < n; i++) {
-		unsigned char c = (unsigned char)s[i];
-		if (c < 0x80) {
-			buf[o++] = (char)c;
-		} else {
+	for (size_t i = 0; i < n;) {
+		uint32_t cp;
+		size_t len = u[i] < 0x80 ? 1 : utf8_seq_len(u + i, n - i, &cp);
+		if (len == 0) {
 			memcpy(buf + o, "\xEF\xBF\xBD", 3);
 			o += 3;
+			i++;
+		} else {
+			memcpy(buf + o, s + i, len);
+			o += len;
+			i += len;
 		}
 	}
 	buf[o] = '\0';

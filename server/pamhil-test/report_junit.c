@@ -16,39 +16,17 @@
 #include <string.h>
 
 #include "report.h"
+#include "utf8.h"
 
 #define REPLACEMENT "\xEF\xBF\xBD"
 
-/* The length of the valid UTF-8 sequence at s (of at most n bytes) that
- * XML 1.0 allows, or 0. */
-static size_t utf8_char(const unsigned char *s, size_t n)
+/* The length of the UTF-8 sequence at s (n bytes left) if it is
+ * well-formed and a character XML 1.0 allows, else 0. */
+static size_t xml_char(const unsigned char *s, size_t n)
 {
-	size_t len;
 	uint32_t cp;
-	if (s[0] >= 0xC2 && s[0] <= 0xDF) {
-		len = 2;
-		cp = s[0] & 0x1Fu;
-	} else if (s[0] >= 0xE0 && s[0] <= 0xEF) {
-		len = 3;
-		cp = s[0] & 0x0Fu;
-	} else if (s[0] >= 0xF0 && s[0] <= 0xF4) {
-		len = 4;
-		cp = s[0] & 0x07u;
-	} else {
-		return 0;
-	}
-	if (n < len)
-		return 0;
-	for (size_t i = 1; i < len; i++) {
-		if ((s[i] & 0xC0) != 0x80)
-			return 0;
-		cp = cp << 6 | (s[i] & 0x3Fu);
-	}
-	if ((len == 3 && cp < 0x800) || (len == 4 && (cp < 0x10000 || cp > 0x10FFFF)))
-		return 0; /* overlong, or beyond Unicode */
-	if ((cp >= 0xD800 && cp <= 0xDFFF) || cp == 0xFFFE || cp == 0xFFFF)
-		return 0; /* surrogates; the two non-characters XML excludes */
-	return len;
+	size_t len = utf8_seq_len(s, n, &cp);
+	return cp == 0xFFFE || cp == 0xFFFF ? 0 : len;
 }
 
 static void xml_put(FILE *f, const char *str, bool attr)
@@ -58,7 +36,7 @@ static void xml_put(FILE *f, const char *str, bool attr)
 	for (size_t i = 0; i < n;) {
 		unsigned char c = s[i];
 		if (c >= 0x80) {
-			size_t len = utf8_char(s + i, n - i);
+			size_t len = xml_char(s + i, n - i);
 			if (len == 0) {
 				fputs(REPLACEMENT, f);
 				i++;
@@ -138,6 +116,11 @@ static size_t count_status(const struct case_result *r, enum verdict_status st, 
 	return k;
 }
 
+static bool name_differs(const struct verdict *v)
+{
+	return strcmp(v->name, expect_kind_name(v->kind)) != 0;
+}
+
 /* <failure> or <error>: the message names the first verdict at fault (or
  * the case's error); the text lists every verdict at fault, one a line. */
 static void problem(FILE *f, const struct case_result *r)
@@ -148,8 +131,9 @@ static void problem(FILE *f, const struct case_result *r)
 	char msg[512];
 	if (error && r->error[0] != '\0')
 		snprintf(msg, sizeof msg, "%s", r->error);
-	else if (k > 0)
-		snprintf(msg, sizeof msg, "%s: %s%s", r->verdicts[first].name,
+	else if (k > 0) /* the message starts with the kind: the name only if it differs */
+		snprintf(msg, sizeof msg, "%s%s%s%s", name_differs(&r->verdicts[first]) ?
+			 r->verdicts[first].name : "", name_differs(&r->verdicts[first]) ? ": " : "",
 			 r->verdicts[first].message, k > 1 ? " (and more)" : "");
 	else
 		snprintf(msg, sizeof msg, "%s", error ? "error" : "failed");

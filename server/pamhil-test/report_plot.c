@@ -170,14 +170,18 @@ static void write_data(FILE *f, const struct plot *p)
 	}
 }
 
-static void vline(FILE *f, double t, const char *color, const char *dash, const char *label)
+/* A vertical line at t; its label up from the bottom (trips) or down from
+ * the top (faults), so that a fault and the trip it causes a period later
+ * do not write over each other. */
+static void vline(FILE *f, double t, const char *color, const char *dash, const char *label,
+		  bool top)
 {
 	fprintf(f, "set arrow from first %.9g, graph 0 to first %.9g, graph 1 nohead lc rgb '%s' %s lw 1.5 front\n",
 		t, t, color, dash);
 	fprintf(f, "set label ");
 	gp_str(f, label);
-	fprintf(f, " at first %.9g, graph 0.98 rotate by 90 right offset -0.8,0 tc rgb '%s' front\n",
-		t, color);
+	fprintf(f, " at first %.9g, graph %s rotate by 90 %s offset -0.8,0 tc rgb '%s' front\n", t,
+		top ? "0.98" : "0.02", top ? "right" : "left", color);
 }
 
 static void write_marks(FILE *f, const struct plot *p, double t_end)
@@ -197,7 +201,7 @@ static void write_marks(FILE *f, const struct plot *p, double t_end)
 	}
 	for (size_t i = 0; i < p->c->n_faults; i++)
 		vline(f, p->c->faults[i].at_s, "#ff7f0e", "dt 2",
-		      expect_fault_kind_name(p->c->faults[i].kind));
+		      expect_fault_kind_name(p->c->faults[i].kind), true);
 	int scol = rec_table_column(p->t, "safety_state");
 	int ccol = rec_table_column(p->t, "safety_cause");
 	if (scol < 0)
@@ -212,7 +216,7 @@ static void write_marks(FILE *f, const struct plot *p, double t_end)
 		double c = ccol >= 0 ? rec_table_at(p->t, r, ccol) : NAN;
 		snprintf(label, sizeof label, "trip: %s",
 			 isnan(c) ? "?" : pam_trip_cause_name((enum pam_trip_cause)(int)c));
-		vline(f, rec_table_at(p->t, r, p->tcol), "#d62728", "dt 1", label);
+		vline(f, rec_table_at(p->t, r, p->tcol), "#d62728", "dt 1", label, false);
 		trips++;
 	}
 }

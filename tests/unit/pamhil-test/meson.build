@@ -1,0 +1,25 @@
+# unit tests of pamhil-test's judge and reports (suite "pamhil-test"); no DDS
+foreach t : ['profile', 'expect', 'report_json']
+  exe = executable('test_' + t, 'test_' + t + '.c', 'synthetic_results.c',
+    dependencies : [pamhiljudge_dep, cmocka_dep])
+  test(t, exe, suite : ['pamhil-test', 'unit'], timeout : 60)
+endforeach
+
+# rows written by the recording's own writer (idl/pamhil_recording.c)
+test_rec_table = executable('test_rec_table', 'test_rec_table.c',
+  dependencies : [pamhiljudge_dep, pamhil_common_dep, cmocka_dep])
+test('rec_table', test_rec_table, suite : ['pamhil-test', 'unit'], timeout : 60)
+
+if gnuplot.found()
+  test_report_plot = executable('test_report_plot', 'test_report_plot.c',
+    dependencies : [pamhiljudge_dep, cmocka_dep])
+  test('report_plot', test_report_plot, suite : ['pamhil-test', 'unit'], timeout : 120)
+endif
+
+# the JUnit file as a real consumer reads it: junitparser is Debian's
+# python3-junitparser, so Debian's interpreter runs it
+report_selftest = executable('report_selftest', 'report_selftest.c', 'synthetic_results.c',
+  dependencies : [pamhiljudge_dep])
+test('junit_consumer', find_program('/usr/bin/python3', 'python3'),
+  args : [files('test_junit_consumer.py'), report_selftest],
+  suite : ['pamhil-test', 'unit'], timeout : 60)

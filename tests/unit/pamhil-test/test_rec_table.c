@@ -1,0 +1,186 @@
+/* test_rec_table.c - pamhild's recording read back: rows written by the
+ * recording's own writer (idl/pamhil_recording.c) read back bit for bit,
+ * pamctl's empty server-only cells as NaN, and every malformed file one
+ * "PATH:LINE:COLUMN: ..." error. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <cmocka.h>
+
+#include "pamhil_recording.h"
+#include "rec_table.h"
+
+static char path[64];
+
+static int setup(void **state)
+{
+	(void)state;
+	snprintf(path, sizeof path, "/tmp/test_rec_table.%d.csv", (int)getpid());
+	return 0;
+}
+
+static int teardown(void **state)
+{
+	(void)state;
+	unlink(path);
+	return 0;
+}
+
+static void write_file(const char *text)
+{
+	FILE *f = fopen(path, "w");
+	assert_non_null(f);
+	fputs(text, f);
+	fclose(f);
+}
+
+static void row_of(size_t i, struct pamhil_recording_row *r)
+{
+	memset(r, 0, sizeof *r);
+	r->state.seq = i + 1;
+	r->state.t_sim_s = (double)(i + 1) * 1e-3;
+	r->state.t_mono_ns = 1700000000123456789LL + (int64_t)i * 1000000;
+	r->state.x_m = 0.1 + 1e-3 * sin((double)i);
+	r->state.v_m_s = -1.0 / 3.0 * (double)i;
+	r->state.a_m_s2 = i == 7 ? 4.9406564584124654e-324 : 1e300 / (double)(i + 1);
+	r->state.pressure_MPa_gauge = 0.3;
+	r->state.arm_position_m = 0.8 * (1.0 - exp(-(double)i / 300.0));
+	r->state.load_kg = 30.0;
+	r->state.valve_mode = 3;
+	r->state.valve_u = -0.25;
+	r->state.safety_state = i > 500 ? 1 : 0;
+	r->state.safety_cause = i > 500 ? 2 : 0;
+	r->state.last_valve_seq = UINT64_C(9007199254740992) - 10 + i; /* 2^53: exact in a double */
+	r->state.faults = i > 500 ? 1u : 0u;
+	r->have_server_columns = i % 2 == 0; /* odd rows as pamctl writes them */
+	r->true_x_m = r->state.x_m;
+	r->contact = 1;
+}
+
+static void test_writer_round_trip(void **state)
+{
+	(void)state;
+	enum { N = 1000 };
+	FILE *f = fopen(path, "w");
+	assert_non_null(f);
+	pamhil_recording_write_header(f);
+	struct pamhil_recording_row r;
+	for (size_t i = 0; i < N; i++) {
+		row_of(i, &r);
+		pamhil_recording_write_row(f, &r);
+	}
+	fclose(f);
+	struct rec_table t;
+	char err[256];
+	assert_int_equal(rec_table_read(path, &t, err, sizeof err), 0);
+	assert_int_equal(t.n_rows, N);
+	assert_int_equal(t.n_cols, pamhil_recording_column_count);
+	for (size_t c = 0; c < t.n_cols; c++)
+		assert_string_equal(t.names[c], pamhil_recording_columns[c].name);
+	int ts = rec_table_column(&t, "t_s"), x = rec_table_column(&t, "x_m");
+	int a = rec_table_column(&t, "a_m_s2"), mono = rec_table_column(&t, "t_mono_ns");
+	int tx = rec_table_column(&t, "true_x_m"), seq = rec_table_column(&t, "last_valve_seq");
+	int v = rec_table_column(&t, "v_m_s"), st = rec_table_column(&t, "safety_state");
+	assert_true(ts >= 0 && x >= 0 && a >= 0 && mono >= 0 && tx >= 0 && seq >= 0);
+	assert_int_equal(rec_table_column(&t, "no_such_column"), -1);
+	for (size_t i = 0; i < N; i++) {
+		row_of(i, &r);
+		assert_true(rec_table_at(&t, i, ts) == r.state.t_sim_s);
+		assert_true(rec_table_at(&t, i, x) == r.state.x_m);
+		assert_true(rec_table_at(&t, i, v) == r.state.v_m_s);
+		assert_true(rec_table_at(&t, i, a) == r.state.a_m_s2);
+		assert_true(rec_table_at(&t, i, mono) == (double)r.state.t_mono_ns);
+		assert_true(rec_table_at(&t, i, seq) == (double)r.state.last_valve_seq);
+		assert_true(rec_table_at(&t, i, st) == r.state.safety_state);
+		if (i % 2 == 0)
+			assert_true(rec_table_at(&t, i, tx) == r.true_x_m);
+		else
+			assert_true(isnan(rec_table_at(&t, i, tx)));
+	}
+	rec_table_free(&t);
+	assert_int_equal(t.n_rows, 0);
+	assert_null(t.data);
+}
+
+static void expect_error(const char *text, const char *want)
+{
+	write_file(text);
+	struct rec_table t;
+	char err[256] = "", full[300];
+	assert_int_equal(rec_table_read(path, &t, err, sizeof err), -1);
+	snprintf(full, sizeof full, "%s:%s", path, want);
+	if (strncmp(err, full, strlen(full)) != 0)
+		fail_msg("got \"%s\", want it to start with \"%s\"", err, full);
+	assert_null(t.data);
+	assert_null(t.names);
+}
+
+static void test_errors(void **state)
+{
+	(void)state;
+	expect_error("", "1:1: no header line");
+	expect_error("period,x_m\n1,2\n", "1:1: no t_s column");
+	expect_error("period,,x_m\n", "1:8: column 2 has no name");
+	expect_error("t_s,x_m,t_s\n", "1:9: t_s: a second column");
+	expect_error("period,t_s,x_m\n1,0.001,0.5\n2,0.002,abc\n", "3:9: x_m: \"abc\" is not a number");
+	expect_error("period,t_s,x_m\n1,0.001,0.5\n2,0.002,0.5x\n", "3:9: x_m: \"0.5x\"");
+	expect_error("period,t_s,x_m\n1,0.001, 0.5\n", "2:9: x_m: \" 0.5\"");
+	expect_error("period,t_s,x_m\n1,0.001,1e999\n", "2:9: x_m: \"1e999\"");
+	expect_error("period,t_s,x_m\n1,0.001\n", "2:8: 2 cells, the header has 3");
+	expect_error("period,t_s,x_m\n1,0.001,0.5,7,8\n", "2:13: 5 cells, the header has 3");
+	expect_error("period,t_s,x_m\n1,0.002,0.5\n2,0.001,0.5\n",
+		     "3:3: t_s: 0.001 after 0.002: plant time must not decrease");
+	expect_error("period,t_s,x_m\n1,,0.5\n", "2:3: t_s: a plant time is needed");
+	expect_error("period,t_s,x_m\n1,0.001,0.5\n\n2,0.002,0.5\n", "3:1: an empty line");
+	struct rec_table t;
+	char err[256];
+	assert_int_equal(rec_table_read("/nonexistent/rec.csv", &t, err, sizeof err), -1);
+	assert_non_null(strstr(err, "/nonexistent/rec.csv: "));
+}
+
+static void test_lenient_forms(void **state)
+{
+	(void)state;
+	/* CRLF, no final newline, trailing blank lines, a header only,
+	 * equal times, exponents, nan from a plant gone wrong */
+	write_file("period,t_s,x_m\r\n1,0.001,-1.5e-3\r\n2,0.001,nan\r\n3,0.002,+7");
+	struct rec_table t;
+	char err[256];
+	assert_int_equal(rec_table_read(path, &t, err, sizeof err), 0);
+	assert_int_equal(t.n_rows, 3);
+	assert_true(rec_table_at(&t, 0, 2) == -1.5e-3);
+	assert_true(isnan(rec_table_at(&t, 1, 2)));
+	assert_true(rec_table_at(&t, 2, 2) == 7.0);
+	rec_table_free(&t);
+	write_file("period,t_s,x_m\n1,0.001,2\n\n\n");
+	assert_int_equal(rec_table_read(path, &t, err, sizeof err), 0);
+	assert_int_equal(t.n_rows, 1);
+	rec_table_free(&t);
+	write_file("period,t_s,x_m\n");
+	assert_int_equal(rec_table_read(path, &t, err, sizeof err), 0);
+	assert_int_equal(t.n_rows, 0);
+	assert_int_equal(t.n_cols, 3);
+	rec_table_free(&t);
+	/* integers past 15 digits go through strtod and stay exact up to 2^53 */
+	write_file("t_s,seq\n0,9007199254740993\n1,-123456789012345\n");
+	assert_int_equal(rec_table_read(path, &t, err, sizeof err), 0);
+	assert_true(rec_table_at(&t, 0, 1) == 9007199254740992.0);
+	assert_true(rec_table_at(&t, 1, 1) == -123456789012345.0);
+	rec_table_free(&t);
+}
+
+int main(void)
+{
+	const struct CMUnitTest tests[] = {
+		cmocka_unit_test_setup_teardown(test_writer_round_trip, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_errors, setup, teardown),
+		cmocka_unit_test_setup_teardown(test_lenient_forms, setup, teardown),
+	};
+	return cmocka_run_group_tests(tests, NULL, NULL);
+}
