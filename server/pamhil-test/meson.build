@@ -1,18 +1,34 @@
-# server/pamhil-test: the controller test bench (docs/testing.md). The judge
-# and its reports: profiles, the recording read back, the expectations, the
-# JSON / JUnit reports and the plot. No DDS.
+# server/pamhil-test: the controller test bench (docs/testing.md). Its pure
+# modules are one library that the program, the unit tests
+# (tests/unit/pamhil-test) and the fuzz target (tests/fuzz/fuzz_case.c) link.
+fyaml_dep = dependency('libfyaml')
 jansson_dep = dependency('jansson')
 
-pamhil_judge_sources = files('profile.c', 'rec_table.c', 'expect.c', 'report_json.c',
-  'report_junit.c', 'report_plot.c')
-# expect_kind_name, verdict_status_name, case_result_free (also in the
-# parser's case.c: one copy stays)
-pamhil_judge_names = files('names.c')
+pamhil_test_sources = files(
+  'case.c',        # the data model: free, names
+  'yaml_tree.c',   # a YAML document as a tree with positions (libfyaml events)
+  'yaml_get.c',    # typed values off the tree, one-line messages
+  'case_yaml.c',   # the case file's keys, types, bounds and defaults
+  'case_sweep.c',  # sweep expansion, --shard
+  'profile.c',     # a profile's value at a plant time
+  'rec_table.c',   # pamhild's recording read back
+  'expect.c',      # the expectations judged
+  'report_json.c', # the JSON report (merge reads it back)
+  'report_junit.c',
+  'report_plot.c', # gnuplot
+  'stimulus.c',    # the profiles as pamhild's --stimulus table
+  'case_ini.c',    # the case as pamhild's config
+)
+pamhil_test_deps = [fyaml_dep, jansson_dep, pamplant_dep, pamsafety_dep, pamhil_common_dep, m_dep]
 
-# pamhil.h for the FAULT_* / SAFETY_* / CAUSE_* numbers only; libpamsafety
-# for the cause names
-pamhiljudge_lib = static_library('pamhiljudge', pamhil_judge_sources, pamhil_judge_names,
-  dependencies : [pamhil_idl_dep, pamsafety_dep, jansson_dep, m_dep])
-pamhiljudge_dep = declare_dependency(link_with : pamhiljudge_lib,
+pamhiltest_lib = static_library('pamhiltest', pamhil_test_sources,
+  dependencies : pamhil_test_deps)
+pamhiltest_dep = declare_dependency(link_with : pamhiltest_lib,
   include_directories : include_directories('.'),
-  dependencies : [pamhil_idl_dep, pamsafety_dep, jansson_dep, m_dep])
+  dependencies : pamhil_test_deps)
+pamhiljudge_dep = pamhiltest_dep
+
+# the runner: workers, pamhild per case, the controller, DDS
+pamhil_test_exe = executable('pamhil-test', 'main.c', 'run_case.c',
+  dependencies : [pamhiltest_dep, pamhil_common_dep],
+  install : true)

@@ -174,16 +174,18 @@ static int expand_command(const struct run *x, char *out, size_t len)
 	size_t o = 0;
 	for (const char *p = c->controller.command; *p; p++) {
 		char val[1000] = "";
-		if (*p != '{') {
+		size_t n = 0;
+		while (*p == '{' && ((p[1 + n] >= 'a' && p[1 + n] <= 'z') || p[1 + n] == '_'))
+			n++;
+		/* {word} is a placeholder; ${...} and any other brace are the shell's */
+		bool placeholder = *p == '{' && n > 0 && p[1 + n] == '}' && !(p > c->controller.command && p[-1] == '$');
+		if (!placeholder) {
 			if (o + 1 >= len)
 				return -1;
 			out[o++] = *p;
 			continue;
 		}
-		const char *e = strchr(p, '}');
-		if (e == NULL)
-			return -1;
-		size_t n = (size_t)(e - p - 1);
+		const char *e = p + 1 + n;
 		double rate = c->controller.rate_hz > 0 ? c->controller.rate_hz : c->rate_hz;
 		if (n == 6 && strncmp(p + 1, "rig_id", 6) == 0)
 			snprintf(val, sizeof val, "%u", RIG_ID);
