@@ -22,8 +22,15 @@
 #define PAMHIL_LOAD_MAX_KG 1000.0          /* FAULT_LOAD_CHANGE value */
 #define PAMHIL_SENSOR_BIAS_MAX_M 1.0       /* FAULT_SENSOR_BIAS on position */
 #define PAMHIL_SENSOR_BIAS_MAX_PA 1.0e6    /* ... on pressure */
+#define PAMHIL_SENSOR_NOISE_MAX_M 1.0      /* FAULT_SENSOR_NOISE sigma on position */
+#define PAMHIL_SENSOR_NOISE_MAX_PA 1.0e6   /* ... on pressure */
 #define PAMHIL_LEAK_AREA_MAX_M2 1.0e-3     /* FAULT_LEAK: 10x the 10 mm port */
 #define PAMHIL_FAULT_TIME_MAX_S 1.0e6      /* at_time_s */
+
+/* Reference (and the reference columns of pamhild --stimulus) */
+#define PAMHIL_REFERENCE_POSITION_MIN_M 0.0
+#define PAMHIL_REFERENCE_POSITION_MAX_M 2.0   /* X_M set point */
+#define PAMHIL_REFERENCE_VELOCITY_MAX_M_S 10.0 /* |X_M'| feed-forward */
 
 /* StepRequest.periods */
 #define PAMHIL_STEP_PERIODS_MAX 100000u

@@ -2,7 +2,9 @@
  * topics (see pamhil_topics.h). Commands are reliable so none is lost;
  * PlantState is best effort KEEP_LAST 1 because a late state is worthless;
  * SafetyEvent and ServerStatus are TRANSIENT_LOCAL so a client that joins
- * late still sees the last trip and the current status.
+ * late still sees the last trip and the current status; Reference is
+ * reliable KEEP_LAST 8 (volatile: a set point is the plant time's, not a
+ * late joiner's).
  */
 #include <time.h>
 
@@ -21,6 +23,7 @@ static const struct {
 	[PAMHIL_TOPIC_STEP_REQUEST] = {"pamhil_StepRequest", &pamhil_StepRequest_desc},
 	[PAMHIL_TOPIC_STEP_REPLY] = {"pamhil_StepReply", &pamhil_StepReply_desc},
 	[PAMHIL_TOPIC_SERVER_COMMAND] = {"pamhil_ServerCommand", &pamhil_ServerCommand_desc},
+	[PAMHIL_TOPIC_REFERENCE] = {"pamhil_Reference", &pamhil_Reference_desc},
 };
 
 const char *pamhil_topic_name(enum pamhil_topic_id id)
@@ -66,6 +69,12 @@ dds_qos_t *pamhil_topic_qos(enum pamhil_topic_id id, dds_duration_t deadline)
 		dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
 		dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
 		dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+		break;
+	case PAMHIL_TOPIC_REFERENCE:
+		/* every sample holds from its own plant time: a reader that falls
+		 * a few behind still gets them, a slow one the newest */
+		dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+		dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, PAMHIL_REFERENCE_DEPTH);
 		break;
 	case PAMHIL_TOPIC_DISTURBANCE:
 	case PAMHIL_TOPIC_STEP_REQUEST:

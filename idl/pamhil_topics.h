@@ -21,6 +21,7 @@ enum pamhil_topic_id {
 	PAMHIL_TOPIC_STEP_REQUEST,
 	PAMHIL_TOPIC_STEP_REPLY,
 	PAMHIL_TOPIC_SERVER_COMMAND,
+	PAMHIL_TOPIC_REFERENCE,
 	PAMHIL_TOPIC_COUNT
 };
 
@@ -33,6 +34,7 @@ enum pamhil_topic_id {
 /* Depths of the KEEP_LAST histories (docs/topics.md). */
 #define PAMHIL_SAFETY_EVENT_DEPTH 64
 #define PAMHIL_COMMAND_READER_DEPTH 64 /* ValveCommand / OperatorInput readers */
+#define PAMHIL_REFERENCE_DEPTH 8
 
 struct pamhil_topics {
 	dds_entity_t topic[PAMHIL_TOPIC_COUNT];

@@ -9,6 +9,10 @@
  * sensors of a simulated machine read */
 void hil_measure_model(const struct hil_core *c, struct hil_measurement *m);
 
+/* this period's draw of the sensor-noise fault on a channel: sigma N(0, 1)
+ * of (seed, channel, period index); 0 without the fault */
+double hil_sensor_noise(const struct hil_core *c, int channel);
+
 /* the watchdog's age on the wall clock, without the server's own stalls */
 double hil_command_age_wall_s(const struct hil_core *c, int64_t now_ns);
 

@@ -4,8 +4,19 @@
 #include <string.h>
 
 #include "backend_impl.h"
+#include "hil_noise.h"
 
 #define ALL_FAULTS ((1u << HIL_FAULT_KIND_COUNT) - 1u)
+
+/* The period index is the state's: the measurement at a period's start and
+ * the sample at the end of the one before are the same reading. */
+double hil_sensor_noise(const struct hil_core *c, int channel)
+{
+	double sigma = c->faults.noise_sigma[channel];
+	if (!(sigma > 0.0))
+		return 0.0;
+	return sigma * hil_noise_normal(c->cfg.noise_seed, (uint32_t)channel, c->period);
+}
 
 void hil_measure_model(const struct hil_core *c, struct hil_measurement *m)
 {
@@ -16,6 +27,11 @@ void hil_measure_model(const struct hil_core *c, struct hil_measurement *m)
 	m->a_m_s2 = o->a_m_s2;
 	m->accel_valid = true;
 	m->p_Pa = o->p_Pa + fs->bias[HIL_SENSOR_PRESSURE];
+	/* noise on the readings x and p (x', x'' are the plant's, as a bias leaves them) */
+	if (fs->noise_sigma[HIL_SENSOR_POSITION] > 0.0)
+		m->x_m += hil_sensor_noise(c, HIL_SENSOR_POSITION);
+	if (fs->noise_sigma[HIL_SENSOR_PRESSURE] > 0.0)
+		m->p_Pa += hil_sensor_noise(c, HIL_SENSOR_PRESSURE);
 	if (fs->stuck[HIL_SENSOR_POSITION]) {
 		m->x_m = fs->stuck_value[HIL_SENSOR_POSITION];
 		m->v_m_s = 0.0; /* a frozen transducer shows no motion */

@@ -9,7 +9,8 @@
 #include "can_config.h"
 #include "rig_master.h"
 
-/* a real rig's load cannot be changed by a sample (the twin's could) */
+/* a real rig's load cannot be changed by a sample (the twin's could); the
+ * noise fault is the model's sensors' (a rig's have noise of their own) */
 #define RIG_FAULTS ((1u << HIL_FAULT_CLEAR) | (1u << HIL_FAULT_SENSOR_BIAS) | \
 		    (1u << HIL_FAULT_SENSOR_STUCK))
 

@@ -10,9 +10,11 @@
  *      the model through the sensor faults, or the rig's newest sample);
  *   4. safety monitors on that measurement, then an explicit reset if asked;
  *   5. plant inputs = commands, overridden by the safety layer, then by a
- *      stuck valve (a stuck valve ignores everybody);
+ *      stuck valve (a stuck valve ignores everybody); a stimulus's force at
+ *      t_k is added to the operator's;
  *   6. plant step t_k -> t_k + dt; the sample is the measurement at t_k + dt
- *      (a rig's: its newest sample, the next one is the next period's).
+ *      (a rig's: its newest sample, the next one is the next period's), with
+ *      a stimulus's reference at t_k + dt (it holds for the next command).
  * So a separation applied in period k is seen by the monitors in period k+1
  * and the damper acts from the step that starts at t_k + dt.
  */
@@ -48,6 +50,27 @@ void hil_core_safety_defaults(struct pam_safety_config *s, const struct pam_para
 	hil_core_safety_model(s, p);
 }
 
+/* The configured initial state, at rest (x' 0, plant time 0); the plant's
+ * own rest (the lower stop, p_A) when neither is set, so that the default
+ * start is exactly the plant's. */
+static int reset_to_initial(struct hil_core *c, struct pam_error *err)
+{
+	const struct hil_core_config *cfg = &c->cfg;
+	if (cfg->initial_x_m == 0.0 && cfg->initial_p_gauge_Pa == 0.0)
+		return pam_plant_reset(c->plant, NULL, err);
+	const double x_max = c->params.muscle.max_contraction * c->params.muscle.L0_m;
+	struct pam_state st = {
+		.t_s = 0.0,
+		.x_m = cfg->initial_x_m < x_max ? cfg->initial_x_m : x_max,
+		.v_m_s = 0.0,
+		.p_Pa = c->params.pneu.p_atm_Pa + cfg->initial_p_gauge_Pa,
+		.contact = cfg->initial_x_m <= 0.0     ? PAM_CONTACT_LOWER
+			   : cfg->initial_x_m >= x_max ? PAM_CONTACT_UPPER
+						       : PAM_CONTACT_NONE,
+	};
+	return pam_plant_reset(c->plant, &st, err);
+}
+
 int hil_core_init(struct hil_core *c, const struct hil_core_config *cfg,
 		  const struct pam_params *params, struct pam_error *err)
 {
@@ -62,8 +85,11 @@ int hil_core_init(struct hil_core *c, const struct hil_core_config *cfg,
 	c->cfg = *cfg;
 	c->params = *params;
 	int rc = pam_plant_create(params, NULL, &c->plant, err);
+	if (rc == PAM_OK)
+		rc = reset_to_initial(c, err);
 	if (rc != PAM_OK)
 		return rc;
+	hil_stimulus_cursor_init(&c->stimulus_cursor);
 	pam_inputs_default(params, &c->cmd);
 	c->applied = c->cmd;
 	pam_plant_outputs(c->plant, &c->plant_out);
@@ -104,6 +130,11 @@ static void fault_apply(struct hil_core *c, const struct hil_fault *f)
 		fs->stuck_value[f->channel] = f->channel == HIL_SENSOR_POSITION
 			? c->plant_out.x_m + fs->bias[HIL_SENSOR_POSITION]
 			: c->plant_out.p_Pa + fs->bias[HIL_SENSOR_PRESSURE];
+		if (fs->noise_sigma[f->channel] > 0.0) /* frozen at its reading, noise and all */
+			fs->stuck_value[f->channel] += hil_sensor_noise(c, f->channel);
+		break;
+	case HIL_FAULT_SENSOR_NOISE:
+		fs->noise_sigma[f->channel] = f->value;
 		break;
 	case HIL_FAULT_VALVE_STUCK:
 		fs->valve_stuck = true;
@@ -115,6 +146,7 @@ static void fault_apply(struct hil_core *c, const struct hil_fault *f)
 		break;
 	case HIL_FAULT_CLEAR:
 		memset(fs->bias, 0, sizeof fs->bias);
+		memset(fs->noise_sigma, 0, sizeof fs->noise_sigma);
 		memset(fs->stuck, 0, sizeof fs->stuck);
 		fs->valve_stuck = false;
 		fs->leak_area_m2 = 0.0;
@@ -127,6 +159,9 @@ static void fault_apply(struct hil_core *c, const struct hil_fault *f)
 		fs->active |= 1u << f->kind;
 	if (f->kind == HIL_FAULT_LEAK && f->value == 0.0)
 		fs->active &= ~(1u << HIL_FAULT_LEAK);
+	if (f->kind == HIL_FAULT_SENSOR_NOISE && fs->noise_sigma[HIL_SENSOR_PRESSURE] == 0.0 &&
+	    fs->noise_sigma[HIL_SENSOR_POSITION] == 0.0)
+		fs->active &= ~(1u << HIL_FAULT_SENSOR_NOISE);
 	fs->last_fault_time_s = plant_time(c);
 	fs->last_fault_period = c->period;
 }
@@ -188,7 +223,7 @@ static void plant_reset(struct hil_core *c, struct hil_period_out *out)
 {
 	enum pam_safety_state was = c->safety.state;
 	enum pam_trip_cause cause = c->safety.cause;
-	pam_plant_reset(c->plant, NULL, &c->err);
+	reset_to_initial(c, &c->err); /* validated at init: cannot fail here */
 	pam_inputs_default(&c->params, &c->cmd);
 	c->applied = c->cmd;
 	pam_plant_outputs(c->plant, &c->plant_out);
@@ -266,10 +301,32 @@ static void compose_inputs(struct hil_core *c, struct pam_inputs *pin)
 		pin->valve_u = c->faults.stuck_u;
 	}
 	pin->leak_area_m2 = c->faults.leak_area_m2;
+	if (c->cfg.stimulus != NULL && c->cfg.stimulus->force_N != NULL)
+		pin->operator_force_N += c->stimulus_force_N; /* two sources, added */
 	if (c->shutting_down) {
 		pin->valve = (enum pam_valve_mode)c->cfg.shutdown_valve_mode;
 		pin->valve_u = 0.0;
 	}
+}
+
+/* The stimulus's force of the period that starts now (at t_k). */
+static void stimulus_force(struct hil_core *c)
+{
+	struct hil_stimulus_value v;
+	hil_stimulus_at(c->cfg.stimulus, &c->stimulus_cursor, plant_time(c), 0.5 * c->cfg.period_s, &v);
+	c->stimulus_force_N = v.force_N;
+}
+
+/* The reference at the sample's time t_k+1: what holds for the command a
+ * controller computes from it, applied in the period that starts then. */
+static void stimulus_reference(struct hil_core *c, struct hil_sample *s)
+{
+	struct hil_stimulus_value v;
+	hil_stimulus_at(c->cfg.stimulus, &c->stimulus_cursor, s->t_s, 0.5 * c->cfg.period_s, &v);
+	s->has_reference = v.has_reference;
+	s->reference_has_velocity = v.has_velocity;
+	s->reference_position_m = v.position_m;
+	s->reference_velocity_m_s = v.velocity_m_s;
 }
 
 static void fill_sample(const struct hil_core *c, const struct hil_measurement *m, struct hil_sample *s)
@@ -327,6 +384,8 @@ int hil_core_period(struct hil_core *c, const struct hil_period_in *in, struct h
 	if (c->cfg.safety_enabled)
 		run_safety(c, in, &m, out);
 
+	if (c->cfg.stimulus != NULL)
+		stimulus_force(c);
 	compose_inputs(c, &pin);
 	out->plant_status = pam_plant_step(c->plant, &pin, c->cfg.period_s, &c->err);
 	if (out->plant_status != PAM_OK)
@@ -337,6 +396,8 @@ int hil_core_period(struct hil_core *c, const struct hil_period_in *in, struct h
 
 	ops->measure_after_step(c, &m);
 	fill_sample(c, &m, &out->sample);
+	if (c->cfg.stimulus != NULL)
+		stimulus_reference(c, &out->sample);
 	out->event_faults = c->faults.active;
 	out->event_fault_time_s = c->faults.last_fault_time_s;
 	return out->plant_status;

@@ -11,6 +11,7 @@
 #include <stdint.h>
 
 #include "hil_backend.h"
+#include "hil_stimulus.h"
 #include "pam_plant.h"
 #include "pam_safety.h"
 
@@ -23,7 +24,8 @@ enum hil_fault_kind {
 	HIL_FAULT_VALVE_STUCK = 4,
 	HIL_FAULT_LEAK = 5,
 	HIL_FAULT_CLEAR = 6,
-	HIL_FAULT_KIND_COUNT = 7,
+	HIL_FAULT_SENSOR_NOISE = 7,
+	HIL_FAULT_KIND_COUNT = 8,
 };
 enum hil_sensor { HIL_SENSOR_PRESSURE = 0, HIL_SENSOR_POSITION = 1, HIL_SENSOR_COUNT = 2 };
 enum hil_mode { HIL_MODE_SIM = 0, HIL_MODE_LOCKSTEP = 1, HIL_MODE_RIG = 2 };
@@ -54,6 +56,7 @@ struct hil_fault_state {
 	struct hil_fault pending[HIL_FAULT_QUEUE]; /* scheduled, not yet due */
 	unsigned n_pending;
 	double bias[HIL_SENSOR_COUNT];
+	double noise_sigma[HIL_SENSOR_COUNT]; /* SI; 0: no noise on the channel */
 	bool stuck[HIL_SENSOR_COUNT];
 	double stuck_value[HIL_SENSOR_COUNT];
 	bool valve_stuck;
@@ -85,6 +88,15 @@ struct hil_core_config {
 	int shutdown_valve_mode;     /* pam_valve_mode applied by hil_core_safe_stop */
 	bool damper_always_on;       /* comparison runs: the damper in every period */
 	uint32_t warmup_periods;     /* informative: periods before the steady state */
+	uint64_t noise_seed;         /* FAULT_SENSOR_NOISE: the draws' seed */
+	/* the state the plant starts from and a plant reset returns to (at
+	 * rest: x' 0, plant time 0); both 0: on the lower stop at p_A */
+	double initial_x_m;          /* [0, max_contraction L0] */
+	double initial_p_gauge_Pa;   /* p - p_A, [0, p_S - p_A] */
+	/* a profile over plant time (NULL: none): its force is added to the
+	 * operator's, its reference goes out with each sample; the table must
+	 * outlive the core */
+	const struct hil_stimulus *stimulus;
 };
 
 /* One period's record: what PlantState and the CSV recording carry. */
@@ -107,6 +119,10 @@ struct hil_sample {
 	uint32_t faults;
 	bool measured;
 	double residual_x_m, residual_p_Pa;
+	/* the stimulus's reference at t_s: what holds for the command the
+	 * controller computes from this sample (the next period's) */
+	bool has_reference, reference_has_velocity;
+	double reference_position_m, reference_velocity_m_s;
 };
 
 struct hil_period_in {
@@ -156,6 +172,8 @@ struct hil_core {
 	bool meas_have_prev;
 	double meas_t_s;                     /* rig: the newest sample's t_sample_s */
 	double damper_force_prev_N;
+	struct hil_stimulus_cursor stimulus_cursor;
+	double stimulus_force_N;             /* this period's, added to the operator's */
 	uint64_t plant_errors;
 	bool shutting_down;                  /* hil_core_safe_stop(): the safe valve wins */
 	struct pam_error err;                /* last plant error (not on the hot path's happy path) */

@@ -12,7 +12,8 @@ static void usage(FILE *out)
 	fprintf(out,
 		"usage: pamhild [--config FILE] [--mode sim|lockstep|rig] [--rate HZ] [--rig-id N]\n"
 		"               [--domain N] [--cpu N] [--priority N] [--duration SECONDS]\n"
-		"               [--record FILE] [--can IFACE] [--require-rt] [--set SECTION.KEY=VALUE]...\n"
+		"               [--record FILE] [--can IFACE] [--require-rt] [--stimulus FILE] [--seed N]\n"
+		"               [--set SECTION.KEY=VALUE]...\n"
 		"               [--quiet | --verbose] [--describe-config] [--print-config]\n"
 		"Runs the PAM manipulator plant of Kotkas et al. (2022) in real time and serves it\n"
 		"over DDS (see docs/topics.md). Flags override the config file; --set reaches any key,\n"
@@ -33,6 +34,8 @@ static const struct key_flag {
 	{"duration", "server", "duration_s", NULL},
 	{"record", "log", "record", NULL},
 	{"can", "can", "iface", NULL},
+	{"stimulus", "server", "stimulus", NULL},
+	{"seed", "server", "seed", NULL},
 	{"require-rt", "rt", "require_rt", "true"},
 	{"quiet", "log", "verbosity", "0"},
 	{"verbose", "log", "verbosity", "2"},

@@ -18,7 +18,8 @@
 #define TAKE_MAX 32
 
 _Static_assert(HIL_FAULT_LOAD_SEPARATION == pamhil_FAULT_LOAD_SEPARATION &&
-	       HIL_FAULT_CLEAR == pamhil_FAULT_CLEAR && HIL_FAULT_KIND_COUNT == pamhil_FAULT_KIND_COUNT &&
+	       HIL_FAULT_CLEAR == pamhil_FAULT_CLEAR && HIL_FAULT_SENSOR_NOISE == pamhil_FAULT_SENSOR_NOISE &&
+	       HIL_FAULT_KIND_COUNT == pamhil_FAULT_KIND_COUNT &&
 	       HIL_SENSOR_POSITION == pamhil_SENSOR_POSITION &&
 	       HIL_MODE_LOCKSTEP == pamhil_MODE_LOCKSTEP && HIL_MODE_RIG == pamhil_MODE_RIG,
 	       "hil_core and the IDL must number faults and modes alike");
@@ -468,7 +469,8 @@ static int dds_setup(struct server *s, struct comms *c)
 	if ((rc = c->wr_state = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_PLANT_STATE, DDS_INFINITY)) < 0 ||
 	    (rc = c->wr_event = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_SAFETY_EVENT, DDS_INFINITY)) < 0 ||
 	    (rc = c->wr_status = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_SERVER_STATUS, DDS_INFINITY)) < 0 ||
-	    (rc = c->wr_step_reply = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_STEP_REPLY, DDS_INFINITY)) < 0)
+	    (rc = c->wr_step_reply = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_STEP_REPLY, DDS_INFINITY)) < 0 ||
+	    (rc = c->wr_reference = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_REFERENCE, DDS_INFINITY)) < 0)
 		return rc;
 	return DDS_RETCODE_OK;
 }

@@ -64,6 +64,7 @@ struct comms {
 	struct pamhil_topics topics;
 	dds_entity_t rd_valve, rd_operator, rd_disturbance, rd_step, rd_server_cmd;
 	dds_entity_t wr_state, wr_event, wr_status, wr_step_reply;
+	dds_entity_t wr_reference;
 	dds_entity_t waitset, guard;
 	struct comms_rig_filter filters[COMMS_INPUT_TOPICS]; /* topic filters' args */
 	struct validate_limits limits;

@@ -14,7 +14,7 @@
 #include "config.h"
 #include "pamhil_limits.h"
 
-enum key_type { K_DOUBLE, K_U32, K_INT, K_BOOL, K_ENUM, K_PATH };
+enum key_type { K_DOUBLE, K_U32, K_U64, K_INT, K_BOOL, K_ENUM, K_PATH };
 
 struct key_desc {
 	const char *section;
@@ -25,32 +25,38 @@ struct key_desc {
 	const char *enums; /* K_ENUM: "a|b|c", index = value */
 	const char *unit;
 	const char *help;
+	const char *bounds; /* --describe-config's bounds when not [min, max] (NULL: those) */
 };
 
 #define OFF(f) offsetof(struct server_config, f)
+#define SEED_MAX 9223372036854775807.0 /* 2^63 - 1, checked exactly by parse_u64 */
 
 static const struct key_desc keys[] = {
-	{"server", "mode", K_ENUM, OFF(mode), 0, 2, "sim|lockstep|rig", "", "sim: free-running real time; lockstep: one period per StepRequest; rig: CAN I/O"},
-	{"server", "rate_hz", K_DOUBLE, OFF(rate_hz), 100, 10000, NULL, "Hz", "plant and safety rate"},
-	{"server", "rig_id", K_U32, OFF(rig_id), 0, PAMHIL_RIG_ID_MAX, NULL, "", "key of every sample this server takes and gives"},
-	{"server", "duration_s", K_DOUBLE, OFF(duration_s), 0, 1e7, NULL, "s", "run time, 0: until SIGINT/SIGTERM"},
-	{"server", "overrun_policy", K_ENUM, OFF(overrun), 0, 1, "skip|catch-up", "", "after a missed period: skip it, or run it late"},
-	{"server", "status_hz", K_DOUBLE, OFF(status_hz), 0.5, 100, NULL, "Hz", "ServerStatus rate"},
-	{"server", "state_decimation", K_U32, OFF(state_decimation), 1, 10000, NULL, "", "publish every Nth PlantState (the recording has all)"},
-	{"server", "command_max_age_ms", K_DOUBLE, OFF(command_max_age_s), 0, 60000, NULL, "ms", "reject commands older than this (source_time_ns, same clock); 0: off"},
-	{"server", "operator_force_max_N", K_DOUBLE, OFF(operator_force_max_N), 0, PAMHIL_OPERATOR_FORCE_MAX_LIMIT_N, NULL, "N", "|Q| bound of OperatorInput"},
-	{"server", "damper_always_on", K_BOOL, OFF(damper_always_on), 0, 1, NULL, "", "engage the hydraulic damper in every period (comparison runs)"},
-	{"rt", "priority", K_INT, OFF(priority), 1, 99, NULL, "", "SCHED_FIFO priority of the RT thread"},
-	{"rt", "cpu", K_INT, OFF(cpu), -1, 1023, NULL, "", "core of the RT thread, -1: not pinned"},
-	{"rt", "comms_cpu", K_INT, OFF(comms_cpu), -1, 1023, NULL, "", "core of the DDS threads, -1: not pinned"},
-	{"rt", "comms_priority", K_INT, OFF(comms_priority), 0, 98, NULL, "", "SCHED_FIFO priority of the comms and publisher threads, 0: normal (below the RT thread's)"},
-	{"rt", "require_rt", K_BOOL, OFF(require_rt), 0, 1, NULL, "", "fail instead of running without SCHED_FIFO"},
-	{"rt", "lock_memory", K_BOOL, OFF(lock_memory), 0, 1, NULL, "", "mlockall(MCL_CURRENT|MCL_FUTURE)"},
-	{"rt", "warmup_periods", K_U32, OFF(warmup_periods), 1, 100000, NULL, "", "periods before the loop counts as steady (allocation probe)"},
-	{"dds", "domain", K_U32, OFF(domain), 0, PAMHIL_DOMAIN_MAX, NULL, "", "DDS domain id"},
-	{"log", "record", K_PATH, OFF(record_path), 0, 0, NULL, "", "CSV file of every period's state ('' = none)"},
-	{"log", "verbosity", K_INT, OFF(verbosity), 0, 2, NULL, "", "0 quiet, 1 info, 2 debug"},
-	{"safety", "enabled", K_BOOL, OFF(safety_enabled), 0, 1, NULL, "", "run the safety monitors every period"},
+	{"server", "mode", K_ENUM, OFF(mode), 0, 2, "sim|lockstep|rig", "", "sim: free-running real time; lockstep: one period per StepRequest; rig: CAN I/O", NULL},
+	{"server", "rate_hz", K_DOUBLE, OFF(rate_hz), 100, 10000, NULL, "Hz", "plant and safety rate", NULL},
+	{"server", "rig_id", K_U32, OFF(rig_id), 0, PAMHIL_RIG_ID_MAX, NULL, "", "key of every sample this server takes and gives", NULL},
+	{"server", "duration_s", K_DOUBLE, OFF(duration_s), 0, 1e7, NULL, "s", "run time, 0: until SIGINT/SIGTERM", NULL},
+	{"server", "overrun_policy", K_ENUM, OFF(overrun), 0, 1, "skip|catch-up", "", "after a missed period: skip it, or run it late", NULL},
+	{"server", "status_hz", K_DOUBLE, OFF(status_hz), 0.5, 100, NULL, "Hz", "ServerStatus rate", NULL},
+	{"server", "state_decimation", K_U32, OFF(state_decimation), 1, 10000, NULL, "", "publish every Nth PlantState (the recording has all)", NULL},
+	{"server", "command_max_age_ms", K_DOUBLE, OFF(command_max_age_s), 0, 60000, NULL, "ms", "reject commands older than this (source_time_ns, same clock); 0: off", NULL},
+	{"server", "operator_force_max_N", K_DOUBLE, OFF(operator_force_max_N), 0, PAMHIL_OPERATOR_FORCE_MAX_LIMIT_N, NULL, "N", "|Q| bound of OperatorInput", NULL},
+	{"server", "damper_always_on", K_BOOL, OFF(damper_always_on), 0, 1, NULL, "", "engage the hydraulic damper in every period (comparison runs)", NULL},
+	{"server", "stimulus", K_PATH, OFF(stimulus_path), 0, 0, NULL, "", "CSV of a reference / operator-force profile over plant time ('' = none; docs/server.md)", NULL},
+	{"server", "seed", K_U64, OFF(seed), 0, SEED_MAX, NULL, "", "seed of the sensor-noise fault's draws", "[0, 2^63)"},
+	{"server", "initial_x_m", K_DOUBLE, OFF(initial_x_m), 0, 1, NULL, "m", "muscle contraction x to start from and to return to on a plant reset (at rest)", "[0, max_contraction L0] m"},
+	{"server", "initial_pressure_MPa_gauge", K_DOUBLE, OFF(initial_pressure_MPa_gauge), 0, 10, NULL, "MPa", "bladder pressure p - p_A to start from and to return to on a plant reset", "[0, p_S] MPa"},
+	{"rt", "priority", K_INT, OFF(priority), 1, 99, NULL, "", "SCHED_FIFO priority of the RT thread", NULL},
+	{"rt", "cpu", K_INT, OFF(cpu), -1, 1023, NULL, "", "core of the RT thread, -1: not pinned", NULL},
+	{"rt", "comms_cpu", K_INT, OFF(comms_cpu), -1, 1023, NULL, "", "core of the DDS threads, -1: not pinned", NULL},
+	{"rt", "comms_priority", K_INT, OFF(comms_priority), 0, 98, NULL, "", "SCHED_FIFO priority of the comms and publisher threads, 0: normal (below the RT thread's)", NULL},
+	{"rt", "require_rt", K_BOOL, OFF(require_rt), 0, 1, NULL, "", "fail instead of running without SCHED_FIFO", NULL},
+	{"rt", "lock_memory", K_BOOL, OFF(lock_memory), 0, 1, NULL, "", "mlockall(MCL_CURRENT|MCL_FUTURE)", NULL},
+	{"rt", "warmup_periods", K_U32, OFF(warmup_periods), 1, 100000, NULL, "", "periods before the loop counts as steady (allocation probe)", NULL},
+	{"dds", "domain", K_U32, OFF(domain), 0, PAMHIL_DOMAIN_MAX, NULL, "", "DDS domain id", NULL},
+	{"log", "record", K_PATH, OFF(record_path), 0, 0, NULL, "", "CSV file of every period's state ('' = none)", NULL},
+	{"log", "verbosity", K_INT, OFF(verbosity), 0, 2, NULL, "", "0 quiet, 1 info, 2 debug", NULL},
+	{"safety", "enabled", K_BOOL, OFF(safety_enabled), 0, 1, NULL, "", "run the safety monitors every period", NULL},
 };
 #define N_KEYS (sizeof keys / sizeof keys[0])
 
@@ -76,6 +82,7 @@ static void set_defaults(struct server_config *c)
 	c->state_decimation = 1;
 	c->command_max_age_s = 0.0;
 	c->operator_force_max_N = PAMHIL_OPERATOR_FORCE_MAX_N;
+	c->seed = 1;
 	c->priority = 80;
 	c->cpu = 1;
 	c->comms_cpu = 0;
@@ -231,6 +238,20 @@ static int parse_double(const char *s, double *out)
 	return 0;
 }
 
+/* a decimal integer in [0, 2^63): a double would round beyond 2^53 */
+static int parse_u64(const char *s, uint64_t *out)
+{
+	char *end;
+	errno = 0;
+	if (s[0] == '-' || s[0] == '+' || s[0] == '\0')
+		return -1;
+	unsigned long long v = strtoull(s, &end, 10);
+	if (*end != '\0' || errno == ERANGE || v > 9223372036854775807ull)
+		return -1;
+	*out = v;
+	return 0;
+}
+
 static int parse_bool(const char *s, bool *out)
 {
 	if (!strcmp(s, "true") || !strcmp(s, "yes") || !strcmp(s, "on") || !strcmp(s, "1"))
@@ -256,6 +277,11 @@ static int apply_key(struct server_config *c, const struct key_desc *k, const st
 				 e->key, e->value);
 			return -1;
 		}
+		if ((v < k->min || v > k->max || (k->type != K_DOUBLE && v != floor(v))) && k->bounds) {
+			snprintf(msg, len, "%s: [%s] %s = %s: must be %s in %s", e->origin, e->section,
+				 e->key, e->value, k->type == K_DOUBLE ? "a number" : "an integer", k->bounds);
+			return -1;
+		}
 		if (v < k->min || v > k->max || (k->type != K_DOUBLE && v != floor(v))) {
 			snprintf(msg, len, "%s: [%s] %s = %s: must be %s in [%g, %g]%s%s", e->origin,
 				 e->section, e->key, e->value, k->type == K_DOUBLE ? "a number" : "an integer",
@@ -269,6 +295,13 @@ static int apply_key(struct server_config *c, const struct key_desc *k, const st
 			*(uint32_t *)base = (uint32_t)v;
 		} else {
 			*(int *)base = (int)v;
+		}
+		return 0;
+	case K_U64:
+		if (parse_u64(e->value, (uint64_t *)base) != 0) {
+			snprintf(msg, len, "%s: [%s] %s = '%s': must be an integer in %s", e->origin,
+				 e->section, e->key, e->value, k->bounds);
+			return -1;
 		}
 		return 0;
 	case K_BOOL:
@@ -354,6 +387,25 @@ static int apply_pass(const struct config_builder *b, struct server_config *c, c
 	return 0;
 }
 
+/* the initial state's bounds are the plant's: after [plant] */
+static int check_initial_state(const struct server_config *c, char *msg, size_t len)
+{
+	const struct pam_params *p = &c->params;
+	double x_max = p->muscle.max_contraction * p->muscle.L0_m;
+	double p_max = (p->pneu.p_supply_Pa - p->pneu.p_atm_Pa) / 1e6;
+	if (c->initial_x_m > x_max) {
+		snprintf(msg, len, "[server] initial_x_m = %g: must be in [0, %g] m (max_contraction L0 of [plant])",
+			 c->initial_x_m, x_max);
+		return -1;
+	}
+	if (c->initial_pressure_MPa_gauge > p_max) {
+		snprintf(msg, len, "[server] initial_pressure_MPa_gauge = %g: must be in [0, %g] MPa (p_S of [plant])",
+			 c->initial_pressure_MPa_gauge, p_max);
+		return -1;
+	}
+	return 0;
+}
+
 int config_build(const struct config_builder *b, struct server_config *out, char *msg, size_t len)
 {
 	/* built aside: the caller's config is written only if every check passes */
@@ -362,6 +414,8 @@ int config_build(const struct config_builder *b, struct server_config *out, char
 	if (apply_pass(b, c, NULL, msg, len) != 0)
 		return -1;
 	if (apply_pass(b, c, "plant", msg, len) != 0)
+		return -1;
+	if (check_initial_state(c, msg, len) != 0)
 		return -1;
 	/* safety defaults depend on the rate and the plant */
 	hil_core_safety_defaults(&c->safety, &c->params, 1.0 / c->rate_hz);
@@ -402,7 +456,7 @@ void config_describe(FILE *out)
 {
 	struct server_config d;
 	set_defaults(&d);
-	fprintf(out, "%-8s %-22s %-18s %-14s %s\n", "section", "key", "bounds", "default", "meaning");
+	fprintf(out, "%-8s %-26s %-26s %-14s %s\n", "section", "key", "bounds", "default", "meaning");
 	for (size_t i = 0; i < N_KEYS; i++) {
 		const struct key_desc *k = &keys[i];
 		const char *base = (const char *)&d + k->offset;
@@ -416,6 +470,10 @@ void config_describe(FILE *out)
 		case K_U32:
 			snprintf(def, sizeof def, "%u", *(const uint32_t *)base);
 			snprintf(bounds, sizeof bounds, "[%g, %g]", k->min, k->max);
+			break;
+		case K_U64:
+			snprintf(def, sizeof def, "%llu", (unsigned long long)*(const uint64_t *)base);
+			snprintf(bounds, sizeof bounds, "%s", k->bounds);
 			break;
 		case K_INT:
 			snprintf(def, sizeof def, "%d", *(const int *)base);
@@ -442,7 +500,9 @@ void config_describe(FILE *out)
 			snprintf(bounds, sizeof bounds, "path");
 			break;
 		}
-		fprintf(out, "%-8s %-22s %-18s %-14s %s\n", k->section, k->key, bounds, def, k->help);
+		if (k->bounds != NULL)
+			snprintf(bounds, sizeof bounds, "%s", k->bounds);
+		fprintf(out, "%-8s %-26s %-26s %-14s %s\n", k->section, k->key, bounds, def, k->help);
 	}
 	fprintf(out, "\n[plant] keys (pam_params_set):\n");
 	pam_params_describe(out);
@@ -458,11 +518,13 @@ void config_print(const struct server_config *c, FILE *out)
 {
 	fprintf(out, "[server]\nmode = %s\nrate_hz = %g\nrig_id = %u\nduration_s = %g\n"
 		"overrun_policy = %s\nstatus_hz = %g\nstate_decimation = %u\ncommand_max_age_ms = %g\n"
-		"operator_force_max_N = %g\ndamper_always_on = %s\n",
+		"operator_force_max_N = %g\ndamper_always_on = %s\nstimulus = %s\nseed = %llu\n"
+		"initial_x_m = %.17g\ninitial_pressure_MPa_gauge = %.17g\n",
 		config_mode_name(c->mode), c->rate_hz, c->rig_id, c->duration_s,
 		c->overrun == OVERRUN_SKIP ? "skip" : "catch-up", c->status_hz, c->state_decimation,
 		c->command_max_age_s * 1000.0, c->operator_force_max_N,
-		c->damper_always_on ? "true" : "false");
+		c->damper_always_on ? "true" : "false", c->stimulus_path, (unsigned long long)c->seed,
+		c->initial_x_m, c->initial_pressure_MPa_gauge);
 	fprintf(out, "\n[rt]\npriority = %d\ncpu = %d\ncomms_cpu = %d\nrequire_rt = %s\n"
 		"lock_memory = %s\nwarmup_periods = %u\ncomms_priority = %d\n", c->priority, c->cpu, c->comms_cpu,
 		c->require_rt ? "true" : "false", c->lock_memory ? "true" : "false", c->warmup_periods,

@@ -43,6 +43,10 @@ struct server_config {
 	double command_max_age_s;     /* 0: off (clocks of other machines differ) */
 	double operator_force_max_N;
 	bool damper_always_on;        /* comparison runs: eq. (9) damper in every period */
+	char stimulus_path[PATH_MAX]; /* CSV of the reference / force profile, '' = none */
+	uint64_t seed;                /* FAULT_SENSOR_NOISE draws, [0, 2^63) */
+	double initial_x_m;           /* the plant's start and reset state */
+	double initial_pressure_MPa_gauge;
 	/* [rt] */
 	int priority;                 /* SCHED_FIFO 1..99 */
 	int cpu;                      /* RT thread core, -1: not pinned */

@@ -2,7 +2,7 @@
 # the unit tests and fuzz targets link on their own.
 pamhild_parts_lib = static_library('pamhild_parts',
   'runtime.c', 'spsc_ring.c', 'timing_hist.c', 'validate.c', 'config.c', 'plant_state.c', 'recorder.c',
-  'rt_plan.c', 'rt_loop.c', 'comms.c', 'publisher.c', 'server.c',
+  'rt_plan.c', 'rt_loop.c', 'comms.c', 'publisher.c', 'server.c', 'stimulus_file.c',
   dependencies : [hil_core_dep, pamhil_common_dep, inih_dep, pamcan_dep, thread_dep, m_dep])
 pamhild_parts_dep = declare_dependency(link_with : pamhild_parts_lib,
   include_directories : include_directories('.'),

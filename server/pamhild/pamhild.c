@@ -60,12 +60,41 @@ static int init_core(struct server *s)
 		.shutdown_valve_mode = s->cfg.safety.safe_valve_mode,
 		.damper_always_on = s->cfg.damper_always_on,
 		.warmup_periods = s->cfg.warmup_periods,
+		.noise_seed = s->cfg.seed,
+		.initial_x_m = s->cfg.initial_x_m,
+		.initial_p_gauge_Pa = s->cfg.initial_pressure_MPa_gauge * 1e6,
+		.stimulus = s->stimulus.table.n > 0 ? &s->stimulus.table : NULL,
 	};
 	struct pam_error err;
 	if (hil_core_init(&s->core, &hc, &s->cfg.params, &err) != PAM_OK) {
 		server_log(0, "plant: %s", err.msg);
 		return -1;
 	}
+	return 0;
+}
+
+/* --stimulus: read and checked whole before the loop (the RT thread only
+ * looks it up); one line FILE:LINE:COLUMN on a bad file */
+static int load_stimulus(struct server *s)
+{
+	char msg[512];
+	const char *path = s->cfg.stimulus_path;
+	if (path[0] == '\0')
+		return 0;
+	if (stimulus_file_load(path, s->cfg.operator_force_max_N, &s->stimulus, msg, sizeof msg) != 0) {
+		server_log(0, "%s", msg);
+		return -1;
+	}
+	const struct hil_stimulus *t = &s->stimulus.table;
+	double period_s = 1.0 / s->cfg.rate_hz;
+	s->reference_replayed = stimulus_file_replays_reference(&s->stimulus, period_s);
+	server_log(1, "stimulus %s: %zu rows, t %g .. %g s:%s%s%s", path, t->n, t->t_s[0], t->t_s[t->n - 1],
+		   t->position_m ? " reference" : "", t->velocity_m_s ? " (with velocity)" : "",
+		   t->force_N ? " operator force" : "");
+	if (t->position_m != NULL && !s->reference_replayed)
+		server_log(0, "stimulus %s: the reference starts at t = %g s, after the first period: "
+			   "no Reference before it, and ServerStatus.reference_replayed is false (a lockstep "
+			   "client does not wait for one)", path, t->t_s[0]);
 	return 0;
 }
 
@@ -173,7 +202,8 @@ static int run_rings(struct server *s)
  * what it took; every failure is one line naming its cause and ends the
  * process: 2 for a configuration or plant value refused, 1 for what the
  * machine refuses (SCHED_FIFO with --require-rt, the recording file, the
- * CAN interface, DDS), 0 for a stop asked for during start-up. */
+ * CAN interface, DDS), 0 for a stop asked for during start-up. A bad
+ * --stimulus file is a configuration refused (2). */
 int main(int argc, char **argv)
 {
 	static struct server s; /* large (histograms): static, zeroed */
@@ -204,11 +234,19 @@ int main(int argc, char **argv)
 		return 0;
 	if (s.cfg.lock_memory && mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
 		server_log(0, "mlockall: %s: page faults may add latency", strerror(errno));
-	if (!lifecycle_enter_phase(&s, "plant"))
+	if (!lifecycle_enter_phase(&s, "stimulus"))
 		return 0;
-	if (init_core(&s) != 0)
+	if (load_stimulus(&s) != 0)
 		return 2;
-	int status = run_rings(&s);
-	hil_core_fini(&s.core);
+	int status = 0;
+	if (!lifecycle_enter_phase(&s, "plant")) {
+		status = 0;
+	} else if (init_core(&s) != 0) {
+		status = 2;
+	} else {
+		status = run_rings(&s);
+		hil_core_fini(&s.core);
+	}
+	stimulus_file_free(&s.stimulus);
 	return status;
 }

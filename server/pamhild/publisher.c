@@ -1,6 +1,7 @@
 /* publisher.c - pamhild's publisher thread: drains the ring from the RT
- * thread (woken by its sem_post each period) into PlantState, SafetyEvent
- * and StepReply writes and the CSV recording, and publishes ServerStatus at
+ * thread (woken by its sem_post each period) into PlantState (each after
+ * its Reference, when a stimulus gives one), SafetyEvent and StepReply
+ * writes and the CSV recording, and publishes ServerStatus at
  * its rate from the RT thread's atomic statistics. Normal priority, on the
  * comms core; a slow disk or DDS write delays only this thread.
  */
@@ -62,6 +63,18 @@ void publisher_format_event(char *buf, size_t len, const struct pam_safety_event
 		 e->t_s, (unsigned long long)e->period, e->value, e->bound, actions);
 }
 
+void publisher_fill_reference(pamhil_Reference *m, const struct hil_sample *x, uint32_t rig_id)
+{
+	*m = (pamhil_Reference){
+		.rig_id = rig_id,
+		.seq = x->period,
+		.t_from_s = x->t_s,
+		.position_m = x->reference_position_m,
+		.velocity_m_s = x->reference_has_velocity ? x->reference_velocity_m_s : 0.0,
+		.has_velocity = x->reference_has_velocity,
+	};
+}
+
 void publisher_fill_step_reply(pamhil_StepReply *m, const struct rt_msg *msg, uint32_t rig_id)
 {
 	*m = (pamhil_StepReply){
@@ -111,6 +124,7 @@ void publisher_fill_status(pamhil_ServerStatus *m, const struct server *s, uint6
 	m->rt_scheduling = atomic_load(&st->rt_granted);
 	m->recording = recording;
 	m->states_dropped = atomic_load(&st->states_dropped);
+	m->reference_replayed = s->reference_replayed;
 }
 
 void publisher_recording_request(struct recorder *rec, const struct rec_request *rq)
@@ -132,6 +146,15 @@ static void write_state(struct server *s, const struct hil_sample *x)
 	pamhil_PlantState m;
 	publisher_fill_state(&m, x, s->cfg.rig_id, s->cfg.params.pneu.p_atm_Pa);
 	dds_write(s->comms->wr_state, &m);
+}
+
+/* before the PlantState it holds for: a controller that has the state can
+ * wait for its reference (docs/topics.md) */
+static void write_reference(struct server *s, const struct hil_sample *x)
+{
+	pamhil_Reference m;
+	publisher_fill_reference(&m, x, s->cfg.rig_id);
+	dds_write(s->comms->wr_reference, &m);
 }
 
 static void write_event(struct server *s, struct publisher *p, const struct rt_msg *msg)
@@ -173,8 +196,11 @@ static void drain_ring(struct server *s, struct publisher *p)
 		switch (msg.kind) {
 		case RT_MSG_SAMPLE:
 			recorder_write(&p->rec, &msg.u.sample, p_atm);
-			if (p->state_count++ % s->cfg.state_decimation == 0)
+			if (p->state_count++ % s->cfg.state_decimation == 0) {
+				if (msg.u.sample.has_reference)
+					write_reference(s, &msg.u.sample);
 				write_state(s, &msg.u.sample);
+			}
 			break;
 		case RT_MSG_EVENT:
 			write_event(s, p, &msg);

@@ -23,6 +23,10 @@ void publisher_fill_event(pamhil_SafetyEvent *m, const struct rt_msg *msg, uint3
 			  uint64_t seq, double p_atm_Pa);
 /* The log line of a transition (what follows "pamhild: "); cut to len. */
 void publisher_format_event(char *buf, size_t len, const struct pam_safety_event *e);
+/* The sample's stimulus reference (x->has_reference) as a Reference: seq
+ * and t_from_s are the sample's period and plant time, so that it goes out
+ * with the PlantState it holds for. */
+void publisher_fill_reference(pamhil_Reference *m, const struct hil_sample *x, uint32_t rig_id);
 /* msg->kind == RT_MSG_STEP_REPLY */
 void publisher_fill_step_reply(pamhil_StepReply *m, const struct rt_msg *msg, uint32_t rig_id);
 /* ServerStatus from s's configuration and counters (relaxed reads: they

@@ -22,6 +22,7 @@
 #include "runtime.h"
 #include "rig_master.h"
 #include "spsc_ring.h"
+#include "stimulus_file.h"
 #include "timing_hist.h"
 
 /* server-side control requests that travel comms -> RT */
@@ -86,6 +87,8 @@ struct rt_stats {
 struct server {
 	struct server_config cfg;
 	struct hil_core core;        /* RT thread only, after start */
+	struct stimulus_file stimulus; /* --stimulus: read before the core, read-only after */
+	bool reference_replayed;     /* a Reference with every PlantState (ServerStatus) */
 	int64_t period_ns;
 	int64_t start_mono_ns;
 

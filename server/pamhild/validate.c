@@ -17,6 +17,8 @@ void validate_limits_default(struct validate_limits *l)
 	l->load_max_kg = PAMHIL_LOAD_MAX_KG;
 	l->sensor_bias_max_m = PAMHIL_SENSOR_BIAS_MAX_M;
 	l->sensor_bias_max_Pa = PAMHIL_SENSOR_BIAS_MAX_PA;
+	l->sensor_noise_max_m = PAMHIL_SENSOR_NOISE_MAX_M;
+	l->sensor_noise_max_Pa = PAMHIL_SENSOR_NOISE_MAX_PA;
 	l->leak_area_max_m2 = PAMHIL_LEAK_AREA_MAX_M2;
 	l->fault_time_max_s = PAMHIL_FAULT_TIME_MAX_S;
 	l->step_periods_max = PAMHIL_STEP_PERIODS_MAX;
@@ -121,6 +123,19 @@ bool validate_disturbance(const pamhil_Disturbance *s, const struct validate_lim
 				      s->value, max, s->channel == pamhil_SENSOR_PRESSURE ? "Pa" : "m");
 		break;
 	}
+	case pamhil_FAULT_SENSOR_NOISE: {
+		if (s->channel != pamhil_SENSOR_PRESSURE && s->channel != pamhil_SENSOR_POSITION)
+			return reject(r, pamhil_REJECT_FAULT_RANGE,
+				      "Disturbance.channel = %d: must be 0 (pressure) or 1 (position)",
+				      (int)s->channel);
+		double max = s->channel == pamhil_SENSOR_PRESSURE ? l->sensor_noise_max_Pa
+								  : l->sensor_noise_max_m;
+		if (s->value < 0.0 || s->value > max)
+			return reject(r, pamhil_REJECT_FAULT_RANGE,
+				      "Disturbance.value = %g (sensor noise sigma): must be in [0, %g] %s",
+				      s->value, max, s->channel == pamhil_SENSOR_PRESSURE ? "Pa" : "m");
+		break;
+	}
 	case pamhil_FAULT_LEAK:
 		if (s->value < 0.0 || s->value > l->leak_area_max_m2)
 			return reject(r, pamhil_REJECT_FAULT_RANGE,
@@ -135,7 +150,7 @@ bool validate_disturbance(const pamhil_Disturbance *s, const struct validate_lim
 	 * the rig's backend restricts the kinds) */
 	if (!(l->faults_possible & (1u << s->kind)))
 		return reject(r, pamhil_REJECT_FAULT_RANGE,
-			      "Disturbance.kind = %d: not possible in rig mode (only sensor faults)",
+			      "Disturbance.kind = %d: not possible in rig mode (only sensor bias, sensor stuck and clear)",
 			      (int)s->kind);
 	return accept(r);
 }

@@ -27,6 +27,8 @@ struct validate_limits {
 	double load_max_kg;            /* FAULT_LOAD_CHANGE bound */
 	double sensor_bias_max_m;      /* FAULT_SENSOR_BIAS on position */
 	double sensor_bias_max_Pa;     /* ... on pressure */
+	double sensor_noise_max_m;     /* FAULT_SENSOR_NOISE sigma on position */
+	double sensor_noise_max_Pa;    /* ... on pressure */
 	double leak_area_max_m2;
 	double fault_time_max_s;       /* at_time_s bound */
 	uint32_t step_periods_max;

@@ -227,7 +227,7 @@ static void test_disturbance(void **state)
 	lim.plant_resettable = hil_backend_rig.plant_resettable;
 	d = (pamhil_Disturbance){.rig_id = RIG, .kind = pamhil_FAULT_LOAD_CHANGE, .at_time_s = -1, .value = 5};
 	REJECTS(validate_disturbance(&d, &lim, &res), pamhil_REJECT_FAULT_RANGE,
-		"Disturbance.kind = 1: not possible in rig mode (only sensor faults)");
+		"Disturbance.kind = 1: not possible in rig mode (only sensor bias, sensor stuck and clear)");
 	d.kind = pamhil_FAULT_LEAK;
 	d.value = 1e-6;
 	assert_false(validate_disturbance(&d, &lim, &res));
