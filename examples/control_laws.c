@@ -17,8 +17,13 @@ void bangbang_init(struct bangbang *b, double setpoint_m, double band_m, double 
 
 int32_t bangbang_update(struct bangbang *b, double x_m, double v_m_s)
 {
-	double predicted_error = b->setpoint_m - (x_m + b->lead_s * v_m_s);
-	double error = b->setpoint_m - x_m;
+	return bangbang_update_to(b, b->setpoint_m, x_m, v_m_s);
+}
+
+int32_t bangbang_update_to(struct bangbang *b, double target_m, double x_m, double v_m_s)
+{
+	double predicted_error = target_m - (x_m + b->lead_s * v_m_s);
+	double error = target_m - x_m;
 	int32_t next = b->mode;
 	switch (b->mode) {
 	case pamhil_VALVE_FILL:
@@ -55,20 +60,31 @@ void pid_init(struct pid *p, double setpoint_m, double kp, double ki, double kd)
 	p->saturated = false;
 }
 
-double pid_update(struct pid *p, double x_m, double v_m_s, double dt_s)
+/* e: the position error, v_err: the velocity the D term damps */
+static double pid_step(struct pid *p, double e, double v_err, double dt_s)
 {
-	double e = p->setpoint_m - x_m;
-	double u_free = p->kp * e + p->ki * p->integral_m_s - p->kd * v_m_s;
+	double u_free = p->kp * e + p->ki * p->integral_m_s - p->kd * v_err;
 	bool high = u_free > p->u_max, low = u_free < p->u_min;
 	/* integrate near the set point, unless that would push a saturated
 	 * output further */
 	if (dt_s > 0.0 && fabs(e) <= p->integral_band_m && !(high && e > 0.0) && !(low && e < 0.0))
 		p->integral_m_s += e * dt_s;
-	double u = p->kp * e + p->ki * p->integral_m_s - p->kd * v_m_s;
+	double u = p->kp * e + p->ki * p->integral_m_s - p->kd * v_err;
 	p->saturated = u > p->u_max || u < p->u_min;
 	if (u > p->u_max)
 		u = p->u_max;
 	if (u < p->u_min)
 		u = p->u_min;
 	return u;
+}
+
+double pid_update(struct pid *p, double x_m, double v_m_s, double dt_s)
+{
+	return pid_step(p, p->setpoint_m - x_m, v_m_s, dt_s);
+}
+
+double pid_update_to(struct pid *p, double target_m, double v_ref_m_s, double x_m, double v_m_s,
+		     double dt_s)
+{
+	return pid_step(p, target_m - x_m, v_m_s - v_ref_m_s, dt_s);
 }

@@ -24,6 +24,8 @@ struct bangbang {
 void bangbang_init(struct bangbang *b, double setpoint_m, double band_m, double lead_s);
 /* The valve mode for the arm at x_m moving at v_m_s. */
 int32_t bangbang_update(struct bangbang *b, double x_m, double v_m_s);
+/* The same toward target_m instead of the set point (a Reference). */
+int32_t bangbang_update_to(struct bangbang *b, double target_m, double x_m, double v_m_s);
 
 /* PID with derivative on the measured velocity (no kick on a set-point
  * change) and two anti-windup measures: the integral is frozen while the
@@ -47,5 +49,9 @@ void pid_init(struct pid *p, double setpoint_m, double kp, double ki, double kd)
 /* The valve set point u in [u_min, u_max]; dt_s since the last call (0: do
  * not integrate). */
 double pid_update(struct pid *p, double x_m, double v_m_s, double dt_s);
+/* The same toward target_m (a Reference) with a velocity feed-forward: the
+ * D term acts on X_M' - v_ref_m_s (0: as pid_update). */
+double pid_update_to(struct pid *p, double target_m, double v_ref_m_s, double x_m, double v_m_s,
+		     double dt_s);
 
 #endif /* CONTROL_LAWS_H */

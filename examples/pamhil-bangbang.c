@@ -1,6 +1,7 @@
 /* pamhil-bangbang.c - example controller: holds the arm position X_M at a
  * set point with the on/off valve (FILL / HOLD / EXHAUST and a hysteresis
- * band), over the pamhil DDS topics only. Works against pamhild in sim and
+ * band), over the pamhil DDS topics only. It follows the server's
+ * Reference position when one is published (SETPOINT_M where none holds). Works against pamhild in sim and
  * lockstep modes; prints a summary at the end.
  *
  *   pamhil-bangbang SETPOINT_M [--band M] [--lead S] [--json]
@@ -21,18 +22,22 @@ struct bangbang_run {
 	struct pamhil_track *track;
 };
 
-static void control(void *ctx, const pamhil_PlantState *st, double dt_s, int32_t *mode, double *u)
+/* toward the server's Reference when one holds, else the set point */
+static void control(void *ctx, const pamhil_PlantState *st, const pamhil_Reference *ref,
+		    double dt_s, int32_t *mode, double *u)
 {
 	struct bangbang_run *r = ctx;
 	(void)dt_s;
-	*mode = bangbang_update(&r->law, st->arm_position_m, st->arm_velocity_m_s);
+	*mode = ref != NULL ? bangbang_update_to(&r->law, ref->position_m, st->arm_position_m,
+						 st->arm_velocity_m_s)
+			    : bangbang_update(&r->law, st->arm_position_m, st->arm_velocity_m_s);
 	*u = 0.0;
 }
 
-static void observe(void *ctx, const pamhil_PlantState *st)
+static void observe(void *ctx, const pamhil_PlantState *st, const pamhil_Reference *ref)
 {
 	struct bangbang_run *r = ctx;
-	pamhil_track_add(r->track, st->t_sim_s, st->arm_position_m);
+	pamhil_track_add_ref(r->track, st->t_sim_s, st->arm_position_m, ref);
 }
 
 static int usage(const char *prog)

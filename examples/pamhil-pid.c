@@ -1,6 +1,8 @@
 /* pamhil-pid.c - example controller: PID position control of the arm
  * position X_M with the proportional valve (u in [-1, 1], anti-windup),
- * over the pamhil DDS topics only. Works against pamhild in sim and
+ * over the pamhil DDS topics only. It follows the server's Reference when
+ * one is published (SETPOINT_M holds until the first one and where none
+ * holds), with its velocity as a feed-forward in the D term. Works against pamhild in sim and
  * lockstep modes; prints a summary at the end.
  *
  *   pamhil-pid SETPOINT_M [--kp K] [--ki K] [--kd K] [--json]
@@ -22,17 +24,24 @@ struct pid_run {
 	struct pamhil_track *track;
 };
 
-static void control(void *ctx, const pamhil_PlantState *st, double dt_s, int32_t *mode, double *u)
+/* toward the server's Reference when one holds (its velocity as the D
+ * term's feed-forward), else the set point */
+static void control(void *ctx, const pamhil_PlantState *st, const pamhil_Reference *ref,
+		    double dt_s, int32_t *mode, double *u)
 {
 	struct pid_run *r = ctx;
 	*mode = pamhil_VALVE_PROPORTIONAL;
-	*u = pid_update(&r->law, st->arm_position_m, st->arm_velocity_m_s, dt_s);
+	if (ref != NULL)
+		*u = pid_update_to(&r->law, ref->position_m, ref->has_velocity ? ref->velocity_m_s : 0.0,
+				   st->arm_position_m, st->arm_velocity_m_s, dt_s);
+	else
+		*u = pid_update(&r->law, st->arm_position_m, st->arm_velocity_m_s, dt_s);
 }
 
-static void observe(void *ctx, const pamhil_PlantState *st)
+static void observe(void *ctx, const pamhil_PlantState *st, const pamhil_Reference *ref)
 {
 	struct pid_run *r = ctx;
-	pamhil_track_add(r->track, st->t_sim_s, st->arm_position_m);
+	pamhil_track_add_ref(r->track, st->t_sim_s, st->arm_position_m, ref);
 }
 
 static int usage(const char *prog)

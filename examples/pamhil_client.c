@@ -17,6 +17,8 @@ struct client {
 	dds_entity_t participant, waitset;
 	struct pamhil_topics topics;
 	dds_entity_t rd_state, rd_status, rd_reply;
+	dds_entity_t rd_reference;
+	struct pamhil_reference_book refs;
 	dds_entity_t wr_valve, wr_step, wr_server;
 	uint64_t next_seq;        /* StepRequest, ServerCommand */
 	uint64_t next_valve_seq;  /* ValveCommand: 1 apart, so that a gap is a superseded command */
@@ -154,6 +156,18 @@ static void take_all(struct client *c)
 	}
 }
 
+/* the Reference samples of this rig into the book */
+static void take_references(struct client *c)
+{
+	void *ptr[1];
+	dds_sample_info_t info;
+	pamhil_Reference r;
+	ptr[0] = &r;
+	while (c->rd_reference > 0 && dds_take(c->rd_reference, ptr, &info, 1, 1) == 1)
+		if (info.valid_data && r.rig_id == c->opts->rig_id)
+			pamhil_reference_book_add(&c->refs, &r);
+}
+
 static bool wait_data(struct client *c, int64_t until_ns)
 {
 	int64_t left = until_ns - now_ns();
@@ -162,6 +176,7 @@ static bool wait_data(struct client *c, int64_t until_ns)
 	if (dds_waitset_wait(c->waitset, NULL, 0, left) < 0)
 		return false;
 	take_all(c);
+	take_references(c);
 	return true;
 }
 
@@ -215,6 +230,8 @@ static int setup(struct client *c)
 		return fail("cannot create a waitset", c->waitset);
 	c->rd_state = attach_reader(c, PAMHIL_TOPIC_PLANT_STATE);
 	c->rd_status = attach_reader(c, PAMHIL_TOPIC_SERVER_STATUS);
+	if ((c->rd_reference = attach_reader(c, PAMHIL_TOPIC_REFERENCE)) < 0)
+		return fail("cannot create the Reference reader", c->rd_reference);
 	if (c->rd_state < 0 || c->rd_status < 0)
 		return fail("cannot create the readers", c->rd_state < 0 ? c->rd_state : c->rd_status);
 	c->wr_valve = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_VALVE_COMMAND,
@@ -428,8 +445,26 @@ static int await_reset(struct client *c, uint64_t before, struct pamhil_client_r
 	return no_server(c, "PLANT_RESET never applied");
 }
 
+/* The Reference that holds for st (NULL: none). Lockstep with the server
+ * replaying one for every state: first wait (up to --timeout) for the one
+ * published with st, so that what the controller sees does not depend on
+ * timing. */
+static const pamhil_Reference *reference_for(struct client *c, const pamhil_PlantState *st, int *rc)
+{
+	*rc = PAMHIL_EXIT_OK;
+	if (c->status.mode == pamhil_MODE_LOCKSTEP && c->status.reference_replayed) {
+		int64_t give_up = now_ns() + timeout_ns(c);
+		while (!pamhil_reference_book_has(&c->refs, st->seq))
+			if (!wait_data(c, give_up)) {
+				*rc = no_server(c, "no Reference for the state");
+				return NULL;
+			}
+	}
+	return pamhil_reference_book_for(&c->refs, st);
+}
+
 static void observe(const struct pamhil_controller *ctl, const pamhil_PlantState *st,
-		    struct pamhil_client_result *res, uint64_t *last_seen)
+		    const pamhil_Reference *ref, struct pamhil_client_result *res, uint64_t *last_seen)
 {
 	if (*last_seen != 0 && st->seq > *last_seen + 1)
 		res->states_missing += st->seq - *last_seen - 1;
@@ -441,7 +476,7 @@ static void observe(const struct pamhil_controller *ctl, const pamhil_PlantState
 		res->last_cause = st->safety_cause;
 	}
 	if (ctl->observe != NULL)
-		ctl->observe(ctl->ctx, st);
+		ctl->observe(ctl->ctx, st, ref);
 }
 
 /* run_loop's bookkeeping, in PlantState seqs: where the run started, when
@@ -455,13 +490,13 @@ struct loop_state {
 };
 
 static int control_once(struct client *c, const struct pamhil_controller *ctl,
-			const pamhil_PlantState *st, struct loop_state *ls,
-			struct pamhil_client_result *res)
+			const pamhil_PlantState *st, const pamhil_Reference *ref,
+			struct loop_state *ls, struct pamhil_client_result *res)
 {
 	int32_t mode = pamhil_VALVE_HOLD;
 	double u = 0.0;
 	double dt = res->commands_sent == 0 ? 0.0 : st->t_sim_s - ls->t_last_control;
-	ctl->control(ctl->ctx, st, dt, &mode, &u);
+	ctl->control(ctl->ctx, st, ref, dt, &mode, &u);
 	ls->t_last_control = st->t_sim_s;
 	ls->last_act = st->seq;
 	return send_valve(c, mode, u, &ls->valve_seq);
@@ -520,8 +555,11 @@ static int run_loop(struct client *c, const struct pamhil_controller *ctl,
 			continue;
 		}
 		pamhil_PlantState st = c->state;
+		const pamhil_Reference *ref = reference_for(c, &st, &rc);
+		if (rc != PAMHIL_EXIT_OK)
+			return rc;
 		if (st.seq != ls.last_seen) {
-			observe(ctl, &st, res, &ls.last_seen);
+			observe(ctl, &st, ref, res, &ls.last_seen);
 			give_up = now_ns() + timeout_ns(c);
 		}
 		if (!ls.started) {
@@ -533,7 +571,7 @@ static int run_loop(struct client *c, const struct pamhil_controller *ctl,
 		if (st.seq - ls.seq_start >= ls.total)
 			break;
 		if ((st.seq - ls.last_act >= ls.per || lockstep) &&
-		    (rc = control_once(c, ctl, &st, &ls, res)) != PAMHIL_EXIT_OK)
+		    (rc = control_once(c, ctl, &st, ref, &ls, res)) != PAMHIL_EXIT_OK)
 			return rc;
 		rc = lockstep ? step_to_next_control(c, &st, &ls, res) : await_next_state(c, give_up);
 		if (rc != PAMHIL_EXIT_OK)
@@ -549,6 +587,7 @@ int pamhil_client_run(const struct pamhil_client_opts *opts, const struct pamhil
 	memset(&c, 0, sizeof c);
 	memset(res, 0, sizeof *res);
 	c.opts = opts;
+	pamhil_reference_book_init(&c.refs);
 	int rc = setup(&c);
 	if (rc != PAMHIL_EXIT_OK)
 		goto out_delete;

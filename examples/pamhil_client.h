@@ -8,7 +8,11 @@
  *    StepRequest for the periods until the next control instant (naming the
  *    command's seq, so the server applies it first), wait for the StepReply
  *    and the PlantState it produced. The run is then reproducible.
- * The server's mode and rate come from its ServerStatus.
+ * The server's mode and rate come from its ServerStatus. A Reference the
+ * server publishes (pamhild --stimulus) is handed to the control law with
+ * the state it holds for; in lockstep, when ServerStatus.reference_replayed,
+ * the client waits for it before it computes the command, so that two runs
+ * see the same reference at the same period.
  */
 #ifndef PAMHIL_CLIENT_H
 #define PAMHIL_CLIENT_H
@@ -16,6 +20,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "pamhil_reference.h"
 #include "pamhil_topics.h"
 
 #define PAMHIL_EXIT_OK 0
@@ -35,11 +40,14 @@ struct pamhil_client_opts {
 struct pamhil_controller {
 	void *ctx;
 	/* The command for the newest state; dt_s: plant time since the last call
-	 * (0 on the first). mode: VALVE_*; u for VALVE_PROPORTIONAL. */
-	void (*control)(void *ctx, const pamhil_PlantState *st, double dt_s, int32_t *mode,
-			double *u);
-	/* Every state received, in order (statistics); may be NULL. */
-	void (*observe)(void *ctx, const pamhil_PlantState *st);
+	 * (0 on the first). ref: the server's Reference that holds for this
+	 * command (pamhil_reference.h), NULL when there is none (the
+	 * controller's own set point). mode: VALVE_*; u for VALVE_PROPORTIONAL. */
+	void (*control)(void *ctx, const pamhil_PlantState *st, const pamhil_Reference *ref,
+			double dt_s, int32_t *mode, double *u);
+	/* Every state received, in order (statistics), with the Reference that
+	 * holds for it (or NULL); may be NULL. */
+	void (*observe)(void *ctx, const pamhil_PlantState *st, const pamhil_Reference *ref);
 };
 
 struct pamhil_client_result {

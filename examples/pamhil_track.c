@@ -11,17 +11,28 @@ void pamhil_track_init(struct pamhil_track *t, double setpoint_m, double tol_m)
 	t->reach_time_s = NAN;
 	t->head = t->count = 0;
 	t->last_t_s = t->last_x_m = NAN;
+	t->last_target_m = setpoint_m;
+	t->reference_samples = 0;
 }
 
 void pamhil_track_add(struct pamhil_track *t, double t_s, double x_m)
 {
+	pamhil_track_add_ref(t, t_s, x_m, NULL);
+}
+
+void pamhil_track_add_ref(struct pamhil_track *t, double t_s, double x_m,
+			  const pamhil_Reference *ref)
+{
+	double target = ref != NULL ? ref->position_m : t->setpoint_m;
+	if (ref != NULL)
+		t->reference_samples++;
 	if (!t->started) {
 		t->started = true;
 		t->t0_s = t_s;
 		t->x0_m = x_m;
 		t->x_min_m = t->x_max_m = x_m;
 	}
-	double e = t->setpoint_m - x_m;
+	double e = target - x_m;
 	if (isnan(t->reach_time_s) && fabs(e) <= t->tol_m)
 		t->reach_time_s = t_s - t->t0_s;
 	if (x_m < t->x_min_m)
@@ -37,19 +48,22 @@ void pamhil_track_add(struct pamhil_track *t, double t_s, double x_m)
 	t->e_m[at] = e;
 	t->last_t_s = t_s;
 	t->last_x_m = x_m;
+	t->last_target_m = target;
 }
 
 void pamhil_track_summarize(const struct pamhil_track *t, double window_s,
 			    struct pamhil_track_summary *out)
 {
+	double target = t->last_target_m;
 	out->final_position_m = t->last_x_m;
-	out->final_error_m = t->setpoint_m - t->last_x_m;
+	out->final_target_m = target;
+	out->final_error_m = target - t->last_x_m;
 	out->reach_time_s = t->reach_time_s;
 	out->run_time_s = t->started ? t->last_t_s - t->t0_s : 0.0;
 	out->overshoot_m = 0.0;
 	if (t->started)
-		out->overshoot_m = t->x0_m < t->setpoint_m ? fmax(0.0, t->x_max_m - t->setpoint_m)
-							   : fmax(0.0, t->setpoint_m - t->x_min_m);
+		out->overshoot_m = t->x0_m < target ? fmax(0.0, t->x_max_m - target)
+						    : fmax(0.0, target - t->x_min_m);
 	double sum2 = 0.0, worst = 0.0;
 	size_t n = 0;
 	for (size_t k = 0; k < t->count; k++) {
@@ -87,6 +101,9 @@ void pamhil_track_print(FILE *f, const char *controller, const struct pamhil_tra
 			mode_name(r->server_mode));
 		json_number(f, "server_rate_hz", r->server_rate_hz, true);
 		json_number(f, "setpoint_m", t->setpoint_m, true);
+		fprintf(f, "\"reference\":%s,\"reference_states\":%zu,",
+			t->reference_samples > 0 ? "true" : "false", t->reference_samples);
+		json_number(f, "final_target_m", s->final_target_m, true);
 		json_number(f, "final_position_m", s->final_position_m, true);
 		json_number(f, "final_error_m", s->final_error_m, true);
 		json_number(f, "rms_error_last_1s_m", s->rms_error_window_m, true);
@@ -105,6 +122,9 @@ void pamhil_track_print(FILE *f, const char *controller, const struct pamhil_tra
 	fprintf(f, "%s on pamhild (%s, %.0f Hz): set point %.4f m, %.2f s of plant time\n",
 		controller, mode_name(r->server_mode), r->server_rate_hz, t->setpoint_m,
 		s->run_time_s);
+	if (t->reference_samples > 0)
+		fprintf(f, "  following the server's Reference in %zu states (final set point %.4f m)\n",
+			t->reference_samples, s->final_target_m);
 	fprintf(f, "  final position         %.4f m (error %+.4f m)\n", s->final_position_m,
 		s->final_error_m);
 	fprintf(f, "  RMS error, last 1 s    %.4f m (worst %.4f m, %zu states)\n",

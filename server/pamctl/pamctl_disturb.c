@@ -17,6 +17,7 @@ enum disturb_args {
 	ARGS_VALUE,         /* a number in [lo, hi] */
 	ARGS_SENSOR,        /* pressure|position */
 	ARGS_SENSOR_VALUE,  /* pressure|position and a bias in the sensor's unit */
+	ARGS_SENSOR_SIGMA,  /* pressure|position and a noise sigma (>= 0) in the sensor's unit */
 };
 
 static const struct disturb_kind {
@@ -39,36 +40,58 @@ static const struct disturb_kind {
 	{"leak", pamhil_FAULT_LEAK, ARGS_VALUE, "disturb leak AREA_M2", 0.0, PAMHIL_LEAK_AREA_MAX_M2,
 	 "leak AREA_M2", false},
 	{"clear", pamhil_FAULT_CLEAR, ARGS_NONE, NULL, 0, 0, "clear", false},
+	{"sensor-noise", pamhil_FAULT_SENSOR_NOISE, ARGS_SENSOR_SIGMA, NULL, 0, 0,
+	 "sensor-noise pressure|position SIGMA", true},
 };
 
-/* A sensor bias as typed (MPa for pressure, m for position) and in SI. */
-static const struct bias_unit {
+/* A sensor bias or noise sigma as typed (MPa for pressure, m for position)
+ * and in SI. */
+struct sensor_unit {
 	const char *value_name;
-	double max;          /* |bias| as typed */
+	double min, max;     /* as typed */
 	double si_per_typed; /* the topic carries SI: Pa, m */
 	double typed_per_si;
-} bias_units[] = {
-	[pamhil_SENSOR_PRESSURE] = {"disturb sensor-bias pressure VALUE [MPa]",
-				    PAMHIL_SENSOR_BIAS_MAX_PA * 1e-6, 1e6, 1e-6},
-	[pamhil_SENSOR_POSITION] = {"disturb sensor-bias position VALUE [m]",
-				    PAMHIL_SENSOR_BIAS_MAX_M, 1.0, 1.0},
 };
+static const struct sensor_unit bias_units[] = {
+	[pamhil_SENSOR_PRESSURE] = {"disturb sensor-bias pressure VALUE [MPa]",
+				    -PAMHIL_SENSOR_BIAS_MAX_PA * 1e-6, PAMHIL_SENSOR_BIAS_MAX_PA * 1e-6,
+				    1e6, 1e-6},
+	[pamhil_SENSOR_POSITION] = {"disturb sensor-bias position VALUE [m]",
+				    -PAMHIL_SENSOR_BIAS_MAX_M, PAMHIL_SENSOR_BIAS_MAX_M, 1.0, 1.0},
+};
+static const struct sensor_unit sigma_units[] = {
+	[pamhil_SENSOR_PRESSURE] = {"disturb sensor-noise pressure SIGMA [MPa]", 0.0,
+				    PAMHIL_SENSOR_NOISE_MAX_PA * 1e-6, 1e6, 1e-6},
+	[pamhil_SENSOR_POSITION] = {"disturb sensor-noise position SIGMA [m]", 0.0,
+				    PAMHIL_SENSOR_NOISE_MAX_M, 1.0, 1.0},
+};
+
+/* the unit table of a kind that takes a sensor value */
+static const struct sensor_unit *sensor_unit(const struct disturb_kind *k, int32_t channel)
+{
+	return k->args == ARGS_SENSOR_SIGMA ? &sigma_units[channel] : &bias_units[channel];
+}
 
 static size_t words_after(const struct disturb_kind *k)
 {
 	static const size_t n[] = {[ARGS_NONE] = 0, [ARGS_VALUE] = 1, [ARGS_SENSOR] = 1,
-				   [ARGS_SENSOR_VALUE] = 2};
+				   [ARGS_SENSOR_VALUE] = 2, [ARGS_SENSOR_SIGMA] = 2};
 	return n[k->args];
 }
 
 static bool has_sensor(const struct disturb_kind *k)
 {
-	return k->args == ARGS_SENSOR || k->args == ARGS_SENSOR_VALUE;
+	return k->args == ARGS_SENSOR || k->args == ARGS_SENSOR_VALUE || k->args == ARGS_SENSOR_SIGMA;
+}
+
+static bool has_sensor_value(const struct disturb_kind *k)
+{
+	return k->args == ARGS_SENSOR_VALUE || k->args == ARGS_SENSOR_SIGMA;
 }
 
 static bool has_value(const struct disturb_kind *k)
 {
-	return k->args == ARGS_VALUE || k->args == ARGS_SENSOR_VALUE;
+	return k->args == ARGS_VALUE || has_sensor_value(k);
 }
 
 /* "separate, load, ... leak or clear" */
@@ -135,10 +158,10 @@ static int parse_kind_args(const struct disturb_kind *k, const char *const *pos,
 	snprintf(verb, sizeof verb, "disturb %s", k->word);
 	if (has_sensor(k) && parse_channel(verb, arg1, &d->channel) != 0)
 		return PAMCTL_EXIT_USAGE;
-	if (k->args == ARGS_SENSOR_VALUE) {
-		const struct bias_unit *u = &bias_units[d->channel];
+	if (has_sensor_value(k)) {
+		const struct sensor_unit *u = sensor_unit(k, d->channel);
 		double typed;
-		if (pamctl_parse_double(arg2, u->value_name, -u->max, u->max, &typed, &err) < 0)
+		if (pamctl_parse_double(arg2, u->value_name, u->min, u->max, &typed, &err) < 0)
 			return pamctl_usage_error(err.msg);
 		d->value = typed * u->si_per_typed;
 	}
@@ -157,9 +180,8 @@ static void print_ack(const struct disturb_kind *k, const pamhil_Disturbance *d,
 	if (has_sensor(k))
 		printf(" %s", pamctl_sensor_name(d->channel));
 	if (has_value(k))
-		printf(" %g", k->args == ARGS_SENSOR_VALUE
-				      ? d->value * bias_units[d->channel].typed_per_si
-				      : d->value);
+		printf(" %g", has_sensor_value(k) ? d->value * sensor_unit(k, d->channel)->typed_per_si
+						  : d->value);
 	if (d->at_time_s >= 0.0)
 		printf(" at plant time %g s", d->at_time_s);
 	else

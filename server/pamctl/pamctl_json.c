@@ -140,6 +140,7 @@ void pamctl_status_json(FILE *f, const pamhil_ServerStatus *st)
 	pamctl_json_bool(&j, "rt_scheduling", st->rt_scheduling);
 	pamctl_json_bool(&j, "recording", st->recording);
 	pamctl_json_u64(&j, "states_dropped", st->states_dropped);
+	pamctl_json_bool(&j, "reference_replayed", st->reference_replayed);
 	pamctl_json_end(&j);
 }
 
@@ -159,6 +160,8 @@ void pamctl_status_text(FILE *f, const pamhil_ServerStatus *st)
 		   ", states dropped %" PRIu64 "%s\n",
 		st->rt_scheduling ? "SCHED_FIFO" : "normal (no real-time priority)", st->overruns,
 		st->missed_periods, st->states_dropped, st->recording ? "; recording" : "");
+	if (st->reference_replayed)
+		fprintf(f, "reference     replayed from the server's stimulus (a Reference with every state)\n");
 	timing_text(f, "wake latency", &st->wake_latency);
 	timing_text(f, "compute", &st->compute);
 	fprintf(f, "commands      %" PRIu64 " applied, %" PRIu64 " superseded; rejected:", st->commands_applied,

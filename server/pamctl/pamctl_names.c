@@ -40,6 +40,7 @@ static const char *const fault_names[pamhil_FAULT_KIND_COUNT] = {
 	[pamhil_FAULT_VALVE_STUCK] = "valve_stuck",
 	[pamhil_FAULT_LEAK] = "leak",
 	[pamhil_FAULT_CLEAR] = "clear",
+	[pamhil_FAULT_SENSOR_NOISE] = "sensor_noise",
 };
 
 static const char *const sensor_names[] = {

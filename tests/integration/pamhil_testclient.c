@@ -19,9 +19,13 @@
  *   pamhil_testclient ... step-probe COUNT INTERVAL_S PERIODS VALVE_SEQ WAIT_S [U]
  *       COUNT StepRequests, each waiting up to WAIT_S for its reply; with U, first one
  *       ValveCommand PROPORTIONAL u = U with seq VALVE_SEQ (JSON: every reply's status)
+ *   pamhil_testclient ... reference-log OUT.csv SECONDS
+ *       every Reference sample (seq,t_from_s,position_m,velocity_m_s,has_velocity, %.17g)
+ *       until SIGTERM / SIGINT or SECONDS; "matched" on stdout once the server's writer is
  */
 #include <inttypes.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -526,6 +530,57 @@ static int cmd_step_probe(unsigned count, double interval_s, uint32_t periods, u
 	return 0;
 }
 
+static volatile sig_atomic_t stop_logging;
+
+static void on_stop(int sig)
+{
+	(void)sig;
+	stop_logging = 1;
+}
+
+/* A reader that keeps every sample (KEEP_ALL: reader history is not
+ * matched), so that a test sees each Reference the server wrote. */
+static int cmd_reference_log(const char *out_path, double seconds)
+{
+	FILE *out = fopen(out_path, "w");
+	if (out == NULL)
+		die("open the output", 0);
+	signal(SIGTERM, on_stop);
+	signal(SIGINT, on_stop);
+	dds_qos_t *qos = pamhil_topic_qos(PAMHIL_TOPIC_REFERENCE, DDS_INFINITY);
+	dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+	dds_entity_t rd = dds_create_reader(participant, topics.topic[PAMHIL_TOPIC_REFERENCE], qos, NULL);
+	dds_delete_qos(qos);
+	if (rd < 0)
+		die("create reader", rd);
+	wait_matched_reader(rd, 10000);
+	printf("matched\n");
+	fflush(stdout);
+	fprintf(out, "seq,t_from_s,position_m,velocity_m_s,has_velocity\n");
+	int64_t end = pamhil_monotonic_ns() + (int64_t)(seconds * 1e9);
+	uint64_t n = 0;
+	while (!stop_logging && pamhil_monotonic_ns() < end) {
+		void *buf[64] = {NULL};
+		dds_sample_info_t info[64];
+		int k = dds_take(rd, buf, info, 64, 64);
+		for (int j = 0; j < k; j++) {
+			const pamhil_Reference *r = buf[j];
+			if (info[j].valid_data && r->rig_id == rig_id) {
+				fprintf(out, "%" PRIu64 ",%.17g,%.17g,%.17g,%d\n", r->seq, r->t_from_s,
+					r->position_m, r->velocity_m_s, r->has_velocity ? 1 : 0);
+				n++;
+			}
+		}
+		if (k > 0)
+			dds_return_loan(rd, buf, k);
+		else
+			sleep_ms(5);
+	}
+	fclose(out);
+	fprintf(stderr, "pamhil_testclient: %" PRIu64 " References logged\n", n);
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
 	int i = 1;
@@ -593,6 +648,8 @@ int main(int argc, char **argv)
 		status = cmd_step_probe((unsigned)strtoul(argv[i], NULL, 0), strtod(argv[i + 1], NULL),
 					(uint32_t)strtoul(argv[i + 2], NULL, 0), strtoull(argv[i + 3], NULL, 0),
 					strtod(argv[i + 4], NULL), argc - i >= 6 ? argv[i + 5] : NULL);
+	} else if (!strcmp(verb, "reference-log") && argc - i >= 2) {
+		status = cmd_reference_log(argv[i], strtod(argv[i + 1], NULL));
 	} else {
 		fprintf(stderr, "pamhil_testclient: unknown verb or missing arguments: %s\n", verb);
 		status = 2;
