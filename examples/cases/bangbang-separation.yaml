@@ -11,4 +11,4 @@ faults:
   - {at: 3.0, kind: separate}
 expect:
   - trip: {cause: load_separation, within_ms: 1}
-  - {name: speed-bounded, peak: {signal: arm_velocity_m_s, abs: true, from: 3, max: 3.0}}
+  - {name: arm-below-its-bound, peak: {signal: arm_position_m, from: 3, max: 1.8}}

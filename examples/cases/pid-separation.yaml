@@ -1,6 +1,6 @@
 # The load separates at 3 s while the PID holds 0.8 m: the safety layer trips
 # load_separation within one period (1 ms at 1 kHz) and the damper keeps the
-# arm's speed below the over-speed bound.
+# arm below its upper position bound (arm_max: K x_max + 0.05 m = 1.8 m).
 suite: pid
 name: load-separation
 duration: 5
@@ -13,5 +13,5 @@ faults:
   - {at: 3.0, kind: separate}
 expect:
   - trip: {cause: load_separation, within_ms: 1}
-  - {name: speed-bounded, peak: {signal: arm_velocity_m_s, abs: true, from: 3, max: 3.0}}
+  - {name: arm-below-its-bound, peak: {signal: arm_position_m, from: 3, max: 1.8}}
   - {name: no-trip-before, no_trip: {to: 2.999}}

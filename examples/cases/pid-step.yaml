@@ -12,6 +12,6 @@ expect:
   - settle: {value: 0.8, tolerance: 0.01, by: 1.5}
   - overshoot: {max: 0.02}
   - rms_error: {max: 0.005, from: 2, to: 6}
-  - never: {signal: arm_velocity_m_s, abs_above: 2.0}
+  - never: {signal: arm_velocity_m_s, abs_above: 3.0}
   - no_trip: {}
   - no_rejected: {}

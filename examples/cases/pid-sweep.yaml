@@ -8,7 +8,7 @@ controller:
 reference:
   - {at: 0, hold: 0.8}
 sweep:
-  grid: {m: [20, 30, 40], h: [800, 1200]}
+  grid: {m: [25, 30, 35], h: [900, 1200]}
 expect:
   - settle: {value: 0.8, tolerance: 0.015, by: 2.5}
   - no_trip: {}

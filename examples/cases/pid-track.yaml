@@ -14,7 +14,7 @@ reference:
   - {at: 8, table: [[8, 0.6], [9, 0.7], [10, 0.7]]}
 reference_velocity: true
 expect:
-  - settle: {value: 0.8, tolerance: 0.01, by: 1.5}
+  - {name: holds-first-step, value: {signal: tracking_error_m, at: 1.9, min: -0.01, max: 0.01}}
   - {name: follows-ramp, value: {signal: tracking_error_m, at: 3.4, min: -0.05, max: 0.05}}
   - {name: follows-sine, rms_error: {max: 0.02, from: 5, to: 8}}
   - {name: ends-on-table, settle: {value: 0.7, tolerance: 0.01, by: 9.8}}

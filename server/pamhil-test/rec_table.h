@@ -1,6 +1,8 @@
 /* rec_table.h - pamhild's CSV recording (idl/pamhil_recording.h) read back
  * as a table of doubles, for the expectations and the plot. An empty cell
- * (a server-only column of a pamctl recording) reads as NAN. */
+ * (a server-only column of a pamctl recording) reads as NAN. An integer
+ * of 16-20 digits (a seq beyond 2^53) reads modulo 2^52: each change of it
+ * stays visible. */
 #ifndef PAMHIL_TEST_REC_TABLE_H
 #define PAMHIL_TEST_REC_TABLE_H
 

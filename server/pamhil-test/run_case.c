@@ -70,6 +70,14 @@ __attribute__((format(printf, 2, 3))) static void fail(struct run *x, const char
 	va_end(ap);
 }
 
+/* --verbose: where the wall time of a case goes. */
+static void phase(const struct run *x, const char *what)
+{
+	if (x->o->verbose)
+		fprintf(stderr, "pamhil-test: %s/%s: +%.3f s %s (plant %.3f s)\n", x->c->suite, x->c->name,
+			wall_now_s() - x->wall0_s, what, x->t_plant_s);
+}
+
 static int mkdir_p(const char *path)
 {
 	char buf[1024];
@@ -221,17 +229,26 @@ static int dds_open(struct run *x)
 		return -1;
 	if (pamhil_topics_create(x->participant, &x->topics) < 0)
 		return -1;
-	x->rd_state = pamhil_create_reader(x->participant, &x->topics, PAMHIL_TOPIC_PLANT_STATE, DDS_INFINITY);
+	/* every PlantState only where the plant time must be known within a
+	 * period (stop_at); otherwise ServerStatus's, and the server publishes
+	 * its states to the controller alone */
+	x->rd_state = isnan(x->c->controller.stop_at_s)
+			      ? 0
+			      : pamhil_create_reader(x->participant, &x->topics, PAMHIL_TOPIC_PLANT_STATE,
+						     DDS_INFINITY);
 	x->rd_status = pamhil_create_reader(x->participant, &x->topics, PAMHIL_TOPIC_SERVER_STATUS, DDS_INFINITY);
 	x->wr_fault = pamhil_create_writer(x->participant, &x->topics, PAMHIL_TOPIC_DISTURBANCE, DDS_INFINITY);
 	x->waitset = dds_create_waitset(x->participant);
 	if (x->rd_state < 0 || x->rd_status < 0 || x->wr_fault < 0 || x->waitset < 0)
 		return -1;
-	dds_entity_t rc1 = dds_create_readcondition(x->rd_state, DDS_ANY_STATE);
 	dds_entity_t rc2 = dds_create_readcondition(x->rd_status, DDS_ANY_STATE);
-	if (rc1 < 0 || rc2 < 0 || dds_waitset_attach(x->waitset, rc1, 0) < 0 ||
-	    dds_waitset_attach(x->waitset, rc2, 0) < 0)
+	if (rc2 < 0 || dds_waitset_attach(x->waitset, rc2, 0) < 0)
 		return -1;
+	if (x->rd_state != 0) {
+		dds_entity_t rc1 = dds_create_readcondition(x->rd_state, DDS_ANY_STATE);
+		if (rc1 < 0 || dds_waitset_attach(x->waitset, rc1, 0) < 0)
+			return -1;
+	}
 	return 0;
 }
 
@@ -245,7 +262,7 @@ static void poll_dds(struct run *x)
 	for (int i = 0; i < 16; i++)
 		buf[i] = &st[i];
 	int n;
-	while ((n = dds_take(x->rd_state, buf, info, 16, 16)) > 0)
+	while (x->rd_state != 0 && (n = dds_take(x->rd_state, buf, info, 16, 16)) > 0)
 		for (int i = 0; i < n; i++)
 			if (info[i].valid_data && st[i].rig_id == RIG_ID && st[i].t_sim_s > x->t_plant_s)
 				x->t_plant_s = st[i].t_sim_s;
@@ -414,6 +431,11 @@ static void final_status(struct run *x)
 
 static void stop_all(struct run *x)
 {
+	/* a lockstep controller ends by itself at its --duration: let it finish its output */
+	double until = wall_now_s() + STOP_GRACE_S;
+	while (x->c->mode == CASE_MODE_LOCKSTEP && x->controller > 0 && !x->controller_exited &&
+	       x->r->status != VERDICT_ERROR && wall_now_s() < until)
+		poll_dds(x);
 	stop_group(x, x->controller, &x->controller_exited, &x->controller_status, SIGTERM, STOP_GRACE_S);
 	final_status(x);
 	stop_group(x, x->server, &x->server_exited, &x->server_status, SIGTERM, SERVER_STOP_TIMEOUT_S);
@@ -438,7 +460,7 @@ static void judge(struct run *x)
 			      .controller_stopped_s = x->stopped_s,
 			      .watchdog_timeout_s = case_watchdog_timeout_s(x->c),
 			      .period_s = 1.0 / x->c->rate_hz};
-	int tcol = rec_table_column(&t, "t_sim_s");
+	int tcol = rec_table_column(&t, "t_s");
 	if (t.n_rows > 0 && tcol >= 0)
 		x->r->plant_s = rec_table_at(&t, t.n_rows - 1, tcol);
 	expect_judge(x->c, &f, x->r);
@@ -461,6 +483,14 @@ static void result_init(const struct test_case *c, struct case_result *r)
 	snprintf(r->file, sizeof r->file, "%s", c->file);
 	r->seed = c->seed;
 	r->status = VERDICT_PASS;
+	/* a sweep's case keeps its draw as one-value axes */
+	size_t cap = sizeof r->param_value / sizeof r->param_value[0];
+	for (size_t i = 0; i < c->sweep.n_axes && r->n_params < cap; i++) {
+		if (c->sweep.axes[i].n != 1)
+			continue;
+		snprintf(r->param_name[r->n_params], sizeof r->param_name[0], "%s", c->sweep.axes[i].param);
+		r->param_value[r->n_params++] = c->sweep.axes[i].values[0];
+	}
 }
 
 void run_case(const struct test_case *c, const struct runner_opts *o, unsigned slot, struct case_result *r)
@@ -473,10 +503,14 @@ void run_case(const struct test_case *c, const struct runner_opts *o, unsigned s
 		fail(&x, "cannot create %s: %s", x.dir, strerror(errno));
 	} else if (dds_open(&x) < 0) {
 		fail(&x, "DDS: cannot join domain %u", x.domain);
-	} else if (start_server(&x) == 0 && publish_faults(&x) == 0 && start_controller(&x) == 0) {
+	} else if (start_server(&x) == 0 && (phase(&x, "server ready"), publish_faults(&x) == 0) &&
+		   (phase(&x, "faults scheduled"), start_controller(&x) == 0)) {
+		phase(&x, "controller started");
 		supervise(&x);
+		phase(&x, "case over");
 	}
 	stop_all(&x);
+	phase(&x, "stopped");
 	if (x.participant > 0)
 		dds_delete(x.participant);
 	if (r->status != VERDICT_ERROR)
