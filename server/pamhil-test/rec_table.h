@@ -4,6 +4,7 @@
 #ifndef PAMHIL_TEST_REC_TABLE_H
 #define PAMHIL_TEST_REC_TABLE_H
 
+#include <stdbool.h>
 #include <stddef.h>
 
 struct rec_table {
@@ -21,5 +22,9 @@ static inline double rec_table_at(const struct rec_table *t, size_t row, int col
 	return t->data[row * t->n_cols + (size_t)col];
 }
 void rec_table_free(struct rec_table *t);
+/* One cell as rec_table_read reads it (len bytes, no NUL needed): true
+ * with its value (NAN for an empty cell), false if it is not a number.
+ * Exposed for the tests of its fast path against strtod. */
+bool rec_table_parse_cell(const char *s, size_t len, double *out);
 
 #endif

@@ -3,6 +3,7 @@
  * pamctl's empty server-only cells as NaN, and every malformed file one
  * "PATH:LINE:COLUMN: ..." error. */
 #include <math.h>
+#include <stdbool.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -175,12 +176,85 @@ static void test_lenient_forms(void **state)
 	rec_table_free(&t);
 }
 
+/* The cell parser's fast paths give strtod's double, bit for bit, on
+ * every form a recording or a hand-made file may hold; what strtod refuses
+ * it refuses. */
+static uint64_t rng = 88172645463325252u;
+static uint64_t next(void)
+{
+	rng ^= rng << 13;
+	rng ^= rng >> 7;
+	rng ^= rng << 17;
+	return rng;
+}
+
+static void same_as_strtod(const char *cell)
+{
+	double got = 0.0;
+	char *end;
+	double want = strtod(cell, &end);
+	bool ok = rec_table_parse_cell(cell, strlen(cell), &got);
+	if (!ok)
+		fail_msg("\"%s\" refused, strtod reads %.17g", cell, want);
+	if (memcmp(&got, &want, sizeof got) != 0 && !(isnan(got) && isnan(want)))
+		fail_msg("\"%s\": %.17g, strtod %.17g", cell, got, want);
+}
+
+static void test_cells_as_strtod(void **state)
+{
+	(void)state;
+	const char *fmts[] = {"%.17g", "%.15g", "%.16g", "%.6f", "%.3e", "%.19e", "%.1f", "%.20f"};
+	char cell[64];
+	for (int i = 0; i < 1000000; i++) {
+		uint64_t bits = next();
+		double x;
+		switch (i % 4) {
+		case 0: /* any finite double */
+			memcpy(&x, &bits, sizeof x);
+			if (!isfinite(x))
+				continue;
+			break;
+		case 1: /* plant-like magnitudes */
+			x = ((double)(bits >> 11) / 9007199254740992.0 - 0.5) * pow(10.0, (int)(bits % 13) - 6);
+			break;
+		case 2: /* near decimal ties: short mantissas */
+			x = (double)(int64_t)(bits % 2000001 - 1000000) / pow(10.0, (int)(bits >> 60));
+			break;
+		default: /* integers, some past 2^53 */
+			x = (double)(int64_t)(bits >> (bits % 40));
+			break;
+		}
+		snprintf(cell, sizeof cell, fmts[(bits >> 3) % 8], x);
+		same_as_strtod(cell);
+	}
+	const char *forms[] = {"0", "-0", "+0", "0.0", "-0.0", "00012", "0.000123", ".5", "5.",
+			       "-.5e-3", "1e22", "1e23", "9007199254740993", "18446744073709551615",
+			       "18446744073709551616", "1.7976931348623157e308", "4.9e-324",
+			       "2.2250738585072014e-308", "1E5", "1e+05", "123456789012345678e-27",
+			       "9.999999999999999e22", "0.1", "0.3", "2.675", "1.0000000000000002",
+			       "1.00000000000000011102230246251565404", "nan", "inf", "-inf",
+			       "0x1p-3", "1e-400", "8.98846567431158e307"};
+	for (size_t i = 0; i < sizeof forms / sizeof forms[0]; i++)
+		same_as_strtod(forms[i]);
+	const char *bad[] = {"", ".", "-", "+", "e5", "1e", "1e+", "1.2.3", "--1", "1-", "0x",
+			     "1 ", " 1", "1,2", "12a", "1e5.5", "1e308e1"};
+	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+		double v = 0.0;
+		bool ok = rec_table_parse_cell(bad[i], strlen(bad[i]), &v);
+		if (bad[i][0] == '\0')
+			assert_true(ok && isnan(v)); /* empty: NAN */
+		else if (ok)
+			fail_msg("\"%s\" read as %.17g", bad[i], v);
+	}
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test_setup_teardown(test_writer_round_trip, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_errors, setup, teardown),
 		cmocka_unit_test_setup_teardown(test_lenient_forms, setup, teardown),
+		cmocka_unit_test(test_cells_as_strtod),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
