@@ -1,5 +1,7 @@
 /* expect.c - a case's expectations judged on its recording (expect.h;
- * the kinds and what "passes" means: docs/testing.md, "expect").
+ * the kinds and what "passes" means: docs/testing.md, "expect"). Here the
+ * signal kinds (settle, overshoot, rms_error, never, value, peak) and the
+ * case; the safety kinds are expect_safety.c's.
  *
  * Conventions shared by every kind:
  * - a row's time is its t_s, the plant time at the END of its period;
@@ -15,24 +17,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "expect.h"
-#include "pam_safety.h"
-#include "pamhil.h"
-#include "profile.h"
+#include "expect_judge.h"
 
-#define EPS_T 1e-9   /* s: plant-time comparisons */
-#define EPS_MS 1e-6  /* ms: delay comparisons */
 #define DEFAULT_SIGNAL "arm_position_m"
 #define SIG_REFERENCE "reference_position_m"
 #define SIG_TRACKING "tracking_error_m"
-
-struct judge {
-	const struct test_case *c;
-	const struct run_facts *f;
-	const struct rec_table *t;
-	int tcol;          /* t_s */
-	double period_s;   /* the facts', or the recording's first step */
-};
 
 enum sig_kind { SIG_COLUMN, SIG_REF, SIG_TRACK };
 
@@ -41,17 +30,6 @@ struct sig {
 	int col;           /* SIG_COLUMN: the column; SIG_TRACK: arm_position_m */
 	const char *name;
 };
-
-static double row_t(const struct judge *j, size_t r)
-{
-	return rec_table_at(j->t, r, j->tcol);
-}
-
-static double ref_at(const struct judge *j, double t_s)
-{
-	double v;
-	return profile_eval(&j->c->reference, t_s, &v, NULL) ? v : NAN;
-}
 
 static double sig_at(const struct judge *j, const struct sig *s, size_t r)
 {
@@ -66,12 +44,7 @@ static double sig_at(const struct judge *j, const struct sig *s, size_t r)
 	return NAN;
 }
 
-static bool in_window(double t, double from, double to)
-{
-	return (isnan(from) || t >= from - EPS_T) && (isnan(to) || t <= to + EPS_T);
-}
-
-static void say(struct verdict *v, const char *fmt, ...)
+void judge_say(struct verdict *v, const char *fmt, ...)
 {
 	va_list ap;
 	va_start(ap, fmt);
@@ -79,8 +52,8 @@ static void say(struct verdict *v, const char *fmt, ...)
 	va_end(ap);
 }
 
-static void set(struct verdict *v, enum verdict_status st, double measured, double bound,
-		double first_fail_s)
+void judge_set(struct verdict *v, enum verdict_status st, double measured, double bound,
+	       double first_fail_s)
 {
 	v->status = st;
 	v->measured = measured;
@@ -93,8 +66,7 @@ static const char *kind_name(const struct verdict *v)
 	return expect_kind_name(v->kind);
 }
 
-/* "over the run", "in [1, 3] s", "in [start, 3] s", "in [1, end] s" */
-static const char *window_text(char *buf, size_t len, double from, double to)
+const char *judge_window_text(char *buf, size_t len, double from, double to)
 {
 	if (isnan(from) && isnan(to))
 		return "over the run";
@@ -140,28 +112,28 @@ static double range_bound(double x, double min, double max)
 	return min;
 }
 
-static bool need_rows(const struct judge *j, struct verdict *v)
+bool judge_need_rows(const struct judge *j, struct verdict *v)
 {
 	if (j->t == NULL) {
-		set(v, VERDICT_ERROR, NAN, NAN, NAN);
-		say(v, "%s: no recording to judge", kind_name(v));
+		judge_set(v, VERDICT_ERROR, NAN, NAN, NAN);
+		judge_say(v, "%s: no recording to judge", kind_name(v));
 		return false;
 	}
 	if (j->t->n_rows == 0 || j->tcol < 0) {
-		set(v, VERDICT_ERROR, NAN, NAN, NAN);
-		say(v, "%s: the recording has no rows", kind_name(v));
+		judge_set(v, VERDICT_ERROR, NAN, NAN, NAN);
+		judge_say(v, "%s: the recording has no rows", kind_name(v));
 		return false;
 	}
 	return true;
 }
 
-static bool need_column(const struct judge *j, const char *name, int *col, struct verdict *v)
+bool judge_need_column(const struct judge *j, const char *name, int *col, struct verdict *v)
 {
 	*col = rec_table_column(j->t, name);
 	if (*col >= 0)
 		return true;
-	set(v, VERDICT_ERROR, NAN, NAN, NAN);
-	say(v, "%s: the recording has no %s column", kind_name(v), name);
+	judge_set(v, VERDICT_ERROR, NAN, NAN, NAN);
+	judge_say(v, "%s: the recording has no %s column", kind_name(v), name);
 	return false;
 }
 
@@ -175,8 +147,8 @@ static bool resolve(const struct judge *j, const char *name, struct sig *s, stru
 	}
 	if (strcmp(s->name, SIG_REFERENCE) == 0 || strcmp(s->name, SIG_TRACKING) == 0) {
 		if (j->c->reference.n == 0) {
-			set(v, VERDICT_ERROR, NAN, NAN, NAN);
-			say(v, "%s: signal %s: the case has no reference", kind_name(v), s->name);
+			judge_set(v, VERDICT_ERROR, NAN, NAN, NAN);
+			judge_say(v, "%s: signal %s: the case has no reference", kind_name(v), s->name);
 			return false;
 		}
 		if (strcmp(s->name, SIG_REFERENCE) == 0) {
@@ -184,31 +156,27 @@ static bool resolve(const struct judge *j, const char *name, struct sig *s, stru
 			return true;
 		}
 		s->kind = SIG_TRACK;
-		return need_column(j, DEFAULT_SIGNAL, &s->col, v);
+		return judge_need_column(j, DEFAULT_SIGNAL, &s->col, v);
 	}
-	set(v, VERDICT_ERROR, NAN, NAN, NAN);
-	say(v, "%s: unknown signal \"%s\" (a recording column, %s or %s)", kind_name(v), s->name,
+	judge_set(v, VERDICT_ERROR, NAN, NAN, NAN);
+	judge_say(v, "%s: unknown signal \"%s\" (a recording column, %s or %s)", kind_name(v), s->name,
 	    SIG_REFERENCE, SIG_TRACKING);
 	return false;
 }
 
-static double t_end(const struct judge *j)
-{
-	return row_t(j, j->t->n_rows - 1);
-}
 
 /* ---- settle ---- */
 
 static void judge_settle(const struct judge *j, const struct expectation *e, struct verdict *v)
 {
 	struct sig s;
-	if (!need_rows(j, v) || !resolve(j, e->signal, &s, v))
+	if (!judge_need_rows(j, v) || !resolve(j, e->signal, &s, v))
 		return;
 	double value = isnan(e->value) ? ref_at(j, t_end(j)) : e->value;
 	double by = isnan(e->by_s) ? row_t(j, 0) : e->by_s;
 	if (isnan(value) || !(e->tolerance >= 0.0)) {
-		set(v, VERDICT_ERROR, NAN, by, NAN);
-		say(v, "settle: %s", isnan(value) ? "no value and no reference at the end of the run"
+		judge_set(v, VERDICT_ERROR, NAN, by, NAN);
+		judge_say(v, "settle: %s", isnan(value) ? "no value and no reference at the end of the run"
 						  : "tolerance >= 0 is needed");
 		return;
 	}
@@ -237,8 +205,8 @@ static void judge_settle(const struct judge *j, const struct expectation *e, str
 		}
 	}
 	if (judged_after == 0) {
-		set(v, VERDICT_ERROR, NAN, by, NAN);
-		say(v, "settle: no row of %s at or after t=%g s (the recording ends at t=%g s)", s.name,
+		judge_set(v, VERDICT_ERROR, NAN, by, NAN);
+		judge_say(v, "settle: no row of %s at or after t=%g s (the recording ends at t=%g s)", s.name,
 		    by, t_end(j));
 		return;
 	}
@@ -246,15 +214,15 @@ static void judge_settle(const struct judge *j, const struct expectation *e, str
 	snprintf(head, sizeof head, "settle: |%s - %g| <= %g from t=%g s", s.name, value,
 		 e->tolerance, by);
 	if (isnan(fail_t)) {
-		set(v, VERDICT_PASS, settled_t, by, NAN);
-		say(v, "%s: within from t=%g s", head, settled_t);
+		judge_set(v, VERDICT_PASS, settled_t, by, NAN);
+		judge_say(v, "%s: within from t=%g s", head, settled_t);
 	} else if (isnan(settled_t)) {
-		set(v, VERDICT_FAIL, NAN, by, fail_t);
-		say(v, "%s: exceeded %g at t=%g s, never settled (%g at the end)", head, fail_dev,
+		judge_set(v, VERDICT_FAIL, NAN, by, fail_t);
+		judge_say(v, "%s: exceeded %g at t=%g s, never settled (%g at the end)", head, fail_dev,
 		    fail_t, last_dev);
 	} else {
-		set(v, VERDICT_FAIL, settled_t, by, fail_t);
-		say(v, "%s: exceeded %g at t=%g s, within from t=%g s", head, fail_dev, fail_t,
+		judge_set(v, VERDICT_FAIL, settled_t, by, fail_t);
+		judge_say(v, "%s: exceeded %g at t=%g s, within from t=%g s", head, fail_dev, fail_t,
 		    settled_t);
 	}
 }
@@ -264,12 +232,12 @@ static void judge_settle(const struct judge *j, const struct expectation *e, str
 static void judge_overshoot(const struct judge *j, const struct expectation *e, struct verdict *v)
 {
 	struct sig s;
-	if (!need_rows(j, v) || !resolve(j, e->signal, &s, v))
+	if (!judge_need_rows(j, v) || !resolve(j, e->signal, &s, v))
 		return;
 	double target = isnan(e->target) ? ref_at(j, t_end(j)) : e->target;
 	if (isnan(target)) {
-		set(v, VERDICT_ERROR, NAN, e->max, NAN);
-		say(v, "overshoot: no target and no reference at the end of the run");
+		judge_set(v, VERDICT_ERROR, NAN, e->max, NAN);
+		judge_say(v, "overshoot: no target and no reference at the end of the run");
 		return;
 	}
 	int dir = 2; /* +1 from below, -1 from above, 0 from the target: either side */
@@ -291,24 +259,24 @@ static void judge_overshoot(const struct judge *j, const struct expectation *e, 
 			fail_t = t;
 	}
 	char win[80];
-	const char *w = window_text(win, sizeof win, e->from_s, e->to_s);
+	const char *w = judge_window_text(win, sizeof win, e->from_s, e->to_s);
 	if (dir == 2) {
-		set(v, VERDICT_ERROR, NAN, e->max, NAN);
-		say(v, "overshoot: no row of %s %s", s.name, w);
+		judge_set(v, VERDICT_ERROR, NAN, e->max, NAN);
+		judge_say(v, "overshoot: no row of %s %s", s.name, w);
 		return;
 	}
 	char head[160];
 	snprintf(head, sizeof head, "overshoot: %s beyond %g, coming from %g (%s), <= %g %s", s.name,
 		 target, start, dir > 0 ? "below" : dir < 0 ? "above" : "the target", e->max, w);
 	if (isnan(fail_t)) {
-		set(v, VERDICT_PASS, peak, e->max, NAN);
+		judge_set(v, VERDICT_PASS, peak, e->max, NAN);
 		if (isnan(peak_t))
-			say(v, "%s: none", head);
+			judge_say(v, "%s: none", head);
 		else
-			say(v, "%s: %g at t=%g s", head, peak, peak_t);
+			judge_say(v, "%s: %g at t=%g s", head, peak, peak_t);
 	} else {
-		set(v, VERDICT_FAIL, peak, e->max, fail_t);
-		say(v, "%s: %g at t=%g s, first above at t=%g s", head, peak, peak_t, fail_t);
+		judge_set(v, VERDICT_FAIL, peak, e->max, fail_t);
+		judge_say(v, "%s: %g at t=%g s, first above at t=%g s", head, peak, peak_t, fail_t);
 	}
 }
 
@@ -317,11 +285,11 @@ static void judge_overshoot(const struct judge *j, const struct expectation *e, 
 static void judge_rms(const struct judge *j, const struct expectation *e, struct verdict *v)
 {
 	struct sig s;
-	if (!need_rows(j, v) || !resolve(j, e->signal, &s, v))
+	if (!judge_need_rows(j, v) || !resolve(j, e->signal, &s, v))
 		return;
 	if (j->c->reference.n == 0 && s.kind != SIG_TRACK) {
-		set(v, VERDICT_ERROR, NAN, e->max, NAN);
-		say(v, "rms_error: the case has no reference");
+		judge_set(v, VERDICT_ERROR, NAN, e->max, NAN);
+		judge_say(v, "rms_error: the case has no reference");
 		return;
 	}
 	double sum = 0.0;
@@ -337,20 +305,20 @@ static void judge_rms(const struct judge *j, const struct expectation *e, struct
 		n++;
 	}
 	char win[80], what[96];
-	const char *w = window_text(win, sizeof win, e->from_s, e->to_s);
+	const char *w = judge_window_text(win, sizeof win, e->from_s, e->to_s);
 	if (s.kind == SIG_TRACK)
 		snprintf(what, sizeof what, "%s", SIG_TRACKING);
 	else
 		snprintf(what, sizeof what, "%s - %s", SIG_REFERENCE, s.name);
 	if (n == 0) {
-		set(v, VERDICT_ERROR, NAN, e->max, NAN);
-		say(v, "rms_error: no row with %s %s", what, w);
+		judge_set(v, VERDICT_ERROR, NAN, e->max, NAN);
+		judge_say(v, "rms_error: no row with %s %s", what, w);
 		return;
 	}
 	double rms = sqrt(sum / (double)n);
 	bool pass = isnan(e->max) || rms <= e->max;
-	set(v, pass ? VERDICT_PASS : VERDICT_FAIL, rms, e->max, NAN);
-	say(v, "rms_error: RMS of %s %s <= %g: %g over %zu rows", what, w, e->max, rms, n);
+	judge_set(v, pass ? VERDICT_PASS : VERDICT_FAIL, rms, e->max, NAN);
+	judge_say(v, "rms_error: RMS of %s %s <= %g: %g over %zu rows", what, w, e->max, rms, n);
 }
 
 /* ---- never ---- */
@@ -360,11 +328,11 @@ enum never_bound { NB_ABS, NB_ABOVE, NB_BELOW };
 static void judge_never(const struct judge *j, const struct expectation *e, struct verdict *v)
 {
 	struct sig s;
-	if (!need_rows(j, v) || !resolve(j, e->signal, &s, v))
+	if (!judge_need_rows(j, v) || !resolve(j, e->signal, &s, v))
 		return;
 	if (isnan(e->above) && isnan(e->below) && isnan(e->abs_above)) {
-		set(v, VERDICT_ERROR, NAN, NAN, NAN);
-		say(v, "never: one of above, below, abs_above is needed");
+		judge_set(v, VERDICT_ERROR, NAN, NAN, NAN);
+		judge_say(v, "never: one of above, below, abs_above is needed");
 		return;
 	}
 	double hi = -INFINITY, lo = INFINITY, ab = 0.0, fail_t = NAN, fail_x = NAN;
@@ -392,7 +360,7 @@ static void judge_never(const struct judge *j, const struct expectation *e, stru
 		fail_x = x;
 	}
 	char win[80], cond[160] = "";
-	const char *w = window_text(win, sizeof win, e->from_s, e->to_s);
+	const char *w = judge_window_text(win, sizeof win, e->from_s, e->to_s);
 	size_t used = 0;
 	if (!isnan(e->above))
 		used += (size_t)snprintf(cond + used, sizeof cond - used, "%s > %g", s.name, e->above);
@@ -403,8 +371,8 @@ static void judge_never(const struct judge *j, const struct expectation *e, stru
 		snprintf(cond + used, sizeof cond - used, "%s|%s| > %g", used ? " or " : "", s.name,
 			 e->abs_above);
 	if (n == 0) {
-		set(v, VERDICT_ERROR, NAN, NAN, NAN);
-		say(v, "never: %s %s: no row of %s", cond, w, s.name);
+		judge_set(v, VERDICT_ERROR, NAN, NAN, NAN);
+		judge_say(v, "never: %s %s: no row of %s", cond, w, s.name);
 		return;
 	}
 	if (isnan(fail_t))
@@ -413,278 +381,12 @@ static void judge_never(const struct judge *j, const struct expectation *e, stru
 	double bound = broke == NB_ABS ? e->abs_above : broke == NB_ABOVE ? e->above : e->below;
 	const char *which = broke == NB_ABS ? "max |x|" : broke == NB_ABOVE ? "max" : "min";
 	if (isnan(fail_t)) {
-		set(v, VERDICT_PASS, measured, bound, NAN);
-		say(v, "never: %s %s: not once (%s %g)", cond, w, which, measured);
+		judge_set(v, VERDICT_PASS, measured, bound, NAN);
+		judge_say(v, "never: %s %s: not once (%s %g)", cond, w, which, measured);
 	} else {
-		set(v, VERDICT_FAIL, measured, bound, fail_t);
-		say(v, "never: %s %s: %g at t=%g s (%s %g)", cond, w, fail_x, fail_t, which, measured);
+		judge_set(v, VERDICT_FAIL, measured, bound, fail_t);
+		judge_say(v, "never: %s %s: %g at t=%g s (%s %g)", cond, w, fail_x, fail_t, which, measured);
 	}
-}
-
-/* ---- trip: when a fault applied ---- */
-
-const char *expect_fault_kind_name(int32_t kind)
-{
-	switch (kind) {
-	case pamhil_FAULT_LOAD_SEPARATION:
-		return "separate";
-	case pamhil_FAULT_LOAD_CHANGE:
-		return "load";
-	case pamhil_FAULT_SENSOR_BIAS:
-		return "sensor-bias";
-	case pamhil_FAULT_SENSOR_STUCK:
-		return "sensor-stuck";
-	case pamhil_FAULT_VALVE_STUCK:
-		return "valve-stuck";
-	case pamhil_FAULT_LEAK:
-		return "leak";
-	case pamhil_FAULT_CLEAR:
-		return "clear";
-#ifdef pamhil_FAULT_SENSOR_NOISE
-	case pamhil_FAULT_SENSOR_NOISE:
-		return "sensor-noise";
-#endif
-	default:
-		return "fault";
-	}
-}
-
-/* The row of the period in which fault f applied, or -1.
- *
- * server/core/hil_core.c applies a fault in the period that starts within
- * half a period of its `at` (fault_due), before that period's measurement;
- * the period's row (t_s = its end) is the first to show it. Every kind but
- * CLEAR sets its bit (1 << kind) in `faults`, separate and load included
- * (CLEAR keeps those two); a LEAK of area 0 clears its bit instead. So:
- * - a kind with a bit: the first row with t_s >= at that shows it (bit set,
- *   and for separate / load, load_kg at the fault's load) and in which it
- *   is new (bit or load different in the row before); when it is not new (a
- *   repeat of a fault already active), the row of the period it was due;
- * - CLEAR and LEAK 0 (nothing to see): the row of the period it was due,
- *   the first with t_s > at + period / 2. */
-static long fault_row(const struct judge *j, const struct case_fault *f, int fcol, int lcol)
-{
-	const struct rec_table *t = j->t;
-	bool load_kind = f->kind == pamhil_FAULT_LOAD_SEPARATION || f->kind == pamhil_FAULT_LOAD_CHANGE;
-	double load = f->kind == pamhil_FAULT_LOAD_SEPARATION ? 0.0 : f->value;
-	bool visible = f->kind != pamhil_FAULT_CLEAR && f->kind >= 0 && f->kind < 32 &&
-		       !(f->kind == pamhil_FAULT_LEAK && f->value == 0.0);
-	uint32_t bit = visible ? 1u << f->kind : 0;
-	double due_t = f->at_s + 0.5 * j->period_s;
-	for (size_t r = 0; r < t->n_rows; r++) {
-		double tr = row_t(j, r);
-		if (tr < f->at_s - EPS_T)
-			continue;
-		if (!visible) {
-			if (tr > due_t)
-				return (long)r;
-			continue;
-		}
-		double fb = rec_table_at(t, r, fcol);
-		if (isnan(fb) || !((uint32_t)fb & bit))
-			continue;
-		if (load_kind && !(fabs(rec_table_at(t, r, lcol) - load) <= 1e-9))
-			continue;
-		bool fresh = r == 0;
-		if (r > 0) {
-			double pb = rec_table_at(t, r - 1, fcol);
-			fresh = isnan(pb) || !((uint32_t)pb & bit) ||
-				(load_kind && !(fabs(rec_table_at(t, r - 1, lcol) - load) <= 1e-9));
-		}
-		if (fresh || tr > due_t)
-			return (long)r;
-	}
-	return -1;
-}
-
-static bool tripped(const struct judge *j, int scol, size_t r)
-{
-	return rec_table_at(j->t, r, scol) == pamhil_SAFETY_TRIPPED;
-}
-
-static const char *cause_at(const struct judge *j, int ccol, size_t r)
-{
-	double c = rec_table_at(j->t, r, ccol);
-	return isnan(c) ? "unknown" : pam_trip_cause_name((enum pam_trip_cause)(int)c);
-}
-
-static void judge_trip(const struct judge *j, const struct expectation *e, struct verdict *v)
-{
-	int scol, ccol, fcol, lcol;
-	if (!need_rows(j, v) || !need_column(j, "safety_state", &scol, v) ||
-	    !need_column(j, "safety_cause", &ccol, v) || !need_column(j, "faults", &fcol, v) ||
-	    !need_column(j, "load_kg", &lcol, v))
-		return;
-	int fi = e->fault_index < 0 ? 0 : e->fault_index;
-	const char *want = pam_trip_cause_name((enum pam_trip_cause)e->cause);
-	if ((size_t)fi >= j->c->n_faults) {
-		set(v, VERDICT_ERROR, NAN, e->within_ms, NAN);
-		say(v, "trip: fault %d: the case has %zu faults", fi, j->c->n_faults);
-		return;
-	}
-	const struct case_fault *f = &j->c->faults[fi];
-	char head[128];
-	snprintf(head, sizeof head, "trip: %s within %g ms of fault %d (%s at t=%g s)", want,
-		 e->within_ms, fi, expect_fault_kind_name(f->kind), f->at_s);
-	long ra = fault_row(j, f, fcol, lcol);
-	if (ra < 0) {
-		set(v, VERDICT_FAIL, NAN, e->within_ms, f->at_s);
-		say(v, "%s: the fault never applied (the recording's faults column)", head);
-		return;
-	}
-	double ta = row_t(j, (size_t)ra);
-	if (ra > 0 && tripped(j, scol, (size_t)ra - 1)) {
-		set(v, VERDICT_FAIL, NAN, e->within_ms, ta);
-		say(v, "%s: already tripped (%s) when it applied at t=%g s", head,
-		    cause_at(j, ccol, (size_t)ra - 1), ta);
-		return;
-	}
-	long rt = -1;
-	for (size_t r = (size_t)ra; r < j->t->n_rows && rt < 0; r++)
-		if (tripped(j, scol, r))
-			rt = (long)r;
-	double late_t = isnan(e->within_ms) ? NAN : ta + e->within_ms * 1e-3;
-	if (rt < 0) {
-		set(v, VERDICT_FAIL, NAN, e->within_ms, late_t);
-		say(v, "%s: applied at t=%g s, no trip after it (the recording ends at t=%g s)", head,
-		    ta, t_end(j));
-		return;
-	}
-	double tt = row_t(j, (size_t)rt), delay = (tt - ta) * 1e3;
-	double got = rec_table_at(j->t, (size_t)rt, ccol);
-	if (got != e->cause) {
-		set(v, VERDICT_FAIL, delay, e->within_ms, tt);
-		say(v, "%s: applied at t=%g s, tripped by %s at t=%g s", head, ta,
-		    cause_at(j, ccol, (size_t)rt), tt);
-		return;
-	}
-	bool pass = isnan(e->within_ms) || delay <= e->within_ms + EPS_MS;
-	set(v, pass ? VERDICT_PASS : VERDICT_FAIL, delay, e->within_ms, late_t);
-	say(v, "%s: applied at t=%g s, tripped at t=%g s, after %g ms", head, ta, tt, delay);
-}
-
-/* ---- no_trip ---- */
-
-static void judge_no_trip(const struct judge *j, const struct expectation *e, struct verdict *v)
-{
-	int scol, ccol;
-	if (!need_rows(j, v) || !need_column(j, "safety_state", &scol, v) ||
-	    !need_column(j, "safety_cause", &ccol, v))
-		return;
-	char win[80];
-	const char *w = window_text(win, sizeof win, e->from_s, e->to_s);
-	size_t n = 0;
-	for (size_t r = 0; r < j->t->n_rows; r++) {
-		double t = row_t(j, r);
-		if (!in_window(t, e->from_s, e->to_s) || isnan(rec_table_at(j->t, r, scol)))
-			continue;
-		n++;
-		if (rec_table_at(j->t, r, scol) != pamhil_SAFETY_NORMAL) {
-			set(v, VERDICT_FAIL, NAN, NAN, t);
-			say(v, "no_trip %s: tripped (%s) at t=%g s", w, cause_at(j, ccol, r), t);
-			return;
-		}
-	}
-	if (n == 0) {
-		set(v, VERDICT_ERROR, NAN, NAN, NAN);
-		say(v, "no_trip %s: no row", w);
-		return;
-	}
-	set(v, VERDICT_PASS, NAN, NAN, NAN);
-	say(v, "no_trip %s: normal at every row (%zu)", w, n);
-}
-
-/* ---- no_rejected ---- */
-
-static void judge_no_rejected(const struct judge *j, struct verdict *v)
-{
-	if (!j->f->have_status) {
-		set(v, VERDICT_ERROR, NAN, 0.0, NAN);
-		say(v, "no_rejected: no ServerStatus was seen");
-		return;
-	}
-	double n = (double)j->f->rejected;
-	set(v, n == 0 ? VERDICT_PASS : VERDICT_FAIL, n, 0.0, NAN);
-	say(v, "no_rejected: %.0f inputs rejected (unknown_rig excepted)", n);
-}
-
-/* ---- watchdog ----
- *
- * The watchdog counts from the last command the server applied, which may
- * come a few periods after the runner's kill (in flight, or sent before the
- * signal landed): so the last command is the last row, before the trip,
- * whose last_valve_seq changed, not the last one before controller.stop_at.
- * The trip is the first one at or after the stop; one already in force at
- * the stop fails (the watchdog cannot be told from it). */
-static void judge_watchdog(const struct judge *j, const struct expectation *e, struct verdict *v)
-{
-	int scol, ccol, qcol;
-	if (!need_rows(j, v) || !need_column(j, "safety_state", &scol, v) ||
-	    !need_column(j, "safety_cause", &ccol, v) || !need_column(j, "last_valve_seq", &qcol, v))
-		return;
-	double stop = isfinite(j->f->controller_stopped_s) ? j->f->controller_stopped_s
-							   : j->c->controller.stop_at_s;
-	double slack = isnan(e->slack_ms) ? j->period_s * 1e3 : e->slack_ms;
-	double bound = j->f->watchdog_timeout_s * 1e3 + slack;
-	if (!isfinite(stop)) {
-		set(v, VERDICT_ERROR, NAN, bound, NAN);
-		say(v, "watchdog: the controller was not stopped (controller.stop_at)");
-		return;
-	}
-	if (!(j->f->watchdog_timeout_s > 0.0)) {
-		set(v, VERDICT_ERROR, NAN, bound, NAN);
-		say(v, "watchdog: no watchdog_timeout_s > 0");
-		return;
-	}
-	char head[128];
-	snprintf(head, sizeof head, "watchdog: trip within %g + %g ms of the last command after the stop at t=%g s",
-		 j->f->watchdog_timeout_s * 1e3, slack, stop);
-	size_t n = j->t->n_rows, r0 = 0;
-	while (r0 < n && row_t(j, r0) < stop - EPS_T)
-		r0++;
-	if (r0 == n) {
-		set(v, VERDICT_ERROR, NAN, bound, NAN);
-		say(v, "%s: the recording ends at t=%g s", head, t_end(j));
-		return;
-	}
-	if (r0 > 0 && tripped(j, scol, r0 - 1)) {
-		set(v, VERDICT_FAIL, NAN, bound, row_t(j, r0));
-		say(v, "%s: already tripped (%s) at the stop", head, cause_at(j, ccol, r0 - 1));
-		return;
-	}
-	long rt = -1;
-	for (size_t r = r0; r < n && rt < 0; r++)
-		if (tripped(j, scol, r))
-			rt = (long)r;
-	size_t last = rt >= 0 ? (size_t)rt : n - 1;
-	long rc = -1;
-	for (size_t r = last; r > 0 && rc < 0; r--)
-		if (rec_table_at(j->t, r, qcol) != rec_table_at(j->t, r - 1, qcol))
-			rc = (long)r;
-	if (rc < 0 && rec_table_at(j->t, 0, qcol) > 0.0)
-		rc = 0;
-	if (rc < 0) {
-		set(v, VERDICT_FAIL, NAN, bound, NAN);
-		say(v, "%s: no command was ever applied (the watchdog was not armed)", head);
-		return;
-	}
-	double tc = row_t(j, (size_t)rc), late_t = tc + bound * 1e-3;
-	if (rt < 0) {
-		set(v, VERDICT_FAIL, NAN, bound, late_t);
-		say(v, "%s: last command at t=%g s, no trip (the recording ends at t=%g s)", head, tc,
-		    t_end(j));
-		return;
-	}
-	double tt = row_t(j, (size_t)rt), delay = (tt - tc) * 1e3;
-	if (rec_table_at(j->t, (size_t)rt, ccol) != pamhil_CAUSE_WATCHDOG) {
-		set(v, VERDICT_FAIL, delay, bound, tt);
-		say(v, "%s: last command at t=%g s, tripped by %s at t=%g s", head, tc,
-		    cause_at(j, ccol, (size_t)rt), tt);
-		return;
-	}
-	bool pass = delay <= bound + EPS_MS;
-	set(v, pass ? VERDICT_PASS : VERDICT_FAIL, delay, bound, late_t);
-	say(v, "%s: last command at t=%g s, tripped at t=%g s, after %g ms", head, tc, tt, delay);
 }
 
 /* ---- value, peak ---- */
@@ -692,7 +394,7 @@ static void judge_watchdog(const struct judge *j, const struct expectation *e, s
 static void judge_value(const struct judge *j, const struct expectation *e, struct verdict *v)
 {
 	struct sig s;
-	if (!need_rows(j, v) || !resolve(j, e->signal, &s, v))
+	if (!judge_need_rows(j, v) || !resolve(j, e->signal, &s, v))
 		return;
 	double at = isnan(e->at_s) ? t_end(j) : e->at_s;
 	char rng[64];
@@ -701,21 +403,21 @@ static void judge_value(const struct judge *j, const struct expectation *e, stru
 	for (size_t r = 0; r < j->t->n_rows && row_t(j, r) <= at + EPS_T; r++)
 		rr = (long)r;
 	if (rr < 0) {
-		set(v, VERDICT_ERROR, NAN, range_bound(NAN, e->min, e->max), NAN);
-		say(v, "value: %s at t=%g s %s: no row at or before it (the recording starts at t=%g s)",
+		judge_set(v, VERDICT_ERROR, NAN, range_bound(NAN, e->min, e->max), NAN);
+		judge_say(v, "value: %s at t=%g s %s: no row at or before it (the recording starts at t=%g s)",
 		    s.name, at, rng, row_t(j, 0));
 		return;
 	}
 	double x = sig_at(j, &s, (size_t)rr), tr = row_t(j, (size_t)rr);
 	bool pass = in_range(x, e->min, e->max);
-	set(v, pass ? VERDICT_PASS : VERDICT_FAIL, x, range_bound(x, e->min, e->max), tr);
-	say(v, "value: %s at t=%g s %s: %g (row at t=%g s)", s.name, at, rng, x, tr);
+	judge_set(v, pass ? VERDICT_PASS : VERDICT_FAIL, x, range_bound(x, e->min, e->max), tr);
+	judge_say(v, "value: %s at t=%g s %s: %g (row at t=%g s)", s.name, at, rng, x, tr);
 }
 
 static void judge_peak(const struct judge *j, const struct expectation *e, struct verdict *v)
 {
 	struct sig s;
-	if (!need_rows(j, v) || !resolve(j, e->signal, &s, v))
+	if (!judge_need_rows(j, v) || !resolve(j, e->signal, &s, v))
 		return;
 	double peak = -INFINITY, peak_t = NAN, above_t = NAN;
 	for (size_t r = 0; r < j->t->n_rows; r++) {
@@ -732,18 +434,18 @@ static void judge_peak(const struct judge *j, const struct expectation *e, struc
 			above_t = t;
 	}
 	char win[80], rng[64], what[80];
-	const char *w = window_text(win, sizeof win, e->from_s, e->to_s);
+	const char *w = judge_window_text(win, sizeof win, e->from_s, e->to_s);
 	range_text(rng, sizeof rng, e->min, e->max);
 	snprintf(what, sizeof what, e->abs ? "|%s|" : "%s", s.name);
 	if (isnan(peak_t)) {
-		set(v, VERDICT_ERROR, NAN, range_bound(NAN, e->min, e->max), NAN);
-		say(v, "peak: max %s %s %s: no row", what, w, rng);
+		judge_set(v, VERDICT_ERROR, NAN, range_bound(NAN, e->min, e->max), NAN);
+		judge_say(v, "peak: max %s %s %s: no row", what, w, rng);
 		return;
 	}
 	bool pass = in_range(peak, e->min, e->max);
 	/* too high fails where it first went above; too low is not time-local */
-	set(v, pass ? VERDICT_PASS : VERDICT_FAIL, peak, range_bound(peak, e->min, e->max), above_t);
-	say(v, "peak: max %s %s %s: %g at t=%g s", what, w, rng, peak, peak_t);
+	judge_set(v, pass ? VERDICT_PASS : VERDICT_FAIL, peak, range_bound(peak, e->min, e->max), above_t);
+	judge_say(v, "peak: max %s %s %s: %g at t=%g s", what, w, rng, peak, peak_t);
 }
 
 /* ---- the case ---- */
@@ -784,8 +486,8 @@ static void judge_one(const struct judge *j, const struct expectation *e, struct
 	case EXPECT_KIND_COUNT:
 		break;
 	}
-	set(v, VERDICT_ERROR, NAN, NAN, NAN);
-	say(v, "expectation kind %d unknown", (int)e->kind);
+	judge_set(v, VERDICT_ERROR, NAN, NAN, NAN);
+	judge_say(v, "expectation kind %d unknown", (int)e->kind);
 }
 
 void expect_judge(const struct test_case *c, const struct run_facts *f, struct case_result *out)

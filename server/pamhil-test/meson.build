@@ -3,7 +3,7 @@
 # JSON / JUnit reports and the plot. No DDS.
 jansson_dep = dependency('jansson')
 
-pamhil_judge_sources = files('profile.c', 'rec_table.c', 'expect.c', 'report_json.c',
+pamhil_judge_sources = files('profile.c', 'rec_table.c', 'expect.c', 'expect_safety.c', 'report_json.c',
   'report_junit.c', 'report_plot.c')
 # expect_kind_name, verdict_status_name, case_result_free (also in the
 # parser's case.c: one copy stays)

@@ -77,6 +77,26 @@ static int digits(const char *s, size_t len, size_t *i, uint64_t *m, int *nd)
 	return (int)(*i - start);
 }
 
+/* "e-12" from s[*i] (at the 'e'), added to *e10; false if malformed. */
+static bool parse_exponent(const char *s, size_t len, size_t *i, int *e10)
+{
+	bool neg = false;
+	if (++*i < len && (s[*i] == '-' || s[*i] == '+'))
+		neg = s[(*i)++] == '-';
+	size_t start = *i;
+	int ex = 0;
+	for (; *i < len && ex < 1000; ++*i) {
+		unsigned d = (unsigned char)s[*i] - '0';
+		if (d > 9)
+			return false;
+		ex = ex * 10 + (int)d;
+	}
+	if (*i == start)
+		return false;
+	*e10 += neg ? -ex : ex;
+	return true;
+}
+
 /* A decimal of at most 19 significant digits, as strtod would read it,
  * without strtod's multi-precision work. Two exact cases:
  * - Clinger's: m <= 2^53 and |e| <= 22, both m and 10^|e| exact doubles,
@@ -119,22 +139,8 @@ static bool parse_decimal(const char *s, size_t len, double *out)
 	}
 	if (!any)
 		return false;
-	if (i < len && (s[i] == 'e' || s[i] == 'E')) {
-		bool eneg = false;
-		if (++i < len && (s[i] == '-' || s[i] == '+'))
-			eneg = s[i++] == '-';
-		size_t start = i;
-		int ex = 0;
-		for (; i < len && ex < 1000; i++) {
-			unsigned d = (unsigned char)s[i] - '0';
-			if (d > 9)
-				return false;
-			ex = ex * 10 + (int)d;
-		}
-		if (i == start)
-			return false;
-		e10 += eneg ? -ex : ex;
-	}
+	if (i < len && (s[i] == 'e' || s[i] == 'E') && !parse_exponent(s, len, &i, &e10))
+		return false;
 	if (i != len)
 		return false;
 	if (m == 0) {

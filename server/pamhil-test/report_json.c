@@ -358,6 +358,36 @@ static json_t *load(const struct rd *d)
 	return root;
 }
 
+/* The report's fixed fields and its wall time; its cases, or NULL. */
+static const json_t *report_head(const struct rd *d, const json_t *root, double *wall)
+{
+	const json_t *tool = json_object_get(root, "tool"), *fmt = json_object_get(root, "format");
+	const json_t *sum = json_object_get(root, "summary"), *cases = json_object_get(root, "cases");
+	if (!json_is_object(root)) {
+		bad(d, "report", "expected an object");
+		return NULL;
+	}
+	if (!json_is_string(tool) || strcmp(json_string_value(tool), REPORT_TOOL) != 0) {
+		bad(d, "tool", "expected \"%s\"", REPORT_TOOL);
+		return NULL;
+	}
+	if (!json_is_integer(fmt) || json_integer_value(fmt) != REPORT_FORMAT) {
+		bad(d, "format", "expected %d", REPORT_FORMAT);
+		return NULL;
+	}
+	if (!json_is_object(sum)) {
+		bad(d, "summary", "expected an object");
+		return NULL;
+	}
+	if (get_num(d, sum, "wall_s", "summary", wall) != 0)
+		return NULL;
+	if (!json_is_array(cases)) {
+		bad(d, "cases", "expected an array");
+		return NULL;
+	}
+	return cases;
+}
+
 int report_read_json(const char *path, struct case_result **r, size_t *n, double *wall_s,
 		     char *err, size_t errlen)
 {
@@ -368,31 +398,10 @@ int report_read_json(const char *path, struct case_result **r, size_t *n, double
 	int rc = -1;
 	struct case_result *got = NULL;
 	size_t ng = 0;
-	const json_t *tool = json_object_get(root, "tool"), *fmt = json_object_get(root, "format");
-	const json_t *sum = json_object_get(root, "summary"), *cases = json_object_get(root, "cases");
 	double wall = NAN;
-	if (!json_is_object(root)) {
-		bad(&d, "report", "expected an object");
+	const json_t *cases = report_head(&d, root, &wall);
+	if (cases == NULL)
 		goto out;
-	}
-	if (!json_is_string(tool) || strcmp(json_string_value(tool), REPORT_TOOL) != 0) {
-		bad(&d, "tool", "expected \"%s\"", REPORT_TOOL);
-		goto out;
-	}
-	if (!json_is_integer(fmt) || json_integer_value(fmt) != REPORT_FORMAT) {
-		bad(&d, "format", "expected %d", REPORT_FORMAT);
-		goto out;
-	}
-	if (!json_is_object(sum)) {
-		bad(&d, "summary", "expected an object");
-		goto out;
-	}
-	if (get_num(&d, sum, "wall_s", "summary", &wall) != 0)
-		goto out;
-	if (!json_is_array(cases)) {
-		bad(&d, "cases", "expected an array");
-		goto out;
-	}
 	size_t m = json_array_size(cases);
 	got = m ? calloc(m, sizeof *got) : NULL;
 	if (m && got == NULL) {
