@@ -211,13 +211,24 @@ void judge_no_rejected(const struct judge *j, struct verdict *v)
  * whose last_valve_seq changed, not the last one before controller.stop_at.
  * The trip is the first one at or after the stop; one already in force at
  * the stop fails (the watchdog cannot be told from it). */
+/* Whether last_valve_seq differs from the row before: exactly (a
+ * controller's sequence numbers are beyond 2^53 when they start at a random
+ * base, and their doubles would be equal) */
+static bool seq_changed(const struct judge *j, int qcol, size_t r)
+{
+	uint64_t a, b;
+	if (rec_table_u64(j->t, r, qcol, &a) && rec_table_u64(j->t, r - 1, qcol, &b))
+		return a != b;
+	return rec_table_at(j->t, r, qcol) != rec_table_at(j->t, r - 1, qcol);
+}
+
 /* The last row at or before `last` in which a command applied (its
  * last_valve_seq changed; row 0 if one had applied before the recording
  * began), or -1: none ever did. */
 static long last_command(const struct judge *j, int qcol, size_t last)
 {
 	for (size_t r = last; r > 0; r--)
-		if (rec_table_at(j->t, r, qcol) != rec_table_at(j->t, r - 1, qcol))
+		if (seq_changed(j, qcol, r))
 			return (long)r;
 	return rec_table_at(j->t, 0, qcol) > 0.0 ? 0 : -1;
 }

@@ -281,13 +281,70 @@ static int grow(struct rec_table *t, size_t *cap_rows)
 	if (d == NULL)
 		return -1;
 	t->data = d;
+	for (size_t c = 0; c < t->n_cols; c++) {
+		if (t->exact[c] == NULL)
+			continue;
+		uint64_t *x = realloc(t->exact[c], cap * sizeof *x);
+		if (x == NULL)
+			return -1;
+		t->exact[c] = x;
+	}
 	*cap_rows = cap;
+	return 0;
+}
+
+/* A cell of only decimal digits beyond 2^53, exactly (at most 2^64 - 1). */
+static bool big_uint(const char *s, size_t len, uint64_t *out)
+{
+	if (len == 0 || len > 20)
+		return false;
+	uint64_t v = 0;
+	for (size_t i = 0; i < len; i++) {
+		unsigned d = (unsigned char)s[i] - '0';
+		if (d > 9 || v > (UINT64_MAX - d) / 10)
+			return false;
+		v = v * 10 + d;
+	}
+	*out = v;
+	return true;
+}
+
+/* The exact copy of column c from its first big integer on; the rows
+ * before held smaller non-negative integers (exact in their doubles) or
+ * something else (0: rec_table_u64 falls back on the double). */
+static int start_exact(struct rec_table *t, size_t c, size_t cap_rows)
+{
+	uint64_t *x = malloc(cap_rows * sizeof *x);
+	if (x == NULL)
+		return -1;
+	for (size_t r = 0; r < t->n_rows; r++) {
+		double v = t->data[r * t->n_cols + c];
+		x[r] = v >= 0.0 && v == floor(v) ? (uint64_t)v : 0;
+	}
+	t->exact[c] = x;
+	return 0;
+}
+
+/* Cell [s, s+len) of column c in row r, whose double is v, into the
+ * column's exact copy (started at its first big integer). */
+static int keep_exact(struct rec_table *t, size_t r, size_t c, const char *s, size_t len, double v,
+		      size_t cap_rows)
+{
+	uint64_t big;
+	bool is_big = !(fabs(v) <= 9007199254740992.0) && isfinite(v) && big_uint(s, len, &big);
+	if (t->exact[c] == NULL) {
+		if (!is_big)
+			return 0;
+		if (start_exact(t, c, cap_rows) != 0)
+			return -1;
+	}
+	t->exact[c][r] = is_big ? big : v >= 0.0 && v == floor(v) ? (uint64_t)v : 0;
 	return 0;
 }
 
 /* One data line into row t->n_rows. */
 static int read_row(const char *path, size_t lineno, const char *line, size_t len, int tcol,
-		    struct rec_table *t, char *err, size_t errlen)
+		    size_t cap_rows, struct rec_table *t, char *err, size_t errlen)
 {
 	double *row = t->data + t->n_rows * t->n_cols;
 	size_t start = 0, c = 0, tpos = 1; /* tpos: the time cell's column, for the messages */
@@ -305,6 +362,10 @@ static int read_row(const char *path, size_t lineno, const char *line, size_t le
 		if (!parse_cell(line + start, end - start, &row[c])) {
 			fail(err, errlen, path, lineno, start + 1, "%s: \"%.*s\" is not a number",
 			     t->names[c], (int)(end - start > 40 ? 40 : end - start), line + start);
+			return -1;
+		}
+		if (keep_exact(t, t->n_rows, c, line + start, end - start, row[c], cap_rows) != 0) {
+			fail(err, errlen, path, lineno, start + 1, "out of memory");
 			return -1;
 		}
 		if (c == (size_t)tcol)
@@ -355,6 +416,11 @@ int rec_table_read(const char *path, struct rec_table *t, char *err, size_t errl
 	chomp(line, &len);
 	if (read_header(path, line, len, t, err, errlen) != 0)
 		goto out;
+	t->exact = calloc(t->n_cols, sizeof *t->exact);
+	if (t->exact == NULL) {
+		fail(err, errlen, path, 1, 1, "out of memory");
+		goto out;
+	}
 	int tcol = rec_table_column(t, TIME_COLUMN);
 	if (tcol < 0) {
 		fail(err, errlen, path, 1, 1, "no %s column (the plant time of pamhild's recording)",
@@ -381,7 +447,7 @@ int rec_table_read(const char *path, struct rec_table *t, char *err, size_t errl
 			fail(err, errlen, path, lineno, 1, "out of memory at %zu rows", t->n_rows);
 			goto out;
 		}
-		if (read_row(path, lineno, line, len, tcol, t, err, errlen) != 0)
+		if (read_row(path, lineno, line, len, tcol, cap_rows, t, err, errlen) != 0)
 			goto out;
 	}
 	if (ferror(f)) {
@@ -407,11 +473,28 @@ int rec_table_column(const struct rec_table *t, const char *name)
 	return -1;
 }
 
+bool rec_table_u64(const struct rec_table *t, size_t row, int col, uint64_t *out)
+{
+	if (t->exact != NULL && t->exact[col] != NULL) {
+		*out = t->exact[col][row];
+		return true;
+	}
+	double v = rec_table_at(t, row, col);
+	if (!(v >= 0.0 && v <= 9007199254740992.0 && v == floor(v)))
+		return false;
+	*out = (uint64_t)v;
+	return true;
+}
+
 void rec_table_free(struct rec_table *t)
 {
 	if (t->names != NULL)
 		for (size_t i = 0; i < t->n_cols; i++)
 			free(t->names[i]);
+	if (t->exact != NULL)
+		for (size_t i = 0; i < t->n_cols; i++)
+			free(t->exact[i]);
+	free(t->exact);
 	free(t->names);
 	free(t->data);
 	memset(t, 0, sizeof *t);

@@ -5,6 +5,7 @@
  *     bench_rec_table [ROWS] [PATH]     (default 1000000, /tmp/bench_rec_table.csv)
  */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -52,7 +53,7 @@ int main(int argc, char **argv)
 		r.state.load_kg = 30.0;
 		r.state.valve_mode = 3;
 		r.state.valve_u = 0.3 * sin(7 * t);
-		r.state.last_valve_seq = i;
+		r.state.last_valve_seq = UINT64_C(1797468681197821412) + i; /* a random base */
 		r.state.last_operator_seq = 0;
 		pamhil_recording_write_row(f, &r);
 	}

@@ -582,6 +582,30 @@ static void test_watchdog(void **state)
 	free(t.data);
 }
 
+/* A real controller's sequence numbers start at a random 64-bit base:
+ * consecutive ones are the same double, the exact column tells them apart. */
+static void test_watchdog_big_seq(void **state)
+{
+	(void)state;
+	struct rec_table t = watchdog_rec(3.103, pamhil_CAUSE_WATCHDOG);
+	uint64_t *seq = calloc(t.n_rows, sizeof *seq);
+	uint64_t *cols[C_N] = {0};
+	cols[C_SEQ] = seq;
+	t.exact = cols;
+	uint64_t base = UINT64_C(1797468681197821412);
+	for (size_t r = 0; r < t.n_rows; r++) {
+		seq[r] = base + (r < row(3.002) ? r : row(3.002));
+		*cell(&t, r, C_SEQ) = (double)seq[r];
+	}
+	assert_true((double)(base + 1) == (double)base); /* what the doubles lose */
+	struct expectation e = ex(EXPECT_WATCHDOG);
+	struct verdict v = judge_watchdog(e, &t, 3.0);
+	assert_status(&v, VERDICT_PASS);
+	assert_float_equal(v.measured, 101.0, 1e-6);
+	free(seq);
+	free(t.data);
+}
+
 /* ---- value, peak ---- */
 
 static void test_value(void **state)
@@ -716,6 +740,7 @@ int main(void)
 		cmocka_unit_test(test_no_trip),
 		cmocka_unit_test(test_no_rejected),
 		cmocka_unit_test(test_watchdog),
+		cmocka_unit_test(test_watchdog_big_seq),
 		cmocka_unit_test(test_value),
 		cmocka_unit_test(test_peak),
 		cmocka_unit_test(test_case_status_and_names),

@@ -57,7 +57,9 @@ static void row_of(size_t i, struct pamhil_recording_row *r)
 	r->state.valve_u = -0.25;
 	r->state.safety_state = i > 500 ? 1 : 0;
 	r->state.safety_cause = i > 500 ? 2 : 0;
-	r->state.last_valve_seq = UINT64_C(9007199254740992) - 10 + i; /* 2^53: exact in a double */
+	/* a controller's seq from a random 64-bit base: beyond 2^53 from row 10 */
+	r->state.last_valve_seq = i < 10 ? UINT64_C(9007199254740992) - 10 + i
+					 : UINT64_C(18446744073709551000) + (i % 600);
 	r->state.faults = i > 500 ? 1u : 0u;
 	r->have_server_columns = i % 2 == 0; /* odd rows as pamctl writes them */
 	r->true_x_m = r->state.x_m;
@@ -88,6 +90,11 @@ static void test_writer_round_trip(void **state)
 	int a = rec_table_column(&t, "a_m_s2"), mono = rec_table_column(&t, "t_mono_ns");
 	int tx = rec_table_column(&t, "true_x_m"), seq = rec_table_column(&t, "last_valve_seq");
 	int v = rec_table_column(&t, "v_m_s"), st = rec_table_column(&t, "safety_state");
+	/* integers beyond 2^53 are kept exactly too; the others are not */
+	assert_non_null(t.exact[seq]);
+	assert_non_null(t.exact[mono]);
+	assert_null(t.exact[x]);
+	assert_null(t.exact[rec_table_column(&t, "period")]);
 	assert_true(ts >= 0 && x >= 0 && a >= 0 && mono >= 0 && tx >= 0 && seq >= 0);
 	assert_int_equal(rec_table_column(&t, "no_such_column"), -1);
 	for (size_t i = 0; i < N; i++) {
@@ -98,6 +105,14 @@ static void test_writer_round_trip(void **state)
 		assert_true(rec_table_at(&t, i, a) == r.state.a_m_s2);
 		assert_true(rec_table_at(&t, i, mono) == (double)r.state.t_mono_ns);
 		assert_true(rec_table_at(&t, i, seq) == (double)r.state.last_valve_seq);
+		uint64_t exact;
+		assert_true(rec_table_u64(&t, i, seq, &exact));
+		assert_true(exact == r.state.last_valve_seq);
+		assert_true(rec_table_u64(&t, i, rec_table_column(&t, "period"), &exact));
+		assert_true(exact == i + 1);
+		assert_true(rec_table_u64(&t, i, mono, &exact));
+		assert_true(exact == (uint64_t)r.state.t_mono_ns);
+		assert_false(rec_table_u64(&t, i, v, &exact) && i > 0); /* negative fractions */
 		assert_true(rec_table_at(&t, i, st) == r.state.safety_state);
 		if (i % 2 == 0)
 			assert_true(rec_table_at(&t, i, tx) == r.true_x_m);
