@@ -18,9 +18,12 @@ struct run_facts {
 	double period_s;              /* 1 / rate */
 };
 
-/* One verdict per expectation into out->verdicts (allocated), and
- * out->status (PASS, or FAIL if any failed, ERROR if any could not be judged,
- * e.g. an unknown signal). */
+/* One verdict per expectation into out->verdicts (allocated; free with
+ * case_result_free), and out->status (PASS, or FAIL if any failed, ERROR if
+ * any could not be judged, e.g. an unknown signal). Only n_verdicts,
+ * verdicts and status are written (and error, out of memory): the rest of
+ * the result is the runner's. f->rec may be NULL (no recording): every
+ * kind but no_rejected is then an ERROR. */
 void expect_judge(const struct test_case *c, const struct run_facts *f, struct case_result *out);
 
 /* A fault kind (pamhil_FAULT_*) as the case file writes it: "separate",

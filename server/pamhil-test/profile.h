@@ -7,8 +7,9 @@
 
 #include "case.h"
 
-/* The profile's value and derivative at t_s. false (outputs untouched)
- * before the first segment or for an empty profile. */
+/* The profile's value and derivative at t_s (either pointer may be NULL).
+ * false (outputs untouched) before the first segment or for an empty
+ * profile (or an empty table segment). */
 bool profile_eval(const struct profile *p, double t_s, double *value, double *deriv);
 
 #endif
