@@ -13,6 +13,7 @@ pamhil_test_sources = files(
   'profile.c',     # a profile's value at a plant time
   'rec_table.c',   # pamhild's recording read back
   'expect.c',      # the expectations judged
+  'expect_safety.c', # ... the safety kinds (trips, watchdog)
   'report_json.c', # the JSON report (merge reads it back)
   'report_junit.c',
   'report_plot.c', # gnuplot

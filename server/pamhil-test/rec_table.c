@@ -1,8 +1,11 @@
 /* rec_table.c - pamhild's CSV recording read back (rec_table.h): one pass
  * over the lines, columns by the header's names, every cell a double.
  * A recording of an hour at 10 kHz is 36e6 rows, so the data grows
- * geometrically and a plain integer cell (most of them) skips strtod. */
+ * geometrically and a cell is converted without strtod wherever the result
+ * is provably strtod's (parse_decimal): bit for bit the same doubles, about
+ * four times faster on pamhild's %.17g cells. */
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdbool.h>
@@ -27,10 +30,148 @@ static void fail(char *err, size_t errlen, const char *path, size_t line, size_t
 	va_end(ap);
 }
 
-/* A cell of at most 15 decimal digits with an optional sign is an exact
- * integer in a double: converted here, which is several times faster than
- * strtod. Anything else (a fraction, an exponent, 16+ digits): false. */
-static bool parse_small_int(const char *s, size_t len, double *out)
+#if LDBL_MANT_DIG == 64 && (defined(__x86_64__) || defined(__i386__))
+/* 10^k, exact in a 64-bit mantissa up to k = 27 (5^27 < 2^64) */
+static const long double pow10_ld[28] = {
+	1e0L,  1e1L,  1e2L,  1e3L,  1e4L,  1e5L,  1e6L,  1e7L,  1e8L,  1e9L,
+	1e10L, 1e11L, 1e12L, 1e13L, 1e14L, 1e15L, 1e16L, 1e17L, 1e18L, 1e19L,
+	1e20L, 1e21L, 1e22L, 1e23L, 1e24L, 1e25L, 1e26L, 1e27L,
+};
+
+/* Eight ASCII digits at p as their value (little-endian SWAR, as
+ * simdjson and fast_float do), or false if they are not all digits. */
+static bool eight_digits(const char *p, uint64_t *out)
+{
+	uint64_t x;
+	memcpy(&x, p, sizeof x);
+	if ((((x & 0xF0F0F0F0F0F0F0F0u) | (((x + 0x0606060606060606u) & 0xF0F0F0F0F0F0F0F0u) >> 4)) !=
+	     0x3333333333333333u))
+		return false;
+	x -= 0x3030303030303030u;
+	x = x * 10 + (x >> 8);
+	x = (((x & 0x000000FF000000FFu) * (100 + (1000000ull << 32))) +
+	     (((x >> 16) & 0x000000FF000000FFu) * (1 + (10000ull << 32)))) >> 32;
+	*out = x;
+	return true;
+}
+
+/* Digits from s[*i] into m (nd of them so far, at most 19); returns how
+ * many were read, -1 beyond 19. */
+static int digits(const char *s, size_t len, size_t *i, uint64_t *m, int *nd)
+{
+	size_t start = *i;
+	uint64_t v;
+	while (*nd <= 11 && *i + 8 <= len && eight_digits(s + *i, &v)) {
+		*m = *m * 100000000u + v;
+		*nd += 8;
+		*i += 8;
+	}
+	for (; *i < len; ++*i) {
+		unsigned d = (unsigned char)s[*i] - '0';
+		if (d > 9)
+			break;
+		if (++*nd > 19)
+			return -1;
+		*m = *m * 10 + d;
+	}
+	return (int)(*i - start);
+}
+
+/* "e-12" from s[*i] (at the 'e'), added to *e10; false if malformed. */
+static bool parse_exponent(const char *s, size_t len, size_t *i, int *e10)
+{
+	bool neg = false;
+	if (++*i < len && (s[*i] == '-' || s[*i] == '+'))
+		neg = s[(*i)++] == '-';
+	size_t start = *i;
+	int ex = 0;
+	for (; *i < len && ex < 1000; ++*i) {
+		unsigned d = (unsigned char)s[*i] - '0';
+		if (d > 9)
+			return false;
+		ex = ex * 10 + (int)d;
+	}
+	if (*i == start)
+		return false;
+	*e10 += neg ? -ex : ex;
+	return true;
+}
+
+/* A decimal of at most 19 significant digits, as strtod would read it,
+ * without strtod's multi-precision work. Two exact cases:
+ * - Clinger's: m <= 2^53 and |e| <= 22, both m and 10^|e| exact doubles,
+ *   so m * 10^e (or m / 10^-e) is one IEEE rounding of the exact value;
+ * - otherwise, |e| <= 27: the same in x87 extended precision is one
+ *   rounding, off by at most half a unit in the 64th bit. Rounding that to
+ *   a double's 53 bits gives the correctly rounded double unless the
+ *   extended value lies exactly on a midpoint between two doubles (its 11
+ *   low bits 10000000000): only then could the exact value be on the other
+ *   side.
+ * That midpoint, and anything else, is left to strtod (false). */
+static bool parse_decimal(const char *s, size_t len, double *out)
+{
+	size_t i = 0;
+	bool neg = false;
+	if (s[0] == '-' || s[0] == '+') {
+		neg = s[0] == '-';
+		i = 1;
+	}
+	uint64_t m = 0;
+	int nd = 0, e10 = 0;
+	size_t lead = i;
+	while (i < len && s[i] == '0') /* leading zeros: no significant digit */
+		i++;
+	bool any = i > lead;
+	int n = digits(s, len, &i, &m, &nd);
+	if (n < 0)
+		return false;
+	any |= n > 0;
+	if (i < len && s[i] == '.') {
+		i++;
+		if (nd == 0)
+			for (; i < len && s[i] == '0'; i++, e10--)
+				any = true;
+		n = digits(s, len, &i, &m, &nd);
+		if (n < 0)
+			return false;
+		any |= n > 0;
+		e10 -= n;
+	}
+	if (!any)
+		return false;
+	if (i < len && (s[i] == 'e' || s[i] == 'E') && !parse_exponent(s, len, &i, &e10))
+		return false;
+	if (i != len)
+		return false;
+	if (m == 0) {
+		*out = neg ? -0.0 : 0.0;
+		return true;
+	}
+	/* Clinger's fast path: both exact in a double, one IEEE rounding */
+	if (m <= (UINT64_C(1) << 53) && e10 >= -22 && e10 <= 22) {
+		double v = (double)m;
+		v = e10 >= 0 ? v * (double)pow10_ld[e10] : v / (double)pow10_ld[-e10];
+		*out = neg ? -v : v;
+		return true;
+	}
+	if (e10 < -27 || e10 > 27)
+		return false;
+	long double r = e10 >= 0 ? (long double)m * pow10_ld[e10] : (long double)m / pow10_ld[-e10];
+	uint64_t mant;
+	memcpy(&mant, &r, sizeof mant); /* x87: the explicit 64-bit mantissa first */
+	if ((mant & 0x7FF) == 0x400)
+		return false;
+	double v = (double)r;
+	if (!(fabs(v) >= DBL_MIN) || isinf(v))
+		return false;
+	*out = neg ? -v : v;
+	return true;
+}
+#else
+/* Without x87 extended precision: a cell of at most 15 decimal digits
+ * with an optional sign is an exact integer in a double, converted here;
+ * anything else is left to strtod (false). */
+static bool parse_decimal(const char *s, size_t len, double *out)
 {
 	size_t i = 0;
 	bool neg = false;
@@ -50,24 +191,7 @@ static bool parse_small_int(const char *s, size_t len, double *out)
 	*out = neg ? -(double)v : (double)v;
 	return true;
 }
-
-/* 16 to 20 digits: a u64 beyond a double's 2^53 (a writer's seq numbers,
- * which may start anywhere). Kept modulo 2^52 so that every change of it
- * stays a change of the double (the judge compares consecutive seqs). */
-static bool parse_big_uint(const char *s, size_t len, double *out)
-{
-	if (len < 16 || len > 20)
-		return false;
-	uint64_t v = 0;
-	for (size_t i = 0; i < len; i++) {
-		unsigned dgt = (unsigned char)s[i] - '0';
-		if (dgt > 9 || v > (UINT64_MAX - dgt) / 10)
-			return false;
-		v = v * 10 + dgt;
-	}
-	*out = (double)(v & ((UINT64_C(1) << 52) - 1));
-	return true;
-}
+#endif
 
 /* One cell [s, s+len): true with the value (empty: NAN). */
 static bool parse_cell(const char *s, size_t len, double *out)
@@ -76,9 +200,7 @@ static bool parse_cell(const char *s, size_t len, double *out)
 		*out = NAN;
 		return true;
 	}
-	if (parse_small_int(s, len, out))
-		return true;
-	if (parse_big_uint(s, len, out))
+	if (parse_decimal(s, len, out))
 		return true;
 	/* strtod would skip leading blanks; a recording has none */
 	if (s[0] == ' ' || s[0] == '\t')
@@ -96,6 +218,13 @@ static bool parse_cell(const char *s, size_t len, double *out)
 		return false;
 	*out = v;
 	return true;
+}
+
+/* For the tests: the cell parser (NAN for an empty cell); false if the
+ * cell is not a number. */
+bool rec_table_parse_cell(const char *s, size_t len, double *out)
+{
+	return parse_cell(s, len, out);
 }
 
 static void chomp(char *line, size_t *len)
@@ -152,13 +281,70 @@ static int grow(struct rec_table *t, size_t *cap_rows)
 	if (d == NULL)
 		return -1;
 	t->data = d;
+	for (size_t c = 0; c < t->n_cols; c++) {
+		if (t->exact[c] == NULL)
+			continue;
+		uint64_t *x = realloc(t->exact[c], cap * sizeof *x);
+		if (x == NULL)
+			return -1;
+		t->exact[c] = x;
+	}
 	*cap_rows = cap;
+	return 0;
+}
+
+/* A cell of only decimal digits beyond 2^53, exactly (at most 2^64 - 1). */
+static bool big_uint(const char *s, size_t len, uint64_t *out)
+{
+	if (len == 0 || len > 20)
+		return false;
+	uint64_t v = 0;
+	for (size_t i = 0; i < len; i++) {
+		unsigned d = (unsigned char)s[i] - '0';
+		if (d > 9 || v > (UINT64_MAX - d) / 10)
+			return false;
+		v = v * 10 + d;
+	}
+	*out = v;
+	return true;
+}
+
+/* The exact copy of column c from its first big integer on; the rows
+ * before held smaller non-negative integers (exact in their doubles) or
+ * something else (0: rec_table_u64 falls back on the double). */
+static int start_exact(struct rec_table *t, size_t c, size_t cap_rows)
+{
+	uint64_t *x = malloc(cap_rows * sizeof *x);
+	if (x == NULL)
+		return -1;
+	for (size_t r = 0; r < t->n_rows; r++) {
+		double v = t->data[r * t->n_cols + c];
+		x[r] = v >= 0.0 && v == floor(v) ? (uint64_t)v : 0;
+	}
+	t->exact[c] = x;
+	return 0;
+}
+
+/* Cell [s, s+len) of column c in row r, whose double is v, into the
+ * column's exact copy (started at its first big integer). */
+static int keep_exact(struct rec_table *t, size_t r, size_t c, const char *s, size_t len, double v,
+		      size_t cap_rows)
+{
+	uint64_t big;
+	bool is_big = !(fabs(v) <= 9007199254740992.0) && isfinite(v) && big_uint(s, len, &big);
+	if (t->exact[c] == NULL) {
+		if (!is_big)
+			return 0;
+		if (start_exact(t, c, cap_rows) != 0)
+			return -1;
+	}
+	t->exact[c][r] = is_big ? big : v >= 0.0 && v == floor(v) ? (uint64_t)v : 0;
 	return 0;
 }
 
 /* One data line into row t->n_rows. */
 static int read_row(const char *path, size_t lineno, const char *line, size_t len, int tcol,
-		    struct rec_table *t, char *err, size_t errlen)
+		    size_t cap_rows, struct rec_table *t, char *err, size_t errlen)
 {
 	double *row = t->data + t->n_rows * t->n_cols;
 	size_t start = 0, c = 0, tpos = 1; /* tpos: the time cell's column, for the messages */
@@ -176,6 +362,10 @@ static int read_row(const char *path, size_t lineno, const char *line, size_t le
 		if (!parse_cell(line + start, end - start, &row[c])) {
 			fail(err, errlen, path, lineno, start + 1, "%s: \"%.*s\" is not a number",
 			     t->names[c], (int)(end - start > 40 ? 40 : end - start), line + start);
+			return -1;
+		}
+		if (keep_exact(t, t->n_rows, c, line + start, end - start, row[c], cap_rows) != 0) {
+			fail(err, errlen, path, lineno, start + 1, "out of memory");
 			return -1;
 		}
 		if (c == (size_t)tcol)
@@ -226,6 +416,11 @@ int rec_table_read(const char *path, struct rec_table *t, char *err, size_t errl
 	chomp(line, &len);
 	if (read_header(path, line, len, t, err, errlen) != 0)
 		goto out;
+	t->exact = calloc(t->n_cols, sizeof *t->exact);
+	if (t->exact == NULL) {
+		fail(err, errlen, path, 1, 1, "out of memory");
+		goto out;
+	}
 	int tcol = rec_table_column(t, TIME_COLUMN);
 	if (tcol < 0) {
 		fail(err, errlen, path, 1, 1, "no %s column (the plant time of pamhild's recording)",
@@ -252,7 +447,7 @@ int rec_table_read(const char *path, struct rec_table *t, char *err, size_t errl
 			fail(err, errlen, path, lineno, 1, "out of memory at %zu rows", t->n_rows);
 			goto out;
 		}
-		if (read_row(path, lineno, line, len, tcol, t, err, errlen) != 0)
+		if (read_row(path, lineno, line, len, tcol, cap_rows, t, err, errlen) != 0)
 			goto out;
 	}
 	if (ferror(f)) {
@@ -278,11 +473,28 @@ int rec_table_column(const struct rec_table *t, const char *name)
 	return -1;
 }
 
+bool rec_table_u64(const struct rec_table *t, size_t row, int col, uint64_t *out)
+{
+	if (t->exact != NULL && t->exact[col] != NULL) {
+		*out = t->exact[col][row];
+		return true;
+	}
+	double v = rec_table_at(t, row, col);
+	if (!(v >= 0.0 && v <= 9007199254740992.0 && v == floor(v)))
+		return false;
+	*out = (uint64_t)v;
+	return true;
+}
+
 void rec_table_free(struct rec_table *t)
 {
 	if (t->names != NULL)
 		for (size_t i = 0; i < t->n_cols; i++)
 			free(t->names[i]);
+	if (t->exact != NULL)
+		for (size_t i = 0; i < t->n_cols; i++)
+			free(t->exact[i]);
+	free(t->exact);
 	free(t->names);
 	free(t->data);
 	memset(t, 0, sizeof *t);
