@@ -1008,7 +1008,7 @@ static int parse_case(struct parse *p, const struct ynode *root)
 	struct ynode empty = {.kind = YNODE_MAP, .line = 1, .column = 1};
 	if (root == NULL)
 		root = &empty; /* an empty file: "duration: required" */
-	if (ymap(&p->x, root, "case", keys) != 0)
+	if (ymap(&p->x, root, "", keys) != 0)
 		return -1;
 	if (ytree_is_null(root))
 		root = &empty;

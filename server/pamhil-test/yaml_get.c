@@ -79,20 +79,21 @@ static void join_names(const char *const *names, char *buf, size_t len)
 int ymap(struct ycx *x, const struct ynode *n, const char *key, const char *const *names)
 {
 	char got[GOT_MAX], list[400], sub[YKEY_MAX];
+	const char *self = key[0] ? key : "case"; /* "" is the top */
 	if (ytree_is_null(n))
 		return 0;
 	if (n->kind != YNODE_MAP) {
 		if (names) {
 			join_names(names, list, sizeof list);
-			return ycx_fail(x, n, key, "a mapping of %s, got %s", list,
+			return ycx_fail(x, n, self, "a mapping of %s, got %s", list,
 					ycx_got(n, got, sizeof got));
 		}
-		return ycx_fail(x, n, key, "a mapping, got %s", ycx_got(n, got, sizeof got));
+		return ycx_fail(x, n, self, "a mapping, got %s", ycx_got(n, got, sizeof got));
 	}
 	for (size_t i = 0; i < n->n; i++) {
 		const struct ynode *k = n->key[i];
 		if (k->kind != YNODE_SCALAR || ytree_is_null(k) || strlen(k->text) != k->len)
-			return ycx_fail(x, k, key, "a key that is a word, got %s",
+			return ycx_fail(x, k, self, "a key that is a word, got %s",
 					ycx_got(k, got, sizeof got));
 		bool known = names == NULL;
 		for (size_t j = 0; !known && names[j] != NULL; j++)

@@ -34,7 +34,8 @@ const char *ykey(char *buf, const char *where, const char *name);
 const char *ykey_index(char *buf, const char *where, size_t i);
 
 /* n is a mapping (or null: empty) whose keys are scalars, each given once,
- * and, if names (NULL-terminated) is given, each one of them. */
+ * and, if names (NULL-terminated) is given, each one of them. key "" is the
+ * file's top level (its own messages say "case"). */
 int ymap(struct ycx *x, const struct ynode *n, const char *key, const char *const *names);
 /* n is a sequence (or null: empty). */
 int yseq(struct ycx *x, const struct ynode *n, const char *key, const char *what);

@@ -173,7 +173,12 @@ static int scalar_text(struct builder *b, struct fy_event *ev, struct ynode *n)
 		memcpy(n->text, t, len);
 	n->text[len] = '\0';
 	n->len = len;
-	n->plain = fy_token_scalar_style(ev->scalar.value) == FYSS_PLAIN;
+	const enum fy_scalar_style style = fy_token_scalar_style(ev->scalar.value);
+	n->plain = style == FYSS_PLAIN;
+	/* libfyaml marks a quoted scalar's first character inside the quotes:
+	 * point at the opening quote, where the value is written */
+	if ((style == FYSS_SINGLE_QUOTED || style == FYSS_DOUBLE_QUOTED) && n->column > 1)
+		n->column--;
 	return 0;
 }
 
