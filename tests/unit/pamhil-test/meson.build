@@ -7,3 +7,11 @@ test('case_file',
     c_args : ['-DSOURCE_ROOT="' + meson.project_source_root() + '"']),
   env : {'PAMHILD' : pamhild.full_path()}, depends : [pamhild],
   suite : ['pamhil-test', 'unit'], timeout : 60)
+
+# every allocation of the parser failing in turn (run it under valgrind or
+# ASan for the leaks: meson test --wrap='valgrind --leak-check=full --error-exitcode=9')
+test('case_oom',
+  executable('test_case_oom', 'test_case_oom.c',
+    dependencies : [pamhiltest_dep],
+    link_args : ['-Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=strdup']),
+  suite : ['pamhil-test', 'unit'], timeout : 120)
