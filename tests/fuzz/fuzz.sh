@@ -20,7 +20,7 @@ set -uo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 top=$(cd "$here/../.." && pwd)
 out=${PAMHIL_FUZZ_OUT:-$top/build-fuzz/tests/fuzz}
-targets=(fuzz_config fuzz_validate fuzz_can)
+targets=(fuzz_config fuzz_validate fuzz_can fuzz_case)
 
 die() { echo "fuzz.sh: $*" >&2; exit 1; }
 
@@ -44,7 +44,16 @@ src_fuzz_can=(tests/fuzz/fuzz_can.c "${can_src[@]}")
 libs_fuzz_can=""
 extra_fuzz_can=""
 
-incs=(-I"$top/tests/fuzz" -I"$top/server/pamhild" -I"$top/server/core" -I"$top/idl" -I"$top/server/can" -I"$top/plant" -I"$top/safety")
+# pamhil-test's case-file modules by name: the folder also holds the program's
+# main and its DDS, report and plot parts
+case_src=(server/pamhil-test/case.c server/pamhil-test/yaml_tree.c server/pamhil-test/yaml_get.c
+	server/pamhil-test/case_yaml.c server/pamhil-test/case_sweep.c)
+src_fuzz_case=(tests/fuzz/fuzz_case.c "${case_src[@]}" idl/pamhil_recording.c "${plant_src[@]}"
+	"${safety_src[@]}")
+libs_fuzz_case="libfyaml gsl CycloneDDS"
+extra_fuzz_case="$extra_fuzz_config"
+
+incs=(-I"$top/tests/fuzz" -I"$top/server/pamhild" -I"$top/server/core" -I"$top/idl" -I"$top/server/can" -I"$top/plant" -I"$top/safety" -I"$top/server/pamhil-test")
 
 # libFuzzer's defaults exit 77 (= skipped for meson) on a crash and 70 on a timeout
 fuzz_opts=(-error_exitcode=1 -timeout_exitcode=1 -timeout=10 -rss_limit_mb=2048

@@ -1,0 +1,3 @@
+duration: 1
+controller: {command: c}
+sever: {rate: 100}
