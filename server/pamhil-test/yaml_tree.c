@@ -3,6 +3,7 @@
  * collected, never printed: the first error becomes the one-line message. */
 #include <libfyaml.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -240,6 +241,54 @@ static int build(struct builder *b, struct fy_event *ev, int depth, int line, in
 	return 0;
 }
 
+/* The length of the UTF-8 sequence at p (of n bytes) of one character YAML
+ * allows (no overlong form, surrogate or control character but tab, LF,
+ * CR); 0 if there is none. */
+static size_t utf8_char(const unsigned char *p, size_t n)
+{
+	const unsigned c = p[0];
+	if (c < 0x80)
+		return (c >= 0x20 && c != 0x7f) || c == '\t' || c == '\n' || c == '\r';
+	size_t len = c >= 0xc2 && c <= 0xdf ? 2 : c >= 0xe0 && c <= 0xef ? 3 : c >= 0xf0 && c <= 0xf4 ? 4 : 0;
+	if (len == 0 || len > n)
+		return 0;
+	uint32_t cp = c & (0x7f >> len);
+	for (size_t i = 1; i < len; i++) {
+		if ((p[i] & 0xc0) != 0x80)
+			return 0;
+		cp = (cp << 6) | (p[i] & 0x3f);
+	}
+	static const uint32_t least[5] = {0, 0, 0x80, 0x800, 0x10000};
+	if (cp < least[len] || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff) ||
+	    (cp >= 0x80 && cp <= 0x9f && cp != 0x85))
+		return 0;
+	return len;
+}
+
+/* The text is UTF-8 without control characters, checked before libfyaml
+ * sees it: libfyaml 0.7.12 loops for ever on invalid UTF-8 in a directive
+ * line ("%d \xff"), found by fuzz_case. */
+static int check_text(struct builder *b, const char *text, size_t len)
+{
+	const unsigned char *p = (const unsigned char *)text;
+	int line = 1, column = 1;
+	for (size_t i = 0; i < len;) {
+		const size_t k = utf8_char(p + i, len - i);
+		if (k == 0)
+			return fail_at(b, line, column, p[i] < 0x80 ? "a control character (0x%02x)"
+								   : "not UTF-8 text (byte 0x%02x)",
+				       p[i]);
+		if (p[i] == '\n') {
+			line++;
+			column = 1;
+		} else {
+			column++;
+		}
+		i += k;
+	}
+	return 0;
+}
+
 /* STREAM_START, then at most one DOCUMENT_START root DOCUMENT_END, then STREAM_END. */
 static int build_stream(struct builder *b, struct ynode **root)
 {
@@ -279,6 +328,8 @@ int ytree_parse(const char *name, const char *text, size_t len, struct ynode **r
 	*root = NULL;
 	if (errlen > 0)
 		err[0] = '\0';
+	if (check_text(&b, text, len) != 0)
+		return -1;
 
 	struct fy_diag_cfg dcfg;
 	fy_diag_cfg_default(&dcfg);

@@ -3,7 +3,8 @@
  * the case file's messages). libfyaml 0.7 gives marks only on its parser's
  * events, not on document nodes, so the tree is built from the events.
  *
- * Refused, with a message: a syntax error (libfyaml's, on one line), more
+ * Refused, with a message: text that is not UTF-8 or holds a control
+ * character but tab, LF and CR, a syntax error (libfyaml's, on one line), more
  * than one document, anchors, aliases and tags (a case file needs none, and
  * aliases are how a small file grows into a huge tree), nesting deeper than
  * YTREE_DEPTH_MAX. Duplicate keys are left to the caller (it knows which

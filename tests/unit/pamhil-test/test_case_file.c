@@ -296,6 +296,11 @@ static const struct bad bad_files[] = {
 	{BASE "seed: !!int 5\n", "t.yaml:3:13: yaml: tags (!name) are not supported"},
 	{"x: &a 1\ny: *a\n", "t.yaml:1:7: yaml: anchors (&name) are not supported"},
 	{"x: *a\n", "t.yaml:1:5: yaml: aliases (*name) are not supported"},
+	{"duration: 1\x01\n", "t.yaml:1:12: yaml: a control character (0x01)"},
+	{"duration: 1\ncontroller: {command: \"caf\xc3\xa9 \xe9\"}\n",
+	 "t.yaml:2:29: yaml: not UTF-8 text (byte 0xe9)"},
+	{"%d \xff\n", "t.yaml:1:4: yaml: not UTF-8 text (byte 0xff)"}, /* libfyaml would loop */
+	{"duration: \xc0\xb1\n", "t.yaml:1:11: yaml: not UTF-8 text (byte 0xc0)"}, /* overlong */
 	/* the shape */
 	{"", "t.yaml:1:1: duration: required: a number in (0, 3600] s"},
 	{"- 1\n", "t.yaml:1:1: case: a mapping of name, suite, seed, duration, timeout, server, "
@@ -550,6 +555,12 @@ static void test_errors_generated(void **state)
 	assert_string_equal(err, "t.yaml:4:8: sweep: a case name longer than 127 characters: "
 				 "nnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnnn[max_contraction="
 				 "0.123456,alpha0=12.3457,gas_index=1.23457,T_S=123.457]");
+
+	/* a NUL byte */
+	assert_int_equal(case_file_parse("t.yaml", "duration: 1\0\n", 13, &cases, &n_cases, err,
+					 sizeof err),
+			 -1);
+	assert_string_equal(err, "t.yaml:1:12: yaml: a control character (0x00)");
 
 	/* a file that is not there */
 	assert_int_equal(case_file_load("/nonexistent/x.yaml", &cases, &n_cases, err, sizeof err), -1);
