@@ -14,6 +14,8 @@ struct builder {
 	struct fy_parser *fyp;
 	struct fy_diag *diag;
 	const char *name;
+	const char *text; /* the input, for single_quoted() */
+	size_t len;
 	char *err;
 	size_t errlen;
 	bool failed;
@@ -163,8 +165,48 @@ static int build_children(struct builder *b, struct ynode *n, int depth)
 	}
 }
 
+/* A single-quoted scalar with a '' escape, unescaped here: libfyaml 0.7.12's
+ * fy_token_get_text() leaks a buffer on it (found by fuzz_case). 1: not
+ * such a scalar (libfyaml's text will do), 0: done, -1: refused. */
+static int single_quoted(struct builder *b, struct fy_token *tok, struct ynode *n)
+{
+	const struct fy_mark *s = fy_token_start_mark(tok), *e = fy_token_end_mark(tok);
+	if (s == NULL || e == NULL || e->input_pos < s->input_pos || e->input_pos > b->len)
+		return 1;
+	const char *raw = b->text + s->input_pos;
+	const size_t rlen = e->input_pos - s->input_pos;
+	if (memmem(raw, rlen, "''", 2) == NULL)
+		return 1;
+	if (memchr(raw, '\n', rlen) || memchr(raw, '\r', rlen))
+		return fail_at(b, n->line, n->column,
+			       "a '' inside single quotes over several lines: write the string on one line or in double quotes");
+	n->text = malloc(rlen + 1);
+	if (n->text == NULL)
+		return fail_at(b, n->line, n->column, "out of memory");
+	size_t k = 0;
+	for (size_t i = 0; i < rlen; i++) {
+		n->text[k++] = raw[i];
+		if (raw[i] == '\'' && i + 1 < rlen && raw[i + 1] == '\'')
+			i++;
+	}
+	n->text[k] = '\0';
+	n->len = k;
+	return 0;
+}
+
 static int scalar_text(struct builder *b, struct fy_event *ev, struct ynode *n)
 {
+	const enum fy_scalar_style style = fy_token_scalar_style(ev->scalar.value);
+	n->plain = style == FYSS_PLAIN;
+	/* libfyaml marks a quoted scalar's first character inside the quotes:
+	 * point at the opening quote, where the value is written */
+	if ((style == FYSS_SINGLE_QUOTED || style == FYSS_DOUBLE_QUOTED) && n->column > 1)
+		n->column--;
+	if (style == FYSS_SINGLE_QUOTED) {
+		const int rc = single_quoted(b, ev->scalar.value, n);
+		if (rc <= 0)
+			return rc;
+	}
 	size_t len = 0;
 	const char *t = fy_token_get_text(ev->scalar.value, &len);
 	n->text = malloc(len + 1);
@@ -174,12 +216,6 @@ static int scalar_text(struct builder *b, struct fy_event *ev, struct ynode *n)
 		memcpy(n->text, t, len);
 	n->text[len] = '\0';
 	n->len = len;
-	const enum fy_scalar_style style = fy_token_scalar_style(ev->scalar.value);
-	n->plain = style == FYSS_PLAIN;
-	/* libfyaml marks a quoted scalar's first character inside the quotes:
-	 * point at the opening quote, where the value is written */
-	if ((style == FYSS_SINGLE_QUOTED || style == FYSS_DOUBLE_QUOTED) && n->column > 1)
-		n->column--;
 	return 0;
 }
 
@@ -324,7 +360,7 @@ static int build_stream(struct builder *b, struct ynode **root)
 int ytree_parse(const char *name, const char *text, size_t len, struct ynode **root, char *err,
 		size_t errlen)
 {
-	struct builder b = {.name = name, .err = err, .errlen = errlen};
+	struct builder b = {.name = name, .text = text, .len = len, .err = err, .errlen = errlen};
 	*root = NULL;
 	if (errlen > 0)
 		err[0] = '\0';

@@ -273,6 +273,12 @@ static void test_defaults(void **state)
 	assert_true(isnan(c->expect[1].value));
 	assert_int_equal(c->expect[2].kind, EXPECT_NO_TRIP);
 
+	/* '' in single quotes is one quote */
+	parse_ok("duration: 1\ncontroller: {command: 'it''s ''{rate}'''}\n");
+	assert_string_equal(cases[0].controller.command, "it's '{rate}'");
+	parse_ok("duration: 1\ncontroller: {command: ''''}\n");
+	assert_string_equal(cases[0].controller.command, "'");
+
 	/* a watchdog's slack defaults to one period */
 	parse_ok("duration: 3\nserver: {rate: 250}\ncontroller: {command: c, stop_at: 1}\n"
 		 "expect: [{watchdog: {}}]\n");
@@ -301,6 +307,9 @@ static const struct bad bad_files[] = {
 	 "t.yaml:2:29: yaml: not UTF-8 text (byte 0xe9)"},
 	{"%d \xff\n", "t.yaml:1:4: yaml: not UTF-8 text (byte 0xff)"}, /* libfyaml would loop */
 	{"duration: \xc0\xb1\n", "t.yaml:1:11: yaml: not UTF-8 text (byte 0xc0)"}, /* overlong */
+	{"duration: 1\ncontroller: {command: 'a''\n  b'}\n",
+	 "t.yaml:2:23: yaml: a '' inside single quotes over several lines: write the string on one "
+	 "line or in double quotes"},
 	/* the shape */
 	{"", "t.yaml:1:1: duration: required: a number in (0, 3600] s"},
 	{"- 1\n", "t.yaml:1:1: case: a mapping of name, suite, seed, duration, timeout, server, "
