@@ -92,7 +92,8 @@ int ymap(struct ycx *x, const struct ynode *n, const char *key, const char *cons
 	}
 	for (size_t i = 0; i < n->n; i++) {
 		const struct ynode *k = n->key[i];
-		if (k->kind != YNODE_SCALAR || ytree_is_null(k) || strlen(k->text) != k->len)
+		if (k->kind != YNODE_SCALAR || ytree_is_null(k) || k->len == 0 ||
+		    strlen(k->text) != k->len)
 			return ycx_fail(x, k, self, "a key that is a word, got %s",
 					ycx_got(k, got, sizeof got));
 		bool known = names == NULL;

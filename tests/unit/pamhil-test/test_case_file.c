@@ -317,6 +317,7 @@ static const struct bad bad_files[] = {
 		  "got a sequence"},
 	{BASE "duration: 6\n", "t.yaml:3:1: duration: given twice (first at line 1)"},
 	{BASE "? [a]\n: 1\n", "t.yaml:3:3: case: a key that is a word, got a sequence"},
+	{"{'': 1}\n", "t.yaml:1:2: case: a key that is a word, got '' (quoted)"},
 	/* unknown keys */
 	{BASE "duratoin: 6\n", "t.yaml:3:1: duratoin: unknown key (name, suite, seed, duration, "
 			       "timeout, server, controller, reference, reference_velocity, "
