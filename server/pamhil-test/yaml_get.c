@@ -92,10 +92,10 @@ int ymap(struct ycx *x, const struct ynode *n, const char *key, const char *cons
 	}
 	for (size_t i = 0; i < n->n; i++) {
 		const struct ynode *k = n->key[i];
-		if (k->kind != YNODE_SCALAR || ytree_is_null(k) || k->len == 0 ||
-		    strlen(k->text) != k->len)
-			return ycx_fail(x, k, self, "a key that is a word, got %s",
-					ycx_got(k, got, sizeof got));
+		/* keys are words, so that KEY in a message is one */
+		if (k->kind != YNODE_SCALAR || !yname_valid(k->text, k->len))
+			return ycx_fail(x, k, self, "a key of [A-Za-z0-9._-], 1 to %d characters, got %s",
+					YNAME_MAX, ycx_got(k, got, sizeof got));
 		bool known = names == NULL;
 		for (size_t j = 0; !known && names[j] != NULL; j++)
 			known = ykey_is(k, names[j]);

@@ -316,8 +316,10 @@ static const struct bad bad_files[] = {
 		  "controller, reference, reference_velocity, operator_force, faults, sweep, expect, "
 		  "got a sequence"},
 	{BASE "duration: 6\n", "t.yaml:3:1: duration: given twice (first at line 1)"},
-	{BASE "? [a]\n: 1\n", "t.yaml:3:3: case: a key that is a word, got a sequence"},
-	{"{'': 1}\n", "t.yaml:1:2: case: a key that is a word, got '' (quoted)"},
+	{BASE "? [a]\n: 1\n", "t.yaml:3:3: case: a key of [A-Za-z0-9._-], 1 to 64 characters, got a sequence"},
+	{"{'': 1}\n", "t.yaml:1:2: case: a key of [A-Za-z0-9._-], 1 to 64 characters, got '' (quoted)"},
+	{BASE "server:\n  plant: {\"m: \": 1}\n",
+	 "t.yaml:4:11: server.plant: a key of [A-Za-z0-9._-], 1 to 64 characters, got 'm: ' (quoted)"},
 	/* unknown keys */
 	{BASE "duratoin: 6\n", "t.yaml:3:1: duratoin: unknown key (name, suite, seed, duration, "
 			       "timeout, server, controller, reference, reference_velocity, "
