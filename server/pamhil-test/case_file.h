@@ -9,7 +9,10 @@
 #include "case.h"
 
 /* Appends the file's cases to *cases (realloc'd; *n updated). 0, or -1
- * with the message in err (nothing appended). */
+ * with the message in err (nothing appended). A case of a sweep has its
+ * parameters set in `plant` (as text that reads back exactly) and keeps them,
+ * for the report, as sweep axes with n = 1 (values[0] its value), kind
+ * SWEEP_NONE. */
 int case_file_load(const char *path, struct test_case **cases, size_t *n, char *err, size_t errlen);
 /* The same from a buffer (the fuzz target); `name` stands for the file. */
 int case_file_parse(const char *name, const char *text, size_t len, struct test_case **cases,

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """make_seeds.py - writes the binary seed inputs of fuzz_validate and fuzz_can
 into tests/fuzz/corpus/<target>/seed-*.bin, in the input layouts the targets'
-top comments describe (fuzz_config's seeds are plain INI files, written by
-hand). Every valid sample and frame kind, and a few invalid ones: the CAN
+top comments describe (fuzz_config's seeds are plain INI files and
+fuzz_case's YAML case files, written by hand). Every valid sample and frame kind, and a few invalid ones: the CAN
 frames are docs/can.md's byte vectors (node 5). Run it after changing a
 layout; regression inputs (regress-*) are never touched.
 

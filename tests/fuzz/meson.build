@@ -1,5 +1,5 @@
-# tests/fuzz: libFuzzer targets of the config parser, the DDS sample validator
-# and the CAN frame decoder (docs/fuzzing.md). They need clang, and meson
+# tests/fuzz: libFuzzer targets of the config parser, the DDS sample validator,
+# the CAN frame decoder and pamhil-test's case files (docs/fuzzing.md). They need clang, and meson
 # cannot mix compilers in one build, so fuzz.sh compiles them with clang
 # straight from their sources into this build directory and runs them.
 # Suite "fuzz": every target for 20 s from its seed corpus; 77 (skipped) when
