@@ -7,7 +7,10 @@ pamhil_test_sources = files(
   'case.c',        # the data model: free, names
   'yaml_tree.c',   # a YAML document as a tree with positions (libfyaml events)
   'yaml_get.c',    # typed values off the tree, one-line messages
-  'case_yaml.c',   # the case file's keys, types, bounds and defaults
+  'case_yaml.c',   # the case file: top level, server, controller; the file
+  'case_yaml_timeline.c', # ... its profiles and faults
+  'case_yaml_sweep.c',    # ... its sweep
+  'case_yaml_expect.c',   # ... its expectations
   'case_sweep.c',  # sweep expansion, --shard
 )
 pamhil_test_deps = [fyaml_dep, pamplant_dep, pamsafety_dep, pamhil_common_dep, m_dep]

@@ -47,7 +47,9 @@ extra_fuzz_can=""
 # pamhil-test's case-file modules by name: the folder also holds the program's
 # main and its DDS, report and plot parts
 case_src=(server/pamhil-test/case.c server/pamhil-test/yaml_tree.c server/pamhil-test/yaml_get.c
-	server/pamhil-test/case_yaml.c server/pamhil-test/case_sweep.c)
+	server/pamhil-test/case_yaml.c server/pamhil-test/case_yaml_timeline.c
+	server/pamhil-test/case_yaml_sweep.c server/pamhil-test/case_yaml_expect.c
+	server/pamhil-test/case_sweep.c)
 src_fuzz_case=(tests/fuzz/fuzz_case.c "${case_src[@]}" idl/pamhil_recording.c "${plant_src[@]}"
 	"${safety_src[@]}")
 libs_fuzz_case="libfyaml gsl CycloneDDS"
