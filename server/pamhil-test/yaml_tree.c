@@ -3,6 +3,7 @@
  * collected, never printed: the first error becomes the one-line message. */
 #include <libfyaml.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,6 +14,8 @@ struct builder {
 	struct fy_parser *fyp;
 	struct fy_diag *diag;
 	const char *name;
+	const char *text; /* the input, for single_quoted() */
+	size_t len;
 	char *err;
 	size_t errlen;
 	bool failed;
@@ -162,8 +165,48 @@ static int build_children(struct builder *b, struct ynode *n, int depth)
 	}
 }
 
+/* A single-quoted scalar with a '' escape, unescaped here: libfyaml 0.7.12's
+ * fy_token_get_text() leaks a buffer on it (found by fuzz_case). 1: not
+ * such a scalar (libfyaml's text will do), 0: done, -1: refused. */
+static int single_quoted(struct builder *b, struct fy_token *tok, struct ynode *n)
+{
+	const struct fy_mark *s = fy_token_start_mark(tok), *e = fy_token_end_mark(tok);
+	if (s == NULL || e == NULL || e->input_pos < s->input_pos || e->input_pos > b->len)
+		return 1;
+	const char *raw = b->text + s->input_pos;
+	const size_t rlen = e->input_pos - s->input_pos;
+	if (memmem(raw, rlen, "''", 2) == NULL)
+		return 1;
+	if (memchr(raw, '\n', rlen) || memchr(raw, '\r', rlen))
+		return fail_at(b, n->line, n->column,
+			       "a '' inside single quotes over several lines: write the string on one line or in double quotes");
+	n->text = malloc(rlen + 1);
+	if (n->text == NULL)
+		return fail_at(b, n->line, n->column, "out of memory");
+	size_t k = 0;
+	for (size_t i = 0; i < rlen; i++) {
+		n->text[k++] = raw[i];
+		if (raw[i] == '\'' && i + 1 < rlen && raw[i + 1] == '\'')
+			i++;
+	}
+	n->text[k] = '\0';
+	n->len = k;
+	return 0;
+}
+
 static int scalar_text(struct builder *b, struct fy_event *ev, struct ynode *n)
 {
+	const enum fy_scalar_style style = fy_token_scalar_style(ev->scalar.value);
+	n->plain = style == FYSS_PLAIN;
+	/* libfyaml marks a quoted scalar's first character inside the quotes:
+	 * point at the opening quote, where the value is written */
+	if ((style == FYSS_SINGLE_QUOTED || style == FYSS_DOUBLE_QUOTED) && n->column > 1)
+		n->column--;
+	if (style == FYSS_SINGLE_QUOTED) {
+		const int rc = single_quoted(b, ev->scalar.value, n);
+		if (rc <= 0)
+			return rc;
+	}
 	size_t len = 0;
 	const char *t = fy_token_get_text(ev->scalar.value, &len);
 	n->text = malloc(len + 1);
@@ -173,7 +216,6 @@ static int scalar_text(struct builder *b, struct fy_event *ev, struct ynode *n)
 		memcpy(n->text, t, len);
 	n->text[len] = '\0';
 	n->len = len;
-	n->plain = fy_token_scalar_style(ev->scalar.value) == FYSS_PLAIN;
 	return 0;
 }
 
@@ -235,6 +277,54 @@ static int build(struct builder *b, struct fy_event *ev, int depth, int line, in
 	return 0;
 }
 
+/* The length of the UTF-8 sequence at p (of n bytes) of one character YAML
+ * allows (no overlong form, surrogate or control character but tab, LF,
+ * CR); 0 if there is none. */
+static size_t utf8_char(const unsigned char *p, size_t n)
+{
+	const unsigned c = p[0];
+	if (c < 0x80)
+		return (c >= 0x20 && c != 0x7f) || c == '\t' || c == '\n' || c == '\r';
+	size_t len = c >= 0xc2 && c <= 0xdf ? 2 : c >= 0xe0 && c <= 0xef ? 3 : c >= 0xf0 && c <= 0xf4 ? 4 : 0;
+	if (len == 0 || len > n)
+		return 0;
+	uint32_t cp = c & (0x7f >> len);
+	for (size_t i = 1; i < len; i++) {
+		if ((p[i] & 0xc0) != 0x80)
+			return 0;
+		cp = (cp << 6) | (p[i] & 0x3f);
+	}
+	static const uint32_t least[5] = {0, 0, 0x80, 0x800, 0x10000};
+	if (cp < least[len] || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff) ||
+	    (cp >= 0x80 && cp <= 0x9f && cp != 0x85))
+		return 0;
+	return len;
+}
+
+/* The text is UTF-8 without control characters, checked before libfyaml
+ * sees it: libfyaml 0.7.12 loops for ever on invalid UTF-8 in a directive
+ * line ("%d \xff"), found by fuzz_case. */
+static int check_text(struct builder *b, const char *text, size_t len)
+{
+	const unsigned char *p = (const unsigned char *)text;
+	int line = 1, column = 1;
+	for (size_t i = 0; i < len;) {
+		const size_t k = utf8_char(p + i, len - i);
+		if (k == 0)
+			return fail_at(b, line, column, p[i] < 0x80 ? "a control character (0x%02x)"
+								   : "not UTF-8 text (byte 0x%02x)",
+				       p[i]);
+		if (p[i] == '\n') {
+			line++;
+			column = 1;
+		} else {
+			column++;
+		}
+		i += k;
+	}
+	return 0;
+}
+
 /* STREAM_START, then at most one DOCUMENT_START root DOCUMENT_END, then STREAM_END. */
 static int build_stream(struct builder *b, struct ynode **root)
 {
@@ -270,10 +360,12 @@ static int build_stream(struct builder *b, struct ynode **root)
 int ytree_parse(const char *name, const char *text, size_t len, struct ynode **root, char *err,
 		size_t errlen)
 {
-	struct builder b = {.name = name, .err = err, .errlen = errlen};
+	struct builder b = {.name = name, .text = text, .len = len, .err = err, .errlen = errlen};
 	*root = NULL;
 	if (errlen > 0)
 		err[0] = '\0';
+	if (check_text(&b, text, len) != 0)
+		return -1;
 
 	struct fy_diag_cfg dcfg;
 	fy_diag_cfg_default(&dcfg);
