@@ -359,6 +359,8 @@ static void fill_sample(const struct hil_core *c, const struct hil_measurement *
 	s->measured = c->meas_have_prev; /* only a rig's backend measures */
 	s->residual_x_m = s->measured ? m->x_m - o->x_m : 0.0;
 	s->residual_p_Pa = s->measured ? m->p_Pa - o->p_Pa : 0.0;
+	s->has_reference = s->reference_has_velocity = false; /* a stimulus's, below */
+	s->reference_position_m = s->reference_velocity_m_s = 0.0;
 }
 
 int hil_core_period(struct hil_core *c, const struct hil_period_in *in, struct hil_period_out *out)

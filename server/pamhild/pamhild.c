@@ -81,7 +81,9 @@ static int load_stimulus(struct server *s)
 	const char *path = s->cfg.stimulus_path;
 	if (path[0] == '\0')
 		return 0;
-	if (stimulus_file_load(path, s->cfg.operator_force_max_N, &s->stimulus, msg, sizeof msg) != 0) {
+	struct stimulus_limits lim;
+	stimulus_limits_default(&lim, s->cfg.operator_force_max_N);
+	if (stimulus_file_load(path, &lim, &s->stimulus, msg, sizeof msg) != 0) {
 		server_log(0, "%s", msg);
 		return -1;
 	}

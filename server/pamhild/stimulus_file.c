@@ -22,7 +22,7 @@ struct parse {
 	char *msg;
 	size_t len;
 	unsigned long line;
-	double force_max_N;
+	const struct stimulus_limits *lim;
 	int fields;                       /* columns in the header */
 	enum stimulus_column of[STIM_COL_COUNT]; /* the header's i-th field */
 	bool present[STIM_COL_COUNT];
@@ -114,8 +114,8 @@ static int read_header(struct parse *p, const char *line, struct stimulus_file *
 static int grow(struct parse *p, struct stimulus_file *out)
 {
 	size_t cap = out->cap == 0 ? 1024 : out->cap * 2;
-	if (cap > STIMULUS_ROWS_MAX)
-		cap = STIMULUS_ROWS_MAX;
+	if (cap > p->lim->rows_max)
+		cap = p->lim->rows_max;
 	for (int k = 0; k < STIM_COL_COUNT; k++) {
 		if (!p->present[k])
 			continue;
@@ -153,9 +153,9 @@ static int check_value(const struct parse *p, enum stimulus_column c, double v, 
 				    PAMHIL_REFERENCE_VELOCITY_MAX_M_S);
 		return 0;
 	case STIM_COL_FORCE:
-		if (fabs(v) > p->force_max_N)
+		if (fabs(v) > p->lim->force_max_N)
 			return fail(p, column, "%s = %g: |Q| must be <= %g N ([server] operator_force_max_N)",
-				    name, v, p->force_max_N);
+				    name, v, p->lim->force_max_N);
 		return 0;
 	case STIM_COL_COUNT:
 		break;
@@ -183,8 +183,8 @@ static int split(const char *line, size_t start[], size_t flen[], int max)
 static int read_row(struct parse *p, const char *line, struct stimulus_file *out)
 {
 	size_t n = out->table.n;
-	if (n >= STIMULUS_ROWS_MAX)
-		return fail(p, 1, "more than %u rows", STIMULUS_ROWS_MAX);
+	if (n >= p->lim->rows_max)
+		return fail(p, 1, "more than %zu rows", p->lim->rows_max);
 	size_t start[STIM_COL_COUNT + 1], flen[STIM_COL_COUNT + 1];
 	int got = split(line, start, flen, STIM_COL_COUNT);
 	if (got > p->fields)
@@ -224,10 +224,16 @@ static void finish_table(struct stimulus_file *out)
 	out->table.force_N = out->col[STIM_COL_FORCE];
 }
 
-int stimulus_file_read(FILE *f, const char *name, double force_max_N, struct stimulus_file *out,
-		       char *msg, size_t len)
+void stimulus_limits_default(struct stimulus_limits *l, double force_max_N)
 {
-	struct parse p = {.name = name, .msg = msg, .len = len, .force_max_N = force_max_N};
+	l->force_max_N = force_max_N;
+	l->rows_max = STIMULUS_ROWS_MAX;
+}
+
+int stimulus_file_read(FILE *f, const char *name, const struct stimulus_limits *l,
+		       struct stimulus_file *out, char *msg, size_t len)
+{
+	struct parse p = {.name = name, .msg = msg, .len = len, .lim = l};
 	memset(out, 0, sizeof *out);
 	char *line = NULL;
 	size_t cap = 0;
@@ -265,8 +271,8 @@ int stimulus_file_read(FILE *f, const char *name, double force_max_N, struct sti
 	return 0;
 }
 
-int stimulus_file_load(const char *path, double force_max_N, struct stimulus_file *out, char *msg,
-		       size_t len)
+int stimulus_file_load(const char *path, const struct stimulus_limits *l, struct stimulus_file *out,
+		       char *msg, size_t len)
 {
 	FILE *f = fopen(path, "r");
 	if (f == NULL) {
@@ -274,7 +280,7 @@ int stimulus_file_load(const char *path, double force_max_N, struct stimulus_fil
 		snprintf(msg, len, "stimulus %s: %s", path, strerror(errno));
 		return -1;
 	}
-	int rc = stimulus_file_read(f, path, force_max_N, out, msg, len);
+	int rc = stimulus_file_read(f, path, l, out, msg, len);
 	fclose(f);
 	return rc;
 }

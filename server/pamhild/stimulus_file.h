@@ -36,14 +36,20 @@ struct stimulus_file {
 	size_t cap;                  /* rows allocated */
 };
 
+struct stimulus_limits {
+	double force_max_N;  /* [server] operator_force_max_N */
+	size_t rows_max;     /* STIMULUS_ROWS_MAX */
+};
+
+void stimulus_limits_default(struct stimulus_limits *l, double force_max_N);
 /* Read and validate a stimulus from f (name: the file's name in messages).
  * 0, or -1 with one line "NAME:LINE:COLUMN: what" in msg (the column is the
  * 1-based character of the offending field) and *out empty. */
-int stimulus_file_read(FILE *f, const char *name, double force_max_N, struct stimulus_file *out,
-		       char *msg, size_t len);
+int stimulus_file_read(FILE *f, const char *name, const struct stimulus_limits *l,
+		       struct stimulus_file *out, char *msg, size_t len);
 /* The same from a path; a file that cannot be opened: "stimulus PATH: why". */
-int stimulus_file_load(const char *path, double force_max_N, struct stimulus_file *out, char *msg,
-		       size_t len);
+int stimulus_file_load(const char *path, const struct stimulus_limits *l, struct stimulus_file *out,
+		       char *msg, size_t len);
 void stimulus_file_free(struct stimulus_file *f);
 
 /* A Reference with every PlantState: a reference column whose first row

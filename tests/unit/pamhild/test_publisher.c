@@ -56,7 +56,9 @@ static void test_status(void **state)
 
 	pamhil_ServerStatus m;
 	memset(&m, 0x5a, sizeof m);
+	s->reference_replayed = true;
 	publisher_fill_status(&m, s, 42, INT64_C(12000000000), true);
+	assert_true(m.reference_replayed);
 	assert_int_equal(m.rig_id, 3);
 	assert_int_equal(m.seq, 42);
 	assert_true(m.rate_hz == 1000.0);
@@ -251,6 +253,27 @@ static void test_recording_requests(void **state)
 	rmdir(dir);
 }
 
+/* the Reference of a sample: the seq and plant time of the state it goes with */
+static void test_reference(void **state)
+{
+	(void)state;
+	struct hil_sample x = {.period = 77, .t_s = 0.077, .has_reference = true,
+			       .reference_position_m = 0.8, .reference_has_velocity = true,
+			       .reference_velocity_m_s = -0.25};
+	pamhil_Reference m;
+	memset(&m, 0x5a, sizeof m);
+	publisher_fill_reference(&m, &x, 9);
+	assert_int_equal(m.rig_id, 9);
+	assert_int_equal(m.seq, 77);
+	assert_true(m.t_from_s == 0.077);
+	assert_true(m.position_m == 0.8);
+	assert_true(m.has_velocity && m.velocity_m_s == -0.25);
+	x.reference_has_velocity = false;
+	publisher_fill_reference(&m, &x, 9);
+	assert_false(m.has_velocity);
+	assert_true(m.velocity_m_s == 0.0);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -258,6 +281,7 @@ int main(void)
 		cmocka_unit_test(test_state),
 		cmocka_unit_test(test_event),
 		cmocka_unit_test(test_step_reply),
+		cmocka_unit_test(test_reference),
 		cmocka_unit_test(test_recording_requests),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

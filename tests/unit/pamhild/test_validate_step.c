@@ -294,6 +294,38 @@ static void test_server_command(void **state)
 	assert_true(validate_server_command(&c, &lim, &res));
 }
 
+/* FAULT_SENSOR_NOISE: sigma in [0, bound] per channel; the model's only */
+static void test_sensor_noise(void **state)
+{
+	(void)state;
+	pamhil_Disturbance d = {.rig_id = RIG, .kind = pamhil_FAULT_SENSOR_NOISE, .at_time_s = -1,
+				.value = 0.001, .channel = pamhil_SENSOR_POSITION};
+	assert_true(validate_disturbance(&d, &lim, &res));
+	d.value = 0.0; /* sigma 0: the channel's noise off */
+	assert_true(validate_disturbance(&d, &lim, &res));
+	d.value = -1e-6;
+	REJECTS(validate_disturbance(&d, &lim, &res), pamhil_REJECT_FAULT_RANGE,
+		"Disturbance.value = -1e-06 (sensor noise sigma): must be in [0, 1] m");
+	d.channel = pamhil_SENSOR_PRESSURE;
+	d.value = 2e6;
+	REJECTS(validate_disturbance(&d, &lim, &res), pamhil_REJECT_FAULT_RANGE,
+		"Disturbance.value = 2e+06 (sensor noise sigma): must be in [0, 1e+06] Pa");
+	d.value = 5000;
+	assert_true(validate_disturbance(&d, &lim, &res));
+	d.channel = 2;
+	REJECTS(validate_disturbance(&d, &lim, &res), pamhil_REJECT_FAULT_RANGE,
+		"Disturbance.channel = 2: must be 0 (pressure) or 1 (position)");
+	d.channel = pamhil_SENSOR_POSITION;
+	d.kind = pamhil_FAULT_KIND_COUNT;
+	REJECTS(validate_disturbance(&d, &lim, &res), pamhil_REJECT_FAULT_RANGE,
+		"Disturbance.kind = 8: must be 0..7");
+	d.kind = pamhil_FAULT_SENSOR_NOISE;
+	d.value = 0.001;
+	lim.faults_possible = hil_backend_rig.faults_possible;
+	REJECTS(validate_disturbance(&d, &lim, &res), pamhil_REJECT_FAULT_RANGE,
+		"Disturbance.kind = 7: not possible in rig mode (only sensor bias, sensor stuck and clear)");
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -303,6 +335,7 @@ int main(void)
 		cmocka_unit_test_setup(test_seq_writers, setup),
 		cmocka_unit_test_setup(test_seq_eviction, setup),
 		cmocka_unit_test_setup(test_disturbance, setup),
+		cmocka_unit_test_setup(test_sensor_noise, setup),
 		cmocka_unit_test_setup(test_step_request, setup),
 		cmocka_unit_test_setup(test_server_command, setup),
 	};

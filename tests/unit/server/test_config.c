@@ -111,6 +111,30 @@ static void test_missing_file(void **state)
 	assert_non_null(strstr(msg, "/nonexistent/pamhild.ini"));
 }
 
+/* [server] stimulus, seed, initial_x_m, initial_pressure_MPa_gauge: the
+ * default start is the plant's rest; the initial state is bounded by the
+ * plant's own x_max and p_S, the seed by [0, 2^63) exactly */
+static void test_bench_keys(void **state)
+{
+	(void)state;
+	config_builder_init(&b);
+	assert_int_equal(config_build(&b, &cfg, msg, sizeof msg), 0);
+	assert_true(cfg.seed == 1 && cfg.initial_x_m == 0.0 && cfg.initial_pressure_MPa_gauge == 0.0);
+	assert_string_equal(cfg.stimulus_path, "");
+	assert_int_equal(build_from("[server]\nstimulus = /tmp/s.csv\nseed = 9223372036854775807\n"
+				    "initial_x_m = 0.1\ninitial_pressure_MPa_gauge = 0.3\n"), 0);
+	assert_string_equal(cfg.stimulus_path, "/tmp/s.csv");
+	assert_true(cfg.seed == UINT64_C(9223372036854775807));
+	assert_true(cfg.initial_x_m == 0.1 && cfg.initial_pressure_MPa_gauge == 0.3);
+	EXPECT_ERROR("[server]\nseed = 9223372036854775808\n", "seed = '9223372036854775808': must be an integer in [0, 2^63)");
+	EXPECT_ERROR("[server]\nseed = -1\n", "must be an integer in [0, 2^63)");
+	EXPECT_ERROR("[server]\nseed = 1.5\n", "must be an integer in [0, 2^63)");
+	EXPECT_ERROR("[server]\ninitial_x_m = 0.5\n", "[server] initial_x_m = 0.5: must be in [0, 0.35] m");
+	EXPECT_ERROR("[server]\ninitial_x_m = -0.1\n", "must be a number in [0, max_contraction L0] m");
+	EXPECT_ERROR("[plant]\np_S = 0.4\n[server]\ninitial_pressure_MPa_gauge = 0.5\n",
+		     "[server] initial_pressure_MPa_gauge = 0.5: must be in [0, 0.4] MPa");
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -118,6 +142,7 @@ int main(void)
 		cmocka_unit_test(test_file_and_override),
 		cmocka_unit_test(test_bad_values),
 		cmocka_unit_test(test_missing_file),
+		cmocka_unit_test(test_bench_keys),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
