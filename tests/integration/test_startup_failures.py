@@ -144,6 +144,27 @@ with open(ini, "w") as f:
     f.write("[server]\nrate_hz = 1000\n[safety]\nwatchdog_timeout_s = -1\n")
 failure("config file: watchdog_timeout_s = -1", ["--config", ini], 2, "bad.ini:4")
 failure("--config a file that does not exist", ["--config", os.path.join(tmp, "nonexistent.ini")], 2, "nonexistent.ini")
+failure("--seed -1", ["--seed", "-1"], 2, "[server] seed = '-1': must be an integer in [0, 2^63)")
+failure("--set server.initial_x_m=0.5", ["--set", "server.initial_x_m=0.5"], 2,
+        "[server] initial_x_m = 0.5: must be in [0, 0.35] m")
+
+# ---- a stimulus file refused: one line FILE:LINE:COLUMN naming the field and its bound
+for name, text, want in [
+        ("a reference out of bounds", "t_s,reference_position_m\n0,0.5\n1,2.5\n",
+         ":3:3: reference_position_m = 2.5: must be in [0, 2] m"),
+        ("t_s going back", "t_s,operator_force_N\n0,1\n2,1\n1,1\n",
+         ":4:1: t_s = 1: before the previous row's 2"),
+        ("a field that is not a number", "t_s,reference_position_m,reference_velocity_m_s\n0,0.5,x\n",
+         ":2:7: reference_velocity_m_s = 'x': not a finite number"),
+        ("an unknown column", "t_s,reference\n0,0.5\n", ":1:5: column 'reference' is unknown"),
+        ("a force above operator_force_max_N", "t_s,operator_force_N\n0,250\n",
+         ":2:3: operator_force_N = 250: |Q| must be <= 200 N")]:
+    stim = os.path.join(tmp, "stimulus.csv")
+    with open(stim, "w") as f:
+        f.write(text)
+    failure(f"--stimulus: {name}", ["--stimulus", stim], 2, stim + want)
+failure("--stimulus a file that does not exist", ["--stimulus", os.path.join(tmp, "nonexistent.csv")], 2,
+        "stimulus " + os.path.join(tmp, "nonexistent.csv") + ": No such file or directory")
 
 # ---- a stop signal in every phase of start-up
 # (a) right after the spawn, at several delays: whatever phase it hits
@@ -177,7 +198,7 @@ for rep in range(2):
 print("# phases the signal hit: " + ", ".join(f"{k} {v}" for k, v in sorted(phases_hit.items())), flush=True)
 
 # (b) each phase held by the hook: the signal comes in exactly that phase
-PHASES = ["RT check", "memory lock", "plant", "rings", "DDS set-up", "recording", "publisher", "RT thread"]
+PHASES = ["RT check", "memory lock", "stimulus", "plant", "rings", "DDS set-up", "recording", "publisher", "RT thread"]
 
 
 def held(case, phase, hold_s, args, signals, want_rc, want_text):
