@@ -275,7 +275,8 @@ static bool validate(enum topic t, const union sample *s, const struct validate_
 		if (d->kind == pamhil_FAULT_LEAK)
 			FUZZ_CHECK(d->value >= 0 && d->value <= l->leak_area_max_m2,
 				   "leak %g m^2 accepted", d->value);
-		if (d->kind == pamhil_FAULT_SENSOR_BIAS || d->kind == pamhil_FAULT_SENSOR_STUCK)
+		if (d->kind == pamhil_FAULT_SENSOR_BIAS || d->kind == pamhil_FAULT_SENSOR_STUCK ||
+		    d->kind == pamhil_FAULT_SENSOR_NOISE)
 			FUZZ_CHECK(d->channel == pamhil_SENSOR_PRESSURE ||
 					   d->channel == pamhil_SENSOR_POSITION,
 				   "sensor fault on channel %d accepted", (int)d->channel);
@@ -284,6 +285,11 @@ static bool validate(enum topic t, const union sample *s, const struct validate_
 							     ? l->sensor_bias_max_Pa
 							     : l->sensor_bias_max_m),
 				   "bias %g on channel %d accepted", d->value, (int)d->channel);
+		if (d->kind == pamhil_FAULT_SENSOR_NOISE)
+			FUZZ_CHECK(d->value >= 0 && d->value <= (d->channel == pamhil_SENSOR_PRESSURE
+								     ? l->sensor_noise_max_Pa
+								     : l->sensor_noise_max_m),
+				   "noise sigma %g on channel %d accepted", d->value, (int)d->channel);
 		break;
 	}
 	case T_STEP:
