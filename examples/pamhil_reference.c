@@ -24,10 +24,10 @@ const pamhil_Reference *pamhil_reference_book_for(const struct pamhil_reference_
 	const pamhil_Reference *best = NULL;
 	for (size_t k = 0; k < b->count; k++) {
 		const pamhil_Reference *r = &b->ring[k];
-		if (r->seq <= st->seq && r->t_from_s <= st->t_sim_s && (best == NULL || r->seq > best->seq))
+		if (r->seq <= st->seq && (best == NULL || r->seq > best->seq))
 			best = r;
 	}
-	return best;
+	return best != NULL && best->t_from_s <= st->t_sim_s ? best : NULL;
 }
 
 bool pamhil_reference_book_has(const struct pamhil_reference_book *b, uint64_t seq)

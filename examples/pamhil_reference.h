@@ -1,7 +1,8 @@
 /* pamhil_reference.h - the Reference samples a controller has received, and
  * which one holds for a PlantState: the newest (by seq) with seq <= the
- * state's seq and t_from_s <= its t_sim_s (a sample from before a plant
- * reset, whose plant time restarted, does not hold). pamhild publishes the
+ * state's seq, if its t_from_s <= the state's t_sim_s (after a plant reset
+ * plant time restarts: a sample from before it does not hold, and none does
+ * until one from after it is here). pamhild publishes the
  * Reference of a state just before the state, with the same seq and
  * t_from_s = t_sim_s (docs/topics.md). No DDS here: pamhil_client.c feeds it.
  */

@@ -1,6 +1,8 @@
 /* test_ctl_laws.c - the example controllers' control laws and run
  * statistics, without DDS: bang-bang hysteresis and lead, PID with
- * derivative on the measurement and anti-windup, and the error summary.
+ * derivative on the measurement and anti-windup, and the error summary;
+ * following a Reference (which one holds for a state, the laws toward it,
+ * the PID's velocity feed-forward, the summary against it).
  */
 #include <math.h>
 #include <setjmp.h>
@@ -12,6 +14,7 @@
 
 #include "control_laws.h"
 #include "pamhil.h"
+#include "pamhil_reference.h"
 #include "pamhil_track.h"
 
 static void test_bangbang_hysteresis(void **state)
@@ -123,6 +126,99 @@ static void test_track_summary(void **state)
 	free(t);
 }
 
+static pamhil_Reference ref(uint64_t seq, double t, double pos)
+{
+	return (pamhil_Reference){.rig_id = 1, .seq = seq, .t_from_s = t, .position_m = pos};
+}
+
+/* the newest with seq <= the state's and t_from_s <= its plant time */
+static void test_reference_book(void **state)
+{
+	(void)state;
+	struct pamhil_reference_book b;
+	pamhil_reference_book_init(&b);
+	pamhil_PlantState st = {.seq = 10, .t_sim_s = 0.010};
+	assert_null(pamhil_reference_book_for(&b, &st));
+	assert_false(pamhil_reference_book_has(&b, 1));
+	for (uint64_t k = 1; k <= 9; k++) {
+		pamhil_Reference r = ref(k, (double)k * 1e-3, 0.1 * (double)k);
+		pamhil_reference_book_add(&b, &r);
+	}
+	assert_false(pamhil_reference_book_has(&b, 10));
+	assert_int_equal(pamhil_reference_book_for(&b, &st)->seq, 9); /* not here yet: the one before */
+	pamhil_Reference r = ref(10, 0.010, 1.0);
+	pamhil_reference_book_add(&b, &r);
+	assert_true(pamhil_reference_book_has(&b, 10));
+	assert_true(pamhil_reference_book_for(&b, &st)->position_m == 1.0);
+	r = ref(11, 0.011, 1.1); /* a later one does not hold yet */
+	pamhil_reference_book_add(&b, &r);
+	assert_int_equal(pamhil_reference_book_for(&b, &st)->seq, 10);
+	/* a plant reset at period 12: plant time restarts; the older samples
+	 * have later t_from_s and no longer hold */
+	pamhil_PlantState after = {.seq = 13, .t_sim_s = 0.001};
+	r = ref(12, 0.020, 2.0);
+	pamhil_reference_book_add(&b, &r);
+	assert_null(pamhil_reference_book_for(&b, &after)); /* none from after the reset yet */
+	r = ref(13, 0.001, 0.3);
+	pamhil_reference_book_add(&b, &r);
+	assert_true(pamhil_reference_book_for(&b, &after)->position_m == 0.3);
+	/* more than it keeps: the newest stay */
+	for (uint64_t k = 100; k < 100 + 2 * PAMHIL_REFERENCE_KEEP; k++) {
+		r = ref(k, (double)k, (double)k);
+		pamhil_reference_book_add(&b, &r);
+	}
+	pamhil_PlantState late = {.seq = 1000, .t_sim_s = 1000.0};
+	assert_int_equal(pamhil_reference_book_for(&b, &late)->seq, 99 + 2 * PAMHIL_REFERENCE_KEEP);
+}
+
+/* toward a target: the set point's law with the target in its place; the
+ * PID's D term damps the velocity error */
+static void test_laws_follow_a_target(void **state)
+{
+	(void)state;
+	struct pid a, b;
+	pid_init(&a, 0.5, 20.0, 4.0, 1.0);
+	pid_init(&b, 0.9, 20.0, 4.0, 1.0);
+	/* pid_update_to(target 0.5, no feed-forward) == pid_update(set point 0.5) */
+	for (int k = 0; k < 100; k++) {
+		double x = 0.45 + 1e-3 * k, v = 0.1;
+		assert_true(pid_update(&a, x, v, 1e-3) == pid_update_to(&b, 0.5, 0.0, x, v, 1e-3));
+	}
+	pid_init(&a, 0.5, 20.0, 0.0, 1.0);
+	/* on the reference, moving with it: no D action */
+	assert_true(fabs(pid_update_to(&a, 0.5, 0.3, 0.5, 0.3, 0.0)) < 1e-15);
+	/* on the reference, standing still while it moves: push along */
+	assert_true(fabs(pid_update_to(&a, 0.5, 0.3, 0.5, 0.0, 0.0) - 0.3) < 1e-15);
+	struct bangbang bb;
+	bangbang_init(&bb, 0.2, 0.01, 0.0);
+	assert_int_equal(bangbang_update_to(&bb, 0.8, 0.5, 0.0), pamhil_VALVE_FILL);
+	assert_int_equal(bangbang_update_to(&bb, 0.4, 0.5, 0.0), pamhil_VALVE_HOLD);
+	assert_int_equal(bangbang_update_to(&bb, 0.4, 0.5, 0.0), pamhil_VALVE_EXHAUST);
+}
+
+/* the summary against the reference that held for each sample */
+static void test_track_against_reference(void **state)
+{
+	(void)state;
+	struct pamhil_track *t = malloc(sizeof *t);
+	assert_non_null(t);
+	pamhil_track_init(t, 0.2, 0.01); /* the argument: not what is followed */
+	pamhil_Reference r = ref(1, 0.0, 0.3);
+	for (int i = 0; i < 1000; i++)
+		pamhil_track_add_ref(t, i * 1e-3, 0.3, &r);
+	r.position_m = 0.8;
+	for (int i = 0; i < 1000; i++)
+		pamhil_track_add_ref(t, 1.0 + i * 1e-3, 0.79, &r);
+	struct pamhil_track_summary s;
+	pamhil_track_summarize(t, 0.5, &s);
+	assert_int_equal(t->reference_samples, 2000);
+	assert_true(s.final_target_m == 0.8);
+	assert_true(fabs(s.final_error_m - 0.01) < 1e-12);
+	assert_true(fabs(s.rms_error_window_m - 0.01) < 1e-12);
+	assert_true(s.reach_time_s == 0.0); /* on the reference from the start */
+	free(t);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -130,6 +226,9 @@ int main(void)
 		cmocka_unit_test(test_pid_terms),
 		cmocka_unit_test(test_pid_anti_windup),
 		cmocka_unit_test(test_track_summary),
+		cmocka_unit_test(test_reference_book),
+		cmocka_unit_test(test_laws_follow_a_target),
+		cmocka_unit_test(test_track_against_reference),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
