@@ -263,40 +263,48 @@ static int parse_bool(const char *s, bool *out)
 	return 0;
 }
 
+/* K_DOUBLE, K_U32, K_INT: a number within the key's bounds */
+static int apply_number(struct server_config *c, const struct key_desc *k, const struct config_entry *e,
+			char *msg, size_t len)
+{
+	char *base = (char *)c + k->offset;
+	double v;
+	if (parse_double(e->value, &v) != 0) {
+		snprintf(msg, len, "%s: [%s] %s = '%s': not a number", e->origin, e->section,
+			 e->key, e->value);
+		return -1;
+	}
+	if (v < k->min || v > k->max || (k->type != K_DOUBLE && v != floor(v))) {
+		const char *what = k->type == K_DOUBLE ? "a number" : "an integer";
+		if (k->bounds != NULL)
+			snprintf(msg, len, "%s: [%s] %s = %s: must be %s in %s", e->origin, e->section,
+				 e->key, e->value, what, k->bounds);
+		else
+			snprintf(msg, len, "%s: [%s] %s = %s: must be %s in [%g, %g]%s%s", e->origin,
+				 e->section, e->key, e->value, what, k->min, k->max,
+				 k->unit[0] ? " " : "", k->unit);
+		return -1;
+	}
+	if (k->type == K_DOUBLE) {
+		/* command_max_age is given in ms and kept in s */
+		*(double *)base = strcmp(k->key, "command_max_age_ms") == 0 ? v / 1000.0 : v;
+	} else if (k->type == K_U32) {
+		*(uint32_t *)base = (uint32_t)v;
+	} else {
+		*(int *)base = (int)v;
+	}
+	return 0;
+}
+
 static int apply_key(struct server_config *c, const struct key_desc *k, const struct config_entry *e,
 		     char *msg, size_t len)
 {
 	char *base = (char *)c + k->offset;
-	double v;
 	switch (k->type) {
 	case K_DOUBLE:
 	case K_U32:
 	case K_INT:
-		if (parse_double(e->value, &v) != 0) {
-			snprintf(msg, len, "%s: [%s] %s = '%s': not a number", e->origin, e->section,
-				 e->key, e->value);
-			return -1;
-		}
-		if ((v < k->min || v > k->max || (k->type != K_DOUBLE && v != floor(v))) && k->bounds) {
-			snprintf(msg, len, "%s: [%s] %s = %s: must be %s in %s", e->origin, e->section,
-				 e->key, e->value, k->type == K_DOUBLE ? "a number" : "an integer", k->bounds);
-			return -1;
-		}
-		if (v < k->min || v > k->max || (k->type != K_DOUBLE && v != floor(v))) {
-			snprintf(msg, len, "%s: [%s] %s = %s: must be %s in [%g, %g]%s%s", e->origin,
-				 e->section, e->key, e->value, k->type == K_DOUBLE ? "a number" : "an integer",
-				 k->min, k->max, k->unit[0] ? " " : "", k->unit);
-			return -1;
-		}
-		if (k->type == K_DOUBLE) {
-			/* command_max_age is given in ms and kept in s */
-			*(double *)base = strcmp(k->key, "command_max_age_ms") == 0 ? v / 1000.0 : v;
-		} else if (k->type == K_U32) {
-			*(uint32_t *)base = (uint32_t)v;
-		} else {
-			*(int *)base = (int)v;
-		}
-		return 0;
+		return apply_number(c, k, e, msg, len);
 	case K_U64:
 		if (parse_u64(e->value, (uint64_t *)base) != 0) {
 			snprintf(msg, len, "%s: [%s] %s = '%s': must be an integer in %s", e->origin,

@@ -88,6 +88,32 @@ bool validate_operator_input(const pamhil_OperatorInput *s, const struct validat
 	return accept(r);
 }
 
+/* a sensor fault's channel, and its value: a bias's magnitude, a noise's sigma */
+static bool check_sensor_fault(const pamhil_Disturbance *s, const struct validate_limits *l,
+			       struct validate_result *r)
+{
+	if (s->channel != pamhil_SENSOR_PRESSURE && s->channel != pamhil_SENSOR_POSITION)
+		return reject(r, pamhil_REJECT_FAULT_RANGE,
+			      "Disturbance.channel = %d: must be 0 (pressure) or 1 (position)",
+			      (int)s->channel);
+	bool pressure = s->channel == pamhil_SENSOR_PRESSURE;
+	const char *unit = pressure ? "Pa" : "m";
+	if (s->kind == pamhil_FAULT_SENSOR_BIAS) {
+		double max = pressure ? l->sensor_bias_max_Pa : l->sensor_bias_max_m;
+		if (fabs(s->value) > max)
+			return reject(r, pamhil_REJECT_FAULT_RANGE,
+				      "Disturbance.value = %g (sensor bias): |bias| must be <= %g %s",
+				      s->value, max, unit);
+	} else if (s->kind == pamhil_FAULT_SENSOR_NOISE) {
+		double max = pressure ? l->sensor_noise_max_Pa : l->sensor_noise_max_m;
+		if (s->value < 0.0 || s->value > max)
+			return reject(r, pamhil_REJECT_FAULT_RANGE,
+				      "Disturbance.value = %g (sensor noise sigma): must be in [0, %g] %s",
+				      s->value, max, unit);
+	}
+	return true;
+}
+
 bool validate_disturbance(const pamhil_Disturbance *s, const struct validate_limits *l,
 			  struct validate_result *r)
 {
@@ -110,32 +136,11 @@ bool validate_disturbance(const pamhil_Disturbance *s, const struct validate_lim
 				      s->value, l->load_max_kg);
 		break;
 	case pamhil_FAULT_SENSOR_BIAS:
-	case pamhil_FAULT_SENSOR_STUCK: {
-		if (s->channel != pamhil_SENSOR_PRESSURE && s->channel != pamhil_SENSOR_POSITION)
-			return reject(r, pamhil_REJECT_FAULT_RANGE,
-				      "Disturbance.channel = %d: must be 0 (pressure) or 1 (position)",
-				      (int)s->channel);
-		double max = s->channel == pamhil_SENSOR_PRESSURE ? l->sensor_bias_max_Pa
-								  : l->sensor_bias_max_m;
-		if (s->kind == pamhil_FAULT_SENSOR_BIAS && fabs(s->value) > max)
-			return reject(r, pamhil_REJECT_FAULT_RANGE,
-				      "Disturbance.value = %g (sensor bias): |bias| must be <= %g %s",
-				      s->value, max, s->channel == pamhil_SENSOR_PRESSURE ? "Pa" : "m");
+	case pamhil_FAULT_SENSOR_STUCK:
+	case pamhil_FAULT_SENSOR_NOISE:
+		if (!check_sensor_fault(s, l, r))
+			return false;
 		break;
-	}
-	case pamhil_FAULT_SENSOR_NOISE: {
-		if (s->channel != pamhil_SENSOR_PRESSURE && s->channel != pamhil_SENSOR_POSITION)
-			return reject(r, pamhil_REJECT_FAULT_RANGE,
-				      "Disturbance.channel = %d: must be 0 (pressure) or 1 (position)",
-				      (int)s->channel);
-		double max = s->channel == pamhil_SENSOR_PRESSURE ? l->sensor_noise_max_Pa
-								  : l->sensor_noise_max_m;
-		if (s->value < 0.0 || s->value > max)
-			return reject(r, pamhil_REJECT_FAULT_RANGE,
-				      "Disturbance.value = %g (sensor noise sigma): must be in [0, %g] %s",
-				      s->value, max, s->channel == pamhil_SENSOR_PRESSURE ? "Pa" : "m");
-		break;
-	}
 	case pamhil_FAULT_LEAK:
 		if (s->value < 0.0 || s->value > l->leak_area_max_m2)
 			return reject(r, pamhil_REJECT_FAULT_RANGE,

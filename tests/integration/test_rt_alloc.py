@@ -2,8 +2,10 @@
 """The RT thread allocates nothing after its warm-up: pamhild runs with an
 interposed malloc (LD_PRELOAD alloc_probe) that counts every allocation of
 the RT thread once it has marked itself steady, while commands, operator
-input, a fault, a safety trip and a reset, and a recording all go through
-the loop. Expect: armed 1, allocations 0."""
+input, faults (sensor noise among them), a safety trip and a reset, a
+recording and a stimulus (a reference and an operator force replayed every
+period, started over by the plant reset) all go through the loop. Expect:
+armed 1, allocations 0."""
 import os
 import sys
 import tempfile
@@ -16,8 +18,12 @@ domain = int(sys.argv[1]) if len(sys.argv) > 1 else 14
 tmp = tempfile.mkdtemp(prefix="pamhil-alloc-")
 probe_out = os.path.join(tmp, "probe.txt")
 probe = os.path.join(BUILD, "tests", "integration", "libpamhil_alloc_probe.so")
+stimulus = os.path.join(tmp, "stimulus.csv")
+with open(stimulus, "w") as f:
+    f.write("t_s,reference_position_m,reference_velocity_m_s,operator_force_N\n"
+            "0,0.3,0,0\n0.5,0.3,0,10\n0.5,0.8,0.5,10\n3,0.9,0,-10\n")
 for mode, extra in (("sim", []), ("lockstep", ["--mode", "lockstep"])):
-    srv = Server(["--rate", "1000", "--record", os.path.join(tmp, f"rec-{mode}.csv"),
+    srv = Server(["--rate", "1000", "--record", os.path.join(tmp, f"rec-{mode}.csv"), "--stimulus", stimulus,
                   "--set", "safety.watchdog_timeout_s=0.2"] + extra, domain,
                  env={"LD_PRELOAD": probe, "PAMHIL_ALLOC_PROBE_OUT": probe_out})
     if not check(srv.wait_ready(), f"{mode}: pamhild started with the allocation probe"):
@@ -28,6 +34,8 @@ for mode, extra in (("sim", []), ("lockstep", ["--mode", "lockstep"])):
         client(domain, "raw-operator", 20.0)               # operator force
         client(domain, "raw-disturb", 0, 0, 0, -1)         # load separation now: a safety trip
         client(domain, "raw-disturb", 2, 0.01, 1, -1)      # sensor bias
+        client(domain, "raw-disturb", 7, 0.001, 1, -1)     # sensor noise, position
+        client(domain, "raw-disturb", 7, 5000, 0, -1)      # and pressure
         client(domain, "roundtrip", 50, os.path.join(tmp, "rt.txt"))  # 50 more commands
         time.sleep(1.5)                                     # the watchdog trips too
         client(domain, "raw-servercmd", 0)                  # safety reset
