@@ -128,13 +128,26 @@ def junit(base, tmp):
 
 
 def recordings(out):
-    """Every case's recording, t_mono_ns (wall clock) dropped."""
+    """Every case's recording as it must repeat: t_mono_ns (the wall clock)
+    dropped, and the controller's command seqs (its own numbering, which the
+    examples start from the clock) as their changes from row to row, so that
+    which period applied a new command still counts."""
     recs = {}
     for path in sorted(glob.glob(os.path.join(out, "*", "*", "recording.csv"))):
         with open(path) as f:
             rows = list(csv.reader(f))
-        drop = rows[0].index("t_mono_ns")
-        recs[os.path.relpath(path, out)] = [r[:drop] + r[drop + 1:] for r in rows]
+        head = rows[0]
+        mono = head.index("t_mono_ns")
+        seqs = [head.index(c) for c in ("last_valve_seq", "last_operator_seq")]
+        prev = rows[1]
+        kept = []
+        for r in rows[1:]:
+            r2 = list(r)
+            for i in seqs:
+                r2[i] = str(int(r[i]) - int(prev[i]))
+            prev = r
+            kept.append(r2[:mono] + r2[mono + 1:])
+        recs[os.path.relpath(path, out)] = kept
     return recs
 
 
