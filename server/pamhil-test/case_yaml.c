@@ -53,7 +53,8 @@ static bool safety_key_known(const char *key)
 static const char *const server_keys[] = {"overrun_policy", "status_hz", "state_decimation",
 					  "command_max_age_ms", "operator_force_max_N",
 					  "damper_always_on", NULL};
-static const char *const server_keys_own[] = {"mode", "rate_hz", "rig_id", "duration_s", NULL};
+static const char *const server_keys_own[] = {"mode", "rate_hz", "rig_id", "duration_s", "stimulus", "seed",
+					      "initial_x_m", "initial_pressure_MPa_gauge", NULL};
 
 static bool in_list(const char *const *list, const char *s)
 {

@@ -810,8 +810,13 @@ static void test_describe_config(void **state)
 		}
 		const char *where = NULL;
 		if (part == TOP && sscanf(line, "%31s %127s", sec, key) == 2) {
-			if (strcmp(sec, "server") == 0 && strcmp(key, "mode") && strcmp(key, "rate_hz") &&
-			    strcmp(key, "rig_id") && strcmp(key, "duration_s"))
+			/* the case sets these itself (server.mode, rate, seed, initial, the profiles) */
+			static const char *const own[] = {"mode", "rate_hz", "rig_id", "duration_s", "stimulus",
+							  "seed", "initial_x_m", "initial_pressure_MPa_gauge"};
+			bool is_own = false;
+			for (size_t k = 0; k < sizeof own / sizeof own[0]; k++)
+				is_own |= strcmp(key, own[k]) == 0;
+			if (strcmp(sec, "server") == 0 && !is_own)
 				where = "config";
 			else if (strcmp(sec, "safety") == 0)
 				where = "safety";
