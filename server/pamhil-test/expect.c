@@ -7,8 +7,9 @@
  * - a row's time is its t_s, the plant time at the END of its period;
  * - windows [from, to] are inclusive, with EPS_T of slack for the rounding
  *   of plant time (a sum of periods);
- * - a row whose signal is NaN (an empty cell, or the reference before the
- *   profile's first segment) is not judged; a window without a judged row
+ * - the reference before its first segment holds that segment's starting
+ *   value, as pamhild replays it (stimulus.h);
+ * - a row whose signal is NaN (an empty cell) is not judged; a window without a judged row
  *   is an ERROR (nothing could be judged), not a pass.
  */
 #include <math.h>
@@ -44,44 +45,13 @@ static double sig_at(const struct judge *j, const struct sig *s, size_t r)
 	return NAN;
 }
 
-void judge_say(struct verdict *v, const char *fmt, ...)
-{
-	va_list ap;
-	va_start(ap, fmt);
-	vsnprintf(v->message, sizeof v->message, fmt, ap);
-	va_end(ap);
-}
 
-void judge_set(struct verdict *v, enum verdict_status st, double measured, double bound,
-	       double first_fail_s)
-{
-	v->status = st;
-	v->measured = measured;
-	v->bound = bound;
-	v->first_fail_s = st == VERDICT_FAIL ? first_fail_s : NAN;
-}
 
 static const char *kind_name(const struct verdict *v)
 {
 	return expect_kind_name(v->kind);
 }
 
-const char *judge_window_text(char *buf, size_t len, double from, double to)
-{
-	if (isnan(from) && isnan(to))
-		return "over the run";
-	char a[32], b[32];
-	if (isnan(from))
-		snprintf(a, sizeof a, "start");
-	else
-		snprintf(a, sizeof a, "%g", from);
-	if (isnan(to))
-		snprintf(b, sizeof b, "end");
-	else
-		snprintf(b, sizeof b, "%g", to);
-	snprintf(buf, len, "in [%s, %s] s", a, b);
-	return buf;
-}
 
 /* "in [a, b]", ">= a", "<= b" or "unbounded" */
 static const char *range_text(char *buf, size_t len, double min, double max)
@@ -112,30 +82,7 @@ static double range_bound(double x, double min, double max)
 	return min;
 }
 
-bool judge_need_rows(const struct judge *j, struct verdict *v)
-{
-	if (j->t == NULL) {
-		judge_set(v, VERDICT_ERROR, NAN, NAN, NAN);
-		judge_say(v, "%s: no recording to judge", kind_name(v));
-		return false;
-	}
-	if (j->t->n_rows == 0 || j->tcol < 0) {
-		judge_set(v, VERDICT_ERROR, NAN, NAN, NAN);
-		judge_say(v, "%s: the recording has no rows", kind_name(v));
-		return false;
-	}
-	return true;
-}
 
-bool judge_need_column(const struct judge *j, const char *name, int *col, struct verdict *v)
-{
-	*col = rec_table_column(j->t, name);
-	if (*col >= 0)
-		return true;
-	judge_set(v, VERDICT_ERROR, NAN, NAN, NAN);
-	judge_say(v, "%s: the recording has no %s column", kind_name(v), name);
-	return false;
-}
 
 static bool resolve(const struct judge *j, const char *name, struct sig *s, struct verdict *v)
 {

@@ -17,6 +17,7 @@ pamhil_test_sources = files(
   'rec_table.c',   # pamhild's recording read back
   'expect.c',      # the expectations judged
   'expect_safety.c', # ... the safety kinds (trips, watchdog)
+  'expect_verdict.c', # ... what both fill in a verdict
   'report_json.c', # the JSON report (merge reads it back)
   'report_junit.c',
   'report_plot.c', # gnuplot

@@ -11,3 +11,9 @@ bench_rec_table_exe = executable('bench_rec_table', 'bench_rec_table.c',
   dependencies : [pamhiljudge_dep, pamhil_common_dep],
   build_by_default : false)
 run_target('bench-rec-table', command : [bench_rec_table_exe])
+
+# pamhil-test's throughput: 100 lockstep cases with -j 2 (docs/benchmarks.md)
+run_target('bench-cases', command : ['sh', '-c',
+  'CYCLONEDDS_URI=file://@0@/tests/cyclonedds-loopback.xml "$1" run -j 2 --domain-base 190 --out "$2" --json "$2/report.json" "$3" | tail -1'.format(meson.project_source_root()),
+  'bench-cases', pamhil_test_exe, meson.current_build_dir() / 'bench-cases', files('sweep-100.yaml')],
+  depends : [pamhil_pid_exe])
