@@ -252,11 +252,7 @@ static void collect(const struct test_case *tc, const struct runner_opts *o, int
 	snprintf(path, sizeof path, "%s/verdicts.json", dir);
 	if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && report_read_case(path, r, err, sizeof err) == 0)
 		return;
-	memset(r, 0, sizeof *r);
-	snprintf(r->suite, sizeof r->suite, "%s", tc->suite);
-	snprintf(r->name, sizeof r->name, "%s", tc->name);
-	snprintf(r->file, sizeof r->file, "%s", tc->file);
-	r->seed = tc->seed;
+	run_case_result_init(tc, r);
 	r->status = VERDICT_ERROR;
 	if (WIFSIGNALED(status))
 		snprintf(r->error, sizeof r->error, "the worker died of signal %d", WTERMSIG(status));

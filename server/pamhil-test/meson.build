@@ -20,6 +20,7 @@ pamhil_test_sources = files(
   'expect_verdict.c', # ... what both fill in a verdict
   'report_json.c', # the JSON report (merge reads it back)
   'report_junit.c',
+  'report_file.c', # a report renamed into place whole
   'report_plot.c', # gnuplot
   'stimulus.c',    # the profiles as pamhild's --stimulus table
   'case_ini.c',    # the case as pamhild's config

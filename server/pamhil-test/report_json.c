@@ -13,6 +13,7 @@
 #include <jansson.h>
 
 #include "report.h"
+#include "report_file.h"
 #include "utf8.h"
 
 #define REPORT_TOOL "pamhil-test"
@@ -120,17 +121,7 @@ static int dump(json_t *root, const char *path, char *err, size_t errlen)
 	}
 	int rc = json_dump_file(root, tmp, DUMP_FLAGS);
 	json_decref(root);
-	if (rc != 0) {
-		snprintf(err, errlen, "%s: cannot write: %s", tmp, strerror(errno));
-		remove(tmp);
-		return -1;
-	}
-	if (rename(tmp, path) != 0) {
-		snprintf(err, errlen, "%s: cannot rename into place: %s", path, strerror(errno));
-		remove(tmp);
-		return -1;
-	}
-	return 0;
+	return report_file_commit(tmp, path, rc != 0, err, errlen);
 }
 
 int report_write_json(const char *path, const struct case_result *r, size_t n, double wall_s,

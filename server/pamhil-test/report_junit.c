@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "report.h"
+#include "report_file.h"
 #include "utf8.h"
 
 #define REPLACEMENT "\xEF\xBF\xBD"
@@ -260,15 +261,6 @@ int report_write_junit(const char *path, const struct case_result *r, size_t n, 
 	}
 	fputs("</testsuites>\n", f);
 	bool bad = ferror(f) != 0;
-	if (fclose(f) != 0 || bad) {
-		snprintf(err, errlen, "%s: cannot write: %s", tmp, strerror(errno));
-		remove(tmp);
-		return -1;
-	}
-	if (rename(tmp, path) != 0) {
-		snprintf(err, errlen, "%s: cannot rename into place: %s", path, strerror(errno));
-		remove(tmp);
-		return -1;
-	}
-	return 0;
+	bad |= fclose(f) != 0;
+	return report_file_commit(tmp, path, bad, err, errlen);
 }

@@ -475,7 +475,7 @@ static void judge(struct run *x)
 	rec_table_free(&t);
 }
 
-static void result_init(const struct test_case *c, struct case_result *r)
+void run_case_result_init(const struct test_case *c, struct case_result *r)
 {
 	memset(r, 0, sizeof *r);
 	snprintf(r->suite, sizeof r->suite, "%s", c->suite);
@@ -497,7 +497,7 @@ void run_case(const struct test_case *c, const struct runner_opts *o, unsigned s
 {
 	struct run x = {.c = c, .o = o, .r = r, .domain = o->domain_base + slot, .stopped_s = NAN,
 			.wall0_s = wall_now_s()};
-	result_init(c, r);
+	run_case_result_init(c, r);
 	run_case_dir(c, o, x.dir, sizeof x.dir);
 	if (mkdir_p(x.dir) < 0) {
 		fail(&x, "cannot create %s: %s", x.dir, strerror(errno));

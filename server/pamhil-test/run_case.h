@@ -19,6 +19,8 @@ struct runner_opts {
 
 /* The case's output directory (OUT/SUITE/NAME). */
 void run_case_dir(const struct test_case *c, const struct runner_opts *o, char *buf, size_t len);
+/* A result named after the case (its sweep draw as params), status PASS. */
+void run_case_result_init(const struct test_case *c, struct case_result *r);
 /* Runs the case; fills r (its verdicts, or status ERROR and r->error). */
 void run_case(const struct test_case *c, const struct runner_opts *o, unsigned slot,
 	      struct case_result *r);
