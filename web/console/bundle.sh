@@ -1,0 +1,14 @@
+#!/bin/bash
+# bundle.sh SRC OUT: the web console's files and uPlot (npm, from
+# web/console/package-lock.json; never a CDN) into OUT, the directory
+# pamhil-bridge serves. Runs npm ci in SRC when uPlot is not installed
+# (scripts/install-deps.sh does it beforehand).
+set -euo pipefail
+src=$1 out=$2
+uplot=$src/node_modules/uplot/dist
+if [ ! -f "$uplot/uPlot.iife.min.js" ]; then
+	echo "bundle.sh: uPlot missing: npm ci in $src" >&2
+	(cd "$src" && npm ci --no-audit --no-fund >&2)
+fi
+mkdir -p "$out"
+cp "$src/index.html" "$src/console.js" "$src/console.css" "$uplot/uPlot.iife.min.js" "$uplot/uPlot.min.css" "$out/"
