@@ -31,6 +31,7 @@ ALLOWED = {
     "server/pamctl": {"plant", "safety", "idl"},
     "server/pamsim": {"plant", "safety", "server/core"},
     "server/pamrig-emu": {"plant", "server/can"},
+    "server/pamhil-bridge": {"idl"},
     "examples": {"idl"},
 }
 GENERATED = {"pamhil.h": "idl"}

@@ -8,9 +8,21 @@ missing=()
 for p in "${want[@]}"; do
 	dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q '^install ok installed' || missing+=("$p")
 done
+# npm packages from the committed locks: the web console's uPlot and the
+# test clients (tests/js); npm ci only when node_modules is missing
+npm_locks() {
+	command -v npm >/dev/null || { echo "install-deps: npm missing: no web console, no tests/js"; return 0; }
+	for d in "$here/../web/console" "$here/../tests/js"; do
+		[ -f "$d/package-lock.json" ] || continue
+		[ -d "$d/node_modules" ] && [ "$d/node_modules/.package-lock.json" -nt "$d/package-lock.json" ] && continue
+		echo "install-deps: npm ci in ${d#$here/../}"
+		(cd "$d" && npm ci --no-audit --no-fund --loglevel=error >/dev/null) || return 1
+	done
+}
 if [ ${#missing[@]} -eq 0 ]; then
 	echo "install-deps: all ${#want[@]} packages present"
-	exit 0
+	npm_locks
+	exit $?
 fi
 echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
 sudo_cmd=()
@@ -19,3 +31,4 @@ export DEBIAN_FRONTEND=noninteractive
 "${sudo_cmd[@]}" apt-get update -qq
 "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 echo "install-deps: done"
+npm_locks

@@ -20,5 +20,5 @@ subdir('bench')
 test('layers', find_program('python3'),
   args : [meson.project_source_root() / 'scripts' / 'check-layers.py',
           '--build', meson.project_build_root()],
-  depends : [pamhild, pamctl_exe, pamsim_exe, pamrig_emu],
+  depends : [pamhild, pamctl_exe, pamsim_exe, pamrig_emu, pamhil_bridge_exe],
   suite : ['unit'], timeout : 120)

@@ -131,10 +131,11 @@ void bridge_fanout_free(struct bridge_server *s)
 
 void bridge_client_hello(struct bridge_server *s, struct bridge_client *c)
 {
-	char name[96], session[32], domain[16], rigs[16 * 12] = "";
+	char name[96], session[32], domain[16], id[16], rigs[16 * 12] = "";
 	snprintf(name, sizeof name, "pamhil-bridge (DDS domain %" PRIu32 ")", s->opts.domain);
 	snprintf(session, sizeof session, "%" PRId64, s->start_ns);
 	snprintf(domain, sizeof domain, "%" PRIu32, s->opts.domain);
+	snprintf(id, sizeof id, "%" PRIu32, c->id); /* as in /bridge/stats per_client */
 	for (size_t i = 0; i < s->opts.nrigs; i++)
 		snprintf(rigs + strlen(rigs), sizeof rigs - strlen(rigs), "%s%" PRIu32, i ? "," : "",
 			 s->opts.rigs[i]);
@@ -142,10 +143,11 @@ void bridge_client_hello(struct bridge_server *s, struct bridge_client *c)
 	if (s->opts.allow_publish)
 		json_array_append_new(caps, json_string("clientPublish"));
 	bridge_send_json(s, c,
-			 json_pack("{s:s, s:s, s:o, s:[s], s:{s:s, s:s, s:s}, s:s}", "op", "serverInfo", "name",
-				   name, "capabilities", caps, "supportedEncodings", "json", "metadata",
+			 json_pack("{s:s, s:s, s:o, s:[s], s:{s:s, s:s, s:s, s:s}, s:s}", "op", "serverInfo",
+				   "name", name, "capabilities", caps, "supportedEncodings", "json", "metadata",
 				   "dds_domain", domain, "rig_ids", rigs[0] ? rigs : "any", "allow_publish",
-				   s->opts.allow_publish ? "true" : "false", "sessionId", session));
+				   s->opts.allow_publish ? "true" : "false", "client_id", id, "sessionId",
+				   session));
 	json_t *chans = json_array();
 	for (size_t i = 0; i < s->nchannels; i++)
 		json_array_append_new(chans, channel_json(s, &s->channels[i]));

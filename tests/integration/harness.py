@@ -161,3 +161,97 @@ def run_soak(a, prefix, duration_s, args, skip_on_77=None):
     if r.returncode != 0 or not os.path.exists(js):
         return None, work
     return json.load(open(js)), work
+
+
+# ---- the Foxglove bridge tests (test_bridge_*.py): pamhil-bridge and the
+# npm clients of tests/js (installed by scripts/install-deps.sh: npm ci)
+
+BRIDGE = os.path.join(BUILD, "server", "pamhil-bridge", "pamhil-bridge")
+JS = os.path.join(SOURCE, "tests", "js")
+PID = os.path.join(BUILD, "examples", "pamhil-pid")
+
+
+def js_ready():
+    """tests/js/node_modules, installed by npm ci from the lock if missing; exits
+    (a failure) with the reason when it cannot be had"""
+    if os.path.isdir(os.path.join(JS, "node_modules", "@foxglove", "ws-protocol")):
+        return
+    print("+ npm ci (tests/js/node_modules missing; scripts/install-deps.sh installs it)", flush=True)
+    r = subprocess.run(["npm", "ci", "--no-audit", "--no-fund"], cwd=JS)
+    if r.returncode != 0:
+        raise SystemExit("tests/js: npm ci failed: the npm clients are missing (run scripts/install-deps.sh)")
+
+
+class Bridge:
+    """pamhil-bridge in the background on port; its stderr goes to a log file."""
+
+    def __init__(self, domain, port, args=()):
+        self.port = port
+        self.log = tempfile.NamedTemporaryFile(prefix="pamhil-bridge-", suffix=".log", delete=False)
+        cmd = [BRIDGE, "--domain", str(domain), "--port", str(port)] + list(args)
+        print("+ " + " ".join(cmd), flush=True)
+        self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT)
+        self.returncode = None
+        self.url = f"ws://127.0.0.1:{port}/"
+
+    def text(self):
+        with open(self.log.name, errors="replace") as f:
+            return f.read()
+
+    def wait_ready(self, timeout=20):
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < timeout:
+            if "serving DDS domain" in self.text():
+                return True
+            if self.proc.poll() is not None:
+                break
+            time.sleep(0.05)
+        print(self.text())
+        return False
+
+    def rss_kb(self):
+        with open(f"/proc/{self.proc.pid}/status") as f:
+            for line in f:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1])
+        return 0
+
+    def cpu_s(self):
+        with open(f"/proc/{self.proc.pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+    def alive(self):
+        return self.proc.poll() is None
+
+    def stop(self, timeout=20):
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+        try:
+            self.returncode = self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.returncode = self.proc.wait()
+        return self.returncode
+
+    def dump(self):
+        print("---- pamhil-bridge log ----\n" + self.text() + "---------------------------", flush=True)
+
+
+def node(script, *args, timeout=180, stdin=None):
+    """Run tests/js/SCRIPT with node; its RESULT line as a dict (None if none)."""
+    import json
+    cmd = ["node", os.path.join(JS, script)] + [str(a) for a in args]
+    print("+ " + " ".join(cmd), flush=True)
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=JS, stdin=stdin)
+    out = None
+    for line in r.stdout.splitlines():
+        if line.startswith("RESULT "):
+            out = json.loads(line[7:])
+        else:
+            print("  | " + line)
+    if r.stderr:
+        sys.stdout.write("".join("  ! " + ln + "\n" for ln in r.stderr.splitlines()))
+    if r.returncode != 0:
+        print(f"  node exit status {r.returncode}", flush=True)
+    return out

@@ -20,3 +20,15 @@ foreach t : [['sigterm', 11], ['bad_samples', 12], ['lockstep_repro', 13],
 endforeach
 
 subdir('ctl')
+
+# pamhil-bridge with the npm clients of tests/js (Foxglove client, puppeteer-core)
+bridge_test_deps = [pamhild, pamctl_exe, pamhil_pid_exe, pamhil_bridge_exe]
+if npm.found()
+  bridge_test_deps += console_files
+endif
+foreach t : [['bridge_foxglove', 74], ['bridge_bad_clients', 75], ['bridge_console', 76]]
+  test(t[0], python3,
+    args : [files('test_' + t[0] + '.py'), t[1].to_string()],
+    env : test_env, depends : bridge_test_deps,
+    suite : ['integration', 'bridge'], timeout : 600, is_parallel : false)
+endforeach

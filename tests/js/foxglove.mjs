@@ -39,7 +39,10 @@ export async function connect(url, timeoutMs = 20000) {
   client.on("close", () => (s.closed = true));
   client.on("message", (m) => {
     const sub = s.subs.get(m.subscriptionId);
-    if (sub) sub(JSON.parse(decoder.decode(m.data)), m.timestamp);
+    if (sub) {
+      const text = decoder.decode(m.data);
+      sub(JSON.parse(text), m.timestamp, text);
+    }
   });
   client.on("serviceCallResponse", (r) => s.replies.set(r.callId, JSON.parse(decoder.decode(r.data))));
   client.on("serviceCallFailure", (f) => s.failures.set(f.callId, f.message));
