@@ -23,7 +23,7 @@ void bridge_usage(FILE *f)
 		"usage: pamhil-bridge [--domain N] [--port P] [--bind ADDR] [--rig-id N]...\n"
 		"                     [--allow-publish] [--decimate TOPIC:N]... [--queue-bytes B]\n"
 		"                     [--control-bytes B] [--max-clients N] [--service-timeout S]\n"
-		"                     [--web-root DIR] [--verbose]\n"
+		"                     [--coalesce-us N] [--web-root DIR] [--verbose]\n"
 		"Serves the pamhil topics of a DDS domain over the Foxglove WebSocket protocol\n"
 		"(ws://ADDR:P, subprotocol foxglove.websocket.v1) and the web console (http://ADDR:P/).\n"
 		"  --domain N          DDS domain (default 0)\n"
@@ -38,6 +38,7 @@ void bridge_usage(FILE *f)
 		"                      (default 4194304)\n"
 		"  --max-clients N     connections at once, more are refused (default 32)\n"
 		"  --service-timeout S a service call's reply waits at most S s (default 3)\n"
+		"  --coalesce-us N     take DDS samples in batches N us apart (default 500; 0: each at once)\n"
 		"  --web-root DIR      the console's files (default: the build's, else the installed)\n",
 		BRIDGE_MAX_RIGS);
 }
@@ -72,6 +73,7 @@ static void defaults(struct bridge_opts *o)
 	o->control_bytes = 4u << 20;
 	o->max_clients = 32;
 	o->service_timeout_s = 3.0;
+	o->coalesce_us = 500;
 	const char *root = has_index(PAMHIL_BRIDGE_WEB_ROOT) ? PAMHIL_BRIDGE_WEB_ROOT
 							     : PAMHIL_BRIDGE_WEB_ROOT_INSTALLED;
 	snprintf(o->web_root, sizeof o->web_root, "%s", root);
@@ -144,6 +146,10 @@ int bridge_parse_args(int argc, char **argv, struct bridge_opts *o, char *msg, s
 			if (end == v || *end != '\0' || !isfinite(s) || s < 0.1 || s > 60)
 				return BAD("--service-timeout '%s': must be seconds in [0.1, 60]", v);
 			o->service_timeout_s = s;
+		} else if (strcmp(a, "--coalesce-us") == 0) {
+			if (parse_ull(v, 0, 100000, &n) != 0)
+				return BAD("--coalesce-us '%s': must be an integer in [0, 100000]", v);
+			o->coalesce_us = (unsigned)n;
 		} else if (strcmp(a, "--web-root") == 0) {
 			if (strlen(v) >= sizeof o->web_root)
 				return BAD("--web-root: at most %zu characters", sizeof o->web_root - 1);

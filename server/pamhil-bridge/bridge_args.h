@@ -22,6 +22,7 @@ struct bridge_opts {
 	size_t control_bytes; /* a client's control queue bound: passed -> closed */
 	int max_clients;
 	double service_timeout_s;
+	unsigned coalesce_us; /* DDS samples taken in batches this far apart (0: each at once) */
 	char web_root[512];   /* "" none */
 	bool verbose;
 };

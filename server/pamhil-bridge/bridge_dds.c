@@ -4,6 +4,7 @@
 #include "bridge_dds.h"
 
 #include <stdio.h>
+#include <time.h>
 #include <string.h>
 
 #include "bridge_codec.h"
@@ -37,31 +38,25 @@ static double sample_time_s(int topic, const void *s)
 	}
 }
 
+/* The sample as it came: the WebSocket side encodes it only for a channel
+ * with subscribers, so a topic nobody watches costs a copy. */
 static struct bridge_msg *make_msg(int topic, const void *s)
 {
-	char buf[BRIDGE_JSON_MAX];
-	size_t len = bridge_encode((enum pamhil_topic_id)topic, s, buf, sizeof buf);
-	if (len == 0)
+	size_t size = pamhil_topic_descriptor(topic)->m_size;
+	struct bridge_msg *m = bridge_msg_new(BRIDGE_MSG_DATA, NULL, 0);
+	if (m == NULL || size > sizeof m->sample) {
+		bridge_msg_unref(m);
 		return NULL;
-	struct bridge_msg *m = bridge_msg_new(BRIDGE_MSG_DATA, buf, len);
-	if (m == NULL)
-		return NULL;
+	}
 	m->topic = topic;
 	m->rig_id = *(const uint32_t *)s; /* rig_id is every type's first field */
 	double t = sample_time_s(topic, s);
 	/* no time of its own: the WebSocket side stamps it with the rig's */
 	m->stamp_ns = t >= 0 && t < 1.8e10 ? (uint64_t)(t * 1e9 + 0.5) : UINT64_MAX;
-	if (topic == PAMHIL_TOPIC_PLANT_STATE) {
-		m->has_sample = true;
-		m->sample.state = *(const pamhil_PlantState *)s;
+	m->has_sample = true;
+	memcpy(&m->sample, s, size);
+	if (topic == PAMHIL_TOPIC_PLANT_STATE)
 		m->t_mono_ns = m->sample.state.t_mono_ns;
-	} else if (topic == PAMHIL_TOPIC_SAFETY_EVENT) {
-		m->has_sample = true;
-		m->sample.event = *(const pamhil_SafetyEvent *)s;
-	} else if (topic == PAMHIL_TOPIC_SERVER_STATUS) {
-		m->has_sample = true;
-		m->sample.status = *(const pamhil_ServerStatus *)s;
-	}
 	return m;
 }
 
@@ -109,10 +104,15 @@ static void *take_thread(void *arg)
 		if (n < 0)
 			break;
 		bool wake = false;
-		for (int t = 0; t < PAMHIL_TOPIC_COUNT; t++)
-			wake |= drain(d, t);
+		for (int i = 0; i < n; i++)
+			if (trig[i] < PAMHIL_TOPIC_COUNT)
+				wake |= drain(d, (int)trig[i]);
 		if (wake && d->wake != NULL)
 			d->wake(d->wake_arg);
+		if (d->coalesce_ns > 0) {
+			struct timespec ts = {0, (long)d->coalesce_ns};
+			nanosleep(&ts, NULL);
+		}
 	}
 	return NULL;
 }

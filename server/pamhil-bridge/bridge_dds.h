@@ -33,6 +33,7 @@ struct bridge_dds {
 	void *wake_arg;
 	uint32_t rigs[BRIDGE_MAX_RIGS]; /* only these rigs (nrigs 0: every rig) */
 	size_t nrigs;
+	int64_t coalesce_ns; /* after each batch, let samples gather this long */
 	atomic_uint_least64_t samples, filtered, failed;
 };
 
@@ -40,7 +41,9 @@ struct bridge_dds {
 int bridge_dds_open(struct bridge_dds *d, uint32_t domain, bool publish, const uint32_t *rigs,
 		    size_t nrigs, char *msg, size_t msglen);
 /* Start the taking thread; wake(arg) is called (from it) when the inbox
- * turns non-empty. 0, or -1. */
+ * turns non-empty. d->coalesce_ns (0: none) bounds the wake-ups: on this
+ * VM each thread switch costs more than a sample's work, so at 10 kHz
+ * taking the samples in batches is most of the CPU saved. 0, or -1. */
 int bridge_dds_start(struct bridge_dds *d, struct bridge_inbox *inbox, void (*wake)(void *arg),
 		     void *arg);
 void bridge_dds_close(struct bridge_dds *d);

@@ -174,8 +174,6 @@ void bridge_client_forget(struct bridge_server *s, struct bridge_client *c)
 
 static void update_view(struct bridge_rig *r, const struct bridge_msg *m)
 {
-	if (!m->has_sample)
-		return;
 	if (m->topic == PAMHIL_TOPIC_PLANT_STATE) {
 		r->view.state = m->sample.state;
 		r->view.have_state = true;
@@ -229,10 +227,25 @@ static void distribute(struct bridge_server *s, struct bridge_msg *m)
 	update_view(r, m);
 	if (m->stamp_ns == UINT64_MAX)
 		m->stamp_ns = r->stamp_ns;
-	fan_out(s, &s->channels[r->first_channel - 1 + (uint32_t)m->topic], m);
+	const struct bridge_channel *ch = &s->channels[r->first_channel - 1 + (uint32_t)m->topic];
+	if (ch->subscribers > 0) {
+		/* encoded once, here, for every subscriber: nobody watching, no cost */
+		char buf[BRIDGE_JSON_MAX];
+		size_t len = bridge_encode((enum pamhil_topic_id)m->topic, &m->sample, buf, sizeof buf);
+		struct bridge_msg *out = len ? bridge_msg_new(BRIDGE_MSG_DATA, buf, len) : NULL;
+		if (out != NULL) {
+			out->topic = m->topic;
+			out->rig_id = m->rig_id;
+			out->stamp_ns = m->stamp_ns;
+			out->t_mono_ns = m->t_mono_ns;
+			fan_out(s, ch, out);
+			bridge_msg_unref(out);
+		}
+	}
 	if (m->topic == PAMHIL_TOPIC_PLANT_STATE && r == &s->rigs[0])
 		send_time(s, m->stamp_ns);
-	if (m->has_sample && s->pending != NULL)
+	if (s->pending != NULL && (m->topic == PAMHIL_TOPIC_PLANT_STATE || m->topic == PAMHIL_TOPIC_SERVER_STATUS ||
+				   m->topic == PAMHIL_TOPIC_SAFETY_EVENT))
 		bridge_poll_calls(s, r->id);
 }
 

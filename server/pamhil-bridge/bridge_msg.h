@@ -31,11 +31,17 @@ struct bridge_msg {
 	uint32_t rig_id;    /* DATA */
 	uint64_t stamp_ns;  /* DATA: the messageData timestamp (plant time) */
 	int64_t t_mono_ns;  /* PlantState: server CLOCK_MONOTONIC at the period's end; else 0 */
-	bool has_sample;    /* PlantState, SafetyEvent, ServerStatus: sample below */
+	bool has_sample;    /* from DDS: the sample below (encoded when someone subscribes) */
 	union {
+		pamhil_ValveCommand valve;
+		pamhil_OperatorInput op;
+		pamhil_Disturbance dist;
 		pamhil_PlantState state;
 		pamhil_SafetyEvent event;
 		pamhil_ServerStatus status;
+		pamhil_StepRequest step;
+		pamhil_StepReply reply;
+		pamhil_ServerCommand command;
 	} sample;
 	size_t len;
 	unsigned char data[]; /* len bytes (text: NUL after them) */

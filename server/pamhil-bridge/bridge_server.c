@@ -202,6 +202,7 @@ int bridge_server_open(struct bridge_server *s, const struct bridge_opts *o, cha
 			 o->port);
 		return -1;
 	}
+	s->dds.coalesce_ns = (int64_t)o->coalesce_us * 1000;
 	if (bridge_dds_start(&s->dds, &s->inbox, wake, s) != 0) {
 		snprintf(msg, msglen, "cannot start the DDS thread");
 		return -1;

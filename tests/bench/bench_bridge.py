@@ -101,40 +101,59 @@ def wake_rounds():
               f"{', '.join(f'{r[q]:.2f}' for r in rows)})", flush=True)
 
 
-def cpu_share(rate):
-    srv = Server(["--rate", str(rate), "--quiet"], a.domain)
-    srv.wait_ready()
-    ctl = controller()
-    br = Bridge(a.domain, a.port)
-    br.wait_ready()
-    time.sleep(2.0)
-    c0, t0 = br.cpu_s(), time.monotonic()
-    time.sleep(a.duration / 2)
-    idle = (br.cpu_s() - c0) / (time.monotonic() - t0)
-    c0, t0 = br.cpu_s(), time.monotonic()
-    r = node("bench_client.mjs", url, 1, a.duration, timeout=a.duration + 60)
-    full = (br.cpu_s() - c0) / (time.monotonic() - t0)
-    br.stop()
-    ctl.terminate()
-    ctl.wait()
-    srv.stop()
+def proc_cpu_s(pid):
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def latency_line(rate, what, r):
     lat = [s["latency_us"] for s in (r or {}).get("stats", []) if s["latency_us"]["window"] > 0]
-    got = (r or {}).get("states", 0)
-    print(f"{rate} Hz: bridge CPU {100 * idle:.1f} % of a core with no client, {100 * full:.1f} % with one "
-          f"Foxglove client taking every PlantState ({got} in {a.duration:g} s = {got / a.duration:.0f}/s)",
-          flush=True)
     if lat:
         p50 = statistics.median(x["p50"] for x in lat)
         p99 = statistics.median(x["p99"] for x in lat)
-        print(f"{rate} Hz: end of period -> frame leaving the bridge: p50 {p50:.0f} us, p99 {p99:.0f} us "
+        print(f"{rate} Hz, {what}: end of period -> frame leaving the bridge: p50 {p50:.0f} us, p99 {p99:.0f} us "
               f"(medians of {len(lat)} one-second windows; largest p99 {max(x['p99'] for x in lat):.0f} us, "
               f"largest max {max(x['max'] for x in lat):.0f} us)", flush=True)
 
 
+def cpu_share(rate, coalesce_us):
+    srv = Server(["--rate", str(rate), "--quiet"], a.domain)
+    srv.wait_ready()
+    ctl = controller()
+    br = Bridge(a.domain, a.port, ["--coalesce-us", str(coalesce_us)])
+    br.wait_ready()
+    # the baseline: a plain DDS reader of every PlantState (pamctl record) beside the bridge
+    rec = subprocess.Popen([PAMCTL, "--domain", str(a.domain), "record", "/dev/null", "--for",
+                            f"{a.duration / 2 + 4:g}s"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    time.sleep(2.0)
+    c0, r0, t0 = br.cpu_s(), proc_cpu_s(rec.pid), time.monotonic()
+    time.sleep(a.duration / 2)
+    idle = (br.cpu_s() - c0) / (time.monotonic() - t0)
+    reader = (proc_cpu_s(rec.pid) - r0) / (time.monotonic() - t0)
+    rec.wait()
+    c0, t0 = br.cpu_s(), time.monotonic()
+    r = node("bench_client.mjs", url, 1, a.duration, timeout=a.duration + 60)
+    full = (br.cpu_s() - c0) / (time.monotonic() - t0)
+    r10 = node("bench_client.mjs", url, 1, a.duration / 2, rate // 100, timeout=a.duration + 60)
+    br.stop()
+    ctl.terminate()
+    ctl.wait()
+    srv.stop()
+    got = (r or {}).get("states", 0)
+    print(f"{rate} Hz, --coalesce-us {coalesce_us}: bridge CPU {100 * idle:.1f} % of a core with no client "
+          f"(pamctl record beside it, a plain DDS reader of every state: {100 * reader:.1f} %), "
+          f"{100 * full:.1f} % with one Foxglove client taking every PlantState ({got} in {a.duration:g} s = "
+          f"{got / a.duration:.0f}/s)", flush=True)
+    latency_line(rate, "every state", r)
+    latency_line(rate, f"decimation {rate // 100} (100/s)", r10)
+
+
 print(f"# bench_bridge: {a.rounds} rounds of {a.duration:g} s, domain {a.domain}, "
       f"load average {os.getloadavg()[0]:.2f}", flush=True)
-cpu_share(1000)
-cpu_share(10000)
+for rate in (1000, 10000):
+    for coalesce in (500, 0):
+        cpu_share(rate, coalesce)
 if chromium:
     wake_rounds()
 else:
