@@ -32,6 +32,7 @@ ALLOWED = {
     "server/pamsim": {"plant", "safety", "server/core"},
     "server/pamrig-emu": {"plant", "server/can"},
     "server/pamhil-test": {"plant", "safety", "idl"},
+    "server/pamhil-bridge": {"idl"},
     "examples": {"idl"},
 }
 GENERATED = {"pamhil.h": "idl"}

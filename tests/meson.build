@@ -10,6 +10,7 @@ subdir('unit/safety')
 subdir('unit/server')
 subdir('unit/pamhild')
 subdir('unit/pamhil-test')
+subdir('unit/bridge')
 subdir('integration')
 subdir('can')
 subdir('soak')
@@ -21,5 +22,5 @@ subdir('bench')
 test('layers', find_program('python3'),
   args : [meson.project_source_root() / 'scripts' / 'check-layers.py',
           '--build', meson.project_build_root()],
-  depends : [pamhild, pamctl_exe, pamsim_exe, pamrig_emu],
+  depends : [pamhild, pamctl_exe, pamsim_exe, pamrig_emu, pamhil_bridge_exe],
   suite : ['unit'], timeout : 120)
