@@ -30,6 +30,8 @@ foreach t : [['examples', 220], ['fails', 223], ['junit', 225], ['repro', 227], 
     args : [files('bench/test_bench.py'), t[0], t[1].to_string()],
     env : test_env, depends : integration_deps + [pamhil_test_exe, pamhil_bangbang_exe],
     suite : ['integration', 'bench-cases'], timeout : 900, is_parallel : false)
+endforeach
+
 # pamhil-bridge with the npm clients of tests/js (Foxglove client, puppeteer-core)
 bridge_test_deps = [pamhild, pamctl_exe, pamhil_pid_exe, pamhil_bridge_exe]
 if npm.found()
