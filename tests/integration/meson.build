@@ -25,7 +25,7 @@ subdir('ctl')
 # (its python3-junitparser is the JUnit consumer). Each takes DOMAIN_BASE and
 # DOMAIN_BASE + 1 (-j 2).
 debian_python3 = find_program('/usr/bin/python3', 'python3')
-foreach t : [['examples', 220], ['fails', 223], ['junit', 225], ['repro', 227], ['shard', 229]]
+foreach t : [['examples', 220], ['fails', 223], ['junit', 225], ['repro', 227], ['shard', 229], ['attach', 231]]
   test('bench_' + t[0], debian_python3,
     args : [files('bench/test_bench.py'), t[0], t[1].to_string()],
     env : test_env, depends : integration_deps + [pamhil_test_exe, pamhil_bangbang_exe],

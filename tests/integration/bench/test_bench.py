@@ -11,6 +11,8 @@ WHAT:
             included): identical verdicts and recordings (t_mono_ns aside)
   shard     --shard 1/3 2/3 3/3 together run every case once; merge equals
             the unsharded report
+  attach    `controller: {attach: true}`: a controller started beforehand (on
+            the runner's domain, rig 1) is tested, and the runner starts none
 """
 import csv
 import glob
@@ -198,10 +200,43 @@ def shard(base, tmp):
     check(JUnitXml.fromfile(mxml).tests == len(allc), "the merged JUnit has every case")
 
 
+ATTACH_CASE = """suite: attach
+name: step
+duration: 3
+server: {mode: lockstep, rate: 1000}
+controller: {attach: true}
+reference:
+  - {at: 0, hold: 0.6}
+expect:
+  - settle: {value: 0.6, tolerance: 0.01, by: 2}
+  - no_trip: {}
+"""
+
+
+def attach(base, tmp):
+    case = os.path.join(tmp, "attach.yaml")
+    with open(case, "w") as f:
+        f.write(ATTACH_CASE)
+    pid = os.path.join(harness.BUILD, "examples", "pamhil-pid")
+    # set point 0.2 m: it follows the case's Reference (0.6 m) once the runner's pamhild is up
+    ctl = subprocess.Popen([pid, "0.2", "--domain", str(base), "--duration", "3", "--timeout", "120", "--json"],
+                           stdout=subprocess.PIPE, text=True)
+    js = os.path.join(tmp, "r.json")
+    p = run(["run", "--domain-base", str(base), "--json", js, case], tmp)
+    out, _ = ctl.communicate(timeout=120)
+    print(out, flush=True)
+    check(p.returncode == 0, f"the attached controller's case passes (exit {p.returncode})")
+    c = report(js)["cases"][0]
+    check(c["status"] == "pass" and c["artifacts"]["controller_log"] in (None, ""),
+          f"status {c['status']}, no controller started by the runner ({c['artifacts']['controller_log']})")
+    check(ctl.returncode == 0 and json.loads(out)["steps"] > 0, f"the controller stepped the plant (exit {ctl.returncode})")
+
+
 def main():
     what, base = sys.argv[1], int(sys.argv[2])
     with tempfile.TemporaryDirectory(prefix="pamhil-bench-") as tmp:
-        {"examples": examples, "fails": fails, "junit": junit, "repro": repro, "shard": shard}[what](base, tmp)
+        {"examples": examples, "fails": fails, "junit": junit, "repro": repro, "shard": shard,
+         "attach": attach}[what](base, tmp)
     finish()
 
 
