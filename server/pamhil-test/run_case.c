@@ -389,6 +389,15 @@ static int start_controller(struct run *x)
 	return 0;
 }
 
+/* A ServerStatus sent after everything the case did: two newer than now. */
+static void final_status(struct run *x)
+{
+	uint64_t seq = x->have_status ? x->status.seq : 0;
+	double until = wall_now_s() + 3.0;
+	while (wall_now_s() < until && !x->server_exited && (!x->have_status || x->status.seq < seq + 2))
+		poll_dds(x);
+}
+
 /* Until the plant time reaches the duration (lockstep also: the controller
  * exited, nothing steps the plant any more), the controller's stop_at
  * applied on the way. */
@@ -410,8 +419,20 @@ static void supervise(struct run *x)
 			fail(x, "pamhild exited during the case (see %s)", x->r->server_log);
 			return;
 		}
-		if (x->controller_exited && c->mode == CASE_MODE_LOCKSTEP)
+		if (x->controller_exited && c->mode == CASE_MODE_LOCKSTEP) {
+			/* nothing steps the plant any more: the plant time of a status
+			 * sent after the controller's last step tells whether it ran
+			 * the whole duration */
+			final_status(x);
+			if (x->t_plant_s >= end_s)
+				return;
+			int st = x->controller_status;
+			fail(x, "the controller %s %d at plant time %.3f s of %g s (see %s)",
+			     WIFSIGNALED(st) ? "died of signal" : "exited with status",
+			     WIFSIGNALED(st) ? WTERMSIG(st) : WEXITSTATUS(st), x->t_plant_s, c->duration_s,
+			     x->r->controller_log);
 			return;
+		}
 		if (wall_now_s() > deadline) {
 			fail(x, "timeout: %g s of wall time passed at plant time %.3f s of %g s", c->timeout_s,
 			     x->t_plant_s, c->duration_s);
@@ -420,14 +441,6 @@ static void supervise(struct run *x)
 	}
 }
 
-/* A ServerStatus sent after everything the case did: two newer than now. */
-static void final_status(struct run *x)
-{
-	uint64_t seq = x->have_status ? x->status.seq : 0;
-	double until = wall_now_s() + 3.0;
-	while (wall_now_s() < until && !x->server_exited && (!x->have_status || x->status.seq < seq + 2))
-		poll_dds(x);
-}
 
 static void stop_all(struct run *x)
 {

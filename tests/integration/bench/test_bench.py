@@ -92,6 +92,23 @@ def fails(base, tmp):
         check(e["measured"] is not None and e["bound"] is not None and e["measured"] > e["bound"],
               f"measured {e['measured']} beyond the bound {e['bound']}")
         check("FAIL" in p.stdout and "tight-tracking" in p.stdout, "the terminal names it")
+    # an error of the file: exit 2, one line FILE:LINE:COLUMN: KEY: what
+    bad = os.path.join(tmp, "bad.yaml")
+    with open(bad, "w") as f:
+        f.write("duration: 5\nserver: {mode: lockstep, rate: 50}\ncontroller: {attach: true}\n")
+    p = run(["run", bad], tmp)
+    lines = p.stdout.strip().splitlines()
+    check(p.returncode == 2 and len(lines) == 1 and lines[0].startswith(bad + ":2:"),
+          f"a bad file: exit {p.returncode}, {lines}")
+    # an error of the set-up: a controller that cannot start is an error, not a failure
+    nostart = os.path.join(tmp, "nostart.yaml")
+    with open(nostart, "w") as f:
+        f.write("name: nostart\nduration: 1\ncontroller: {command: /nonexistent/controller}\n"
+                "expect:\n  - no_trip: {}\n")
+    js2 = os.path.join(tmp, "r2.json")
+    p = run(["run", "--domain-base", str(base), "--json", js2, nostart], tmp)
+    c = report(js2)["cases"][0]
+    check(p.returncode == 2 and c["status"] == "error", f"a controller that cannot start: exit {p.returncode}, {c['status']}: {c.get('error')}")
 
 
 def junit(base, tmp):
