@@ -23,3 +23,12 @@ pamhil_common_lib = static_library('pamhil_common',
 pamhil_common_dep = declare_dependency(link_with : pamhil_common_lib,
   include_directories : include_directories('.'),
   dependencies : pamhil_idl_dep)
+
+# the recorded types as JSON and their JSON Schemas (MCAP recordings): the
+# types' header only, no DDS library
+pamhil_json_lib = static_library('pamhil_json', 'pamhil_json.c', pamhil_idl_gen[1],
+  dependencies : [cyclonedds_dep.partial_dependency(compile_args : true, includes : true), m_dep])
+pamhil_json_dep = declare_dependency(link_with : pamhil_json_lib,
+  sources : pamhil_idl_gen[1],
+  include_directories : include_directories('.'),
+  dependencies : [cyclonedds_dep.partial_dependency(compile_args : true, includes : true), m_dep])

@@ -2,6 +2,7 @@
 # (docs/architecture.md).
 subdir('can')
 subdir('core')
+subdir('mcap')
 subdir('pamhild')
 subdir('pamsim')
 subdir('pamctl')
