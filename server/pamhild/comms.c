@@ -57,6 +57,21 @@ static bool push_or_count(struct server *s, struct spsc_ring *ring, const void *
 	return true;
 }
 
+/* An accepted input for the MCAP recording and the black box (the
+ * publisher writes it): only when one of them is on; never blocks. */
+static void log_input(struct server *s, int topic, const void *sample)
+{
+	if (!atomic_load_explicit(&s->log_inputs, memory_order_relaxed))
+		return;
+	struct input_log_msg m = {.topic = topic, .t_ns = server_now_ns()};
+	if (topic == PAMHIL_TOPIC_OPERATOR_INPUT)
+		m.u.op = *(const pamhil_OperatorInput *)sample;
+	else
+		m.u.dist = *(const pamhil_Disturbance *)sample;
+	if (!spsc_ring_push(&s->input_log_ring, &m))
+		atomic_fetch_add(&s->inputs_unlogged, 1);
+}
+
 static void refuse_command(struct server *s, struct comms_seqs *q, uint64_t seq,
 			   const struct validate_result *r)
 {
@@ -104,6 +119,7 @@ static void on_operator(struct server *s, const pamhil_OperatorInput *o, const d
 		return;
 	}
 	c->gate.op.pushed = o->seq;
+	log_input(s, PAMHIL_TOPIC_OPERATOR_INPUT, o);
 }
 
 static void on_disturbance(struct server *s, const pamhil_Disturbance *d)
@@ -117,7 +133,8 @@ static void on_disturbance(struct server *s, const pamhil_Disturbance *d)
 			      .value = d->value, .channel = d->channel};
 	server_log(1, "fault injected: kind %d value %g channel %d at %s%g s", (int)d->kind, d->value,
 		   (int)d->channel, d->at_time_s < 0 ? "once (" : "", d->at_time_s < 0 ? -1.0 : d->at_time_s);
-	push_or_count(s, &s->fault_ring, &f, "Disturbance");
+	if (push_or_count(s, &s->fault_ring, &f, "Disturbance"))
+		log_input(s, PAMHIL_TOPIC_DISTURBANCE, d);
 }
 
 static void on_server_command(struct server *s, const pamhil_ServerCommand *cmd)

@@ -48,7 +48,10 @@ static const struct key_desc keys[] = {
 	{"rt", "lock_memory", K_BOOL, OFF(lock_memory), 0, 1, NULL, "", "mlockall(MCL_CURRENT|MCL_FUTURE)"},
 	{"rt", "warmup_periods", K_U32, OFF(warmup_periods), 1, 100000, NULL, "", "periods before the loop counts as steady (allocation probe)"},
 	{"dds", "domain", K_U32, OFF(domain), 0, PAMHIL_DOMAIN_MAX, NULL, "", "DDS domain id"},
-	{"log", "record", K_PATH, OFF(record_path), 0, 0, NULL, "", "CSV file of every period's state ('' = none)"},
+	{"log", "record", K_PATH, OFF(record_path), 0, 0, NULL, "", "recording of every period: CSV, or MCAP of every channel for a name ending in .mcap ('' = none)"},
+	{"log", "blackbox_s", K_DOUBLE, OFF(blackbox_s), 0, 60, NULL, "s", "black box: the last seconds of every channel kept in memory, written with each safety trip to record_dir (0 = off)"},
+	{"log", "blackbox_after_s", K_DOUBLE, OFF(blackbox_after_s), 0, 60, NULL, "s", "black box: seconds after a trip in its file"},
+	{"log", "record_dir", K_PATH, OFF(record_dir), 0, 0, NULL, "", "directory of the black-box files blackbox-<UTC time>-<cause>.mcap"},
 	{"log", "verbosity", K_INT, OFF(verbosity), 0, 2, NULL, "", "0 quiet, 1 info, 2 debug"},
 	{"safety", "enabled", K_BOOL, OFF(safety_enabled), 0, 1, NULL, "", "run the safety monitors every period"},
 };
@@ -84,6 +87,9 @@ static void set_defaults(struct server_config *c)
 	c->warmup_periods = 100;
 	c->domain = 0;
 	c->verbosity = 1;
+	c->blackbox_s = 0.0;
+	c->blackbox_after_s = 2.0;
+	snprintf(c->record_dir, sizeof c->record_dir, ".");
 	c->safety_enabled = true;
 	pam_params_table5(&c->params);
 }
@@ -438,7 +444,7 @@ void config_describe(FILE *out)
 			break;
 		}
 		case K_PATH:
-			snprintf(def, sizeof def, "''");
+			snprintf(def, sizeof def, "'%.40s'", base);
 			snprintf(bounds, sizeof bounds, "path");
 			break;
 		}
@@ -469,6 +475,8 @@ void config_print(const struct server_config *c, FILE *out)
 		c->comms_priority);
 	fprintf(out, "\n[dds]\ndomain = %u\n\n[log]\nrecord = %s\nverbosity = %d\n", c->domain,
 		c->record_path, c->verbosity);
+	fprintf(out, "blackbox_s = %g\nblackbox_after_s = %g\nrecord_dir = %s\n", c->blackbox_s,
+		c->blackbox_after_s, c->record_dir);
 	fprintf(out, "\n[plant]\n");
 	pam_params_write(&c->params, out);
 	fprintf(out, "\n[safety]\nenabled = %s\n", c->safety_enabled ? "true" : "false");

@@ -54,8 +54,11 @@ struct server_config {
 	/* [dds] */
 	uint32_t domain;
 	/* [log] */
-	char record_path[PATH_MAX];
+	char record_path[PATH_MAX];   /* CSV, or MCAP for a name ending in .mcap */
 	int verbosity;                /* 0 quiet, 1 info, 2 debug */
+	double blackbox_s;            /* seconds kept before a trip, 0: no black box */
+	double blackbox_after_s;      /* seconds after a trip in its file */
+	char record_dir[PATH_MAX];    /* where the black-box files go */
 	/* [plant] */
 	struct pam_params params;
 	/* [safety] */

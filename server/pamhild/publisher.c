@@ -11,6 +11,7 @@
 #include "comms.h"
 #include "plant_state.h"
 #include "publisher.h"
+#include "rec_tap.h"
 
 struct publisher {
 	struct recorder rec;
@@ -139,6 +140,7 @@ static void write_event(struct server *s, struct publisher *p, const struct rt_m
 	pamhil_SafetyEvent m;
 	char line[320];
 	publisher_fill_event(&m, msg, s->cfg.rig_id, ++p->event_seq, s->cfg.params.pneu.p_atm_Pa);
+	rec_tap_event(s, &p->rec, &m);
 	publisher_format_event(line, sizeof line, &msg->u.event.ev);
 	server_log(1, "%s", line);
 	dds_write(s->comms->wr_event, &m);
@@ -154,7 +156,9 @@ static void write_step_reply(struct server *s, const struct rt_msg *msg)
 static void write_status(struct server *s, struct publisher *p)
 {
 	pamhil_ServerStatus m;
-	publisher_fill_status(&m, s, ++p->status_seq, server_now_ns(), recorder_active(&p->rec));
+	int64_t now = server_now_ns();
+	publisher_fill_status(&m, s, ++p->status_seq, now, recorder_active(&p->rec));
+	rec_tap_status(s, &p->rec, &m, now);
 	dds_write(s->comms->wr_status, &m);
 }
 
@@ -173,6 +177,7 @@ static void drain_ring(struct server *s, struct publisher *p)
 		switch (msg.kind) {
 		case RT_MSG_SAMPLE:
 			recorder_write(&p->rec, &msg.u.sample, p_atm);
+			rec_tap_sample(s, &p->rec, &msg.u.sample);
 			if (p->state_count++ % s->cfg.state_decimation == 0)
 				write_state(s, &msg.u.sample);
 			break;
@@ -181,6 +186,9 @@ static void drain_ring(struct server *s, struct publisher *p)
 			break;
 		case RT_MSG_STEP_REPLY:
 			write_step_reply(s, &msg);
+			break;
+		case RT_MSG_VALVE:
+			rec_tap_valve(s, &p->rec, &msg);
 			break;
 		}
 	}
@@ -204,6 +212,8 @@ static void *publisher_main(void *arg)
 		drain_ring(s, p);
 		handle_recording(s, p);
 		now = server_now_ns();
+		rec_tap_inputs(s, &p->rec);
+		rec_tap_tick(s, &p->rec, now);
 		if (now >= (int64_t)p->next_status_ns) {
 			write_status(s, p);
 			p->next_status_ns += (uint64_t)status_ns;
@@ -214,21 +224,26 @@ static void *publisher_main(void *arg)
 			break;
 	}
 	drain_ring(s, p);
+	rec_tap_inputs(s, &p->rec);
 	write_status(s, p);
 	if (recorder_active(&p->rec)) {
 		server_log(1, "recording: %llu rows in %s", p->rec.rows, p->rec.path);
 		recorder_close(&p->rec);
 	}
+	rec_tap_close(s);
 	return NULL;
 }
 
 int publisher_open_recording(struct server *s)
 {
 	char msg[256];
+	if (rec_tap_open(s, &pub.rec) != 0)
+		return -1;
 	if (s->cfg.record_path[0] == '\0')
 		return 0;
 	if (recorder_open(&pub.rec, s->cfg.record_path, msg, sizeof msg) != 0) {
 		server_log(0, "%s", msg);
+		rec_tap_close(s);
 		return -1;
 	}
 	return 0;
@@ -236,8 +251,8 @@ int publisher_open_recording(struct server *s)
 
 void publisher_close_recording(struct server *s)
 {
-	(void)s;
 	recorder_close(&pub.rec);
+	rec_tap_close(s);
 }
 
 int publisher_start(struct server *s)

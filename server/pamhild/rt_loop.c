@@ -176,6 +176,22 @@ static void publish_outcome(struct server *s, const struct hil_period_out *out)
 	publish(s, &msg, &st->states_dropped);
 }
 
+/* The valve command this period applied, for the MCAP recording and the
+ * black box (the publisher turns it into a ValveCommand): only when one of
+ * them is on; a full ring drops it (counted with the states). */
+static void publish_applied_valve(struct server *s, const struct hil_period_in *in,
+				  const struct hil_period_out *out)
+{
+	static struct rt_msg msg;
+	if (in->valve == NULL || out->command_blocked ||
+	    !atomic_load_explicit(&s->log_inputs, memory_order_relaxed))
+		return;
+	msg.kind = RT_MSG_VALVE;
+	msg.u.valve.cmd = *in->valve;
+	msg.u.valve.t_mono_ns = in->now_ns;
+	publish(s, &msg, &s->stats.states_dropped);
+}
+
 /* One period: the inputs, the core (read, period, write through the
  * backend), the counters, the outputs. */
 static void run_period(struct server *s, int64_t now_ns, int64_t stall_ns, uint64_t valve_limit,
@@ -190,6 +206,7 @@ static void run_period(struct server *s, int64_t now_ns, int64_t stall_ns, uint6
 	b->ops->write(b, hil_core_applied(&s->core), now_ns);
 
 	count_outcome(s, &in, valves, &out);
+	publish_applied_valve(s, &in, &out);
 	publish_outcome(s, &out);
 
 	struct rt_stats *st = &s->stats;

@@ -9,7 +9,8 @@ int server_rings_init(struct server *s)
 	    spsc_ring_init(&s->ctrl_ring, sizeof(int), 64) ||
 	    spsc_ring_init(&s->step_ring, sizeof(struct rt_step_request), 256) ||
 	    spsc_ring_init(&s->out_ring, sizeof(struct rt_msg), 1 << 15) ||
-	    spsc_ring_init(&s->rec_ring, sizeof(struct rec_request), 16))
+	    spsc_ring_init(&s->rec_ring, sizeof(struct rec_request), 16) ||
+	    spsc_ring_init(&s->input_log_ring, sizeof(struct input_log_msg), 4096))
 		return -1;
 	if (sem_init(&s->step_sem, 0, 0) || sem_init(&s->out_sem, 0, 0))
 		return -1;
@@ -18,6 +19,7 @@ int server_rings_init(struct server *s)
 
 void server_rings_fini(struct server *s)
 {
+	spsc_ring_fini(&s->input_log_ring);
 	spsc_ring_fini(&s->rec_ring);
 	spsc_ring_fini(&s->out_ring);
 	spsc_ring_fini(&s->step_ring);

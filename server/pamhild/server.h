@@ -34,7 +34,7 @@ struct rt_step_request {
 	uint64_t operator_seq;
 };
 
-enum rt_msg_kind { RT_MSG_SAMPLE = 0, RT_MSG_EVENT = 1, RT_MSG_STEP_REPLY = 2 };
+enum rt_msg_kind { RT_MSG_SAMPLE = 0, RT_MSG_EVENT = 1, RT_MSG_STEP_REPLY = 2, RT_MSG_VALVE = 3 };
 
 struct rt_msg {
 	int kind;
@@ -52,6 +52,21 @@ struct rt_msg {
 			double t_s;
 			int status;
 		} step;
+		struct {
+			struct hil_valve_cmd cmd; /* as applied */
+			int64_t t_mono_ns;        /* the period's start */
+		} valve; /* only while log_inputs (an MCAP recording, the black box) */
+	} u;
+};
+
+/* comms -> publisher: an accepted OperatorInput or Disturbance, for the
+ * MCAP recording and the black box (only while log_inputs) */
+struct input_log_msg {
+	int topic;       /* PAMHIL_TOPIC_OPERATOR_INPUT or PAMHIL_TOPIC_DISTURBANCE */
+	int64_t t_ns;    /* CLOCK_MONOTONIC as it was accepted */
+	union {
+		pamhil_OperatorInput op;
+		pamhil_Disturbance dist;
 	} u;
 };
 
@@ -104,6 +119,11 @@ struct server {
 
 	/* comms -> publisher */
 	struct spsc_ring rec_ring;    /* struct rec_request */
+	struct spsc_ring input_log_ring; /* struct input_log_msg */
+	/* an MCAP recording or the black box wants the applied valve commands
+	 * (RT thread) and the accepted inputs (comms); set by the publisher */
+	atomic_bool log_inputs;
+	_Atomic uint64_t inputs_unlogged; /* input_log_ring full */
 
 	struct rt_stats stats;
 	/* by REJECT_* cause: the comms thread, Cyclone's receive thread (unknown
