@@ -9,11 +9,12 @@ pamctl_core_lib = static_library('pamctl_core',
   'pamctl_verbs.c',     # the one-shot commands
   'pamctl_disturb.c',   # disturb: its kinds table, parser and help
   'pamctl_observe.c',   # status, watch, record
+  'pamctl_mcap.c',      # record FILE.mcap
   'pamctl_scenario.c',
-  dependencies : [pamhil_common_dep, pamplant_dep, pamsafety_dep, m_dep])
+  dependencies : [pamhil_common_dep, pammcap_dep, pamplant_dep, pamsafety_dep, m_dep])
 pamctl_core_dep = declare_dependency(link_with : pamctl_core_lib,
   include_directories : include_directories('.'),
-  dependencies : [pamhil_common_dep, pamplant_dep, pamsafety_dep, m_dep])
+  dependencies : [pamhil_common_dep, pammcap_dep, pamplant_dep, pamsafety_dep, m_dep])
 
 pamctl_exe = executable('pamctl', 'pamctl.c',
   dependencies : pamctl_core_dep,

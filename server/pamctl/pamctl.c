@@ -39,6 +39,7 @@ static void usage(FILE *f)
 	fputs("  status [--json]                    the latest ServerStatus\n"
 	      "  watch [--all] [--for DURATION]     one line per PlantState (~10 lines/s unless --all)\n"
 	      "  record FILE.csv --for DURATION     every PlantState into CSV\n"
+	      "  record FILE.mcap --for DURATION    every topic of the rig into MCAP (JSON messages)\n"
 	      "  scenario lift-lower|separation [--json]\n"
 	      "  safety reset | safety status [--json]\n"
 	      "  record-server start FILE | stop    the server's own CSV recording\n"

@@ -1,6 +1,7 @@
 /* pamctl_observe.c - pamctl's observers: `status` (the latest ServerStatus),
  * `watch` (one line per PlantState) and `record` (every PlantState into a
- * CSV in the columns of pamhild's own recording, idl/pamhil_recording.h).
+ * CSV in the columns of pamhild's own recording, idl/pamhil_recording.h; or,
+ * for FILE.mcap, every topic of the rig: pamctl_mcap.c).
  * They only read topics; the server does not know they are there.
  */
 #include <errno.h>
@@ -11,6 +12,7 @@
 
 #include "pamctl_json.h"
 #include "pamctl_names.h"
+#include "pamhil_mcap.h"
 #include "pamhil_recording.h"
 #include "pamhil_topics.h"
 #include "pamctl_verb_scan.h"
@@ -223,12 +225,14 @@ int pamctl_verb_record(const struct pamctl_opts *opt, int argc, char **argv)
 	struct pamctl_err err;
 	SCAN_OR_USAGE("record", flags, pos, npos);
 	if (npos == 0)
-		return pamctl_usage_error("record: missing FILE.csv");
+		return pamctl_usage_error("record: missing FILE.csv (or FILE.mcap)");
 	if (!flags[0].present)
 		return pamctl_usage_error("record: missing --for DURATION (e.g. --for 10s)");
 	double for_s;
 	if (pamctl_parse_duration(flags[0].value, "record --for", 1e-3, FOR_MAX_S, &for_s, &err) < 0)
 		return pamctl_usage_error(err.msg);
+	if (pamhil_mcap_is_mcap_path(pos[0]))
+		return pamctl_record_mcap(opt, pos[0], for_s);
 	FILE *csv = fopen(pos[0], "w");
 	if (csv == NULL) {
 		snprintf(err.msg, sizeof err.msg, "record: cannot write '%s': %s", pos[0],

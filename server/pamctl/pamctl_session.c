@@ -120,7 +120,8 @@ dds_entity_t pamctl_session_reader(struct pamctl_session *s, enum pamhil_topic_i
 	dds_qos_t *qos = pamhil_topic_qos(id, DDS_INFINITY);
 	if (qos == NULL)
 		return DDS_RETCODE_OUT_OF_RESOURCES;
-	if (id == PAMHIL_TOPIC_PLANT_STATE)
+	if (id == PAMHIL_TOPIC_PLANT_STATE || id == PAMHIL_TOPIC_VALVE_COMMAND ||
+	    id == PAMHIL_TOPIC_OPERATOR_INPUT)
 		dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, PAMCTL_PLANT_STATE_DEPTH);
 	dds_entity_t rd = dds_create_reader(s->participant, s->topics.topic[id], qos, NULL);
 	dds_delete_qos(qos);
@@ -190,6 +191,8 @@ static int drain_reader(struct pamctl_session *s, enum pamhil_topic_id id, size_
 				continue;
 			}
 			taken++;
+			if (s->on_sample != NULL)
+				s->on_sample(s->on_sample_arg, id, ptrs[i]);
 			switch (id) {
 			case PAMHIL_TOPIC_PLANT_STATE:
 				queue_state(s, ptrs[i]);
@@ -226,6 +229,9 @@ int pamctl_session_poll(struct pamctl_session *s, int64_t timeout_ns)
 		{PAMHIL_TOPIC_SERVER_STATUS, sizeof(pamhil_ServerStatus)},
 		{PAMHIL_TOPIC_SAFETY_EVENT, sizeof(pamhil_SafetyEvent)},
 		{PAMHIL_TOPIC_STEP_REPLY, sizeof(pamhil_StepReply)},
+		{PAMHIL_TOPIC_VALVE_COMMAND, sizeof(pamhil_ValveCommand)},
+		{PAMHIL_TOPIC_OPERATOR_INPUT, sizeof(pamhil_OperatorInput)},
+		{PAMHIL_TOPIC_DISTURBANCE, sizeof(pamhil_Disturbance)},
 	};
 	if (timeout_ns < 0)
 		timeout_ns = 0;

@@ -26,7 +26,7 @@ struct pamctl_opts {
 };
 
 #define PAMCTL_STATE_QUEUE 8192 /* PlantStates buffered between two pops */
-#define PAMCTL_PLANT_STATE_DEPTH 1024 /* reader history: 1 s at 1 kHz */
+#define PAMCTL_PLANT_STATE_DEPTH 1024 /* reader history: 1 s at 1 kHz (also ValveCommand, OperatorInput) */
 #define PAMCTL_REPLY_QUEUE 64
 #define PAMCTL_EVENT_RING 64
 #define PAMCTL_TAKE_BATCH 64
@@ -58,6 +58,11 @@ struct pamctl_session {
 
 	uint64_t foreign_samples; /* samples of other rigs, ignored */
 	void *take_buffer;        /* PAMCTL_TAKE_BATCH samples of the largest type */
+
+	/* if set: every sample of our rig taken, of any topic, as it is taken
+	 * (record FILE.mcap) */
+	void (*on_sample)(void *arg, enum pamhil_topic_id id, const void *sample);
+	void *on_sample_arg;
 };
 
 /* Create the participant and topics. 0, or PAMCTL_EXIT_NO_SERVER after

@@ -32,6 +32,8 @@ void pamctl_disturb_usage(FILE *f);
 int pamctl_verb_status(const struct pamctl_opts *opt, int argc, char **argv);
 int pamctl_verb_watch(const struct pamctl_opts *opt, int argc, char **argv);
 int pamctl_verb_record(const struct pamctl_opts *opt, int argc, char **argv);
+/* pamctl_mcap.c: record into FILE.mcap (every topic of the rig) */
+int pamctl_record_mcap(const struct pamctl_opts *opt, const char *path, double for_s);
 /* pamctl_scenario.c */
 int pamctl_verb_scenario(const struct pamctl_opts *opt, int argc, char **argv);
 

@@ -1,0 +1,170 @@
+/* pamctl_mcap.c - `pamctl record FILE.mcap`: what pamctl sees on DDS for its
+ * rig into an MCAP file (server/mcap/pamhil_mcap.h), one channel per topic:
+ * every PlantState (duplicates and older periods dropped, as the CSV
+ * recording does), the SafetyEvents (the server's history of up to 64 comes
+ * first), every ServerStatus, and the ValveCommands, OperatorInputs and
+ * Disturbances any client sends on the wire (pamhild's own recording has
+ * the commands it applied and the inputs it accepted instead). Log time:
+ * pamctl's CLOCK_MONOTONIC as it took the sample; publish time: the
+ * sample's own stamp (t_mono_ns, source_time_ns), else the log time.
+ */
+#include <inttypes.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "pamctl_verbs.h"
+#include "pamhil_mcap.h"
+
+struct mcap_record {
+	struct pamhil_mcap *m;
+	bool failed;
+	uint64_t rows, first, last; /* PlantStates: the periods they cover */
+};
+
+static enum pamhil_mcap_channel channel_of(enum pamhil_topic_id id)
+{
+	switch (id) {
+	case PAMHIL_TOPIC_PLANT_STATE: return PAMHIL_MCAP_PLANT_STATE;
+	case PAMHIL_TOPIC_VALVE_COMMAND: return PAMHIL_MCAP_VALVE_COMMAND;
+	case PAMHIL_TOPIC_OPERATOR_INPUT: return PAMHIL_MCAP_OPERATOR_INPUT;
+	case PAMHIL_TOPIC_DISTURBANCE: return PAMHIL_MCAP_DISTURBANCE;
+	case PAMHIL_TOPIC_SAFETY_EVENT: return PAMHIL_MCAP_SAFETY_EVENT;
+	case PAMHIL_TOPIC_SERVER_STATUS: return PAMHIL_MCAP_SERVER_STATUS;
+	default: return PAMHIL_MCAP_CHANNELS;
+	}
+}
+
+/* the sample's own CLOCK_MONOTONIC stamp, 0 if it has none */
+static int64_t own_stamp(enum pamhil_topic_id id, const void *sample)
+{
+	switch (id) {
+	case PAMHIL_TOPIC_PLANT_STATE: return ((const pamhil_PlantState *)sample)->t_mono_ns;
+	case PAMHIL_TOPIC_SAFETY_EVENT: return ((const pamhil_SafetyEvent *)sample)->t_mono_ns;
+	case PAMHIL_TOPIC_VALVE_COMMAND: return ((const pamhil_ValveCommand *)sample)->source_time_ns;
+	case PAMHIL_TOPIC_OPERATOR_INPUT: return ((const pamhil_OperatorInput *)sample)->source_time_ns;
+	case PAMHIL_TOPIC_DISTURBANCE: return ((const pamhil_Disturbance *)sample)->source_time_ns;
+	default: return 0;
+	}
+}
+
+static void on_sample(void *arg, enum pamhil_topic_id id, const void *sample)
+{
+	struct mcap_record *r = arg;
+	enum pamhil_mcap_channel ch = channel_of(id);
+	if (r->failed || ch == PAMHIL_MCAP_CHANNELS)
+		return;
+	if (id == PAMHIL_TOPIC_PLANT_STATE) {
+		uint64_t seq = ((const pamhil_PlantState *)sample)->seq;
+		if (r->rows > 0 && seq <= r->last)
+			return; /* a duplicate or an older period */
+		if (r->rows == 0)
+			r->first = seq;
+		r->last = seq;
+		r->rows++;
+	}
+	int64_t log = pamhil_monotonic_ns(), own = own_stamp(id, sample);
+	if (pamhil_mcap_write(r->m, ch, sample, log, own > 0 ? own : log) != 0) {
+		fprintf(stderr, "pamctl: record: %s\n", pamhil_mcap_error(r->m));
+		r->failed = true;
+	}
+}
+
+static int open_readers(struct pamctl_session *s)
+{
+	static const enum pamhil_topic_id ids[] = {
+		PAMHIL_TOPIC_PLANT_STATE, PAMHIL_TOPIC_SAFETY_EVENT, PAMHIL_TOPIC_VALVE_COMMAND,
+		PAMHIL_TOPIC_OPERATOR_INPUT, PAMHIL_TOPIC_DISTURBANCE,
+	};
+	for (size_t i = 0; i < sizeof ids / sizeof ids[0]; i++)
+		if (pamctl_session_reader(s, ids[i]) < 0)
+			return PAMCTL_EXIT_NO_SERVER;
+	return pamctl_session_wait_server(s);
+}
+
+static int record_loop(struct pamctl_session *s, struct mcap_record *r, int64_t end)
+{
+	pamhil_PlantState st;
+	while (!pamctl_interrupted && !r->failed) {
+		int64_t now = pamhil_monotonic_ns();
+		if (now >= end)
+			break;
+		if (pamctl_session_poll(s, end - now < DDS_MSECS(50) ? end - now : DDS_MSECS(50)) < 0)
+			return PAMCTL_EXIT_NO_SERVER;
+		while (pamctl_session_pop_state(s, &st))
+			; /* the tap has written them */
+		if (pamhil_mcap_tick(r->m, pamhil_monotonic_ns()) != 0) {
+			fprintf(stderr, "pamctl: record: %s\n", pamhil_mcap_error(r->m));
+			r->failed = true;
+		}
+	}
+	return r->failed ? PAMCTL_EXIT_USAGE : PAMCTL_EXIT_OK;
+}
+
+static void report(const struct mcap_record *r, const char *path)
+{
+	uint64_t covered = r->last - r->first + 1;
+	printf("recorded %" PRIu64 " PlantStates into %s: periods %" PRIu64 "..%" PRIu64 ", %" PRIu64
+	       " covered, %" PRIu64 " missing (%.3f %%); %" PRIu64 " ValveCommand, %" PRIu64
+	       " OperatorInput, %" PRIu64 " Disturbance, %" PRIu64 " SafetyEvent, %" PRIu64
+	       " ServerStatus messages\n",
+	       r->rows, path, r->first, r->last, covered, covered - r->rows,
+	       100.0 * (double)(covered - r->rows) / (double)covered,
+	       pamhil_mcap_count(r->m, PAMHIL_MCAP_VALVE_COMMAND),
+	       pamhil_mcap_count(r->m, PAMHIL_MCAP_OPERATOR_INPUT),
+	       pamhil_mcap_count(r->m, PAMHIL_MCAP_DISTURBANCE),
+	       pamhil_mcap_count(r->m, PAMHIL_MCAP_SAFETY_EVENT),
+	       pamhil_mcap_count(r->m, PAMHIL_MCAP_SERVER_STATUS));
+}
+
+static const char *const metadata[] = {"writer", "pamctl", "log_time",
+				       "pamctl CLOCK_MONOTONIC ns as the sample was taken", NULL};
+
+int pamctl_record_mcap(const struct pamctl_opts *opt, const char *path, double for_s)
+{
+	static const struct pamhil_mcap_options o = {
+		.library = "pamctl (libpammcap)",
+		.source = {
+			[PAMHIL_MCAP_PLANT_STATE] = "pamctl: every PlantState received",
+			[PAMHIL_MCAP_VALVE_COMMAND] = "pamctl: every ValveCommand on the wire (sent, not necessarily applied)",
+			[PAMHIL_MCAP_OPERATOR_INPUT] = "pamctl: every OperatorInput on the wire",
+			[PAMHIL_MCAP_DISTURBANCE] = "pamctl: every Disturbance on the wire",
+			[PAMHIL_MCAP_SAFETY_EVENT] = "pamctl: the SafetyEvents received (history first)",
+			[PAMHIL_MCAP_SERVER_STATUS] = "pamctl: every ServerStatus received",
+		},
+		.metadata = metadata,
+	};
+	char msg[600];
+	struct mcap_record r = {0};
+	r.m = pamhil_mcap_open(path, &o, msg, sizeof msg);
+	if (r.m == NULL) {
+		char line[700];
+		snprintf(line, sizeof line, "record: cannot write %s", msg);
+		return pamctl_usage_error(line);
+	}
+	struct pamctl_session s;
+	int rc = pamctl_session_open(&s, opt);
+	if (rc == PAMCTL_EXIT_OK) {
+		s.on_sample = on_sample;
+		s.on_sample_arg = &r;
+		rc = open_readers(&s);
+		if (rc == PAMCTL_EXIT_OK) {
+			pamctl_catch_signals();
+			int64_t start = pamhil_monotonic_ns();
+			rc = record_loop(&s, &r, start + (int64_t)(for_s * 1e9));
+			if (r.rows == 0 && rc == PAMCTL_EXIT_OK) {
+				fprintf(stderr, "pamctl: record: no PlantState received from pamhild rig %u in %.1f s\n",
+					opt->rig_id, (double)(pamhil_monotonic_ns() - start) * 1e-9);
+				rc = PAMCTL_EXIT_NO_SERVER;
+			} else if (r.rows > 0) {
+				report(&r, path);
+			}
+		}
+		pamctl_session_close(&s);
+	}
+	if (pamhil_mcap_close(r.m, msg, sizeof msg) != 0) {
+		fprintf(stderr, "pamctl: record: writing '%s' failed: %s\n", path, msg);
+		if (rc == PAMCTL_EXIT_OK)
+			rc = PAMCTL_EXIT_USAGE;
+	}
+	return rc;
+}
