@@ -12,7 +12,7 @@ integration_deps = [pamhild, pamhil_testclient, alloc_probe, startup_hook, pamct
 foreach t : [['sigterm', 11], ['bad_samples', 12], ['lockstep_repro', 13],
              ['rt_alloc', 14], ['rt_syscalls', 15], ['safety_dds', 16],
              ['startup_failures', 65], ['step_replies', 66], ['superseded_flood', 67],
-             ['rigs_apart', 68]]
+             ['rigs_apart', 68], ['mcap_record', 180]]
   test(t[0], python3,
     args : [files('test_' + t[0] + '.py'), t[1].to_string()],
     env : test_env, depends : integration_deps,

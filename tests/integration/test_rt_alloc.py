@@ -3,7 +3,8 @@
 interposed malloc (LD_PRELOAD alloc_probe) that counts every allocation of
 the RT thread once it has marked itself steady, while commands, operator
 input, a fault, a safety trip and a reset, and a recording all go through
-the loop. Expect: armed 1, allocations 0."""
+the loop (CSV; and MCAP with the black box, where the RT thread also hands
+over each command it applies). Expect: armed 1, allocations 0."""
 import os
 import sys
 import tempfile
@@ -16,13 +17,15 @@ domain = int(sys.argv[1]) if len(sys.argv) > 1 else 14
 tmp = tempfile.mkdtemp(prefix="pamhil-alloc-")
 probe_out = os.path.join(tmp, "probe.txt")
 probe = os.path.join(BUILD, "tests", "integration", "libpamhil_alloc_probe.so")
-for mode, extra in (("sim", []), ("lockstep", ["--mode", "lockstep"])):
-    srv = Server(["--rate", "1000", "--record", os.path.join(tmp, f"rec-{mode}.csv"),
+MCAP = ["--set", "log.blackbox_s=1", "--set", f"log.record_dir={tmp}"]
+for mode, ext, extra in (("sim", "csv", []), ("lockstep", "csv", ["--mode", "lockstep"]),
+                         ("sim, MCAP and black box", "mcap", MCAP)):
+    srv = Server(["--rate", "1000", "--record", os.path.join(tmp, f"rec-{mode[:3]}.{ext}"),
                   "--set", "safety.watchdog_timeout_s=0.2"] + extra, domain,
                  env={"LD_PRELOAD": probe, "PAMHIL_ALLOC_PROBE_OUT": probe_out})
     if not check(srv.wait_ready(), f"{mode}: pamhild started with the allocation probe"):
         finish()
-    if mode == "sim":
+    if mode.startswith("sim"):
         time.sleep(0.5)  # past the warm-up
         client(domain, "raw-valve", 2, 0.0, 1, 2, 3)       # commands (FILL)
         client(domain, "raw-operator", 20.0)               # operator force

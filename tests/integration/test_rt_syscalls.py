@@ -4,7 +4,9 @@ state: pamhild runs under strace -f; after the RT thread renames itself
 "pamhil-rt" (the end of its warm-up) every syscall it makes must be one of
 clock_nanosleep (its period wait) and futex(FUTEX_WAKE) (the sem_post that
 wakes the publisher; a wake never blocks). A futex WAIT would be a lock or
-a blocking wait; a write/read/mmap would be I/O or allocation."""
+a blocking wait; a write/read/mmap would be I/O or allocation. The server
+records MCAP and keeps the black box, so the RT thread also hands over each
+command it applies (the CSV recording's path is a part of that)."""
 import os
 import re
 import shutil
@@ -21,7 +23,8 @@ if shutil.which("strace") is None:
     sys.exit(77)
 tmp = tempfile.mkdtemp(prefix="pamhil-strace-")
 trace = os.path.join(tmp, "trace.txt")
-srv = Server(["--rate", "1000", "--record", os.path.join(tmp, "rec.csv"),
+srv = Server(["--rate", "1000", "--record", os.path.join(tmp, "rec.mcap"),
+              "--set", "log.blackbox_s=1", "--set", f"log.record_dir={tmp}",
               "--set", "safety.watchdog_enabled=false"], domain,
              prefix=["strace", "-f", "-qq", "-o", trace])
 if not check(srv.wait_ready(60), "pamhild started under strace"):
