@@ -12,7 +12,7 @@ static void usage(FILE *out)
 	fprintf(out,
 		"usage: pamhild [--config FILE] [--mode sim|lockstep|rig] [--rate HZ] [--rig-id N]\n"
 		"               [--domain N] [--cpu N] [--priority N] [--duration SECONDS]\n"
-		"               [--record FILE] [--can IFACE] [--require-rt] [--set SECTION.KEY=VALUE]...\n"
+		"               [--record FILE.csv|FILE.mcap] [--can IFACE] [--require-rt] [--set SECTION.KEY=VALUE]...\n"
 		"               [--quiet | --verbose] [--describe-config] [--print-config]\n"
 		"Runs the PAM manipulator plant of Kotkas et al. (2022) in real time and serves it\n"
 		"over DDS (see docs/topics.md). Flags override the config file; --set reaches any key,\n"

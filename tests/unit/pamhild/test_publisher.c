@@ -251,6 +251,50 @@ static void test_recording_requests(void **state)
 	rmdir(dir);
 }
 
+/* the extension chooses: .mcap (any case) is MCAP, its PlantStates through
+ * recorder_put, CSV rows not written; the file ends in the MCAP magic */
+static void test_recording_mcap(void **state)
+{
+	(void)state;
+	char dir[] = "/tmp/pamhil-test-publisher-XXXXXX";
+	assert_non_null(mkdtemp(dir));
+	char m[128], c[128];
+	snprintf(m, sizeof m, "%s/run.MCAP", dir);
+	snprintf(c, sizeof c, "%s/run.csv", dir);
+	struct recorder rec = {0};
+	struct rec_request start = {.start = 1}, stop = {.start = 0};
+	snprintf(start.path, sizeof start.path, "%s", m);
+	publisher_recording_request(&rec, &start);
+	assert_true(recorder_active(&rec));
+	assert_true(recorder_is_mcap(&rec));
+	struct hil_sample x = {.period = 1, .t_s = 0.001, .t_mono_ns = 5000000};
+	recorder_write(&rec, &x, 101325.0); /* CSV only: nothing */
+	pamhil_PlantState ps = {.rig_id = 1, .seq = 1, .t_sim_s = 0.001, .t_mono_ns = 5000000};
+	recorder_put(&rec, PAMHIL_MCAP_PLANT_STATE, &ps, ps.t_mono_ns, ps.t_mono_ns);
+	assert_int_equal(rec.rows, 1);
+	publisher_recording_request(&rec, &stop);
+	assert_false(recorder_active(&rec));
+	FILE *f = fopen(m, "rb");
+	assert_non_null(f);
+	unsigned char tail[8];
+	fseek(f, -8, SEEK_END);
+	assert_int_equal(fread(tail, 1, 8, f), 8);
+	fclose(f);
+	assert_memory_equal(tail, "\x89MCAP0\r\n", 8);
+
+	/* a CSV recorder ignores recorder_put */
+	snprintf(start.path, sizeof start.path, "%s", c);
+	publisher_recording_request(&rec, &start);
+	assert_false(recorder_is_mcap(&rec));
+	recorder_put(&rec, PAMHIL_MCAP_PLANT_STATE, &ps, 0, 0);
+	assert_int_equal(rec.rows, 0);
+	publisher_recording_request(&rec, &stop);
+	assert_int_equal(file_size(c), header_size());
+	unlink(m);
+	unlink(c);
+	rmdir(dir);
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -259,6 +303,7 @@ int main(void)
 		cmocka_unit_test(test_event),
 		cmocka_unit_test(test_step_reply),
 		cmocka_unit_test(test_recording_requests),
+		cmocka_unit_test(test_recording_mcap),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
