@@ -333,6 +333,87 @@ int mcap_writer_metadata(struct mcap_writer *w, const char *name, const char *co
 	return 0;
 }
 
+/* The open chunk's records compressed (or not): *records, *size, the name. */
+static int pack_chunk(struct mcap_writer *w, const void **records, size_t *size, const char **compression)
+{
+	struct buf *c = &w->chunk;
+	*records = c->p;
+	*size = c->n;
+	*compression = "";
+	if (w->uncompressed)
+		return 0;
+	size_t z = ZSTD_compressCCtx(w->zstd, w->packed.p, w->packed.cap, c->p, c->n, w->level);
+	if (ZSTD_isError(z)) {
+		errno = EIO;
+		return fail(w, ZSTD_getErrorName(z));
+	}
+	*records = w->packed.p;
+	*size = z;
+	*compression = "zstd";
+	return 0;
+}
+
+/* A MessageIndex per channel with messages in the chunk; their offsets
+ * into mi_offset (0: none), their count. */
+static int write_message_indexes(struct mcap_writer *w, uint64_t *mi_offset, unsigned *n_mi)
+{
+	struct buf *b = &w->scratch;
+	*n_mi = 0;
+	for (uint16_t id = 1; id <= w->n_channels; id++) {
+		struct buf *ix = &w->chans[id].index;
+		mi_offset[id] = 0;
+		if (ix->n == 0)
+			continue;
+		mi_offset[id] = w->offset;
+		(*n_mi)++;
+		b->n = 0;
+		put_u8(b, OP_MESSAGE_INDEX);
+		put_u64(b, 2 + 4 + ix->n);
+		put_u16(b, id);
+		put_u32(b, (uint32_t)ix->n);
+		if (out_buf(w, b) != 0 || out_buf(w, ix) != 0)
+			return -1;
+		ix->n = 0;
+	}
+	return 0;
+}
+
+struct chunk_place {
+	uint64_t offset, length;         /* of the Chunk record */
+	uint64_t mi_start, mi_length;    /* of its message indexes */
+	const uint64_t *mi_offset;       /* by channel, 0: none */
+	unsigned n_mi;
+	const char *compression;
+	uint64_t compressed, uncompressed;
+};
+
+static int add_chunk_index(struct mcap_writer *w, const struct chunk_place *k)
+{
+	struct buf *s = &w->chunk_indexes;
+	size_t at = record_begin(s, OP_CHUNK_INDEX);
+	put_u64(s, w->chunk_start);
+	put_u64(s, w->chunk_end);
+	put_u64(s, k->offset);
+	put_u64(s, k->length);
+	put_u32(s, k->n_mi * 10u);
+	for (uint16_t id = 1; id <= w->n_channels; id++) {
+		if (k->mi_offset[id] == 0)
+			continue;
+		put_u16(s, id);
+		put_u64(s, k->mi_offset[id]);
+	}
+	put_u64(s, k->mi_length);
+	put_str(s, k->compression);
+	put_u64(s, k->compressed);
+	put_u64(s, k->uncompressed);
+	record_end(s, at);
+	if (!s->ok) {
+		errno = ENOMEM;
+		return fail(w, "out of memory");
+	}
+	return 0;
+}
+
 /* The open chunk into the file: the Chunk record, a MessageIndex per
  * channel that has messages in it, its ChunkIndex into the summary. */
 static int write_chunk(struct mcap_writer *w)
@@ -341,20 +422,14 @@ static int write_chunk(struct mcap_writer *w)
 	if (c->n == 0 || w->failed)
 		return w->failed ? -1 : 0;
 	uint32_t crc = mcap_crc32(0, c->p, c->n);
-	const void *records = c->p;
-	size_t size = c->n;
-	const char *compression = "";
-	if (!w->uncompressed) {
-		size_t z = ZSTD_compressCCtx(w->zstd, w->packed.p, w->packed.cap, c->p, c->n, w->level);
-		if (ZSTD_isError(z)) {
-			errno = EIO;
-			return fail(w, ZSTD_getErrorName(z));
-		}
-		records = w->packed.p;
-		size = z;
-		compression = "zstd";
-	}
-	uint64_t chunk_offset = w->offset;
+	const void *records;
+	size_t size;
+	const char *compression;
+	if (pack_chunk(w, &records, &size, &compression) != 0)
+		return -1;
+	uint64_t mi_offset[MCAP_MAX_CHANNELS + 1];
+	struct chunk_place k = {.offset = w->offset, .mi_offset = mi_offset, .compression = compression,
+				.compressed = size, .uncompressed = c->n};
 	struct buf *b = &w->scratch;
 	b->n = 0;
 	put_u8(b, OP_CHUNK);
@@ -367,49 +442,13 @@ static int write_chunk(struct mcap_writer *w)
 	put_u64(b, size);
 	if (out_buf(w, b) != 0 || out(w, records, size) != 0)
 		return -1;
-	uint64_t chunk_length = w->offset - chunk_offset;
-
-	/* the message indexes, and their offsets for the chunk index */
-	uint64_t mi_start = w->offset;
-	uint64_t mi_offset[MCAP_MAX_CHANNELS + 1] = {0};
-	unsigned n_mi = 0;
-	for (uint16_t id = 1; id <= w->n_channels; id++) {
-		struct buf *ix = &w->chans[id].index;
-		if (ix->n == 0)
-			continue;
-		mi_offset[id] = w->offset;
-		n_mi++;
-		b->n = 0;
-		put_u8(b, OP_MESSAGE_INDEX);
-		put_u64(b, 2 + 4 + ix->n);
-		put_u16(b, id);
-		put_u32(b, (uint32_t)ix->n);
-		if (out_buf(w, b) != 0 || out_buf(w, ix) != 0)
-			return -1;
-		ix->n = 0;
-	}
-	struct buf *s = &w->chunk_indexes;
-	size_t at = record_begin(s, OP_CHUNK_INDEX);
-	put_u64(s, w->chunk_start);
-	put_u64(s, w->chunk_end);
-	put_u64(s, chunk_offset);
-	put_u64(s, chunk_length);
-	put_u32(s, n_mi * 10u);
-	for (uint16_t id = 1; id <= w->n_channels; id++) {
-		if (mi_offset[id] == 0)
-			continue;
-		put_u16(s, id);
-		put_u64(s, mi_offset[id]);
-	}
-	put_u64(s, w->offset - mi_start);
-	put_str(s, compression);
-	put_u64(s, size);
-	put_u64(s, c->n);
-	record_end(s, at);
-	if (!s->ok) {
-		errno = ENOMEM;
-		return fail(w, "out of memory");
-	}
+	k.length = w->offset - k.offset;
+	k.mi_start = w->offset;
+	if (write_message_indexes(w, mi_offset, &k.n_mi) != 0)
+		return -1;
+	k.mi_length = w->offset - k.mi_start;
+	if (add_chunk_index(w, &k) != 0)
+		return -1;
 	w->st.chunks++;
 	w->st.uncompressed_bytes += c->n;
 	w->st.compressed_bytes += size;

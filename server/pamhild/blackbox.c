@@ -286,6 +286,33 @@ static void sleep_ns(int64_t ns)
 	nanosleep(&t, NULL);
 }
 
+/* Close a trip's file, with one log line saying what it holds. */
+static void finish_file(struct blackbox *b, const struct job *j, struct pamhil_mcap *m, const char *path,
+			uint64_t lost, bool failed)
+{
+	uint64_t n = 0;
+	for (int ch = 0; ch < PAMHIL_MCAP_CHANNELS; ch++)
+		n += pamhil_mcap_count(m, ch);
+	uint64_t states = pamhil_mcap_count(m, PAMHIL_MCAP_PLANT_STATE);
+	char msg[300], lost_text[80] = "";
+	if (lost > 0)
+		snprintf(lost_text, sizeof lost_text, ", %llu lost (overwritten before written)",
+			 (unsigned long long)lost);
+	if (failed) {
+		pamhil_mcap_abandon(m);
+		return;
+	}
+	if (pamhil_mcap_close(m, msg, sizeof msg) != 0) {
+		server_log(0, "black box: %s", msg);
+		return;
+	}
+	atomic_fetch_add(&b->files, 1);
+	server_log(1, "black box: %s: %g s before and %g s after the trip at period %llu (%s), %llu messages, "
+		   "%llu PlantStates%s", path, b->cfg.before_s, b->cfg.after_s, (unsigned long long)j->period,
+		   pam_trip_cause_name((enum pam_trip_cause)j->cause), (unsigned long long)n,
+		   (unsigned long long)states, lost_text);
+}
+
 /* One trip's file: the window's messages in log-time order as far as they
  * are there, chasing the publisher until the window is over. */
 static void write_job(struct blackbox *b, const struct job *j)
@@ -324,27 +351,7 @@ static void write_job(struct blackbox *b, const struct job *j)
 		cur[ch].have = false;
 		cur[ch].next++;
 	}
-	uint64_t n = 0;
-	for (int ch = 0; ch < PAMHIL_MCAP_CHANNELS; ch++)
-		n += pamhil_mcap_count(m, ch);
-	uint64_t states = pamhil_mcap_count(m, PAMHIL_MCAP_PLANT_STATE);
-	char msg[300], lost_text[80] = "";
-	if (lost > 0)
-		snprintf(lost_text, sizeof lost_text, ", %llu lost (overwritten before written)",
-			 (unsigned long long)lost);
-	if (failed) {
-		pamhil_mcap_abandon(m);
-		return;
-	}
-	if (pamhil_mcap_close(m, msg, sizeof msg) != 0) {
-		server_log(0, "black box: %s", msg);
-		return;
-	}
-	atomic_fetch_add(&b->files, 1);
-	server_log(1, "black box: %s: %g s before and %g s after the trip at period %llu (%s), %llu messages, "
-		   "%llu PlantStates%s", path, b->cfg.before_s, b->cfg.after_s, (unsigned long long)j->period,
-		   pam_trip_cause_name((enum pam_trip_cause)j->cause), (unsigned long long)n,
-		   (unsigned long long)states, lost_text);
+	finish_file(b, j, m, path, lost, failed);
 }
 
 static void *writer_main(void *arg)
