@@ -17,7 +17,8 @@ scripts/install-deps.sh from tests/js/package-lock.json).
 2. SIGKILL during an MCAP recording: the streaming reader reads every
    complete chunk of the cut file (counted by walking its records), the
    PlantStates from period 1 without a gap; the indexed reader refuses it
-   (no footer).
+   (no footer); the same file cut in the middle of its last chunk (a kill
+   during a write) reads to the chunk before.
 3. Lockstep: `pamctl scenario lift-lower` recorded as MCAP gives the
    golden reference's periods and values (tests/integration/ctl/golden, the
    CSV reference of test_golden_lockstep.py) in every sampled row, bit for
@@ -204,8 +205,9 @@ else:
 # ---- 2. SIGKILL: readable to the last complete chunk ------------------------------------
 
 
-def complete_chunks(path):
-    """Chunk records complete in the file, walking record lengths from the header on."""
+def complete_chunks(path, last=None):
+    """Chunk records complete in the file, walking record lengths from the header on,
+    and the bytes after the last complete record (last: [offset, length] of the last chunk)."""
     with open(path, "rb") as f:
         b = f.read()
     at, n = 8, 0
@@ -213,7 +215,10 @@ def complete_chunks(path):
         op, ln = b[at], int.from_bytes(b[at + 1:at + 9], "little")
         if at + 9 + ln > len(b):
             break
-        n += op == 0x06
+        if op == 0x06:
+            n += 1
+            if last is not None:
+                last[:] = [at, 9 + ln]
         at += 9 + ln
     return n, len(b) - at
 
@@ -226,7 +231,8 @@ if check(srv.wait_ready(), "2: pamhild started with --record killed.mcap"):
         time.sleep(0.1)
     time.sleep(0.4)  # into the next chunk
     srv.stop(signal.SIGKILL)
-    chunks, tail = complete_chunks(cut)
+    last_chunk = []
+    chunks, tail = complete_chunks(cut, last_chunk)
     s = mcap_check("stream", cut)
     ps = s.get("topics", {}).get("pamhil_PlantState", {})
     check(s.get("error") is None and s.get("done") is False and s.get("records", {}).get("Chunk") == chunks
@@ -238,6 +244,16 @@ if check(srv.wait_ready(), "2: pamhild started with --record killed.mcap"):
           f"2: PlantStates 1..{ps.get('last_seq')} without a gap ({ps.get('messages')} messages)")
     d = mcap_check("indexed", cut)
     check("fatal" in d, f"2: the indexed reader refuses it: {d.get('fatal', '')[:80]}")
+    # the writer flushes whole chunks, so a kill leaves whole chunks; a kill in
+    # the middle of a chunk's write (or a disk full) leaves part of one
+    part = os.path.join(tmp, "killed-mid-chunk.mcap")
+    with open(cut, "rb") as f, open(part, "wb") as g:
+        g.write(f.read()[:last_chunk[0] + last_chunk[1] // 2])
+    chunks2, tail2 = complete_chunks(part)
+    s = mcap_check("stream", part)
+    check(s.get("error") is None and s.get("records", {}).get("Chunk") == chunks2 == chunks - 1 and tail2 > 0,
+          f"2: cut in the middle of its last chunk: the reader reads the {chunks2} chunks before it "
+          f"({tail2} bytes of the cut one left unread)")
 
 # ---- 3. lockstep: the golden reference's values -----------------------------------------
 GOLDEN = os.path.join(SOURCE, "tests", "integration", "ctl", "golden", "lockstep-demo.json")
