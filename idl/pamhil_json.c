@@ -16,7 +16,8 @@ static const char *const valve_modes[] = {"VALVE_EXHAUST", "VALVE_HOLD", "VALVE_
 static const char *const server_modes[] = {"MODE_SIM", "MODE_LOCKSTEP", "MODE_RIG", NULL};
 static const char *const fault_kinds[] = {"FAULT_LOAD_SEPARATION", "FAULT_LOAD_CHANGE",
 					  "FAULT_SENSOR_BIAS", "FAULT_SENSOR_STUCK",
-					  "FAULT_VALVE_STUCK", "FAULT_LEAK", "FAULT_CLEAR", NULL};
+					  "FAULT_VALVE_STUCK", "FAULT_LEAK", "FAULT_CLEAR",
+					  "FAULT_SENSOR_NOISE", NULL};
 static const char *const sensors[] = {"SENSOR_PRESSURE", "SENSOR_POSITION", NULL};
 static const char *const safety_states[] = {"SAFETY_NORMAL", "SAFETY_TRIPPED", NULL};
 static const char *const causes[] = {"CAUSE_NONE", "CAUSE_OVERSPEED", "CAUSE_LOAD_SEPARATION",
@@ -60,7 +61,7 @@ static const struct pamhil_json_field disturbance_fields[] = {
 	F(T, source_time_ns, I64, "ns, the writer's CLOCK_MONOTONIC"),
 	E(T, kind, fault_kinds, "FAULT_*"),
 	F(T, at_time_s, F64, "s, plant time to apply it; < 0: at once"),
-	F(T, value, F64, "kg, m, Pa or m^2 as kind says"),
+	F(T, value, F64, "kg, m, Pa or m^2 as kind says (sensor noise: sigma)"),
 	E(T, channel, sensors, "SENSOR_* (sensor faults)"),
 };
 #undef T
@@ -158,6 +159,7 @@ static const struct pamhil_json_field status_fields[] = {
 	F(T, rt_scheduling, BOOL, "SCHED_FIFO granted"),
 	F(T, recording, BOOL, "the server's recording is on"),
 	F(T, states_dropped, U64, "RT -> publisher hand-off full: states not published"),
+	F(T, reference_replayed, BOOL, "a Reference is published with every PlantState"),
 };
 #undef T
 const struct pamhil_json_type pamhil_json_ServerStatus =

@@ -32,6 +32,8 @@ ALLOWED = {
     "server/pamctl": {"plant", "safety", "idl", "server/mcap"},
     "server/pamsim": {"plant", "safety", "server/core"},
     "server/pamrig-emu": {"plant", "server/can"},
+    "server/pamhil-test": {"plant", "safety", "idl"},
+    "server/pamhil-bridge": {"idl"},
     "examples": {"idl"},
 }
 GENERATED = {"pamhil.h": "idl"}

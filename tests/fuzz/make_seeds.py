@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """make_seeds.py - writes the binary seed inputs of fuzz_validate and fuzz_can
 into tests/fuzz/corpus/<target>/seed-*.bin, in the input layouts the targets'
-top comments describe (fuzz_config's seeds are plain INI files, written by
-hand). Every valid sample and frame kind, and a few invalid ones: the CAN
+top comments describe (fuzz_config's seeds are plain INI files and
+fuzz_case's YAML case files, written by hand). Every valid sample and frame kind, and a few invalid ones: the CAN
 frames are docs/can.md's byte vectors (node 5). Run it after changing a
 layout; regression inputs (regress-*) are never touched.
 
@@ -129,10 +129,12 @@ def validate_seeds():
       tag(OPERATOR, 1) + operator(7, 2, 10001.0) + tag(OPERATOR, 1) + operator(1, 3, 1.0))
     w("disturbance-ok", header() + b"".join(tag(DIST) + dist(1, i + 1, *a) for i, a in enumerate([
         (0, 3.0, 0.0), (1, -1.0, 20.0), (2, 1.0, 0.01, 1), (2, 1.0, 5e4, 0), (3, 0.5, 0.0, 1),
-        (4, 2.0, 0.0), (5, 1.0, 1e-5), (6, -1.0, 0.0)])))
+        (4, 2.0, 0.0), (5, 1.0, 1e-5), (6, -1.0, 0.0), (7, 1.0, 0.001, 1), (7, 1.0, 5e3, 0),
+        (7, 2.0, 0.0, 1)])))
     w("disturbance-bad", header() + b"".join(tag(DIST) + dist(1, i + 1, *a) for i, a in enumerate([
         (1, 1.0, -1.0), (1, 1.0, 2000.0), (2, 1.0, 2.0, 1), (2, 1.0, 2e6, 0), (3, 1.0, 0.0, 2),
-        (5, 1.0, 0.01), (9, 1.0, 0.0), (-1, 1.0, 0.0), (0, 2e6, 0.0)])) +
+        (5, 1.0, 0.01), (9, 1.0, 0.0), (-1, 1.0, 0.0), (0, 2e6, 0.0), (7, 1.0, -0.001, 1),
+        (7, 1.0, 2e6, 0), (7, 1.0, 0.001, 2), (8, 1.0, 0.0)])) +
       tag(DIST) + dist(1, 20, 0, special(SPECIAL_NAN), 0.0))
     w("step", header(lockstep=True) + tag(STEP) + step(1, 1, 1, 5, 3) +
       tag(STEP) + step(1, 2, 100000) + tag(STEP) + step(1, 3, 0) + tag(STEP) + step(1, 4, 100001))
