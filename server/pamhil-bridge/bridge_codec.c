@@ -54,10 +54,11 @@ static const struct field disturbance_fields[] = {
 	F(pamhil_Disturbance, source_time_ns, K_I64, 0, "writer's CLOCK_MONOTONIC [ns]"),
 	F(pamhil_Disturbance, kind, K_I32, F_CLIENT | F_REQUIRED,
 	  "FAULT_*: 0 load separation, 1 load change, 2 sensor bias, 3 sensor stuck, "
-	  "4 valve stuck, 5 leak, 6 clear"),
+	  "4 valve stuck, 5 leak, 6 clear, 7 sensor noise"),
 	F(pamhil_Disturbance, at_time_s, K_F64, F_CLIENT,
 	  "plant time to apply it [s]; < 0 (default): at once"),
-	F(pamhil_Disturbance, value, K_F64, F_CLIENT, "load [kg], bias [Pa or m], leak area [m^2]"),
+	F(pamhil_Disturbance, value, K_F64, F_CLIENT,
+	  "load [kg], bias or noise sigma [Pa or m], leak area [m^2]"),
 	F(pamhil_Disturbance, channel, K_I32, F_CLIENT, "SENSOR_*: 0 pressure, 1 position"),
 };
 
@@ -137,6 +138,7 @@ static const struct field status_fields[] = {
 	F(pamhil_ServerStatus, rt_scheduling, K_BOOL, 0, "SCHED_FIFO granted"),
 	F(pamhil_ServerStatus, recording, K_BOOL, 0, "the server's recording is on"),
 	F(pamhil_ServerStatus, states_dropped, K_U64, 0, "states the RT thread could not hand over"),
+	F(pamhil_ServerStatus, reference_replayed, K_BOOL, 0, "a Reference is published with every PlantState"),
 };
 
 static const struct field step_request_fields[] = {
@@ -164,6 +166,15 @@ static const struct field command_fields[] = {
 	   "record start: the file on the server's machine"),
 };
 
+static const struct field reference_fields[] = {
+	F(pamhil_Reference, rig_id, K_U32, 0, "rig (DDS key)"),
+	F(pamhil_Reference, seq, K_U64, 0, "the PlantState.seq it is published with"),
+	F(pamhil_Reference, t_from_s, K_F64, 0, "plant time from which it holds [s]"),
+	F(pamhil_Reference, position_m, K_F64, 0, "X_M set point [m]"),
+	F(pamhil_Reference, velocity_m_s, K_F64, 0, "X_M' feed-forward [m/s], if has_velocity"),
+	F(pamhil_Reference, has_velocity, K_BOOL, 0, "velocity_m_s is given"),
+};
+
 static const struct {
 	const char *schema_name;
 	const struct field *fields;
@@ -179,6 +190,7 @@ static const struct {
 	T(PAMHIL_TOPIC_STEP_REQUEST, "StepRequest", step_request_fields),
 	T(PAMHIL_TOPIC_STEP_REPLY, "StepReply", step_reply_fields),
 	T(PAMHIL_TOPIC_SERVER_COMMAND, "ServerCommand", command_fields),
+	T(PAMHIL_TOPIC_REFERENCE, "Reference", reference_fields),
 #undef T
 };
 

@@ -33,6 +33,8 @@ static double sample_time_s(int topic, const void *s)
 		return ((const pamhil_ServerStatus *)s)->t_sim_s;
 	case PAMHIL_TOPIC_STEP_REPLY:
 		return ((const pamhil_StepReply *)s)->t_sim_s;
+	case PAMHIL_TOPIC_REFERENCE:
+		return ((const pamhil_Reference *)s)->t_from_s;
 	default:
 		return -1.0;
 	}

@@ -42,6 +42,7 @@ struct bridge_msg {
 		pamhil_StepRequest step;
 		pamhil_StepReply reply;
 		pamhil_ServerCommand command;
+		pamhil_Reference reference;
 	} sample;
 	size_t len;
 	unsigned char data[]; /* len bytes (text: NUL after them) */

@@ -4,8 +4,9 @@ interposed malloc (LD_PRELOAD alloc_probe) that counts every allocation of
 the RT thread once it has marked itself steady, while commands, operator
 input, faults (sensor noise among them), a safety trip and a reset, a
 recording and a stimulus (a reference and an operator force replayed every
-period, started over by the plant reset) all go through the loop. Expect:
-armed 1, allocations 0."""
+period, started over by the plant reset) all go through the loop (CSV; and
+MCAP with the black box, where the RT thread also hands over each command it
+applies). Expect: armed 1, allocations 0."""
 import os
 import sys
 import tempfile
@@ -22,13 +23,15 @@ stimulus = os.path.join(tmp, "stimulus.csv")
 with open(stimulus, "w") as f:
     f.write("t_s,reference_position_m,reference_velocity_m_s,operator_force_N\n"
             "0,0.3,0,0\n0.5,0.3,0,10\n0.5,0.8,0.5,10\n3,0.9,0,-10\n")
-for mode, extra in (("sim", []), ("lockstep", ["--mode", "lockstep"])):
-    srv = Server(["--rate", "1000", "--record", os.path.join(tmp, f"rec-{mode}.csv"), "--stimulus", stimulus,
+MCAP = ["--set", "log.blackbox_s=1", "--set", f"log.record_dir={tmp}"]
+for mode, ext, extra in (("sim", "csv", []), ("lockstep", "csv", ["--mode", "lockstep"]),
+                         ("sim, MCAP and black box", "mcap", MCAP)):
+    srv = Server(["--rate", "1000", "--record", os.path.join(tmp, f"rec-{mode[:3]}.{ext}"), "--stimulus", stimulus,
                   "--set", "safety.watchdog_timeout_s=0.2"] + extra, domain,
                  env={"LD_PRELOAD": probe, "PAMHIL_ALLOC_PROBE_OUT": probe_out})
     if not check(srv.wait_ready(), f"{mode}: pamhild started with the allocation probe"):
         finish()
-    if mode == "sim":
+    if mode.startswith("sim"):
         time.sleep(0.5)  # past the warm-up
         client(domain, "raw-valve", 2, 0.0, 1, 2, 3)       # commands (FILL)
         client(domain, "raw-operator", 20.0)               # operator force
