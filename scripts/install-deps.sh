@@ -19,16 +19,27 @@ npm_locks() {
 		(cd "$d" && npm ci --no-audit --no-fund --loglevel=error >/dev/null) || return 1
 	done
 }
+# Node.js and npm for npm_locks: Debian's (nodejs 18, npm 9) unless the
+# machine already has a node with its npm (e.g. NodeSource's, which bundles
+# npm and conflicts with Debian's npm package)
+ensure_npm() {
+	command -v npm >/dev/null && return 0
+	echo "install-deps: installing nodejs npm (Debian's)"
+	"${sudo_cmd[@]}" apt-get update -qq
+	"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends nodejs npm >/dev/null
+}
+sudo_cmd=()
+[ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+export DEBIAN_FRONTEND=noninteractive
 if [ ${#missing[@]} -eq 0 ]; then
 	echo "install-deps: all ${#want[@]} packages present"
+	ensure_npm
 	npm_locks
 	exit $?
 fi
 echo "install-deps: installing ${#missing[@]} packages: ${missing[*]}"
-sudo_cmd=()
-[ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
-export DEBIAN_FRONTEND=noninteractive
 "${sudo_cmd[@]}" apt-get update -qq
 "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 echo "install-deps: done"
+ensure_npm
 npm_locks
