@@ -7,7 +7,7 @@ example_laws_dep = declare_dependency(link_with : example_laws_lib,
   include_directories : include_directories('.'),
   dependencies : pamhil_idl_dep)
 
-example_client_lib = static_library('example_client', 'pamhil_client.c', 'pamhil_track.c',
+example_client_lib = static_library('example_client', 'pamhil_client.c', 'pamhil_steptime.c', 'pamhil_track.c',
   dependencies : [pamhil_common_dep, m_dep])
 example_client_dep = declare_dependency(link_with : example_client_lib,
   include_directories : include_directories('.'),

@@ -32,6 +32,7 @@ struct client {
 	int64_t last_write_ns;
 	uint64_t last_valve_seq;
 	uint64_t *sent_counter;   /* res->commands_sent */
+	struct pamhil_steptime *steptime; /* the control loop's steps, NULL: not timed */
 };
 
 #define RESEND_NS DDS_MSECS(5) /* within the 10 ms deadline we offer */
@@ -346,6 +347,7 @@ static int step(struct client *c, uint32_t periods, uint64_t valve_seq,
 		.valve_seq = valve_seq,
 	};
 	c->have_reply = false;
+	int64_t t0 = now_ns();
 	dds_return_t rc = dds_write(c->wr_step, &req);
 	if (rc < 0)
 		return fail("writing StepRequest", rc);
@@ -369,8 +371,10 @@ static int step(struct client *c, uint32_t periods, uint64_t valve_seq,
 	while (!(c->have_state && c->state.seq >= c->reply.period))
 		if (!wait_data(c, state_give_up)) {
 			res->states_missing++;
-			break;
+			return PAMHIL_EXIT_OK;
 		}
+	if (c->steptime != NULL)
+		pamhil_steptime_add(c->steptime, now_ns() - t0);
 	return PAMHIL_EXIT_OK;
 }
 
@@ -542,6 +546,23 @@ static int run_loop(struct client *c, const struct pamhil_controller *ctl,
 	return PAMHIL_EXIT_OK;
 }
 
+/* run_loop with its wall time, plant time and step round trips */
+static int timed_run_loop(struct client *c, const struct pamhil_controller *ctl,
+			  struct pamhil_client_result *res)
+{
+	static struct pamhil_steptime steptime; /* 44 kB: not on the stack */
+	pamhil_steptime_init(&steptime);
+	c->steptime = &steptime;
+	int64_t t0 = now_ns();
+	double plant0 = c->have_state ? c->state.t_sim_s : 0.0;
+	int rc = run_loop(c, ctl, res);
+	res->loop_wall_s = (double)(now_ns() - t0) * 1e-9;
+	res->loop_plant_s = c->have_state ? c->state.t_sim_s - plant0 : 0.0;
+	c->steptime = NULL;
+	pamhil_steptime_summarize(&steptime, &res->step_rtt);
+	return rc;
+}
+
 int pamhil_client_run(const struct pamhil_client_opts *opts, const struct pamhil_controller *ctl,
 		      struct pamhil_client_result *res)
 {
@@ -584,7 +605,7 @@ int pamhil_client_run(const struct pamhil_client_opts *opts, const struct pamhil
 			goto out_delete;
 	}
 	c.first_valve_seq = c.last_valve_seq;
-	rc = run_loop(&c, ctl, res);
+	rc = timed_run_loop(&c, ctl, res);
 	/* leave the valve closed rather than in the last command */
 	if (rc == PAMHIL_EXIT_OK) {
 		uint64_t seq;

@@ -16,6 +16,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "pamhil_steptime.h"
 #include "pamhil_topics.h"
 
 #define PAMHIL_EXIT_OK 0
@@ -52,6 +53,11 @@ struct pamhil_client_result {
 	uint64_t tripped_states;  /* states with the safety layer tripped */
 	int32_t last_cause;       /* CAUSE_* of the last tripped state */
 	pamhil_PlantState last;   /* the final state */
+	/* lockstep, the control loop's steps: StepRequest written -> its
+	 * StepReply and its last PlantState in hand */
+	struct pamhil_steptime_summary step_rtt;
+	double loop_wall_s;       /* wall time of the control loop */
+	double loop_plant_s;      /* plant time it covered */
 };
 
 /* Run the controller for opts->duration_s of plant time. Returns an exit

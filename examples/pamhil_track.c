@@ -78,6 +78,18 @@ static void json_number(FILE *f, const char *key, double v, bool comma)
 		fprintf(f, "\"%s\":null%s", key, comma ? "," : "");
 }
 
+/* the control loop's wall time and, in lockstep, its step round trips */
+static void print_loop_timing_json(FILE *f, const struct pamhil_client_result *r)
+{
+	json_number(f, "loop_wall_s", r->loop_wall_s, true);
+	json_number(f, "real_time_factor", r->loop_wall_s > 0 ? r->loop_plant_s / r->loop_wall_s : NAN, true);
+	fprintf(f, "\"step_rtt_n\":%llu,", (unsigned long long)r->step_rtt.n);
+	json_number(f, "step_rtt_mean_us", r->step_rtt.mean_us, true);
+	json_number(f, "step_rtt_p50_us", r->step_rtt.p50_us, true);
+	json_number(f, "step_rtt_p99_us", r->step_rtt.p99_us, true);
+	json_number(f, "step_rtt_max_us", r->step_rtt.max_us, true);
+}
+
 void pamhil_track_print(FILE *f, const char *controller, const struct pamhil_track *t,
 			const struct pamhil_track_summary *s, const struct pamhil_client_result *r,
 			bool json)
@@ -94,6 +106,7 @@ void pamhil_track_print(FILE *f, const char *controller, const struct pamhil_tra
 		json_number(f, "reach_time_s", s->reach_time_s, true);
 		json_number(f, "overshoot_m", s->overshoot_m, true);
 		json_number(f, "run_time_s", s->run_time_s, true);
+		print_loop_timing_json(f, r);
 		fprintf(f, "\"commands_sent\":%llu,\"steps\":%llu,\"states\":%llu,"
 			   "\"states_missing\":%llu,\"tripped_states\":%llu}\n",
 			(unsigned long long)r->commands_sent, (unsigned long long)r->steps,
@@ -117,6 +130,10 @@ void pamhil_track_print(FILE *f, const char *controller, const struct pamhil_tra
 	fprintf(f, "  commands sent          %llu (%llu steps, %llu states, %llu missing)\n",
 		(unsigned long long)r->commands_sent, (unsigned long long)r->steps,
 		(unsigned long long)r->states, (unsigned long long)r->states_missing);
+	if (r->step_rtt.n > 0)
+		fprintf(f, "  lockstep               %.2f s wall, %.1fx real time; step round trip p50 %.0f us, "
+			   "p99 %.0f us\n", r->loop_wall_s, r->loop_plant_s / r->loop_wall_s, r->step_rtt.p50_us,
+			r->step_rtt.p99_us);
 	if (r->tripped_states > 0)
 		fprintf(f, "  WARNING: the safety layer was tripped in %llu states\n",
 			(unsigned long long)r->tripped_states);
