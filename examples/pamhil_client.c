@@ -26,6 +26,8 @@ struct client {
 	pamhil_PlantState state; /* the newest */
 	bool have_reply;
 	pamhil_StepReply reply;  /* the newest */
+	bool period_known;       /* lockstep: the server's period after our last step */
+	uint64_t period;
 	uint64_t first_valve_seq; /* the HOLD written before the loop */
 	int32_t last_mode;        /* the newest command written, */
 	double last_u;            /* re-sent while we wait */
@@ -335,6 +337,18 @@ static int hold_for(struct client *c, int64_t span_ns, uint64_t *seq_out,
 	}
 }
 
+/* A step is done with its StepReply, or as soon as the PlantState of its
+ * last period is here: the server writes that state before the reply, and
+ * with a single controller (lockstep has one) a state that far on can only
+ * come from this step, which was therefore not refused. Not waiting for the
+ * reply saves the client one wake-up per step; the reply is taken later. */
+static bool step_done(const struct client *c, const pamhil_StepRequest *req, uint64_t expect)
+{
+	if (c->have_reply && c->reply.seq == req->seq)
+		return true;
+	return c->period_known && c->have_state && c->state.seq >= expect;
+}
+
 /* Lockstep: step `periods` periods once command valve_seq (0: none) is in;
  * the state after it lands in c->state. */
 static int step(struct client *c, uint32_t periods, uint64_t valve_seq,
@@ -356,23 +370,29 @@ static int step(struct client *c, uint32_t periods, uint64_t valve_seq,
 	 * ValveCommand reader keeps the newest sample only, so a copy (seq
 	 * beyond the one named) arriving before the named one is taken would
 	 * replace it, and the step would run with the previous command. */
+	uint64_t expect = c->period + periods;
 	int64_t give_up = now_ns() + timeout_ns(c);
-	while (!(c->have_reply && c->reply.seq == req.seq))
+	while (!step_done(c, &req, expect))
 		if (!wait_data(c, give_up))
 			return no_server(c, "no StepReply");
-	if (c->reply.status < 0) {
+	if (!(c->have_reply && c->reply.seq == req.seq)) {
+		c->period = expect; /* its last state is here, its reply follows */
+	} else if (c->reply.status < 0) {
 		fprintf(stderr, "pamhil client: StepRequest refused by pamhild: %s (status %d)\n",
 			pamhil_reject_name(-c->reply.status - 1), (int)c->reply.status);
 		return PAMHIL_EXIT_NO_SERVER;
+	} else {
+		c->period = c->reply.period;
+		c->period_known = true;
+		/* the state of that period travels best effort beside the reply: it
+		 * may be lost, or late on a loaded machine (1 s) */
+		int64_t state_give_up = now_ns() + DDS_SECS(1);
+		while (!(c->have_state && c->state.seq >= c->reply.period))
+			if (!wait_data(c, state_give_up)) {
+				res->states_missing++;
+				return PAMHIL_EXIT_OK;
+			}
 	}
-	/* the state of that period travels best effort beside the reply: it may
-	 * be lost, or late on a loaded machine (1 s) */
-	int64_t state_give_up = now_ns() + DDS_SECS(1);
-	while (!(c->have_state && c->state.seq >= c->reply.period))
-		if (!wait_data(c, state_give_up)) {
-			res->states_missing++;
-			return PAMHIL_EXIT_OK;
-		}
 	if (c->steptime != NULL)
 		pamhil_steptime_add(c->steptime, now_ns() - t0);
 	return PAMHIL_EXIT_OK;
