@@ -6,7 +6,9 @@
  * reaches the plant. Lockstep step requests wait here until the commands
  * they name have arrived, so that the RT thread applies exactly those; a
  * request refused here is answered here. The thread runs on the non-RT core
- * with normal priority.
+ * with normal priority. In lockstep with [rt] lockstep_thread = dds the
+ * readers' listeners do the same on Cyclone's receive thread as samples
+ * arrive, and run a released step right there (on_input_available).
  */
 #include <stddef.h>
 #include <stdio.h>
@@ -217,6 +219,23 @@ enum step_verdict step_gate_verdict(const struct step_gate *g, const struct comm
 	return STEP_REFUSED;
 }
 
+/* A released step: run here, on this DDS thread ([rt] lockstep_thread =
+ * dds: no hand-off, its PlantStates and reply written as they are made), or
+ * handed to the RT thread. */
+static void go_step(struct server *s, const pamhil_StepRequest *q)
+{
+	struct rt_step_request rq = {.seq = q->seq, .periods = q->periods,
+				     .valve_seq = q->valve_seq, .operator_seq = q->operator_seq};
+	if (s->cfg.lockstep_thread == LOCKSTEP_THREAD_DDS) {
+		rt_lockstep_on_caller(s, &rq, publisher_drain);
+		return;
+	}
+	if (push_or_count(s, &s->step_ring, &rq, "StepRequest"))
+		sem_post(&s->step_sem);
+	else
+		reply_refused(s, q, pamhil_REJECT_MAILBOX_FULL);
+}
+
 /* Lockstep: a step goes once the commands it names are here; it is refused
  * (answered, not stepped) if one of them was refused or never comes. */
 static void release_steps(struct server *s)
@@ -229,15 +248,9 @@ static void release_steps(struct server *s)
 		struct validate_result r;
 		int cause;
 		switch (step_gate_verdict(g, &g->pending[i], now, &cause, &r)) {
-		case STEP_GO: {
-			struct rt_step_request rq = {.seq = q->seq, .periods = q->periods,
-						     .valve_seq = q->valve_seq, .operator_seq = q->operator_seq};
-			if (push_or_count(s, &s->step_ring, &rq, "StepRequest"))
-				sem_post(&s->step_sem);
-			else
-				reply_refused(s, q, pamhil_REJECT_MAILBOX_FULL);
+		case STEP_GO:
+			go_step(s, q);
 			break;
-		}
 		case STEP_REFUSED:
 			refuse_step(s, q, cause, &r);
 			break;
@@ -320,6 +333,51 @@ static void check_valve_status(struct server *s)
 	}
 }
 
+/* Every input reader once: the samples waiting, then the steps they release. */
+static void service_inputs(struct server *s)
+{
+	struct comms *c = s->comms;
+	drain(s, c->rd_valve, fn_valve);
+	drain(s, c->rd_operator, fn_operator);
+	drain(s, c->rd_disturbance, fn_disturbance);
+	drain(s, c->rd_server_cmd, fn_server_cmd);
+	drain(s, c->rd_step, fn_step);
+	if (c->gate.n_pending > 0)
+		release_steps(s);
+}
+
+static sample_fn input_fn(const struct comms *c, dds_entity_t rd)
+{
+	return rd == c->rd_valve ? fn_valve
+	       : rd == c->rd_operator ? fn_operator
+	       : rd == c->rd_disturbance ? fn_disturbance
+	       : rd == c->rd_server_cmd ? fn_server_cmd
+				  : fn_step;
+}
+
+/* Lockstep on the DDS thread: a listener on every input reader takes a
+ * sample on Cyclone's receive thread the moment it is in, and a step it
+ * releases runs and is answered there, so no thread is woken between a
+ * StepRequest and its PlantState (as ddsperf's pong answers a ping). The
+ * comms thread keeps the ValveCommand status, the 2 s wait of a held step
+ * and a sweep every 20 ms for a sample that came before the listener; the
+ * lock keeps the two threads apart (neither is the RT thread). */
+static void on_input_available(dds_entity_t rd, void *arg)
+{
+	struct server *s = arg;
+	struct comms *c = s->comms;
+	pthread_mutex_lock(&c->lock);
+	drain(s, rd, input_fn(c, rd)); /* only this reader: a take costs about a microsecond */
+	if (c->gate.n_pending > 0)
+		release_steps(s);
+	pthread_mutex_unlock(&c->lock);
+}
+
+static bool inputs_on_listener(const struct server *s)
+{
+	return s->core.backend.ops->steps_on_request && s->cfg.lockstep_thread == LOCKSTEP_THREAD_DDS;
+}
+
 static void *comms_main(void *arg)
 {
 	struct server *s = arg;
@@ -335,30 +393,46 @@ static void *comms_main(void *arg)
 			sem_post(&s->main_sem);
 			break;
 		}
+		pthread_mutex_lock(&c->lock);
 		/* the deadline status first: a miss left from before must not set
 		 * the flag again after a fresh command has cleared it */
 		check_valve_status(s);
-		drain(s, c->rd_valve, fn_valve);
-		drain(s, c->rd_operator, fn_operator);
-		drain(s, c->rd_disturbance, fn_disturbance);
-		drain(s, c->rd_server_cmd, fn_server_cmd);
-		drain(s, c->rd_step, fn_step);
-		if (c->gate.n_pending > 0)
-			release_steps(s);
+		service_inputs(s);
+		pthread_mutex_unlock(&c->lock);
 	}
 	return NULL;
 }
 
-static dds_entity_t make_reader(struct comms *c, enum pamhil_topic_id id, dds_duration_t deadline)
+/* An input reader: its samples wake the comms thread's waitset, or (lockstep
+ * on the DDS thread) its listener, on_input_available. */
+static dds_entity_t make_reader(struct server *s, struct comms *c, enum pamhil_topic_id id,
+				dds_duration_t deadline)
 {
 	dds_entity_t rd = pamhil_create_reader(c->participant, &c->topics, id, deadline);
 	if (rd < 0)
 		return rd;
+	if (inputs_on_listener(s))
+		return rd; /* set_input_listeners, once every handle is known */
 	dds_entity_t cond = dds_create_readcondition(rd, DDS_ANY_STATE);
 	if (cond < 0)
 		return cond;
 	dds_return_t rc = dds_waitset_attach(c->waitset, cond, rd);
 	return rc < 0 ? rc : rd;
+}
+
+static dds_return_t set_input_listeners(struct server *s, struct comms *c)
+{
+	const dds_entity_t rds[COMMS_INPUT_TOPICS] = {c->rd_valve, c->rd_operator, c->rd_disturbance,
+						      c->rd_step, c->rd_server_cmd};
+	dds_listener_t *l = dds_create_listener(s);
+	if (l == NULL)
+		return DDS_RETCODE_OUT_OF_RESOURCES;
+	dds_lset_data_available(l, on_input_available);
+	dds_return_t rc = DDS_RETCODE_OK;
+	for (int i = 0; i < COMMS_INPUT_TOPICS && rc >= 0; i++)
+		rc = dds_set_listener(rds[i], l);
+	dds_delete_listener(l);
+	return rc;
 }
 
 /* Cyclone's own complaint (a CYCLONEDDS_URI that is not there or not valid,
@@ -449,11 +523,13 @@ static int dds_setup(struct server *s, struct comms *c)
 	dds_duration_t deadline = s->cfg.safety_enabled && s->cfg.safety.watchdog_enabled &&
 					  !s->core.backend.ops->steps_on_request
 		? (dds_duration_t)(s->cfg.safety.watchdog_timeout_s * 1e9) : DDS_INFINITY;
-	if ((rc = c->rd_valve = make_reader(c, PAMHIL_TOPIC_VALVE_COMMAND, deadline)) < 0 ||
-	    (rc = c->rd_operator = make_reader(c, PAMHIL_TOPIC_OPERATOR_INPUT, DDS_INFINITY)) < 0 ||
-	    (rc = c->rd_disturbance = make_reader(c, PAMHIL_TOPIC_DISTURBANCE, DDS_INFINITY)) < 0 ||
-	    (rc = c->rd_step = make_reader(c, PAMHIL_TOPIC_STEP_REQUEST, DDS_INFINITY)) < 0 ||
-	    (rc = c->rd_server_cmd = make_reader(c, PAMHIL_TOPIC_SERVER_COMMAND, DDS_INFINITY)) < 0)
+	if ((rc = c->rd_valve = make_reader(s, c, PAMHIL_TOPIC_VALVE_COMMAND, deadline)) < 0 ||
+	    (rc = c->rd_operator = make_reader(s, c, PAMHIL_TOPIC_OPERATOR_INPUT, DDS_INFINITY)) < 0 ||
+	    (rc = c->rd_disturbance = make_reader(s, c, PAMHIL_TOPIC_DISTURBANCE, DDS_INFINITY)) < 0 ||
+	    (rc = c->rd_step = make_reader(s, c, PAMHIL_TOPIC_STEP_REQUEST, DDS_INFINITY)) < 0 ||
+	    (rc = c->rd_server_cmd = make_reader(s, c, PAMHIL_TOPIC_SERVER_COMMAND, DDS_INFINITY)) < 0)
+		return rc;
+	if (inputs_on_listener(s) && (rc = set_input_listeners(s, c)) < 0)
 		return rc;
 	if ((rc = dds_set_status_mask(c->rd_valve, DDS_REQUESTED_DEADLINE_MISSED_STATUS |
 				      DDS_REQUESTED_INCOMPATIBLE_QOS_STATUS | DDS_SUBSCRIPTION_MATCHED_STATUS |
@@ -481,6 +557,7 @@ int comms_start(struct server *s)
 		return -1;
 	}
 	s->comms = c;
+	pthread_mutex_init(&c->lock, NULL);
 	validate_limits_default(&c->limits);
 	c->limits.rig_id = s->cfg.rig_id;
 	c->limits.operator_force_max_N = s->cfg.operator_force_max_N;
@@ -508,6 +585,7 @@ int comms_start(struct server *s)
 				   dds_strretcode(rc), uri != NULL ? uri : "unset");
 		if (c->participant > 0)
 			dds_delete(c->participant);
+		pthread_mutex_destroy(&c->lock);
 		free(c);
 		s->comms = NULL;
 		return -1;
@@ -524,7 +602,8 @@ void comms_stop(struct server *s)
 	atomic_store(&s->stop, true);
 	dds_set_guardcondition(c->guard, true);
 	pthread_join(s->comms_thread, NULL);
-	dds_delete(c->participant);
+	dds_delete(c->participant); /* waits for a listener still running */
+	pthread_mutex_destroy(&c->lock);
 	free(c);
 	s->comms = NULL;
 }

@@ -6,6 +6,7 @@
 #define COMMS_H
 
 #include <dds/dds.h>
+#include <pthread.h>
 
 #include "pamhil_topics.h"
 #include "server.h"
@@ -60,6 +61,9 @@ enum step_verdict step_gate_verdict(const struct step_gate *g, const struct comm
 				    int64_t now_ns, int *reply_cause, struct validate_result *r);
 
 struct comms {
+	/* the input side (gate, seq trackers, the rings' producer end): the
+	 * comms thread's and, in lockstep on the DDS thread, its listeners' */
+	pthread_mutex_t lock;
 	dds_entity_t participant;
 	struct pamhil_topics topics;
 	dds_entity_t rd_valve, rd_operator, rd_disturbance, rd_step, rd_server_cmd;

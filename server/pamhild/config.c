@@ -47,6 +47,7 @@ static const struct key_desc keys[] = {
 	{"rt", "require_rt", K_BOOL, OFF(require_rt), 0, 1, NULL, "", "fail instead of running without SCHED_FIFO"},
 	{"rt", "lock_memory", K_BOOL, OFF(lock_memory), 0, 1, NULL, "", "mlockall(MCL_CURRENT|MCL_FUTURE)"},
 	{"rt", "warmup_periods", K_U32, OFF(warmup_periods), 1, 100000, NULL, "", "periods before the loop counts as steady (allocation probe)"},
+	{"rt", "lockstep_thread", K_ENUM, OFF(lockstep_thread), 0, 1, "dds|rt", "", "lockstep: dds runs a step on the DDS thread that received it (no hand-off), rt hands it to the RT thread"},
 	{"dds", "domain", K_U32, OFF(domain), 0, PAMHIL_DOMAIN_MAX, NULL, "", "DDS domain id"},
 	{"log", "record", K_PATH, OFF(record_path), 0, 0, NULL, "", "CSV file of every period's state ('' = none)"},
 	{"log", "verbosity", K_INT, OFF(verbosity), 0, 2, NULL, "", "0 quiet, 1 info, 2 debug"},
@@ -82,6 +83,7 @@ static void set_defaults(struct server_config *c)
 	c->require_rt = false;
 	c->lock_memory = true;
 	c->warmup_periods = 100;
+	c->lockstep_thread = LOCKSTEP_THREAD_DDS;
 	c->domain = 0;
 	c->verbosity = 1;
 	c->safety_enabled = true;
@@ -467,6 +469,7 @@ void config_print(const struct server_config *c, FILE *out)
 		"lock_memory = %s\nwarmup_periods = %u\ncomms_priority = %d\n", c->priority, c->cpu, c->comms_cpu,
 		c->require_rt ? "true" : "false", c->lock_memory ? "true" : "false", c->warmup_periods,
 		c->comms_priority);
+	fprintf(out, "lockstep_thread = %s\n", c->lockstep_thread == LOCKSTEP_THREAD_DDS ? "dds" : "rt");
 	fprintf(out, "\n[dds]\ndomain = %u\n\n[log]\nrecord = %s\nverbosity = %d\n", c->domain,
 		c->record_path, c->verbosity);
 	fprintf(out, "\n[plant]\n");

@@ -22,6 +22,12 @@ enum overrun_policy {
 	OVERRUN_CATCH_UP = 1, /* run them back to back: plant time keeps wall time */
 };
 
+/* lockstep: which thread runs a StepRequest's periods */
+enum lockstep_thread {
+	LOCKSTEP_THREAD_DDS = 0, /* the one that received the request: no hand-off (comms.c) */
+	LOCKSTEP_THREAD_RT = 1,  /* the RT thread, as in sim mode */
+};
+
 #define CONFIG_MAX_ENTRIES 256
 
 struct config_entry {
@@ -51,6 +57,7 @@ struct server_config {
 	bool require_rt;
 	bool lock_memory;
 	uint32_t warmup_periods;
+	enum lockstep_thread lockstep_thread;
 	/* [dds] */
 	uint32_t domain;
 	/* [log] */

@@ -163,6 +163,7 @@ static int run_rings(struct server *s)
 		timing_hist_init(&s->stats.wake);
 		timing_hist_init(&s->stats.compute);
 		s->alloc_probe = (void (*)(void))dlsym(RTLD_DEFAULT, "pamhil_alloc_probe_rt_steady");
+		s->alloc_probe_section = (void (*)(int))dlsym(RTLD_DEFAULT, "pamhil_alloc_probe_section");
 		status = run_backend(s);
 	}
 	server_rings_fini(s);

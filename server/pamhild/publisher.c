@@ -4,6 +4,7 @@
  * its rate from the RT thread's atomic statistics. Normal priority, on the
  * comms core; a slow disk or DDS write delays only this thread.
  */
+#include <pthread.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -13,13 +14,16 @@
 #include "publisher.h"
 
 struct publisher {
+	/* the ring's consumer side and the recording: this thread's, and a
+	 * lockstep stepping thread's (publisher_drain); never the RT thread's */
+	pthread_mutex_t lock;
 	struct recorder rec;
 	uint64_t next_status_ns;
 	uint64_t state_count;
 	uint64_t status_seq, event_seq; /* the last ServerStatus / SafetyEvent seq written */
 };
 
-static struct publisher pub; /* one per process */
+static struct publisher pub = {.lock = PTHREAD_MUTEX_INITIALIZER}; /* one per process */
 
 void publisher_fill_state(pamhil_PlantState *m, const struct hil_sample *x, uint32_t rig_id,
 			  double p_atm_Pa)
@@ -186,6 +190,13 @@ static void drain_ring(struct server *s, struct publisher *p)
 	}
 }
 
+void publisher_drain(struct server *s)
+{
+	pthread_mutex_lock(&pub.lock);
+	drain_ring(s, &pub);
+	pthread_mutex_unlock(&pub.lock);
+}
+
 static void *publisher_main(void *arg)
 {
 	struct server *s = arg;
@@ -201,8 +212,10 @@ static void *publisher_main(void *arg)
 		struct timespec t = {.tv_sec = until / 1000000000, .tv_nsec = until % 1000000000};
 		if (until > now)
 			sem_clockwait(&s->out_sem, CLOCK_MONOTONIC, &t);
+		pthread_mutex_lock(&p->lock);
 		drain_ring(s, p);
 		handle_recording(s, p);
+		pthread_mutex_unlock(&p->lock);
 		now = server_now_ns();
 		if (now >= (int64_t)p->next_status_ns) {
 			write_status(s, p);
@@ -213,7 +226,9 @@ static void *publisher_main(void *arg)
 		if (atomic_load(&s->rt_done) && spsc_ring_count(&s->out_ring) == 0)
 			break;
 	}
+	pthread_mutex_lock(&p->lock);
 	drain_ring(s, p);
+	pthread_mutex_unlock(&p->lock);
 	write_status(s, p);
 	if (recorder_active(&p->rec)) {
 		server_log(1, "recording: %llu rows in %s", p->rec.rows, p->rec.path);

@@ -7,7 +7,10 @@
  * started) is counted, and the policy skips the missed periods or runs them
  * back to back. Lockstep: wait on a semaphore the comms thread posts with each
  * StepRequest (and, should the ring to the publisher be full, for room for
- * the StepReply: nothing there runs on wall-clock time). Per period: newest inputs from the rings, hil_core_period(),
+ * the StepReply: nothing there runs on wall-clock time); with [rt]
+ * lockstep_thread = dds the DDS thread that received a request runs it with
+ * the same code (rt_lockstep_on_caller) and this thread only waits for the
+ * stop. Per period: newest inputs from the rings, hil_core_period(),
  * the sample into the ring to the publisher, wake latency and compute time
  * into the histograms. No DDS, no allocation, no lock, no I/O.
  */
@@ -253,33 +256,86 @@ static void publish_reply(struct server *s, const struct rt_msg *m)
 	sem_post(&s->out_sem);
 }
 
+/* The warm-up's end when a lockstep step runs on the DDS thread: that
+ * thread keeps its name, and the allocation probe counts only its periods
+ * (rt_lockstep_on_caller), not its DDS calls. */
+static void mark_steady_caller(struct server *s)
+{
+	if (s->alloc_probe_section != NULL)
+		s->alloc_probe_section(1);
+	atomic_store(&s->stats.steady, true);
+}
+
+/* The allocation probe counts a caller's periods, not its DDS writes. */
+static void probe_section(struct server *s, void (*drain)(struct server *s), int on)
+{
+	if (drain != NULL && s->alloc_probe_section != NULL &&
+	    atomic_load_explicit(&s->stats.steady, memory_order_relaxed))
+		s->alloc_probe_section(on);
+}
+
+/* One StepRequest: its periods, then its reply into the ring. On the RT
+ * thread (drain NULL) the publisher thread writes them; on the caller's
+ * thread, drain empties the ring (the PlantState writes) after every period
+ * and after the reply, so the ring never fills and nothing is dropped. */
+static void run_step(struct server *s, const struct rt_step_request *req, void (*drain)(struct server *s))
+{
+	static struct rt_msg msg;
+	struct rt_stats *st = &s->stats;
+	for (uint32_t i = 0; i < req->periods; i++) {
+		probe_section(s, drain, 1);
+		int64_t w = mono_ns();
+		run_period(s, w, 0, req->valve_seq, req->operator_seq);
+		timing_hist_add(&st->compute, mono_ns() - w);
+		if (++s->lockstep_periods == s->cfg.warmup_periods) {
+			if (drain == NULL)
+				mark_steady(s);
+			else
+				mark_steady_caller(s);
+		}
+		probe_section(s, drain, 0);
+		if (drain != NULL)
+			drain(s);
+	}
+	msg.kind = RT_MSG_STEP_REPLY;
+	msg.u.step.seq = req->seq;
+	msg.u.step.period = s->core.period;
+	msg.u.step.t_s = pam_plant_state(s->core.plant)->t_s;
+	msg.u.step.status = 0;
+	if (drain == NULL) {
+		publish_reply(s, &msg);
+		return;
+	}
+	spsc_ring_push(&s->out_ring, &msg); /* drained after every period: there is room */
+	drain(s);
+}
+
 static void loop_lockstep(struct server *s)
 {
-	struct rt_stats *st = &s->stats;
 	struct rt_step_request req;
-	static struct rt_msg msg;
-	uint64_t done = 0;
 
 	while (!atomic_load_explicit(&s->stop, memory_order_relaxed)) {
 		struct timespec t = ns_ts(mono_ns() + 100 * 1000000LL);
 		if (sem_clockwait(&s->step_sem, CLOCK_MONOTONIC, &t) != 0)
 			continue; /* timeout or EINTR: look at the stop flag */
-		while (spsc_ring_pop(&s->step_ring, &req)) {
-			for (uint32_t i = 0; i < req.periods; i++) {
-				int64_t w = mono_ns();
-				run_period(s, w, 0, req.valve_seq, req.operator_seq);
-				timing_hist_add(&st->compute, mono_ns() - w);
-				if (++done == s->cfg.warmup_periods)
-					mark_steady(s);
-			}
-			msg.kind = RT_MSG_STEP_REPLY;
-			msg.u.step.seq = req.seq;
-			msg.u.step.period = s->core.period;
-			msg.u.step.t_s = pam_plant_state(s->core.plant)->t_s;
-			msg.u.step.status = 0;
-			publish_reply(s, &msg);
-		}
+		while (spsc_ring_pop(&s->step_ring, &req))
+			run_step(s, &req, NULL);
 	}
+}
+
+bool rt_lockstep_on_caller(struct server *s, const struct rt_step_request *req,
+			   void (*drain)(struct server *s))
+{
+	/* with the RT thread's wait in rt_main: either this sees the stop, or
+	 * the RT thread sees this step and waits for its end (both seq_cst) */
+	atomic_store(&s->stepping, true);
+	if (atomic_load(&s->stop)) {
+		atomic_store(&s->stepping, false);
+		return false;
+	}
+	run_step(s, req, drain);
+	atomic_store(&s->stepping, false);
+	return true;
 }
 
 static void *rt_main(void *arg)
@@ -292,6 +348,12 @@ static void *rt_main(void *arg)
 		loop_lockstep(s);
 	else
 		loop_timed(s);
+	/* a lockstep step on the DDS thread ends before the core is touched
+	 * here (shutdown only: never in sim or rig mode) */
+	while (atomic_load(&s->stepping)) {
+		struct timespec t = {.tv_sec = 0, .tv_nsec = 200000};
+		clock_nanosleep(CLOCK_MONOTONIC, 0, &t, NULL);
+	}
 	/* the last word: one more period with the safe valve state, so that
 	 * the actuators (rig) and the recording end in it */
 	hil_core_safe_stop(&s->core);

@@ -123,6 +123,12 @@ struct server {
 	const char *_Atomic phase;    /* what main is doing, for the stop guard's line */
 	sem_t main_sem;               /* wakes main: a stop signal, the end of the RT thread */
 	void (*alloc_probe)(void);    /* tests: marks the RT thread steady, see rt_probe */
+	/* tests: counts the calling thread's allocations while on (a lockstep
+	 * step's periods on the DDS thread) */
+	void (*alloc_probe_section)(int on);
+	/* lockstep: a step runs on a DDS thread (rt_lockstep_on_caller) */
+	atomic_bool stepping;
+	uint64_t lockstep_periods;    /* the stepping thread's: periods stepped, for the warm-up */
 
 	pthread_t rt_thread, comms_thread, pub_thread;
 	struct comms *comms;
@@ -137,6 +143,13 @@ void server_rings_fini(struct server *s);
  * created, else one line naming the refusal and -1 */
 int rt_check(struct server *s);
 int rt_thread_start(struct server *s);
+/* Lockstep, [rt] lockstep_thread = dds: one released StepRequest's periods
+ * and its reply, on the calling thread (the one DDS thread that steps; the
+ * RT thread then only waits for the stop), without a hand-off. drain empties
+ * the ring to the publisher (publisher_drain) after every period. false if
+ * the server is stopping: nothing stepped, no reply. */
+bool rt_lockstep_on_caller(struct server *s, const struct rt_step_request *req,
+			   void (*drain)(struct server *s));
 /* comms.c / publisher.c */
 int comms_start(struct server *s);
 void comms_stop(struct server *s);
@@ -146,5 +159,9 @@ int publisher_open_recording(struct server *s);
 void publisher_close_recording(struct server *s);
 int publisher_start(struct server *s);
 void publisher_join(struct server *s);
+/* The ring from the stepping thread into PlantState / SafetyEvent / StepReply
+ * writes and the recording, now, on the calling thread (lockstep on the DDS
+ * thread); the publisher thread does the same under the same lock. */
+void publisher_drain(struct server *s);
 
 #endif /* SERVER_H */

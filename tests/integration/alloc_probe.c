@@ -2,7 +2,9 @@
  * every malloc/calloc/realloc/free/memalign made by a thread after that
  * thread called pamhil_alloc_probe_rt_steady() (pamhild's RT thread does so
  * once its warm-up periods are done; pamhild finds the function with dlsym
- * only when this library is preloaded). At exit the counts go to the file
+ * only when this library is preloaded), or between
+ * pamhil_alloc_probe_section(1) and (0) (the periods of a lockstep step
+ * that runs on the DDS thread which received it). At exit the counts go to the file
  * named by PAMHIL_ALLOC_PROBE_OUT ("allocations N frees N armed 0|1").
  */
 #include <malloc.h>
@@ -25,6 +27,16 @@ void pamhil_alloc_probe_rt_steady(void)
 {
 	armed = 1;
 	atomic_store(&ever_armed, 1);
+}
+
+/* The calling thread counts while on: a lockstep step's periods on a DDS
+ * thread, whose DDS calls around them allocate by design. */
+void pamhil_alloc_probe_section(int on);
+void pamhil_alloc_probe_section(int on)
+{
+	armed = on;
+	if (on)
+		atomic_store(&ever_armed, 1);
 }
 
 void *malloc(size_t n)
