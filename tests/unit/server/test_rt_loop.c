@@ -3,8 +3,10 @@
  * Timed (sim): --duration's periods and one last safe-stop period, each a
  * sample in the ring to the publisher. Lockstep: a StepRequest runs its
  * periods and is answered; a command newer than the request's valve_seq
- * stays in its ring for a later step; the last command is applied. Waits
- * on the thread's own signals (its end, its replies), never on sleeps. */
+ * stays in its ring for a later step; the last command is applied. A step
+ * run on the caller's thread (lockstep on the DDS thread) gives the same
+ * samples, handed over one period at a time, and nothing once stopping.
+ * Waits on the thread's own signals (its end, its replies), never on sleeps. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -128,11 +130,80 @@ static void test_lockstep_releases_commands_up_to_the_request(void **state)
 	stop();
 }
 
+/* the caller's drain: what each call found in the ring */
+#define DRAINED_MAX 64
+static struct rt_msg drained[DRAINED_MAX];
+static unsigned n_drained, n_drain_calls, most_per_call;
+
+static void drain_into(struct server *s)
+{
+	struct rt_msg m;
+	unsigned here = 0;
+	n_drain_calls++;
+	while (spsc_ring_pop(&s->out_ring, &m)) {
+		assert_true(n_drained < DRAINED_MAX);
+		drained[n_drained++] = m;
+		here++;
+	}
+	if (here > most_per_call)
+		most_per_call = here;
+}
+
+static void test_lockstep_on_the_caller_is_the_rt_threads_step(void **state)
+{
+	(void)state;
+	/* on the RT thread: the reference */
+	start("lockstep", "0");
+	push_valve(1, PAM_VALVE_FILL);
+	struct hil_sample ref[12];
+	for (uint32_t k = 0; k < 12; k++)
+		ref[k] = step(k + 1, 1, 1);
+	stop();
+
+	start("lockstep", "0");
+	n_drained = n_drain_calls = most_per_call = 0;
+	push_valve(1, PAM_VALVE_FILL);
+	struct rt_step_request q = {.seq = 1, .periods = 2, .valve_seq = 1};
+	assert_true(rt_lockstep_on_caller(&srv, &q, drain_into));
+	q = (struct rt_step_request){.seq = 2, .periods = 10, .valve_seq = 1};
+	assert_true(rt_lockstep_on_caller(&srv, &q, drain_into));
+	assert_int_equal(n_drain_calls, 2 + 1 + 10 + 1); /* after every period and every reply */
+	assert_int_equal(most_per_call, 1);              /* so the ring never fills */
+	assert_int_equal(n_drained, 12 + 2);
+	unsigned k = 0;
+	for (unsigned i = 0; i < n_drained; i++) {
+		const struct rt_msg *m = &drained[i];
+		if (m->kind == RT_MSG_STEP_REPLY) {
+			assert_int_equal(m->u.step.status, 0);
+			assert_int_equal(m->u.step.period, k); /* after its periods' samples */
+			continue;
+		}
+		assert_int_equal(m->kind, RT_MSG_SAMPLE);
+		assert_true(k < 12);
+		assert_int_equal(m->u.sample.period, ref[k].period);
+		assert_memory_equal(&m->u.sample.x_m, &ref[k].x_m, sizeof ref[k].x_m);
+		assert_memory_equal(&m->u.sample.p_Pa, &ref[k].p_Pa, sizeof ref[k].p_Pa);
+		assert_int_equal(m->u.sample.valve_mode, ref[k].valve_mode);
+		k++;
+	}
+	assert_int_equal(k, 12);
+	assert_int_equal(atomic_load(&srv.stats.periods), 12);
+
+	/* stopping: nothing is stepped, nothing answered */
+	atomic_store(&srv.stop, true);
+	q = (struct rt_step_request){.seq = 3, .periods = 1, .valve_seq = 1};
+	assert_false(rt_lockstep_on_caller(&srv, &q, drain_into));
+	assert_int_equal(n_drained, 12 + 2);
+	assert_false(atomic_load(&srv.stepping));
+	stop();
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
 		cmocka_unit_test(test_timed_runs_the_duration_and_a_safe_stop),
 		cmocka_unit_test(test_lockstep_releases_commands_up_to_the_request),
+		cmocka_unit_test(test_lockstep_on_the_caller_is_the_rt_threads_step),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
