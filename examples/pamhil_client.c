@@ -3,7 +3,9 @@
  */
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <sched.h>
+#include <semaphore.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -337,65 +339,108 @@ static int hold_for(struct client *c, int64_t span_ns, uint64_t *seq_out,
 	}
 }
 
-/* A step is done with its StepReply, or as soon as the PlantState of its
- * last period is here: the server writes that state before the reply, and
- * with a single controller (lockstep has one) a state that far on can only
- * come from this step, which was therefore not refused. Not waiting for the
- * reply saves the client one wake-up per step; the reply is taken later. */
-static bool step_done(const struct client *c, const pamhil_StepRequest *req, uint64_t expect)
-{
-	if (c->have_reply && c->reply.seq == req->seq)
-		return true;
-	return c->period_known && c->have_state && c->state.seq >= expect;
-}
+/* A StepRequest in flight and what completes it. */
+struct pending_step {
+	pamhil_StepRequest req;
+	uint64_t expect;   /* the server's period once it is done */
+	int64_t sent_ns;
+	int64_t reply_ns;  /* its StepReply came before its PlantState: when (0: not so) */
+};
 
-/* Lockstep: step `periods` periods once command valve_seq (0: none) is in;
- * the state after it lands in c->state. */
-static int step(struct client *c, uint32_t periods, uint64_t valve_seq,
-		struct pamhil_client_result *res)
+enum step_progress {
+	STEP_PENDING,      /* neither its reply nor its last state is here */
+	STEP_AWAIT_STATE,  /* replied, its last state (best effort) not yet here */
+	STEP_DONE,         /* its last state is here: c->state */
+	STEP_FAILED,       /* refused (one line printed) */
+};
+
+/* Write a StepRequest for `periods` periods once command valve_seq (0:
+ * none) is in. No keep-alive copies while it is pending: the server's
+ * ValveCommand reader keeps the newest sample only, so a copy (seq beyond
+ * the one named) arriving before the named one is taken would replace it,
+ * and the step would run with the previous command. */
+static int step_send(struct client *c, uint32_t periods, uint64_t valve_seq, struct pending_step *p,
+		     struct pamhil_client_result *res)
 {
-	pamhil_StepRequest req = {
+	p->req = (pamhil_StepRequest){
 		.rig_id = c->opts->rig_id,
 		.seq = c->next_seq++,
 		.periods = periods,
 		.valve_seq = valve_seq,
 	};
+	p->expect = c->period + periods;
+	p->reply_ns = 0;
 	c->have_reply = false;
-	int64_t t0 = now_ns();
-	dds_return_t rc = dds_write(c->wr_step, &req);
+	p->sent_ns = now_ns();
+	dds_return_t rc = dds_write(c->wr_step, &p->req);
 	if (rc < 0)
 		return fail("writing StepRequest", rc);
 	res->steps++;
-	/* No keep-alive copies while the step is pending: the server's
-	 * ValveCommand reader keeps the newest sample only, so a copy (seq
-	 * beyond the one named) arriving before the named one is taken would
-	 * replace it, and the step would run with the previous command. */
-	uint64_t expect = c->period + periods;
-	int64_t give_up = now_ns() + timeout_ns(c);
-	while (!step_done(c, &req, expect))
-		if (!wait_data(c, give_up))
-			return no_server(c, "no StepReply");
-	if (!(c->have_reply && c->reply.seq == req.seq)) {
-		c->period = expect; /* its last state is here, its reply follows */
+	return PAMHIL_EXIT_OK;
+}
+
+/* What the samples in hand say of the step. It is done with the PlantState
+ * of its last period, which the server writes before the StepReply: with a
+ * single controller (lockstep has one) a state that far on can only come
+ * from this step, which was therefore not refused, so the reply need not be
+ * waited for (it is taken later). Before the first reply the period the
+ * server is at is not known: then the reply comes first. */
+static enum step_progress step_progress(struct client *c, struct pending_step *p)
+{
+	if (!(c->have_reply && c->reply.seq == p->req.seq)) {
+		if (!(c->period_known && c->have_state && c->state.seq >= p->expect))
+			return STEP_PENDING;
+		c->period = p->expect;
 	} else if (c->reply.status < 0) {
 		fprintf(stderr, "pamhil client: StepRequest refused by pamhild: %s (status %d)\n",
 			pamhil_reject_name(-c->reply.status - 1), (int)c->reply.status);
-		return PAMHIL_EXIT_NO_SERVER;
+		return STEP_FAILED;
 	} else {
 		c->period = c->reply.period;
 		c->period_known = true;
-		/* the state of that period travels best effort beside the reply: it
-		 * may be lost, or late on a loaded machine (1 s) */
-		int64_t state_give_up = now_ns() + DDS_SECS(1);
-		while (!(c->have_state && c->state.seq >= c->reply.period))
-			if (!wait_data(c, state_give_up)) {
+		if (!(c->have_state && c->state.seq >= c->reply.period)) {
+			if (p->reply_ns == 0)
+				p->reply_ns = now_ns();
+			return STEP_AWAIT_STATE;
+		}
+	}
+	if (c->steptime != NULL)
+		pamhil_steptime_add(c->steptime, now_ns() - p->sent_ns);
+	return STEP_DONE;
+}
+
+/* the state of a replied step travels best effort beside the reply: it may
+ * be lost, or late on a loaded machine */
+#define STATE_AFTER_REPLY_NS DDS_SECS(1)
+
+/* Lockstep, on this thread: step `periods` periods once command valve_seq
+ * (0: none) is in; the state after it lands in c->state. */
+static int step(struct client *c, uint32_t periods, uint64_t valve_seq,
+		struct pamhil_client_result *res)
+{
+	struct pending_step p;
+	int rc = step_send(c, periods, valve_seq, &p, res);
+	if (rc != PAMHIL_EXIT_OK)
+		return rc;
+	int64_t give_up = now_ns() + timeout_ns(c);
+	for (;;) {
+		switch (step_progress(c, &p)) {
+		case STEP_DONE:
+			return PAMHIL_EXIT_OK;
+		case STEP_FAILED:
+			return PAMHIL_EXIT_NO_SERVER;
+		case STEP_AWAIT_STATE:
+			if (!wait_data(c, p.reply_ns + STATE_AFTER_REPLY_NS)) {
 				res->states_missing++;
 				return PAMHIL_EXIT_OK;
 			}
+			break;
+		case STEP_PENDING:
+			if (!wait_data(c, give_up))
+				return no_server(c, "no StepReply");
+			break;
+		}
 	}
-	if (c->steptime != NULL)
-		pamhil_steptime_add(c->steptime, now_ns() - t0);
-	return PAMHIL_EXIT_OK;
 }
 
 /* The period index at which plant time last restarted: PlantState.seq
@@ -508,12 +553,150 @@ static int await_next_state(struct client *c, int64_t give_up)
 }
 
 /* lockstep: the periods up to the next control, at most the run's end */
-static int step_to_next_control(struct client *c, const pamhil_PlantState *st,
-				const struct loop_state *ls, struct pamhil_client_result *res)
+static uint32_t periods_to_next_control(const pamhil_PlantState *st, const struct loop_state *ls)
 {
 	uint64_t left = ls->total - (st->seq - ls->seq_start);
-	uint32_t n = (uint32_t)(left < ls->per ? left : ls->per);
-	return step(c, n, ls->valve_seq, res);
+	return (uint32_t)(left < ls->per ? left : ls->per);
+}
+
+/* One turn of the control loop on the newest state: observe it, end the run
+ * once it is long enough (*end), else act on it if it is time (in lockstep
+ * every turn: each step ends at a control instant). */
+static int loop_act(struct client *c, const struct pamhil_controller *ctl, struct loop_state *ls,
+		    struct pamhil_client_result *res, bool lockstep, bool *end)
+{
+	pamhil_PlantState st = c->state;
+	if (st.seq != ls->last_seen)
+		observe(ctl, &st, res, &ls->last_seen);
+	if (!ls->started) {
+		ls->started = true;
+		ls->seq_start = st.seq;
+		ls->last_act = st.seq - ls->per; /* act on this first state */
+		ls->t_last_control = st.t_sim_s;
+	}
+	*end = st.seq - ls->seq_start >= ls->total;
+	if (*end || !(st.seq - ls->last_act >= ls->per || lockstep))
+		return PAMHIL_EXIT_OK;
+	return control_once(c, ctl, &st, ls, res);
+}
+
+/* Lockstep on Cyclone's receive thread: a listener on the PlantState and
+ * StepReply readers takes the samples as they come in and, once a step is
+ * done, runs the next turn of the loop and writes the next ValveCommand and
+ * StepRequest right there. A waitset would wake this thread for every step
+ * instead, which costs about as much as the rest of the step (docs/
+ * benchmarks.md, "Lockstep round trip"). The control law and observe()
+ * therefore run on that thread, one call at a time; this thread waits for
+ * the end and keeps the time-outs. lock: the client's state, between the
+ * two. */
+struct lockstep_run {
+	struct client *c;
+	const struct pamhil_controller *ctl;
+	struct pamhil_client_result *res;
+	struct loop_state *ls;
+	struct pending_step p;
+	pthread_mutex_t lock;
+	sem_t ended;
+	bool finished;
+	int rc;
+};
+
+static void lockstep_finish(struct lockstep_run *lr, int rc)
+{
+	lr->finished = true;
+	lr->rc = rc;
+	sem_post(&lr->ended);
+}
+
+/* The step is done: the next turn, and its StepRequest. Under lr->lock. */
+static void lockstep_turn(struct lockstep_run *lr)
+{
+	bool end;
+	int rc = loop_act(lr->c, lr->ctl, lr->ls, lr->res, true, &end);
+	if (rc == PAMHIL_EXIT_OK && !end)
+		rc = step_send(lr->c, periods_to_next_control(&lr->c->state, lr->ls), lr->ls->valve_seq, &lr->p,
+			       lr->res);
+	if (rc != PAMHIL_EXIT_OK || end)
+		lockstep_finish(lr, rc);
+}
+
+static void lockstep_on_data(dds_entity_t rd, void *arg)
+{
+	struct lockstep_run *lr = arg;
+	(void)rd;
+	pthread_mutex_lock(&lr->lock);
+	if (!lr->finished) {
+		take_all(lr->c);
+		enum step_progress g = step_progress(lr->c, &lr->p);
+		if (g == STEP_DONE)
+			lockstep_turn(lr);
+		else if (g == STEP_FAILED)
+			lockstep_finish(lr, PAMHIL_EXIT_NO_SERVER);
+	}
+	pthread_mutex_unlock(&lr->lock);
+}
+
+static dds_return_t lockstep_listen(struct client *c, struct lockstep_run *lr)
+{
+	dds_listener_t *l = NULL;
+	if (lr != NULL && (l = dds_create_listener(lr)) == NULL)
+		return DDS_RETCODE_OUT_OF_RESOURCES;
+	if (l != NULL)
+		dds_lset_data_available(l, lockstep_on_data);
+	/* NULL: off; Cyclone waits for a call under way */
+	dds_return_t rc = dds_set_listener(c->rd_state, l);
+	if (rc >= 0)
+		rc = dds_set_listener(c->rd_reply, l);
+	dds_delete_listener(l);
+	return rc;
+}
+
+/* This thread while the listener runs the loop: the end, or a time-out
+ * (no reply within opts->timeout_s; a replied step's state lost). */
+static void lockstep_wait(struct lockstep_run *lr)
+{
+	struct client *c = lr->c;
+	pthread_mutex_lock(&lr->lock);
+	while (!lr->finished) {
+		int64_t until = lr->p.reply_ns != 0 ? lr->p.reply_ns + STATE_AFTER_REPLY_NS
+						     : lr->p.sent_ns + timeout_ns(c);
+		pthread_mutex_unlock(&lr->lock);
+		struct timespec t = {.tv_sec = until / 1000000000, .tv_nsec = until % 1000000000};
+		while (sem_clockwait(&lr->ended, CLOCK_MONOTONIC, &t) != 0 && errno == EINTR)
+			;
+		pthread_mutex_lock(&lr->lock);
+		if (lr->finished || now_ns() < until)
+			continue;
+		if (lr->p.reply_ns == 0) {
+			lockstep_finish(lr, no_server(c, "no StepReply"));
+		} else { /* as step() does: on with the state in hand */
+			lr->res->states_missing++;
+			lockstep_turn(lr);
+		}
+	}
+	pthread_mutex_unlock(&lr->lock);
+}
+
+static int lockstep_loop(struct client *c, const struct pamhil_controller *ctl, struct loop_state *ls,
+			 struct pamhil_client_result *res)
+{
+	if (!c->have_state) /* the first step's state lost, and none before: nothing to act on */
+		return no_server(c, "no PlantState");
+	/* the listener's argument: off again before this returns */
+	struct lockstep_run lr = {.c = c, .ctl = ctl, .res = res, .ls = ls};
+	if (pthread_mutex_init(&lr.lock, NULL) != 0 || sem_init(&lr.ended, 0, 0) != 0)
+		return fail("lockstep loop", DDS_RETCODE_OUT_OF_RESOURCES);
+	pthread_mutex_lock(&lr.lock);
+	dds_return_t rc = lockstep_listen(c, &lr);
+	if (rc >= 0)
+		lockstep_turn(&lr); /* the first state is in: the first turn from here */
+	pthread_mutex_unlock(&lr.lock);
+	if (rc >= 0)
+		lockstep_wait(&lr);
+	lockstep_listen(c, NULL);
+	pthread_mutex_destroy(&lr.lock);
+	sem_destroy(&lr.ended);
+	return rc < 0 ? fail("setting the lockstep listener", rc) : lr.rc;
 }
 
 static int run_loop(struct client *c, const struct pamhil_controller *ctl,
@@ -532,6 +715,9 @@ static int run_loop(struct client *c, const struct pamhil_controller *ctl,
 	if (lockstep) { /* one period under the first HOLD: the state to start from */
 		if ((rc = step(c, 1, c->first_valve_seq, res)) != PAMHIL_EXIT_OK)
 			return rc;
+		rc = lockstep_loop(c, ctl, &ls, res);
+		res->loop_plant_s = (double)(ls.last_seen - ls.seq_start) / rate;
+		return rc;
 	}
 	int64_t give_up = now_ns() + timeout_ns(c);
 	for (;;) {
@@ -543,26 +729,17 @@ static int run_loop(struct client *c, const struct pamhil_controller *ctl,
 				return no_server(c, "no PlantState");
 			continue;
 		}
-		pamhil_PlantState st = c->state;
-		if (st.seq != ls.last_seen) {
-			observe(ctl, &st, res, &ls.last_seen);
+		if (c->state.seq != ls.last_seen)
 			give_up = now_ns() + timeout_ns(c);
-		}
-		if (!ls.started) {
-			ls.started = true;
-			ls.seq_start = st.seq;
-			ls.last_act = st.seq - ls.per; /* act on this first state */
-			ls.t_last_control = st.t_sim_s;
-		}
-		if (st.seq - ls.seq_start >= ls.total)
-			break;
-		if ((st.seq - ls.last_act >= ls.per || lockstep) &&
-		    (rc = control_once(c, ctl, &st, &ls, res)) != PAMHIL_EXIT_OK)
+		bool end;
+		if ((rc = loop_act(c, ctl, &ls, res, false, &end)) != PAMHIL_EXIT_OK)
 			return rc;
-		rc = lockstep ? step_to_next_control(c, &st, &ls, res) : await_next_state(c, give_up);
-		if (rc != PAMHIL_EXIT_OK)
+		if (end)
+			break;
+		if ((rc = await_next_state(c, give_up)) != PAMHIL_EXIT_OK)
 			return rc;
 	}
+	res->loop_plant_s = (double)(ls.last_seen - ls.seq_start) / rate;
 	return PAMHIL_EXIT_OK;
 }
 
@@ -574,10 +751,8 @@ static int timed_run_loop(struct client *c, const struct pamhil_controller *ctl,
 	pamhil_steptime_init(&steptime);
 	c->steptime = &steptime;
 	int64_t t0 = now_ns();
-	double plant0 = c->have_state ? c->state.t_sim_s : 0.0;
 	int rc = run_loop(c, ctl, res);
 	res->loop_wall_s = (double)(now_ns() - t0) * 1e-9;
-	res->loop_plant_s = c->have_state ? c->state.t_sim_s - plant0 : 0.0;
 	c->steptime = NULL;
 	pamhil_steptime_summarize(&steptime, &res->step_rtt);
 	return rc;

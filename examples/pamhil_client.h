@@ -6,8 +6,11 @@
  *    write a ValveCommand;
  *  - lockstep mode: run the control law, write the ValveCommand and a
  *    StepRequest for the periods until the next control instant (naming the
- *    command's seq, so the server applies it first), wait for the StepReply
- *    and the PlantState it produced. The run is then reproducible.
+ *    command's seq, so the server applies it first), wait for the PlantState
+ *    it produced (or its StepReply). The run is then reproducible. The loop
+ *    runs on Cyclone's receive thread (a listener), so `control` and
+ *    `observe` are called there, one call at a time: no thread is woken
+ *    between a step's PlantState and the next StepRequest.
  * The server's mode and rate come from its ServerStatus.
  */
 #ifndef PAMHIL_CLIENT_H
@@ -57,7 +60,7 @@ struct pamhil_client_result {
 	 * StepReply and its last PlantState in hand */
 	struct pamhil_steptime_summary step_rtt;
 	double loop_wall_s;       /* wall time of the control loop */
-	double loop_plant_s;      /* plant time it covered */
+	double loop_plant_s;      /* plant time it covered (its periods / the server's rate) */
 };
 
 /* Run the controller for opts->duration_s of plant time. Returns an exit
