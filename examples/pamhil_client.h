@@ -6,13 +6,16 @@
  *    write a ValveCommand;
  *  - lockstep mode: run the control law, write the ValveCommand and a
  *    StepRequest for the periods until the next control instant (naming the
- *    command's seq, so the server applies it first), wait for the StepReply
- *    and the PlantState it produced. The run is then reproducible.
+ *    command's seq, so the server applies it first), wait for the PlantState
+ *    it produced (or its StepReply). The run is then reproducible. The loop
+ *    runs on Cyclone's receive thread (a listener), so `control` and
+ *    `observe` are called there, one call at a time: no thread is woken
+ *    between a step's PlantState and the next StepRequest.
  * The server's mode and rate come from its ServerStatus. A Reference the
  * server publishes (pamhild --stimulus) is handed to the control law with
  * the state it holds for; in lockstep, when ServerStatus.reference_replayed,
- * the client waits for it before it computes the command, so that two runs
- * see the same reference at the same period.
+ * a step counts as done only once its state's Reference is in too, so that
+ * two runs see the same reference at the same period.
  */
 #ifndef PAMHIL_CLIENT_H
 #define PAMHIL_CLIENT_H
@@ -21,6 +24,7 @@
 #include <stdint.h>
 
 #include "pamhil_reference.h"
+#include "pamhil_steptime.h"
 #include "pamhil_topics.h"
 
 #define PAMHIL_EXIT_OK 0
@@ -60,6 +64,11 @@ struct pamhil_client_result {
 	uint64_t tripped_states;  /* states with the safety layer tripped */
 	int32_t last_cause;       /* CAUSE_* of the last tripped state */
 	pamhil_PlantState last;   /* the final state */
+	/* lockstep, the control loop's steps: StepRequest written -> its
+	 * StepReply and its last PlantState in hand */
+	struct pamhil_steptime_summary step_rtt;
+	double loop_wall_s;       /* wall time of the control loop */
+	double loop_plant_s;      /* plant time it covered (its periods / the server's rate) */
 };
 
 /* Run the controller for opts->duration_s of plant time. Returns an exit

@@ -53,6 +53,7 @@ static const struct key_desc keys[] = {
 	{"rt", "require_rt", K_BOOL, OFF(require_rt), 0, 1, NULL, "", "fail instead of running without SCHED_FIFO", NULL},
 	{"rt", "lock_memory", K_BOOL, OFF(lock_memory), 0, 1, NULL, "", "mlockall(MCL_CURRENT|MCL_FUTURE)", NULL},
 	{"rt", "warmup_periods", K_U32, OFF(warmup_periods), 1, 100000, NULL, "", "periods before the loop counts as steady (allocation probe)", NULL},
+	{"rt", "lockstep_thread", K_ENUM, OFF(lockstep_thread), 0, 1, "dds|rt", "", "lockstep: dds runs a step on the DDS thread that received it (no hand-off), rt hands it to the RT thread", NULL},
 	{"dds", "domain", K_U32, OFF(domain), 0, PAMHIL_DOMAIN_MAX, NULL, "", "DDS domain id", NULL},
 	{"log", "record", K_PATH, OFF(record_path), 0, 0, NULL, "", "recording of every period: CSV, or MCAP of every channel for a name ending in .mcap ('' = none)", NULL},
 	{"log", "blackbox_s", K_DOUBLE, OFF(blackbox_s), 0, 60, NULL, "s", "black box: the last seconds of every channel kept in memory, written with each safety trip to record_dir (0 = off)", NULL},
@@ -92,6 +93,7 @@ static void set_defaults(struct server_config *c)
 	c->require_rt = false;
 	c->lock_memory = true;
 	c->warmup_periods = 100;
+	c->lockstep_thread = LOCKSTEP_THREAD_DDS;
 	c->domain = 0;
 	c->verbosity = 1;
 	c->blackbox_s = 0.0;
@@ -543,6 +545,7 @@ void config_print(const struct server_config *c, FILE *out)
 		"lock_memory = %s\nwarmup_periods = %u\ncomms_priority = %d\n", c->priority, c->cpu, c->comms_cpu,
 		c->require_rt ? "true" : "false", c->lock_memory ? "true" : "false", c->warmup_periods,
 		c->comms_priority);
+	fprintf(out, "lockstep_thread = %s\n", c->lockstep_thread == LOCKSTEP_THREAD_DDS ? "dds" : "rt");
 	fprintf(out, "\n[dds]\ndomain = %u\n\n[log]\nrecord = %s\nverbosity = %d\n", c->domain,
 		c->record_path, c->verbosity);
 	fprintf(out, "blackbox_s = %g\nblackbox_after_s = %g\nrecord_dir = %s\n", c->blackbox_s,

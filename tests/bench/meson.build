@@ -22,3 +22,9 @@ run_target('bench-cases', command : ['sh', '-c',
   'CYCLONEDDS_URI=file://@0@/tests/cyclonedds-loopback.xml "$1" run -j 2 --domain-base 190 --out "$2" --json "$2/report.json" "$3" | tail -1'.format(meson.project_source_root()),
   'bench-cases', pamhil_test_exe, meson.current_build_dir() / 'bench-cases', files('sweep-100.yaml')],
   depends : [pamhil_pid_exe])
+
+# meson compile -C build bench-lockstep: lockstep round trip and real-time
+# factor of examples/pamhil-pid against ddsperf ping-pong in the same run
+run_target('bench-lockstep',
+  command : [find_program('python3'), files('bench_lockstep.py'), '--build', meson.project_build_root()],
+  depends : [pamhild, pamhil_pid_exe])
