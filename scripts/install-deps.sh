@@ -16,7 +16,10 @@ npm_locks() {
 		[ -f "$d/package-lock.json" ] || continue
 		[ -d "$d/node_modules" ] && [ "$d/node_modules/.package-lock.json" -nt "$d/package-lock.json" ] && continue
 		echo "install-deps: npm ci in ${d#$here/../}"
-		(cd "$d" && npm ci --no-audit --no-fund --loglevel=error >/dev/null) || return 1
+		# not fatal: without the registry the build and the demo still work; the
+		# tests that need these packages say so and skip (exit 77)
+		(cd "$d" && npm ci --no-audit --no-fund --loglevel=error >/dev/null) ||
+			echo "install-deps: WARNING: npm ci in ${d#$here/../} failed (npm registry unreachable?): no web console plots, the npm-client tests skip"
 	done
 }
 # Node.js and npm for npm_locks: Debian's (nodejs 18, npm 9) unless the

@@ -14,6 +14,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(__file__))
+import harness  # noqa: E402
 from harness import PAMCTL, PID, SOURCE, Bridge, Server, check, finish, js_ready, node  # noqa: E402
 
 domain = int(sys.argv[1]) if len(sys.argv) > 1 else 76
@@ -23,6 +24,10 @@ if chromium is None:
     print("SKIP: /usr/bin/chromium is missing (Debian package chromium: scripts/install-deps.sh installs it)")
     sys.exit(77)
 js_ready()
+bundled = os.path.join(harness.BUILD, "web", "console", "uPlot.iife.min.js")
+if not os.path.isfile(bundled) or "PAMHIL_UPLOT_MISSING" in open(bundled, errors="replace").read():
+    print("SKIP: the web console was built without uPlot (npm ci in web/console failed: registry unreachable?)")
+    sys.exit(77)
 shot = os.path.join(SOURCE, "docs", "console.png") if os.environ.get("PAMHIL_SCREENSHOT") == "1" else \
     os.path.join(tempfile.mkdtemp(prefix="pamhil-console-"), "console.png")
 
