@@ -172,22 +172,17 @@ PID = os.path.join(BUILD, "examples", "pamhil-pid")
 
 
 def js_ready():
-    """tests/js/node_modules, installed by npm ci from the lock if missing; exits
-    (a failure) with the reason when it cannot be had"""
+    """tests/js/node_modules, as scripts/install-deps.sh installed it; exits 77
+    (skip) with the reason when it is missing"""
     if os.path.isdir(os.path.join(JS, "node_modules", "@foxglove", "ws-protocol")):
         return
-    print("+ npm ci (tests/js/node_modules missing; scripts/install-deps.sh installs it)", flush=True)
-    try:
-        r = subprocess.run(["npm", "ci", "--no-audit", "--no-fund"], cwd=JS)
-        ok = r.returncode == 0
-    except FileNotFoundError:
-        ok = False
-    if not ok:
-        # the clients no one here wrote cannot be had (no npm, or the registry
-        # unreachable): this test cannot judge anything, so it skips, saying why
-        print("SKIP: tests/js: npm ci failed or npm is missing: the npm clients "
-              "(@foxglove/ws-protocol, puppeteer-core, @mcap/core) are not installed", flush=True)
-        sys.exit(77)
+    # scripts/install-deps.sh runs npm ci from the lock; where it could not (no
+    # npm, or the registry unreachable) the clients no one here wrote are
+    # missing and this test cannot judge anything: it skips, saying why
+    print("SKIP: tests/js/node_modules is missing (scripts/install-deps.sh runs npm ci; it failed or "
+          "npm is missing): the npm clients (@foxglove/ws-protocol, puppeteer-core, @mcap/core) are not installed",
+          flush=True)
+    sys.exit(77)
 
 
 class Bridge:
