@@ -627,11 +627,14 @@ static void lockstep_on_data(dds_entity_t rd, void *arg)
 	pthread_mutex_lock(&lr->lock);
 	if (!lr->finished) {
 		take_all(lr->c);
+		bool replied = lr->p.reply_ns != 0;
 		enum step_progress g = step_progress(lr->c, &lr->p);
 		if (g == STEP_DONE)
 			lockstep_turn(lr);
 		else if (g == STEP_FAILED)
 			lockstep_finish(lr, PAMHIL_EXIT_NO_SERVER);
+		else if (g == STEP_AWAIT_STATE && !replied)
+			sem_post(&lr->ended); /* the waiting thread's time-out is now the state's */
 	}
 	pthread_mutex_unlock(&lr->lock);
 }
@@ -651,24 +654,28 @@ static dds_return_t lockstep_listen(struct client *c, struct lockstep_run *lr)
 	return rc;
 }
 
-/* This thread while the listener runs the loop: the end, or a time-out
- * (no reply within opts->timeout_s; a replied step's state lost). */
+/* The pending step's time-out: its reply within opts->timeout_s of the
+ * request, then its state within STATE_AFTER_REPLY_NS of the reply. */
+static int64_t lockstep_deadline(const struct lockstep_run *lr)
+{
+	return lr->p.reply_ns != 0 ? lr->p.reply_ns + STATE_AFTER_REPLY_NS : lr->p.sent_ns + timeout_ns(lr->c);
+}
+
+/* This thread while the listener runs the loop: the end, or the pending
+ * step's time-out (each step has its own: the loop may run for hours). */
 static void lockstep_wait(struct lockstep_run *lr)
 {
-	struct client *c = lr->c;
 	pthread_mutex_lock(&lr->lock);
 	while (!lr->finished) {
-		int64_t until = lr->p.reply_ns != 0 ? lr->p.reply_ns + STATE_AFTER_REPLY_NS
-						     : lr->p.sent_ns + timeout_ns(c);
-		pthread_mutex_unlock(&lr->lock);
-		struct timespec t = {.tv_sec = until / 1000000000, .tv_nsec = until % 1000000000};
-		while (sem_clockwait(&lr->ended, CLOCK_MONOTONIC, &t) != 0 && errno == EINTR)
-			;
-		pthread_mutex_lock(&lr->lock);
-		if (lr->finished || now_ns() < until)
-			continue;
-		if (lr->p.reply_ns == 0) {
-			lockstep_finish(lr, no_server(c, "no StepReply"));
+		int64_t until = lockstep_deadline(lr);
+		if (now_ns() < until) {
+			pthread_mutex_unlock(&lr->lock);
+			struct timespec t = {.tv_sec = until / 1000000000, .tv_nsec = until % 1000000000};
+			while (sem_clockwait(&lr->ended, CLOCK_MONOTONIC, &t) != 0 && errno == EINTR)
+				;
+			pthread_mutex_lock(&lr->lock);
+		} else if (lr->p.reply_ns == 0) {
+			lockstep_finish(lr, no_server(lr->c, "no StepReply"));
 		} else { /* as step() does: on with the state in hand */
 			lr->res->states_missing++;
 			lockstep_turn(lr);

@@ -1,7 +1,9 @@
 """test_ctl_examples.py - the example controllers (pamhil-bangbang with the
 on/off valve, pamhil-pid with the proportional valve) reach and hold set
 points 0.6 m and 1.0 m against pamhild (--mode sim or lockstep); in
-lockstep a second run gives the same figures."""
+lockstep a second run gives the same figures, and a run far longer in wall
+time than the controller's --timeout ends normally (the time-out is per
+step, not per run)."""
 from ctl_harness import Server, check, fail, parse_args, run_json
 
 args = parse_args()
@@ -53,3 +55,11 @@ with Server(args, args.pamhild, args.pamctl, mode=args.mode) as srv:
                 same = [k for k in PLANT_FIGURES if again[k] == got[k]]
                 check(len(same) == len(PLANT_FIGURES),
                       f"{name} {sp} m: a lockstep rerun gives the same figures ({same})")
+    if args.mode == "lockstep":
+        # 60000 steps: seconds of wall time against a 0.5 s time-out
+        got, text = run_json([args.pid, "0.8", "--domain", args.domain, "--rig-id", args.rig, "--reset",
+                              "--duration", "60", "--timeout", "0.5", "--json"], 300)
+        print(f"pid 0.8 m, 60 s of plant time, --timeout 0.5: {text}")
+        check(got["steps"] >= 60000 and got["loop_wall_s"] > 0.5,
+              f"a lockstep run of {got['loop_wall_s']:.1f} s wall, {got['steps']} steps, "
+              f"outlasts the 0.5 s time-out")
