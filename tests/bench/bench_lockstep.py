@@ -27,7 +27,10 @@ Setups (the same for ddsperf and for pamhild + controller):
           no longer preempts the one that woke it (root only);
   core0-rt  core0 with [rt] lockstep_thread = rt: each step handed to the RT
           thread and back through the publisher (what the DDS-thread
-          stepping saves; controller runs only).
+          stepping saves; controller runs only);
+  dds-ws  core0, ddsperf only, ping on a waitset thread (pong on its
+          listener): what one wake-up from DDS's receive thread to an
+          application thread adds to a round trip.
 
 Printed per round and setup, and as the median over the rounds: the
 lockstep round trip p50 / p99 over ddsperf's, and the real-time factors
@@ -56,13 +59,13 @@ ap.add_argument("--rounds", type=int, default=3)
 ap.add_argument("--duration", type=float, default=10.0, help="plant seconds per controller run")
 ap.add_argument("--ddsperf-duration", type=float, default=5.0)
 ap.add_argument("--domain", type=int, default=160)
-ap.add_argument("--setups", default="free,core0,fifo,core0-rt")
+ap.add_argument("--setups", default="free,core0,fifo,core0-rt,dds-ws")
 ap.add_argument("--fifo", type=int, default=10, help="SCHED_FIFO priority of the fifo setup")
 a = ap.parse_args()
 setups = a.setups.split(",")
 for name in setups:
-    if name not in ("free", "core0", "fifo", "core0-rt"):
-        sys.exit(f"bench_lockstep.py: --setups: unknown setup '{name}' (free, core0, fifo, core0-rt)")
+    if name not in ("free", "core0", "fifo", "core0-rt", "dds-ws"):
+        sys.exit(f"bench_lockstep.py: --setups: unknown setup '{name}' (free, core0, fifo, core0-rt, dds-ws)")
 if a.rounds < 1:
     sys.exit("bench_lockstep.py: --rounds must be >= 1")
 if "fifo" in setups and os.geteuid() != 0:
@@ -93,7 +96,8 @@ def run_ddsperf(setup):
                             stderr=subprocess.DEVNULL)
     try:
         time.sleep(0.5)
-        out = subprocess.run(base + ["-D", f"{a.ddsperf_duration:g}", "ping"], capture_output=True,
+        mode = ["waitset"] if setup == "dds-ws" else []
+        out = subprocess.run(base + ["-D", f"{a.ddsperf_duration:g}", "ping"] + mode, capture_output=True,
                              text=True).stdout
     finally:
         pong.send_signal(signal.SIGINT)
@@ -168,10 +172,12 @@ print(f"{a.rounds} rounds of the setups {', '.join(setups)}: ddsperf ping / pong
 print(f"{'round':>5} {'setup':>8} | {'dds p50':>7} {'p99':>6} | {'ls p50':>6} {'p99':>6} | {'ratio p50':>9} {'p99':>5} | "
       f"{'x real time':>11} {'@100 Hz':>7} | {'@100 p50':>8}", flush=True)
 rows = {s: [] for s in setups}
+NAN = float("nan")
+NO_RUN = {"step_rtt_p50_us": NAN, "step_rtt_p99_us": NAN, "real_time_factor": NAN, "tripped_states": 0}
 for rnd in range(1, a.rounds + 1):
     for setup in setups:
         dds = run_ddsperf(setup) if setup != "core0-rt" else None
-        r1000, r100 = run_lockstep(setup)
+        r1000, r100 = run_lockstep(setup) if setup != "dds-ws" else (NO_RUN, NO_RUN)
         row = {"dds": dds, "r1000": r1000, "r100": r100}
         rows[setup].append(row)
         d50, d99 = (dds["p50"], dds["p99"]) if dds else (float("nan"), float("nan"))
@@ -188,7 +194,7 @@ print(f"machine: {cpu_model()}, {os.cpu_count()} cpus, {os.uname().release}; loa
       f"{os.getloadavg()[0]:.2f}")
 print("median over the rounds:")
 print(f"{'setup':>8} | {'ddsperf RTT p50':>15} {'p99':>5} | {'lockstep RTT p50':>16} {'p99':>5} | "
-      f"{'ratio p50':>9} {'p99':>5} | {'x real time, 1 kHz':>18} | {'100 Hz (10 per step)':>20}")
+      f"{'ratio p50':>9} {'p99':>5} | {'x real time, 1 kHz':>18} {'= per step':>10} | {'100 Hz (10 per step)':>20}")
 for setup in setups:
     rs = rows[setup]
     d50 = median([r["dds"]["p50"] for r in rs if r["dds"]])
@@ -197,7 +203,7 @@ for setup in setups:
     l99 = median([r["r1000"]["step_rtt_p99_us"] for r in rs])
     q50 = median([r["r1000"]["step_rtt_p50_us"] / r["dds"]["p50"] for r in rs if r["dds"]])
     q99 = median([r["r1000"]["step_rtt_p99_us"] / r["dds"]["p99"] for r in rs if r["dds"]])
+    rtf = median([r["r1000"]["real_time_factor"] for r in rs])  # at 1 kHz: 1 ms of plant per step
     print(f"{setup:>8} | {d50:>12.1f} us {d99:>5.0f} | {l50:>13.0f} us {l99:>5.0f} | {q50:>9.2f} {q99:>5.2f} | "
-          f"{median([r['r1000']['real_time_factor'] for r in rs]):>17.1f}x | "
-          f"{median([r['r100']['real_time_factor'] for r in rs]):>19.1f}x")
+          f"{rtf:>17.1f}x {1e3 / rtf:>7.1f} us | {median([r['r100']['real_time_factor'] for r in rs]):>19.1f}x")
 print("goals (issue 11): round trip ratio p50 <= 2; >= 20x real time at 1 kHz with one command per period")
