@@ -36,12 +36,8 @@ static inline double t_end(const struct judge *j)
 static inline double ref_at(const struct judge *j, double t_s)
 {
 	double v;
-	/* as replayed (stimulus.h): before the first segment, its starting value */
-	if (profile_eval(&j->c->reference, t_s, &v, NULL))
-		return v;
-	return j->c->reference.n > 0 && profile_eval(&j->c->reference, j->c->reference.seg[0].at_s, &v, NULL)
-		       ? v
-		       : NAN;
+	/* as replayed (stimulus.h) */
+	return profile_eval_held(&j->c->reference, t_s, &v, NULL) ? v : NAN;
 }
 
 /* [from, to] inclusive, NAN ends open */

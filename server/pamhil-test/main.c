@@ -83,6 +83,24 @@ static int parse_shard(const char *v, unsigned *k, unsigned *n)
 	return 0;
 }
 
+/* The directory of this program's binary (the build tree's
+ * server/pamhil-test, or an install's bin), "" if unknown. */
+static void self_dir(char *buf, size_t len)
+{
+	buf[0] = '\0';
+	ssize_t n = readlink("/proc/self/exe", buf, len - 1);
+	if (n <= 0) {
+		buf[0] = '\0';
+		return;
+	}
+	buf[n] = '\0';
+	char *slash = strrchr(buf, '/');
+	if (slash != NULL)
+		*slash = '\0';
+	else
+		buf[0] = '\0';
+}
+
 /* pamhild: --pamhild, $PAMHIL_PAMHILD, the build tree beside this binary, $PATH. */
 static const char *find_pamhild(struct cli *c)
 {
@@ -90,19 +108,14 @@ static const char *find_pamhild(struct cli *c)
 	if (env != NULL && *env)
 		return env;
 	char self[PATH_MAX - 64];
-	ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
-	if (n > 0) {
-		self[n] = '\0';
-		char *slash = strrchr(self, '/');
-		if (slash != NULL) {
-			*slash = '\0';
-			snprintf(c->pamhild_buf, sizeof c->pamhild_buf, "%s/../pamhild/pamhild", self);
-			if (access(c->pamhild_buf, X_OK) == 0)
-				return c->pamhild_buf;
-			snprintf(c->pamhild_buf, sizeof c->pamhild_buf, "%s/pamhild", self);
-			if (access(c->pamhild_buf, X_OK) == 0)
-				return c->pamhild_buf;
-		}
+	self_dir(self, sizeof self);
+	if (self[0]) {
+		snprintf(c->pamhild_buf, sizeof c->pamhild_buf, "%s/../pamhild/pamhild", self);
+		if (access(c->pamhild_buf, X_OK) == 0)
+			return c->pamhild_buf;
+		snprintf(c->pamhild_buf, sizeof c->pamhild_buf, "%s/pamhild", self);
+		if (access(c->pamhild_buf, X_OK) == 0)
+			return c->pamhild_buf;
 	}
 	const char *path = getenv("PATH");
 	while (path != NULL && *path) {
@@ -365,14 +378,9 @@ static const char *find_examples(void)
 	if (env != NULL && *env)
 		return env;
 	char self[PATH_MAX - 64];
-	ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
-	if (n <= 0)
+	self_dir(self, sizeof self);
+	if (!self[0])
 		return NULL;
-	self[n] = '\0';
-	char *slash = strrchr(self, '/');
-	if (slash == NULL)
-		return NULL;
-	*slash = '\0';
 	snprintf(buf, sizeof buf, "%s/../../examples", self);
 	char *real = realpath(buf, NULL);
 	if (real == NULL)

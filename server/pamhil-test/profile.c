@@ -135,3 +135,14 @@ bool profile_eval(const struct profile *p, double t_s, double *value, double *de
 		*deriv = d;
 	return true;
 }
+
+bool profile_eval_held(const struct profile *p, double t_s, double *value, double *deriv)
+{
+	if (profile_eval(p, t_s, value, deriv))
+		return true;
+	if (p == NULL || p->n == 0 || !profile_eval(p, p->seg[0].at_s, value, deriv))
+		return false;
+	if (deriv != NULL)
+		*deriv = 0.0;
+	return true;
+}

@@ -11,5 +11,9 @@
  * false (outputs untouched) before the first segment or for an empty
  * profile (or an empty table segment). */
 bool profile_eval(const struct profile *p, double t_s, double *value, double *deriv);
+/* The same, but before the first segment the profile holds that segment's
+ * starting value (derivative 0): a reference as pamhild replays it, from
+ * t = 0. false only for an empty profile. */
+bool profile_eval_held(const struct profile *p, double t_s, double *value, double *deriv);
 
 #endif

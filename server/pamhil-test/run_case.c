@@ -147,7 +147,7 @@ static void reap(struct run *x)
 }
 
 /* Signal a process group, wait for its leader up to grace_s, then SIGKILL. */
-static void stop_group(struct run *x, pid_t pid, bool *exited, int *status, int sig, double grace_s)
+static void stop_group(pid_t pid, bool *exited, int *status, int sig, double grace_s)
 {
 	if (pid <= 0 || *exited)
 		return;
@@ -172,7 +172,6 @@ static void stop_group(struct run *x, pid_t pid, bool *exited, int *status, int 
 		nanosleep(&ts, NULL);
 	}
 	killpg(pid, SIGKILL); /* what the leader left behind */
-	(void)x;
 }
 
 /* The controller's command with its placeholders replaced. */
@@ -449,9 +448,9 @@ static void stop_all(struct run *x)
 	while (x->c->mode == CASE_MODE_LOCKSTEP && x->controller > 0 && !x->controller_exited &&
 	       x->r->status != VERDICT_ERROR && wall_now_s() < until)
 		poll_dds(x);
-	stop_group(x, x->controller, &x->controller_exited, &x->controller_status, SIGTERM, STOP_GRACE_S);
+	stop_group(x->controller, &x->controller_exited, &x->controller_status, SIGTERM, STOP_GRACE_S);
 	final_status(x);
-	stop_group(x, x->server, &x->server_exited, &x->server_status, SIGTERM, SERVER_STOP_TIMEOUT_S);
+	stop_group(x->server, &x->server_exited, &x->server_status, SIGTERM, SERVER_STOP_TIMEOUT_S);
 	if (x->r->status != VERDICT_ERROR && x->server_exited &&
 	    !(WIFEXITED(x->server_status) && WEXITSTATUS(x->server_status) == 0))
 		fail(x, "pamhild did not exit cleanly (see %s)", x->r->server_log);

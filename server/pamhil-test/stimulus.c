@@ -13,30 +13,17 @@ bool stimulus_needed(const struct test_case *c)
 	return c->reference.n > 0 || c->operator_force.n > 0;
 }
 
-/* A profile as replayed: before its first segment the reference holds the
- * first segment's starting value (a controller sees one from t = 0), the
- * force is 0. */
+/* A profile as replayed: the reference held from t = 0 (a controller sees
+ * one from the start), the force 0 before its first segment. */
 static void eval_replayed(const struct profile *p, bool is_reference, double t, double *v, double *d)
 {
 	*v = 0.0;
 	*d = 0.0;
-	if (p->n == 0)
-		return;
-	if (profile_eval(p, t, v, d))
-		return;
-	if (is_reference && profile_eval(p, p->seg[0].at_s, v, d))
-		*d = 0.0;
+	if (is_reference)
+		profile_eval_held(p, t, v, d);
+	else
+		profile_eval(p, t, v, d);
 }
-
-bool stimulus_reference_at(const struct test_case *c, double t_s, double *value_m)
-{
-	if (c->reference.n == 0)
-		return false;
-	double d;
-	eval_replayed(&c->reference, true, t_s, value_m, &d);
-	return true;
-}
-
 struct times {
 	double *t;
 	size_t n, cap;

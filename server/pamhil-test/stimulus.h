@@ -15,8 +15,5 @@
 bool stimulus_needed(const struct test_case *c);
 /* 0, or -1 with one line in err. */
 int stimulus_write(const struct test_case *c, const char *path, char *err, size_t errlen);
-/* The reference profile's value at t as the replay gives it (before the
- * first segment: the first segment's value at its start). false: no reference. */
-bool stimulus_reference_at(const struct test_case *c, double t_s, double *value_m);
 
 #endif

@@ -39,14 +39,16 @@ def finish():
     sys.exit(0)
 
 
-class Server:
-    """pamhild in the background; its stderr goes to a log file."""
+class Background:
+    """A program in the background; its stdout and stderr go to a log file.
+    ready_word: the log line that says it is up (wait_ready)."""
 
-    def __init__(self, args, domain, prefix=None, env=None):
-        self.domain = domain
+    name = "program"
+    ready_word = None
+
+    def __init__(self, cmd, env=None, prefix=None):
         self.prefix = prefix
-        self.log = tempfile.NamedTemporaryFile(prefix="pamhild-", suffix=".log", delete=False)
-        cmd = (prefix or []) + [PAMHILD, "--domain", str(domain)] + list(args)
+        self.log = tempfile.NamedTemporaryFile(prefix=self.name + "-", suffix=".log", delete=False)
         e = dict(os.environ)
         e.update(env or {})
         print("+ " + " ".join(cmd), flush=True)
@@ -60,7 +62,7 @@ class Server:
     def wait_ready(self, timeout=20):
         t0 = time.monotonic()
         while time.monotonic() - t0 < timeout:
-            if "serving rig" in self.text():
+            if self.ready_word in self.text():
                 return True
             if self.proc.poll() is not None:
                 break
@@ -69,7 +71,7 @@ class Server:
         return False
 
     def target_pid(self):
-        """pamhild's pid: the process itself, or the child of a prefix (strace)"""
+        """the program's pid: the process itself, or the child of a prefix (strace)"""
         if not self.prefix:
             return self.proc.pid
         try:
@@ -82,12 +84,7 @@ class Server:
     def stop(self, sig=signal.SIGTERM, timeout=20):
         if self.proc.poll() is None:
             os.kill(self.target_pid(), sig)
-        try:
-            self.returncode = self.proc.wait(timeout)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            self.returncode = self.proc.wait()
-        return self.returncode
+        return self.wait(timeout)
 
     def wait(self, timeout=60):
         try:
@@ -98,7 +95,19 @@ class Server:
         return self.returncode
 
     def dump(self):
-        print("---- pamhild log ----\n" + self.text() + "---------------------", flush=True)
+        head = f"---- {self.name} log ----"
+        print(head + "\n" + self.text() + "-" * len(head), flush=True)
+
+
+class Server(Background):
+    """pamhild in the background; its stderr goes to a log file."""
+
+    name = "pamhild"
+    ready_word = "serving rig"
+
+    def __init__(self, args, domain, prefix=None, env=None):
+        self.domain = domain
+        super().__init__((prefix or []) + [PAMHILD, "--domain", str(domain)] + list(args), env, prefix)
 
 
 def run(cmd, timeout=60, check_rc=True):
@@ -185,32 +194,16 @@ def js_ready():
     sys.exit(77)
 
 
-class Bridge:
+class Bridge(Background):
     """pamhil-bridge in the background on port; its stderr goes to a log file."""
+
+    name = "pamhil-bridge"
+    ready_word = "serving DDS domain"
 
     def __init__(self, domain, port, args=()):
         self.port = port
-        self.log = tempfile.NamedTemporaryFile(prefix="pamhil-bridge-", suffix=".log", delete=False)
-        cmd = [BRIDGE, "--domain", str(domain), "--port", str(port)] + list(args)
-        print("+ " + " ".join(cmd), flush=True)
-        self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT)
-        self.returncode = None
         self.url = f"ws://127.0.0.1:{port}/"
-
-    def text(self):
-        with open(self.log.name, errors="replace") as f:
-            return f.read()
-
-    def wait_ready(self, timeout=20):
-        t0 = time.monotonic()
-        while time.monotonic() - t0 < timeout:
-            if "serving DDS domain" in self.text():
-                return True
-            if self.proc.poll() is not None:
-                break
-            time.sleep(0.05)
-        print(self.text())
-        return False
+        super().__init__([BRIDGE, "--domain", str(domain), "--port", str(port)] + list(args))
 
     def rss_kb(self):
         with open(f"/proc/{self.proc.pid}/status") as f:
@@ -226,19 +219,6 @@ class Bridge:
 
     def alive(self):
         return self.proc.poll() is None
-
-    def stop(self, timeout=20):
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGTERM)
-        try:
-            self.returncode = self.proc.wait(timeout)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            self.returncode = self.proc.wait()
-        return self.returncode
-
-    def dump(self):
-        print("---- pamhil-bridge log ----\n" + self.text() + "---------------------------", flush=True)
 
 
 def node(script, *args, timeout=180, stdin=None):
