@@ -42,6 +42,7 @@ struct run {
 	pid_t server, controller;
 	int server_status, controller_status; /* waitpid status once exited */
 	bool server_exited, controller_exited;
+	bool final_seen;     /* a ServerStatus sent after the controller's end is in */
 	dds_entity_t participant, waitset, rd_state, rd_status, wr_fault;
 	struct pamhil_topics topics;
 	pamhil_ServerStatus status;
@@ -388,13 +389,18 @@ static int start_controller(struct run *x)
 	return 0;
 }
 
-/* A ServerStatus sent after everything the case did: two newer than now. */
+/* A ServerStatus sent after everything the case did: two newer than now
+ * (once after the controller has ended: a later call returns at once). */
 static void final_status(struct run *x)
 {
+	if (x->final_seen)
+		return;
+	bool after_controller = x->controller <= 0 || x->controller_exited;
 	uint64_t seq = x->have_status ? x->status.seq : 0;
 	double until = wall_now_s() + 3.0;
 	while (wall_now_s() < until && !x->server_exited && (!x->have_status || x->status.seq < seq + 2))
 		poll_dds(x);
+	x->final_seen = after_controller && x->have_status && x->status.seq >= seq + 2;
 }
 
 /* Until the plant time reaches the duration (lockstep also: the controller
