@@ -184,6 +184,56 @@ int pamctl_verb_valve(const struct pamctl_opts *opt, int argc, char **argv)
 
 /* ---- operator ---- */
 
+/* An acknowledged sample is not yet a received one: the server's reader may
+ * not have discovered this writer when the sample went out, and Cyclone then
+ * drops it although the writer saw the reader and the acknowledgement comes.
+ * Outside lockstep (where nothing moves unless stepped) the PlantStates show
+ * the seq the server applied; a force is a level, so sending it again with a
+ * new seq is harmless. */
+#define OPERATOR_SENDS 3
+
+static bool operator_applied(struct pamctl_session *s, uint64_t seq, int64_t limit_ns)
+{
+	int64_t give_up = pamhil_monotonic_ns() + limit_ns;
+	pamhil_PlantState st;
+	for (;;) {
+		while (pamctl_session_pop_state(s, &st))
+			if (st.last_operator_seq >= seq)
+				return true;
+		int64_t now = pamhil_monotonic_ns();
+		if (now >= give_up || pamctl_session_poll(s, give_up - now) < 0)
+			return false;
+	}
+}
+
+static int send_operator(struct pamctl_session *s, pamhil_OperatorInput *in)
+{
+	if (pamctl_session_reader(s, PAMHIL_TOPIC_PLANT_STATE) < 0)
+		return PAMCTL_EXIT_NO_SERVER;
+	int rc = pamctl_session_send_once(s, PAMHIL_TOPIC_OPERATOR_INPUT, in);
+	if (rc != PAMCTL_EXIT_OK || s->status.mode == pamhil_MODE_LOCKSTEP)
+		return rc;
+	int64_t per_send_ns = pamctl_session_timeout_ns(s) / OPERATOR_SENDS;
+	if (per_send_ns < DDS_SECS(1))
+		per_send_ns = DDS_SECS(1);
+	for (int sent = 1;; sent++) {
+		if (operator_applied(s, in->seq, per_send_ns))
+			return PAMCTL_EXIT_OK;
+		if (sent == OPERATOR_SENDS)
+			break;
+		fprintf(stderr, "pamctl: operator: OperatorInput seq %" PRIu64 " acknowledged but not applied "
+			"within %.1f s: sent again\n", in->seq, (double)per_send_ns * 1e-9);
+		in->seq = pamctl_session_next_seq(s);
+		in->source_time_ns = pamhil_monotonic_ns();
+		rc = pamctl_session_send_once(s, PAMHIL_TOPIC_OPERATOR_INPUT, in);
+		if (rc != PAMCTL_EXIT_OK)
+			return rc;
+	}
+	fprintf(stderr, "pamctl: operator: no PlantState shows the OperatorInput applied after %d sends\n",
+		OPERATOR_SENDS);
+	return PAMCTL_EXIT_NO_SERVER;
+}
+
 int pamctl_verb_operator(const struct pamctl_opts *opt, int argc, char **argv)
 {
 	const char *pos[1];
@@ -204,9 +254,10 @@ int pamctl_verb_operator(const struct pamctl_opts *opt, int argc, char **argv)
 		.source_time_ns = pamhil_monotonic_ns(),
 		.force_N = q,
 	};
-	rc = pamctl_session_send_once(&s, PAMHIL_TOPIC_OPERATOR_INPUT, &in);
+	rc = send_operator(&s, &in);
 	if (rc == PAMCTL_EXIT_OK)
-		printf("operator force %g N: acknowledged by pamhild rig %u\n", q, opt->rig_id);
+		printf("operator force %g N: %s by pamhild rig %u\n", q,
+		       s.status.mode == pamhil_MODE_LOCKSTEP ? "acknowledged" : "applied", opt->rig_id);
 	pamctl_session_close(&s);
 	return rc;
 }

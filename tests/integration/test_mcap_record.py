@@ -144,6 +144,7 @@ if check(srv.wait_ready(), "1: pamhild started with --record run.mcap"):
     listener = subprocess.Popen([PAMCTL, "--domain", str(domain), "--timeout", "20", "record", ctl_rec,
                                  "--for", "6s"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     time.sleep(1.5)  # pamctl's readers matched (it waits for the server first)
+    # each exits 0 (run() checks); pamctl operator once a PlantState shows its input applied
     for f in (5, -3, 12, 0, 7):
         pamctl("operator", f)
     pamctl("disturb", "load", "20")
