@@ -257,7 +257,7 @@ int pamctl_verb_operator(const struct pamctl_opts *opt, int argc, char **argv)
 	rc = send_operator(&s, &in);
 	if (rc == PAMCTL_EXIT_OK)
 		printf("operator force %g N: %s by pamhild rig %u\n", q,
-		       s.status.mode == pamhil_MODE_LOCKSTEP ? "acknowledged" : "applied", opt->rig_id);
+		       s.status.mode == pamhil_MODE_LOCKSTEP ? "acknowledged" : "acknowledged and applied", opt->rig_id);
 	pamctl_session_close(&s);
 	return rc;
 }
