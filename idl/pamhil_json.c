@@ -152,7 +152,7 @@ static const struct pamhil_json_field status_fields[] = {
 	{"rejected", PAMHIL_JSON_U64_ARRAY, offsetof(T, rejected), sizeof(((T *)0)->rejected),
 	 sizeof(((T *)0)->rejected) / sizeof(uint64_t),
 	 "inputs rejected by REJECT_* cause: not_finite mode_range u_range force_range unknown_rig "
-	 "stale out_of_order blocked fault_range mailbox_full lockstep can_frame", NULL},
+	 "stale out_of_order blocked fault_range mailbox_full lockstep can_frame server_command", NULL},
 	E(T, safety_state, safety_states, "SAFETY_*"),
 	E(T, safety_cause, causes, "CAUSE_*"),
 	F(T, safety_trips, U64, "trips so far"),
@@ -160,6 +160,9 @@ static const struct pamhil_json_field status_fields[] = {
 	F(T, recording, BOOL, "the server's recording is on"),
 	F(T, states_dropped, U64, "RT -> publisher hand-off full: states not published"),
 	F(T, reference_replayed, BOOL, "a Reference is published with every PlantState"),
+	F(T, command_seq, U64, "seq of the newest ServerCommand handled (0: none)"),
+	F(T, command_status, I32, "its answer: 0 done, < 0 refused (REJECT_* negated - 1)"),
+	F(T, command_reason, STRING, "why it was refused; empty when done"),
 };
 #undef T
 const struct pamhil_json_type pamhil_json_ServerStatus =
@@ -188,16 +191,29 @@ static void puts_(struct out *o, const char *s)
 	put(o, s, strlen(s));
 }
 
-/* a JSON string of s: the tables' texts need no more than quotes and backslashes escaped */
-static void put_string(struct out *o, const char *s)
+/* a JSON string of the first n bytes of s (up to its NUL): quotes and
+ * backslashes escaped, control characters as \u00XX */
+static void put_string_n(struct out *o, const char *s, size_t n)
 {
 	put(o, "\"", 1);
-	for (; *s != '\0'; s++) {
-		if (*s == '"' || *s == '\\')
+	for (size_t i = 0; i < n && s[i] != '\0'; i++) {
+		unsigned char c = (unsigned char)s[i];
+		if (c < 0x20) {
+			char e[8];
+			snprintf(e, sizeof e, "\\u%04x", c);
+			put(o, e, 6);
+			continue;
+		}
+		if (c == '"' || c == '\\')
 			put(o, "\\", 1);
-		put(o, s, 1);
+		put(o, &s[i], 1);
 	}
 	put(o, "\"", 1);
+}
+
+static void put_string(struct out *o, const char *s)
+{
+	put_string_n(o, s, strlen(s));
 }
 
 static void put_u64(struct out *o, uint64_t v)
@@ -254,6 +270,7 @@ static void put_value(struct out *o, const struct pamhil_json_field *f, const un
 		puts_(o, b ? "true" : "false");
 		break;
 	case PAMHIL_JSON_TIMING: put_object(o, &pamhil_json_TimingStats, m); break;
+	case PAMHIL_JSON_STRING: put_string_n(o, (const char *)m, f->size); break;
 	case PAMHIL_JSON_U64_ARRAY:
 		put(o, "[", 1);
 		for (unsigned i = 0; i < f->count; i++) {
@@ -323,6 +340,7 @@ static void put_field_schema(struct out *o, const struct pamhil_json_field *f)
 		[PAMHIL_JSON_U32] = "integer", [PAMHIL_JSON_I32] = "integer",
 		[PAMHIL_JSON_U64] = "integer", [PAMHIL_JSON_I64] = "integer",
 		[PAMHIL_JSON_F64] = "number",  [PAMHIL_JSON_BOOL] = "boolean",
+		[PAMHIL_JSON_STRING] = "string",
 	};
 	if (f->kind == PAMHIL_JSON_TIMING) {
 		put_schema_object(o, &pamhil_json_TimingStats, false);
@@ -339,6 +357,10 @@ static void put_field_schema(struct out *o, const struct pamhil_json_field *f)
 		put_string(o, types[f->kind]);
 		if (f->kind == PAMHIL_JSON_U32 || f->kind == PAMHIL_JSON_U64)
 			puts_(o, ",\"minimum\":0");
+		if (f->kind == PAMHIL_JSON_STRING) {
+			puts_(o, ",\"maxLength\":");
+			put_u64(o, f->size - 1);
+		}
 	}
 	if (f->desc != NULL) {
 		puts_(o, ",\"description\":");

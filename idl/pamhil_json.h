@@ -30,6 +30,7 @@ enum pamhil_json_kind {
 	PAMHIL_JSON_BOOL,
 	PAMHIL_JSON_TIMING,    /* a pamhil_TimingStats (nested object) */
 	PAMHIL_JSON_U64_ARRAY, /* uint64_t[count] */
+	PAMHIL_JSON_STRING,    /* char[size], NUL-terminated (an IDL string<size - 1>) */
 };
 
 struct pamhil_json_field {

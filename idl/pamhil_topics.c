@@ -149,6 +149,7 @@ static const char *const reject_names[pamhil_REJECT_COUNT] = {
 	[pamhil_REJECT_MAILBOX_FULL] = "mailbox_full",
 	[pamhil_REJECT_LOCKSTEP] = "lockstep",
 	[pamhil_REJECT_CAN_FRAME] = "can_frame",
+	[pamhil_REJECT_SERVER_COMMAND] = "server_command",
 };
 
 const char *pamhil_reject_name(int cause)

@@ -209,6 +209,8 @@ struct mcap_writer *mcap_writer_open(const char *path, const struct mcap_writer_
 	struct mcap_writer *w = calloc(1, sizeof *w);
 	if (w == NULL) {
 		snprintf(msg, len, "%s: out of memory", path);
+		if (opt->file != NULL)
+			fclose(opt->file);
 		return NULL;
 	}
 	w->chunk_bytes = opt->chunk_bytes ? opt->chunk_bytes : MCAP_CHUNK_BYTES_DEFAULT;
@@ -218,10 +220,12 @@ struct mcap_writer *mcap_writer_open(const char *path, const struct mcap_writer_
 	w->zstd = ZSTD_createCCtx();
 	if (w->zstd == NULL || !reserve_all(w, w->chunk_bytes + 65536)) {
 		snprintf(msg, len, "%s: out of memory", path);
+		if (opt->file != NULL)
+			fclose(opt->file);
 		free_all(w);
 		return NULL;
 	}
-	w->f = fopen(path, opt->exclusive ? "wbx" : "wb");
+	w->f = opt->file != NULL ? opt->file : fopen(path, opt->exclusive ? "wbx" : "wb");
 	if (w->f == NULL) {
 		snprintf(msg, len, "%s: %s", path, strerror(errno));
 		free_all(w);

@@ -25,6 +25,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #define MCAP_CHUNK_BYTES_DEFAULT (1024 * 1024)
 #define MCAP_CHUNK_NS_DEFAULT 1000000000ull
@@ -39,6 +40,9 @@ struct mcap_writer_options {
 	int zstd_level;       /* 0: 1 (fast; JSON compresses well at any level) */
 	bool uncompressed;    /* chunks without compression (compression "") */
 	bool exclusive;       /* fail if the file exists (O_EXCL) */
+	/* an open stream to write instead of opening path (then only named in
+	 * messages); the writer owns it from the open on, also if the open fails */
+	FILE *file;
 };
 
 struct mcap_writer_stats {

@@ -68,6 +68,8 @@ struct pamhil_mcap *pamhil_mcap_open(const char *path, const struct pamhil_mcap_
 	struct pamhil_mcap *r = calloc(1, sizeof *r);
 	if (r == NULL) {
 		snprintf(msg, len, "%s: out of memory", path);
+		if (o->writer.file != NULL)
+			fclose(o->writer.file);
 		return NULL;
 	}
 	struct mcap_writer_options wo = o->writer;

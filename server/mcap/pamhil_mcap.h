@@ -33,7 +33,7 @@ struct pamhil_mcap_options {
 	const char *source[PAMHIL_MCAP_CHANNELS];
 	/* the Metadata record "pamhil": {key, value, ..., NULL}, or NULL */
 	const char *const *metadata;
-	struct mcap_writer_options writer; /* chunk bounds, exclusive; profile and library are set here */
+	struct mcap_writer_options writer; /* chunk bounds, exclusive, file; profile and library are set here */
 };
 
 struct pamhil_mcap;

@@ -128,10 +128,10 @@ static const struct field status_fields[] = {
 	F(pamhil_ServerStatus, compute, K_TIMING, 0, "work of one period [us]"),
 	F(pamhil_ServerStatus, commands_applied, K_U64, 0, "valve commands applied"),
 	F(pamhil_ServerStatus, commands_superseded, K_U64, 0, "valve commands a newer one replaced"),
-	FN(pamhil_ServerStatus, rejected, K_U64_ARRAY, 12,
+	FN(pamhil_ServerStatus, rejected, K_U64_ARRAY, pamhil_REJECT_COUNT,
 	   "inputs rejected by REJECT_* cause: not_finite, mode_range, u_range, force_range, "
 	   "unknown_rig, stale, out_of_order, blocked, fault_range, mailbox_full, lockstep, "
-	   "can_frame"),
+	   "can_frame, server_command"),
 	F(pamhil_ServerStatus, safety_state, K_I32, 0, "SAFETY_*"),
 	F(pamhil_ServerStatus, safety_cause, K_I32, 0, "CAUSE_*"),
 	F(pamhil_ServerStatus, safety_trips, K_U64, 0, "trips so far"),
@@ -139,6 +139,10 @@ static const struct field status_fields[] = {
 	F(pamhil_ServerStatus, recording, K_BOOL, 0, "the server's recording is on"),
 	F(pamhil_ServerStatus, states_dropped, K_U64, 0, "states the RT thread could not hand over"),
 	F(pamhil_ServerStatus, reference_replayed, K_BOOL, 0, "a Reference is published with every PlantState"),
+	F(pamhil_ServerStatus, command_seq, K_U64, 0, "seq of the newest ServerCommand handled (0: none)"),
+	F(pamhil_ServerStatus, command_status, K_I32, 0, "its answer: 0 done, < 0 refused (REJECT_* negated - 1)"),
+	FN(pamhil_ServerStatus, command_reason, K_STR, sizeof(((pamhil_ServerStatus *)0)->command_reason),
+	   "why it was refused; empty when done"),
 };
 
 static const struct field step_request_fields[] = {

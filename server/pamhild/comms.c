@@ -32,20 +32,9 @@ _Static_assert(sizeof(((pamhil_ServerStatus *)0)->rejected) / sizeof(((pamhil_Se
 		       sizeof(((struct server *)0)->rejected) / sizeof(((struct server *)0)->rejected[0]),
 	       "one counter per REJECT_* cause, as ServerStatus.rejected[] carries them");
 
-/* the first few of each cause, then every 1000th: a flood must not drown the log */
-static bool log_reject(uint64_t n)
-{
-	return n <= 10 || n % 1000 == 0;
-}
-
 static void count_reject(struct server *s, const struct validate_result *r)
 {
-	if (r->cause < 0 || r->cause >= pamhil_REJECT_COUNT)
-		return;
-	uint64_t n = atomic_fetch_add(&s->rejected[r->cause], 1) + 1;
-	if (log_reject(n))
-		server_log(1, "rejected (%s, %llu so far): %s", pamhil_reject_name(r->cause),
-			   (unsigned long long)n, r->msg);
+	server_count_reject(s, r->cause, r->msg);
 }
 
 static bool push_or_count(struct server *s, struct spsc_ring *ring, const void *elem, const char *what)
@@ -140,30 +129,53 @@ static void on_disturbance(struct server *s, const pamhil_Disturbance *d)
 		log_input(s, PAMHIL_TOPIC_DISTURBANCE, d);
 }
 
+/* The publisher answers every ServerCommand in ServerStatus, in the order
+ * they came: a recording request once it is carried out, any other now. */
+static void to_publisher(struct server *s, const struct rec_request *rq)
+{
+	push_or_count(s, &s->rec_ring, rq, "ServerCommand");
+}
+
+static void answer_command(struct server *s, uint64_t seq, int cause, const char *reason)
+{
+	struct rec_request rq = {.seq = seq, .kind = REC_REQ_ANSWER, .status = cause < 0 ? 0 : -cause - 1};
+	if (cause >= 0)
+		snprintf(rq.reason, sizeof rq.reason, "%s", reason);
+	to_publisher(s, &rq);
+}
+
 static void on_server_command(struct server *s, const pamhil_ServerCommand *cmd)
 {
 	struct validate_result r;
 	if (!validate_server_command(cmd, &s->comms->limits, &r)) {
 		count_reject(s, &r);
+		if (r.cause != pamhil_REJECT_UNKNOWN_RIG) /* that rig's server's to answer */
+			answer_command(s, cmd->seq, r.cause, r.msg);
 		return;
 	}
 	int ctrl;
-	struct rec_request rq = {0};
+	struct rec_request rq = {.seq = cmd->seq};
 	switch (cmd->kind) {
 	case pamhil_SERVER_SAFETY_RESET:
-		ctrl = RT_CTRL_SAFETY_RESET;
-		push_or_count(s, &s->ctrl_ring, &ctrl, "ServerCommand");
-		server_log(1, "safety reset requested");
-		break;
 	case pamhil_SERVER_PLANT_RESET:
-		ctrl = RT_CTRL_PLANT_RESET;
-		push_or_count(s, &s->ctrl_ring, &ctrl, "ServerCommand");
+		ctrl = cmd->kind == pamhil_SERVER_SAFETY_RESET ? RT_CTRL_SAFETY_RESET : RT_CTRL_PLANT_RESET;
+		if (push_or_count(s, &s->ctrl_ring, &ctrl, "ServerCommand")) {
+			if (cmd->kind == pamhil_SERVER_SAFETY_RESET)
+				server_log(1, "safety reset requested");
+			answer_command(s, cmd->seq, -1, "");
+		} else {
+			answer_command(s, cmd->seq, pamhil_REJECT_MAILBOX_FULL,
+				       "the mailbox to the RT thread is full");
+		}
 		break;
 	case pamhil_SERVER_RECORD_START:
+		rq.kind = REC_REQ_START;
+		snprintf(rq.name, sizeof rq.name, "%s", cmd->arg);
+		to_publisher(s, &rq);
+		break;
 	case pamhil_SERVER_RECORD_STOP:
-		rq.start = cmd->kind == pamhil_SERVER_RECORD_START;
-		snprintf(rq.path, sizeof rq.path, "%s", cmd->arg);
-		push_or_count(s, &s->rec_ring, &rq, "ServerCommand");
+		rq.kind = REC_REQ_STOP;
+		to_publisher(s, &rq);
 		break;
 	}
 	if (s->core.backend.ops->steps_on_request)
@@ -495,7 +507,7 @@ static bool rig_filter(const void *sample, void *arg)
 	if (rig == s->cfg.rig_id)
 		return true;
 	uint64_t n = atomic_fetch_add(&s->rejected[pamhil_REJECT_UNKNOWN_RIG], 1) + 1;
-	if (log_reject(n))
+	if (server_log_reject(n))
 		server_log(1, "rejected (unknown_rig, %llu so far): %s.rig_id = %u: this server is rig %u",
 			   (unsigned long long)n, f->topic, rig, s->cfg.rig_id);
 	return false;
@@ -585,6 +597,7 @@ int comms_start(struct server *s)
 	c->limits.lockstep = mode->steps_on_request;
 	c->limits.faults_possible = mode->faults_possible;
 	c->limits.plant_resettable = mode->plant_resettable;
+	c->limits.record_dir_set = s->cfg.record_dir[0] != '\0';
 	seq_tracker_init(&c->valve_seqs);
 	seq_tracker_init(&c->operator_seqs);
 

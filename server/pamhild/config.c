@@ -58,7 +58,7 @@ static const struct key_desc keys[] = {
 	{"log", "record", K_PATH, OFF(record_path), 0, 0, NULL, "", "recording of every period: CSV, or MCAP of every channel for a name ending in .mcap ('' = none)", NULL},
 	{"log", "blackbox_s", K_DOUBLE, OFF(blackbox_s), 0, 60, NULL, "s", "black box: the last seconds of every channel kept in memory, written with each safety trip to record_dir (0 = off)", NULL},
 	{"log", "blackbox_after_s", K_DOUBLE, OFF(blackbox_after_s), 0, 60, NULL, "s", "black box: seconds after a trip in its file", NULL},
-	{"log", "record_dir", K_PATH, OFF(record_dir), 0, 0, NULL, "", "directory of the black-box files blackbox-<UTC time>-<cause>.mcap", NULL},
+	{"log", "record_dir", K_PATH, OFF(record_dir), 0, 0, NULL, "", "directory of the black-box files blackbox-<UTC time>-<cause>.mcap ('' = the working directory) and the only one ServerCommand RECORD_START writes in ('' = RECORD_START refused)", NULL},
 	{"log", "verbosity", K_INT, OFF(verbosity), 0, 2, NULL, "", "0 quiet, 1 info, 2 debug", NULL},
 	{"safety", "enabled", K_BOOL, OFF(safety_enabled), 0, 1, NULL, "", "run the safety monitors every period", NULL},
 };
@@ -98,7 +98,6 @@ static void set_defaults(struct server_config *c)
 	c->verbosity = 1;
 	c->blackbox_s = 0.0;
 	c->blackbox_after_s = 2.0;
-	snprintf(c->record_dir, sizeof c->record_dir, ".");
 	c->safety_enabled = true;
 	pam_params_table5(&c->params);
 }

@@ -213,6 +213,7 @@ int main(int argc, char **argv)
 	bool print_config = false;
 	sigset_t sigs;
 
+	s.record_dirfd = -1;
 	lifecycle_stop_signals(&sigs);
 	pthread_sigmask(SIG_BLOCK, &sigs, NULL);
 	atomic_store(&s.phase, "configuration");

@@ -5,10 +5,13 @@
  * its rate from the RT thread's atomic statistics. Normal priority, on the
  * comms core; a slow disk or DDS write delays only this thread.
  */
+#include <errno.h>
+#include <fcntl.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "comms.h"
 #include "plant_state.h"
@@ -23,6 +26,8 @@ struct publisher {
 	uint64_t next_status_ns;
 	uint64_t state_count;
 	uint64_t status_seq, event_seq; /* the last ServerStatus / SafetyEvent seq written */
+	struct command_answer answer;   /* the newest ServerCommand's */
+	bool answered;                  /* answer holds one */
 };
 
 static struct publisher pub = {.lock = PTHREAD_MUTEX_INITIALIZER}; /* one per process */
@@ -101,7 +106,7 @@ static void fill_timing(pamhil_TimingStats *t, const struct timing_summary *x)
 }
 
 void publisher_fill_status(pamhil_ServerStatus *m, const struct server *s, uint64_t seq,
-			   int64_t now_ns, bool recording)
+			   int64_t now_ns, bool recording, const struct command_answer *answer)
 {
 	const struct rt_stats *st = &s->stats;
 	struct timing_summary w, c;
@@ -130,19 +135,75 @@ void publisher_fill_status(pamhil_ServerStatus *m, const struct server *s, uint6
 	m->recording = recording;
 	m->states_dropped = atomic_load(&st->states_dropped);
 	m->reference_replayed = s->reference_replayed;
+	if (answer != NULL) {
+		m->command_seq = answer->seq;
+		m->command_status = answer->status;
+		_Static_assert(sizeof m->command_reason == sizeof answer->reason, "command_reason");
+		memcpy(m->command_reason, answer->reason, sizeof m->command_reason);
+	}
 }
 
-void publisher_recording_request(struct recorder *rec, const struct rec_request *rq)
+/* src into dst[cap], cut to fit */
+static void copy_cut(char *dst, size_t cap, const char *src)
 {
-	char msg[256];
-	if (rq->start) {
-		if (recorder_open(rec, rq->path, msg, sizeof msg) != 0)
-			server_log(0, "%s", msg);
-		else
-			server_log(1, "recording every period to %s", rq->path);
-	} else if (recorder_active(rec)) {
-		server_log(1, "recording stopped: %llu rows in %s", rec->rows, rec->path);
-		recorder_close(rec);
+	size_t n = strnlen(src, cap - 1);
+	memcpy(dst, src, n);
+	dst[n] = '\0';
+}
+
+static void refuse_recording(struct server *s, const struct rec_request *rq, const char *reason,
+			     struct command_answer *answer)
+{
+	char line[480];
+	snprintf(line, sizeof line, "ServerCommand %llu RECORD_START: %.400s", (unsigned long long)rq->seq,
+		 reason);
+	server_count_reject(s, pamhil_REJECT_SERVER_COMMAND, line);
+	answer->status = -pamhil_REJECT_SERVER_COMMAND - 1;
+	copy_cut(answer->reason, sizeof answer->reason, reason);
+}
+
+static void start_recording(struct server *s, struct recorder *rec, const struct rec_request *rq,
+			    struct command_answer *answer)
+{
+	char msg[400];
+	if (s->record_dirfd < 0) { /* the comms thread refuses it first: [log] record_dir unset */
+		refuse_recording(s, rq, "no record directory: set [log] record_dir", answer);
+		return;
+	}
+	if (recorder_open_at(rec, s->record_dirfd, s->cfg.record_dir, rq->name, msg, sizeof msg) != 0) {
+		refuse_recording(s, rq, msg, answer);
+		return;
+	}
+	server_log(1, "recording every period to %s (RECORD_START %llu)", rec->path,
+		   (unsigned long long)rq->seq);
+}
+
+static void stop_recording(struct recorder *rec, const struct rec_request *rq)
+{
+	if (!recorder_active(rec)) {
+		server_log(1, "RECORD_STOP %llu: no recording was running", (unsigned long long)rq->seq);
+		return;
+	}
+	server_log(1, "recording stopped (RECORD_STOP %llu%s): %llu rows in %s", (unsigned long long)rq->seq,
+		   rec->by_command ? "" : ", the --record recording", rec->rows, rec->path);
+	recorder_close(rec);
+}
+
+void publisher_recording_request(struct server *s, struct recorder *rec, const struct rec_request *rq,
+				 struct command_answer *answer)
+{
+	*answer = (struct command_answer){.seq = rq->seq};
+	switch (rq->kind) {
+	case REC_REQ_START:
+		start_recording(s, rec, rq, answer);
+		break;
+	case REC_REQ_STOP:
+		stop_recording(rec, rq);
+		break;
+	default:
+		answer->status = rq->status;
+		copy_cut(answer->reason, sizeof answer->reason, rq->reason);
+		break;
 	}
 }
 
@@ -184,7 +245,8 @@ static void write_status(struct server *s, struct publisher *p)
 {
 	pamhil_ServerStatus m;
 	int64_t now = server_now_ns();
-	publisher_fill_status(&m, s, ++p->status_seq, now, recorder_active(&p->rec));
+	publisher_fill_status(&m, s, ++p->status_seq, now, recorder_active(&p->rec),
+			      p->answered ? &p->answer : NULL);
 	rec_tap_status(s, &p->rec, &m, now);
 	dds_write(s->comms->wr_status, &m);
 }
@@ -192,8 +254,10 @@ static void write_status(struct server *s, struct publisher *p)
 static void handle_recording(struct server *s, struct publisher *p)
 {
 	struct rec_request rq;
-	while (spsc_ring_pop(&s->rec_ring, &rq))
-		publisher_recording_request(&p->rec, &rq);
+	while (spsc_ring_pop(&s->rec_ring, &rq)) {
+		publisher_recording_request(s, &p->rec, &rq, &p->answer);
+		p->answered = true;
+	}
 }
 
 static void drain_ring(struct server *s, struct publisher *p)
@@ -229,6 +293,27 @@ void publisher_drain(struct server *s)
 	pthread_mutex_lock(&pub.lock);
 	drain_ring(s, &pub);
 	pthread_mutex_unlock(&pub.lock);
+}
+
+/* [log] record_dir, once: RECORD_START's files are created in this
+ * descriptor's directory, whatever becomes of the path meanwhile */
+static int open_record_dir(struct server *s)
+{
+	if (s->cfg.record_dir[0] == '\0')
+		return 0;
+	s->record_dirfd = open(s->cfg.record_dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+	if (s->record_dirfd < 0) {
+		server_log(0, "[log] record_dir = %s: %s", s->cfg.record_dir, strerror(errno));
+		return -1;
+	}
+	return 0;
+}
+
+static void close_record_dir(struct server *s)
+{
+	if (s->record_dirfd >= 0)
+		close(s->record_dirfd);
+	s->record_dirfd = -1;
 }
 
 static void *publisher_main(void *arg)
@@ -273,6 +358,7 @@ static void *publisher_main(void *arg)
 		recorder_close(&p->rec);
 	}
 	rec_tap_close(s);
+	close_record_dir(s);
 	pthread_mutex_unlock(&p->lock);
 	return NULL;
 }
@@ -282,10 +368,15 @@ int publisher_open_recording(struct server *s)
 	char msg[256];
 	if (rec_tap_open(s, &pub.rec) != 0)
 		return -1;
+	if (open_record_dir(s) != 0) {
+		rec_tap_close(s);
+		return -1;
+	}
 	if (s->cfg.record_path[0] == '\0')
 		return 0;
 	if (recorder_open(&pub.rec, s->cfg.record_path, msg, sizeof msg) != 0) {
 		server_log(0, "%s", msg);
+		close_record_dir(s);
 		rec_tap_close(s);
 		return -1;
 	}
@@ -295,6 +386,7 @@ int publisher_open_recording(struct server *s)
 void publisher_close_recording(struct server *s)
 {
 	recorder_close(&pub.rec);
+	close_record_dir(s);
 	rec_tap_close(s);
 }
 

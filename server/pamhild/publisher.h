@@ -29,12 +29,26 @@ void publisher_format_event(char *buf, size_t len, const struct pam_safety_event
 void publisher_fill_reference(pamhil_Reference *m, const struct hil_sample *x, uint32_t rig_id);
 /* msg->kind == RT_MSG_STEP_REPLY */
 void publisher_fill_step_reply(pamhil_StepReply *m, const struct rt_msg *msg, uint32_t rig_id);
+/* the answer to the newest ServerCommand handled (ServerStatus.command_*) */
+struct command_answer {
+	uint64_t seq;
+	int32_t status;   /* 0 done, < 0 refused: -cause - 1 */
+	char reason[129]; /* ServerStatus.command_reason: string<128> */
+};
+
 /* ServerStatus from s's configuration and counters (relaxed reads: they
- * are statistics); seq: this status's number; recording: a CSV is open. */
+ * are statistics); seq: this status's number; recording: a recording is
+ * open; answer: the newest ServerCommand's (NULL: none yet). */
 void publisher_fill_status(pamhil_ServerStatus *m, const struct server *s, uint64_t seq,
-			   int64_t now_ns, bool recording);
-/* RECORD_START opens rq->path (one after another: the open one is closed
- * first), RECORD_STOP closes the open one, if any; one log line each. */
-void publisher_recording_request(struct recorder *rec, const struct rec_request *rq);
+			   int64_t now_ns, bool recording, const struct command_answer *answer);
+/* One ServerCommand in the order received (server.h's rec_request), its
+ * answer into *answer. RECORD_START creates rq->name in [log] record_dir
+ * (s->record_dirfd, opened at start-up), refused while a recording runs
+ * (--record's or an earlier RECORD_START's) and for a file that exists;
+ * RECORD_STOP closes the open recording, --record's too. A refusal is
+ * counted (REJECT_SERVER_COMMAND) and logged; one log line for each start
+ * and stop. */
+void publisher_recording_request(struct server *s, struct recorder *rec, const struct rec_request *rq,
+				 struct command_answer *answer);
 
 #endif /* PUBLISHER_H */

@@ -59,7 +59,7 @@ int rec_tap_open(struct server *s, struct recorder *rec)
 			.metadata = tap.meta,
 		};
 		char msg[PATH_MAX + 200];
-		snprintf(c.dir, sizeof c.dir, "%s", s->cfg.record_dir);
+		snprintf(c.dir, sizeof c.dir, "%s", s->cfg.record_dir[0] != '\0' ? s->cfg.record_dir : ".");
 		tap.bb = blackbox_create(&c, msg, sizeof msg);
 		if (tap.bb == NULL) {
 			server_log(0, "%s", msg);

@@ -6,8 +6,11 @@
  * recording is the exact state sequence (tests/integration/test_golden_lockstep.py).
  */
 #include <errno.h>
+#include <fcntl.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "pamhil_recording.h"
 #include "plant_state.h"
@@ -31,10 +34,12 @@ static const struct pamhil_mcap_options mcap_options = {
 	},
 };
 
-static int open_mcap(struct recorder *r, const char *path, char *msg, size_t len)
+/* file: the stream to write (owned from here on), or NULL to open path */
+static int open_mcap(struct recorder *r, const char *path, FILE *file, char *msg, size_t len)
 {
 	struct pamhil_mcap_options o = mcap_options;
 	o.metadata = r->mcap_metadata;
+	o.writer.file = file;
 	r->mcap = pamhil_mcap_open(path, &o, msg, len);
 	if (r->mcap == NULL) {
 		char why[300];
@@ -47,23 +52,84 @@ static int open_mcap(struct recorder *r, const char *path, char *msg, size_t len
 	return 0;
 }
 
-int recorder_open(struct recorder *r, const char *path, char *msg, size_t len)
+static void start_csv(struct recorder *r, FILE *f, const char *path)
 {
-	if (recorder_active(r))
-		recorder_close(r);
-	if (pamhil_mcap_is_mcap_path(path))
-		return open_mcap(r, path, msg, len);
-	r->f = fopen(path, "w");
-	if (r->f == NULL) {
-		snprintf(msg, len, "record %s: %s", path, strerror(errno));
-		return -1;
-	}
+	r->f = f;
 	r->buf = malloc(1 << 20);
 	if (r->buf != NULL)
 		setvbuf(r->f, r->buf, _IOFBF, 1 << 20);
 	snprintf(r->path, sizeof r->path, "%s", path);
 	r->rows = 0;
 	pamhil_recording_write_header(r->f);
+}
+
+int recorder_open(struct recorder *r, const char *path, char *msg, size_t len)
+{
+	if (recorder_active(r))
+		recorder_close(r);
+	r->by_command = false;
+	if (pamhil_mcap_is_mcap_path(path))
+		return open_mcap(r, path, NULL, msg, len);
+	FILE *f = fopen(path, "w");
+	if (f == NULL) {
+		snprintf(msg, len, "record %s: %s", path, strerror(errno));
+		return -1;
+	}
+	start_csv(r, f, path);
+	return 0;
+}
+
+static const char *open_at_error(int err)
+{
+	switch (err) {
+	case EEXIST:
+		return "exists: a recording never replaces a file";
+	case ELOOP:
+		return "is a symbolic link: a recording never follows one";
+	default:
+		return strerror(err);
+	}
+}
+
+int recorder_open_at(struct recorder *r, int dirfd, const char *dir, const char *name, char *msg,
+		     size_t len)
+{
+	char path[sizeof r->path];
+	snprintf(path, sizeof path, "%s/%s", dir, name);
+	if (recorder_active(r)) {
+		const char *base = strrchr(r->path, '/');
+		snprintf(msg, len, "a recording is running: %s (%s); RECORD_STOP first",
+			 base != NULL ? base + 1 : r->path, r->by_command ? "RECORD_START" : "--record");
+		return -1;
+	}
+	int fd = openat(dirfd, name, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, RECORDER_FILE_MODE);
+	if (fd < 0) {
+		int err = errno;
+		struct stat st;
+		if (err == EEXIST && fstatat(dirfd, name, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISLNK(st.st_mode))
+			err = ELOOP; /* O_EXCL: a symbolic link counts as existing, followed or not */
+		snprintf(msg, len, "%s in [log] record_dir %s", name, open_at_error(err));
+		return -1;
+	}
+	/* exactly the mode, whatever the umask: the file is this descriptor's own */
+	FILE *f = fchmod(fd, RECORDER_FILE_MODE) == 0 ? fdopen(fd, "w") : NULL;
+	if (f == NULL) {
+		snprintf(msg, len, "%s in [log] record_dir: %s", name, strerror(errno));
+		close(fd);
+		unlinkat(dirfd, name, 0);
+		return -1;
+	}
+	r->by_command = true;
+	if (pamhil_mcap_is_mcap_path(name)) {
+		char why[300];
+		if (open_mcap(r, path, f, why, sizeof why) != 0) {
+			snprintf(msg, len, "%s", why);
+			unlinkat(dirfd, name, 0);
+			return -1;
+		}
+		return 0;
+	}
+	start_csv(r, f, path);
 	return 0;
 }
 

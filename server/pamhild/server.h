@@ -71,10 +71,22 @@ struct input_log_msg {
 	} u;
 };
 
-/* comms -> publisher: recording requests */
+/* comms -> publisher: every ServerCommand, in the order received, so that
+ * the publisher answers each in ServerStatus (command_seq, command_status,
+ * command_reason): a recording request it carries out, or a command the
+ * comms thread has answered already (refused, or handed to the RT thread) */
 struct rec_request {
-	int start; /* 1 start, 0 stop */
-	char path[260]; /* ServerCommand.arg: string<256> */
+	uint64_t seq;       /* ServerCommand.seq */
+	int kind;           /* REC_REQ_* */
+	int status;         /* REC_REQ_ANSWER: 0 done, < 0 refused (-cause - 1) */
+	char name[260];     /* REC_REQ_START: ServerCommand.arg (string<256>), checked by record_name.h */
+	char reason[160];   /* REC_REQ_ANSWER: why it was refused */
+};
+
+enum {
+	REC_REQ_ANSWER, /* answered by the comms thread: status and reason */
+	REC_REQ_START,  /* RECORD_START name in [log] record_dir */
+	REC_REQ_STOP,   /* RECORD_STOP */
 };
 
 /* written by the RT thread, read by the others (relaxed: statistics) */
@@ -122,6 +134,9 @@ struct server {
 
 	/* comms -> publisher */
 	struct spsc_ring rec_ring;    /* struct rec_request */
+	/* [log] record_dir opened O_DIRECTORY at start-up: RECORD_START creates
+	 * its file there with openat (-1: no record_dir, RECORD_START refused) */
+	int record_dirfd;
 	struct spsc_ring input_log_ring; /* struct input_log_msg */
 	/* an MCAP recording or the black box wants the applied valve commands
 	 * (RT thread) and the accepted inputs (comms); set by the publisher */
@@ -161,6 +176,12 @@ struct server {
  * memory). */
 int server_rings_init(struct server *s);
 void server_rings_fini(struct server *s);
+/* An input refused: counted under its REJECT_* cause and logged (the first
+ * few of each cause, then every 1000th: a flood must not drown the log).
+ * Any thread but the RT thread. */
+void server_count_reject(struct server *s, int cause, const char *msg);
+/* the n-th refusal of a cause is logged */
+bool server_log_reject(uint64_t n);
 /* rt_loop.c */
 /* --require-rt: 0 if a thread of the RT thread's scheduling can be
  * created, else one line naming the refusal and -1 */

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "pamhil_limits.h"
+#include "record_name.h"
 #include "validate.h"
 
 void validate_limits_default(struct validate_limits *l)
@@ -26,6 +27,7 @@ void validate_limits_default(struct validate_limits *l)
 	l->lockstep = false;
 	l->faults_possible = (1u << pamhil_FAULT_KIND_COUNT) - 1u;
 	l->plant_resettable = true;
+	l->record_dir_set = false;
 }
 
 static bool reject(struct validate_result *r, int cause, const char *fmt, ...)
@@ -188,8 +190,13 @@ bool validate_server_command(const pamhil_ServerCommand *s, const struct validat
 				      "ServerCommand PLANT_RESET: a real rig cannot be reset");
 		break;
 	case pamhil_SERVER_RECORD_START:
-		if (s->arg[0] == '\0')
-			return reject(r, pamhil_REJECT_FAULT_RANGE, "ServerCommand.arg: RECORD_START needs a path");
+		if (!record_name_check(s->arg, r->msg, sizeof r->msg)) {
+			r->cause = pamhil_REJECT_SERVER_COMMAND;
+			return false;
+		}
+		if (!l->record_dir_set)
+			return reject(r, pamhil_REJECT_SERVER_COMMAND,
+				      "ServerCommand RECORD_START: no record directory: set [log] record_dir");
 		break;
 	default:
 		return reject(r, pamhil_REJECT_MODE_RANGE, "ServerCommand.kind = %d: must be 0..3", (int)s->kind);

@@ -38,6 +38,8 @@ struct validate_limits {
 	 * faults only, no plant reset) */
 	uint32_t faults_possible;      /* bit (1 << pamhil_FAULT_*) */
 	bool plant_resettable;
+	/* [log] record_dir is set: RECORD_START may create a file there */
+	bool record_dir_set;
 };
 
 struct validate_result {

@@ -5,7 +5,7 @@
  * Input: 4 header bytes (the limits, within their config bounds: rig_id u16,
  * operator_force_max_N = f * 10000 / 255 N (f = 1: the default 200 N),
  * flags: bit 0 lockstep, bit 1 a command age bound of FUZZ_MAX_AGE_S at a
- * clock of FUZZ_NOW_NS), then records until
+ * clock of FUZZ_NOW_NS, bit 2 a [log] record_dir set), then records until
  * the bytes run out, each a tag byte and its payload (fuzz_bytes.h readers):
  *   tag & 7 = 0..4  a sample built field by field (ValveCommand,
  *                   OperatorInput, Disturbance, StepRequest, ServerCommand);
@@ -27,7 +27,8 @@
  *
  * Checked: an accepted sample is within every documented bound (rig, mode,
  * finite, |u| <= 1, |Q| <= bound, fault kind/channel/value, step periods,
- * command kind, RECORD_START path); a rejection has a REJECT_* cause with a
+ * command kind, RECORD_START's file name: 1..128 bytes of [A-Za-z0-9._+-], no
+ * '/', no leading '.', no '..', ending in .csv or .mcap, only with a record_dir); a rejection has a REJECT_* cause with a
  * name and one NUL-terminated line naming the topic's field; strings out of
  * the deserializer are terminated within their bound; a command's step
  * gives its fields' verdict, refuses one older than the age bound as STALE
@@ -41,6 +42,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include "dds/dds.h"
 #include "dds/ddsi/ddsi_cdrstream.h"
@@ -303,8 +305,18 @@ static bool validate(enum topic t, const union sample *s, const struct validate_
 		FUZZ_CHECK(s->cmd.kind >= pamhil_SERVER_SAFETY_RESET &&
 				   s->cmd.kind <= pamhil_SERVER_PLANT_RESET,
 			   "ServerCommand.kind %d accepted", (int)s->cmd.kind);
-		if (s->cmd.kind == pamhil_SERVER_RECORD_START)
-			FUZZ_CHECK(s->cmd.arg[0] != '\0', "RECORD_START without a path accepted");
+		if (s->cmd.kind == pamhil_SERVER_RECORD_START) {
+			const char *a = s->cmd.arg;
+			size_t n = strlen(a);
+			FUZZ_CHECK(l->record_dir_set, "RECORD_START accepted without a record_dir");
+			FUZZ_CHECK(n >= 5 && n <= 128, "RECORD_START name of %zu bytes accepted", n);
+			FUZZ_CHECK(a[0] != '.' && strchr(a, '/') == NULL && strstr(a, "..") == NULL,
+				   "RECORD_START name '%s' accepted", a);
+			FUZZ_CHECK(strspn(a, "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._+-") == n,
+				   "RECORD_START name with a byte outside the set accepted");
+			FUZZ_CHECK(strcasecmp(a + n - 4, ".csv") == 0 || strcasecmp(a + n - 5, ".mcap") == 0,
+				   "RECORD_START name '%s' without .csv or .mcap accepted", a);
+		}
 		break;
 	case T_COUNT:
 		break;
@@ -492,6 +504,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	uint8_t flags = fb_u8(&in);
 	l.lockstep = flags & 1;
 	l.command_max_age_s = flags & 2 ? FUZZ_MAX_AGE_S : 0.0;
+	l.record_dir_set = flags & 4;
 	step_limits = l;
 
 	static struct seq_model valve, op;

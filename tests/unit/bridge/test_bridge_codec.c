@@ -89,7 +89,7 @@ static void test_status_nested(void **state)
 	assert_true(json_real_value(json_object_get(json_object_get(j, "wake_latency"), "p99_us")) == 4.5);
 	assert_true(json_is_null(json_object_get(json_object_get(j, "wake_latency"), "max_us")));
 	json_t *rej = json_object_get(j, "rejected");
-	assert_int_equal(json_array_size(rej), 12);
+	assert_int_equal(json_array_size(rej), pamhil_REJECT_COUNT);
 	assert_int_equal(json_integer_value(json_array_get(rej, 11)), 42);
 	json_decref(j);
 }

@@ -11,6 +11,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <string.h>
 
 #include <cmocka.h>
@@ -36,6 +37,7 @@ static size_t kind_size(const struct pamhil_json_field *f)
 	case PAMHIL_JSON_BOOL: return sizeof(bool);
 	case PAMHIL_JSON_TIMING: return sizeof(pamhil_TimingStats);
 	case PAMHIL_JSON_U64_ARRAY: return 8 * f->count;
+	case PAMHIL_JSON_STRING: return f->size; /* char[bound + 1] */
 	}
 	return 0;
 }
@@ -105,6 +107,10 @@ static void check_object(const struct pamhil_json_type *ty, const unsigned char 
 				assert_int_equal(json_integer_value(json_array_get(v, k)), i64);
 			}
 			break;
+		case PAMHIL_JSON_STRING:
+			assert_true(json_is_string(v));
+			assert_string_equal(json_string_value(v), (const char *)m);
+			break;
 		}
 	}
 }
@@ -137,6 +143,13 @@ static void fill(const struct pamhil_json_type *ty, unsigned char *p, unsigned s
 				uint64_t v = 1000000000000ull * k + i;
 				memcpy(m + 8 * k, &v, 8);
 			}
+			break;
+		case PAMHIL_JSON_STRING: /* quotes, backslashes, control characters; seed 10: full length */
+			memset(m, 0, f->size);
+			if (seed == 10)
+				memset(m, '"', f->size - 1);
+			else
+				snprintf((char *)m, f->size, "a\"b\\c\x01\n%u", seed);
 			break;
 		}
 	}

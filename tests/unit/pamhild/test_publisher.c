@@ -3,8 +3,9 @@
  * comms counters (superseded = the RT thread's + the unseen gaps, one
  * rejected[] entry per REJECT_* cause), PlantState and SafetyEvent with
  * gauge pressures, the safety transition's log line, the StepReply, and the
- * recording requests (start, a second start, stop, stop with none open, a
- * path that cannot be written). */
+ * recording requests in [log] record_dir (start, a second start refused,
+ * stop, stop with none open, an existing file and a symbolic link refused,
+ * a --record recording kept, no record_dir) and their answers. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -13,6 +14,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <cmocka.h>
 
@@ -57,8 +60,12 @@ static void test_status(void **state)
 	pamhil_ServerStatus m;
 	memset(&m, 0x5a, sizeof m);
 	s->reference_replayed = true;
-	publisher_fill_status(&m, s, 42, INT64_C(12000000000), true);
+	struct command_answer ans = {.seq = 77, .status = -pamhil_REJECT_SERVER_COMMAND - 1, .reason = "why"};
+	publisher_fill_status(&m, s, 42, INT64_C(12000000000), true, &ans);
 	assert_true(m.reference_replayed);
+	assert_int_equal(m.command_seq, 77);
+	assert_int_equal(m.command_status, -pamhil_REJECT_SERVER_COMMAND - 1);
+	assert_string_equal(m.command_reason, "why");
 	assert_int_equal(m.rig_id, 3);
 	assert_int_equal(m.seq, 42);
 	assert_true(m.rate_hz == 1000.0);
@@ -83,8 +90,11 @@ static void test_status(void **state)
 	assert_true(m.wake_latency.min_us > 9.6 && m.wake_latency.max_us < 10.4);
 	assert_true(m.compute.p99_us > 2.8 && m.compute.p99_us < 3.2);
 
-	publisher_fill_status(&m, s, 43, s->start_mono_ns, false);
+	publisher_fill_status(&m, s, 43, s->start_mono_ns, false, NULL);
 	assert_true(m.uptime_s == 0.0);
+	assert_int_equal(m.command_seq, 0); /* no command yet */
+	assert_int_equal(m.command_status, 0);
+	assert_string_equal(m.command_reason, "");
 	assert_false(m.recording);
 	free(s);
 }
@@ -210,47 +220,125 @@ static long header_size(void)
 	return (long)len;
 }
 
+/* a server whose [log] record_dir is a fresh directory, opened as at start-up */
+static struct server *server_with_dir(char *dir)
+{
+	struct server *s = calloc(1, sizeof *s);
+	assert_non_null(s);
+	assert_non_null(mkdtemp(dir));
+	snprintf(s->cfg.record_dir, sizeof s->cfg.record_dir, "%s", dir);
+	s->record_dirfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+	assert_true(s->record_dirfd >= 0);
+	return s;
+}
+
+static struct rec_request start_of(const char *name, uint64_t seq)
+{
+	struct rec_request rq = {.seq = seq, .kind = REC_REQ_START};
+	snprintf(rq.name, sizeof rq.name, "%s", name);
+	return rq;
+}
+
+static void assert_refused(const struct command_answer *a, uint64_t seq, const char *part)
+{
+	assert_int_equal(a->seq, seq);
+	assert_int_equal(a->status, -pamhil_REJECT_SERVER_COMMAND - 1);
+	if (strstr(a->reason, part) == NULL)
+		fail_msg("reason '%s' lacks '%s'", a->reason, part);
+}
+
 static void test_recording_requests(void **state)
 {
 	(void)state;
 	char dir[] = "/tmp/pamhil-test-publisher-XXXXXX";
-	assert_non_null(mkdtemp(dir));
-	char a[128], b[128], bad[160];
+	struct server *s = server_with_dir(dir);
+	char a[128], b[128];
 	snprintf(a, sizeof a, "%s/a.csv", dir);
 	snprintf(b, sizeof b, "%s/b.csv", dir);
-	snprintf(bad, sizeof bad, "%s/no/such/dir.csv", dir);
 	struct recorder rec = {0};
-	struct rec_request stop = {.start = 0};
-	struct rec_request start = {.start = 1};
+	struct rec_request stop = {.seq = 1, .kind = REC_REQ_STOP};
+	struct command_answer ans;
 
-	publisher_recording_request(&rec, &stop); /* none open: nothing */
+	publisher_recording_request(s, &rec, &stop, &ans); /* none open: done, nothing else */
 	assert_false(recorder_active(&rec));
+	assert_int_equal(ans.seq, 1);
+	assert_int_equal(ans.status, 0);
+	assert_string_equal(ans.reason, "");
 
-	snprintf(start.path, sizeof start.path, "%s", a);
-	publisher_recording_request(&rec, &start);
+	struct rec_request start = start_of("a.csv", 2);
+	publisher_recording_request(s, &rec, &start, &ans);
+	assert_int_equal(ans.seq, 2);
+	assert_int_equal(ans.status, 0);
 	assert_true(recorder_active(&rec));
 	assert_string_equal(rec.path, a);
 	assert_int_equal(rec.rows, 0);
+	struct stat st;
+	assert_int_equal(stat(a, &st), 0);
+	assert_int_equal(st.st_mode & 07777, 0640);
 
-	/* a second start: the first is closed (its header on disk), the new one open */
-	snprintf(start.path, sizeof start.path, "%s", b);
-	publisher_recording_request(&rec, &start);
+	/* a second start is refused: the first keeps recording, nothing new is created */
+	start = start_of("b.csv", 3);
+	publisher_recording_request(s, &rec, &start, &ans);
+	assert_refused(&ans, 3, "a recording is running: a.csv (RECORD_START); RECORD_STOP first");
 	assert_true(recorder_active(&rec));
-	assert_string_equal(rec.path, b);
+	assert_string_equal(rec.path, a);
+	assert_int_equal(access(b, F_OK), -1);
+	assert_int_equal(atomic_load(&s->rejected[pamhil_REJECT_SERVER_COMMAND]), 1);
+
+	stop.seq = 4;
+	publisher_recording_request(s, &rec, &stop, &ans);
+	assert_false(recorder_active(&rec));
+	assert_int_equal(ans.status, 0);
 	assert_int_equal(file_size(a), header_size());
 
-	publisher_recording_request(&rec, &stop);
+	/* an existing file: refused, left as it is */
+	start = start_of("a.csv", 5);
+	publisher_recording_request(s, &rec, &start, &ans);
+	assert_refused(&ans, 5, "exists");
 	assert_false(recorder_active(&rec));
-	assert_int_equal(file_size(b), header_size());
+	assert_int_equal(file_size(a), header_size());
 
-	/* a path that cannot be written: logged, nothing open */
-	snprintf(start.path, sizeof start.path, "%s", bad);
-	publisher_recording_request(&rec, &start);
+	/* a symbolic link: refused, its target not created */
+	char link[160], target[160];
+	snprintf(link, sizeof link, "%s/link.csv", dir);
+	snprintf(target, sizeof target, "%s/target.csv", dir);
+	assert_int_equal(symlink(target, link), 0);
+	start = start_of("link.csv", 6);
+	publisher_recording_request(s, &rec, &start, &ans);
+	assert_refused(&ans, 6, "symbolic link");
+	assert_int_equal(access(target, F_OK), -1);
+
+	/* --record's recording is not ended by a RECORD_START; RECORD_STOP ends it */
+	char msg[256];
+	assert_int_equal(recorder_open(&rec, b, msg, sizeof msg), 0);
+	start = start_of("c.csv", 7);
+	publisher_recording_request(s, &rec, &start, &ans);
+	assert_refused(&ans, 7, "a recording is running: b.csv (--record); RECORD_STOP first");
+	assert_true(recorder_active(&rec));
+	stop.seq = 8;
+	publisher_recording_request(s, &rec, &stop, &ans);
 	assert_false(recorder_active(&rec));
+	assert_int_equal(atomic_load(&s->rejected[pamhil_REJECT_SERVER_COMMAND]), 4);
+
+	/* answered by the comms thread: passed on as it is */
+	struct rec_request said = {.seq = 9, .kind = REC_REQ_ANSWER, .status = -9, .reason = "full"};
+	publisher_recording_request(s, &rec, &said, &ans);
+	assert_int_equal(ans.seq, 9);
+	assert_int_equal(ans.status, -9);
+	assert_string_equal(ans.reason, "full");
+
+	/* no record directory */
+	close(s->record_dirfd);
+	s->record_dirfd = -1;
+	start = start_of("d.csv", 10);
+	publisher_recording_request(s, &rec, &start, &ans);
+	assert_refused(&ans, 10, "set [log] record_dir");
 
 	unlink(a);
 	unlink(b);
+	unlink(link);
 	rmdir(dir);
+	free(s);
 }
 
 /* the extension chooses: .mcap (any case) is MCAP, its PlantStates through
@@ -259,22 +347,26 @@ static void test_recording_mcap(void **state)
 {
 	(void)state;
 	char dir[] = "/tmp/pamhil-test-publisher-XXXXXX";
-	assert_non_null(mkdtemp(dir));
+	struct server *s = server_with_dir(dir);
 	char m[128], c[128];
 	snprintf(m, sizeof m, "%s/run.MCAP", dir);
 	snprintf(c, sizeof c, "%s/run.csv", dir);
 	struct recorder rec = {0};
-	struct rec_request start = {.start = 1}, stop = {.start = 0};
-	snprintf(start.path, sizeof start.path, "%s", m);
-	publisher_recording_request(&rec, &start);
+	struct command_answer ans;
+	struct rec_request start = start_of("run.MCAP", 1), stop = {.seq = 2, .kind = REC_REQ_STOP};
+	publisher_recording_request(s, &rec, &start, &ans);
+	assert_int_equal(ans.status, 0);
 	assert_true(recorder_active(&rec));
 	assert_true(recorder_is_mcap(&rec));
+	struct stat st;
+	assert_int_equal(stat(m, &st), 0);
+	assert_int_equal(st.st_mode & 07777, 0640);
 	struct hil_sample x = {.period = 1, .t_s = 0.001, .t_mono_ns = 5000000};
 	recorder_write(&rec, &x, 101325.0); /* CSV only: nothing */
 	pamhil_PlantState ps = {.rig_id = 1, .seq = 1, .t_sim_s = 0.001, .t_mono_ns = 5000000};
 	recorder_put(&rec, PAMHIL_MCAP_PLANT_STATE, &ps, ps.t_mono_ns, ps.t_mono_ns);
 	assert_int_equal(rec.rows, 1);
-	publisher_recording_request(&rec, &stop);
+	publisher_recording_request(s, &rec, &stop, &ans);
 	assert_false(recorder_active(&rec));
 	FILE *f = fopen(m, "rb");
 	assert_non_null(f);
@@ -285,16 +377,18 @@ static void test_recording_mcap(void **state)
 	assert_memory_equal(tail, "\x89MCAP0\r\n", 8);
 
 	/* a CSV recorder ignores recorder_put */
-	snprintf(start.path, sizeof start.path, "%s", c);
-	publisher_recording_request(&rec, &start);
+	start = start_of("run.csv", 3);
+	publisher_recording_request(s, &rec, &start, &ans);
 	assert_false(recorder_is_mcap(&rec));
 	recorder_put(&rec, PAMHIL_MCAP_PLANT_STATE, &ps, 0, 0);
 	assert_int_equal(rec.rows, 0);
-	publisher_recording_request(&rec, &stop);
+	publisher_recording_request(s, &rec, &stop, &ans);
 	assert_int_equal(file_size(c), header_size());
 	unlink(m);
 	unlink(c);
+	close(s->record_dirfd);
 	rmdir(dir);
+	free(s);
 }
 
 /* the Reference of a sample: the seq and plant time of the state it goes with */

@@ -271,9 +271,15 @@ static void test_server_command(void **state)
 	pamhil_ServerCommand c = {.rig_id = RIG, .kind = pamhil_SERVER_PLANT_RESET};
 	assert_true(validate_server_command(&c, &lim, &res));
 	c.kind = pamhil_SERVER_RECORD_START;
-	REJECTS(validate_server_command(&c, &lim, &res), pamhil_REJECT_FAULT_RANGE,
-		"ServerCommand.arg: RECORD_START needs a path");
+	REJECTS(validate_server_command(&c, &lim, &res), pamhil_REJECT_SERVER_COMMAND,
+		"ServerCommand.arg = \"\": RECORD_START needs a file name (1..128 bytes)");
 	strcpy(c.arg, "/tmp/x.csv");
+	REJECTS(validate_server_command(&c, &lim, &res), pamhil_REJECT_SERVER_COMMAND,
+		"ServerCommand.arg = \"/tmp/x.csv\": a file name in [log] record_dir, not a path: no '/'");
+	strcpy(c.arg, "x.csv");
+	REJECTS(validate_server_command(&c, &lim, &res), pamhil_REJECT_SERVER_COMMAND,
+		"ServerCommand RECORD_START: no record directory: set [log] record_dir");
+	lim.record_dir_set = true;
 	assert_true(validate_server_command(&c, &lim, &res));
 	c.kind = 9;
 	REJECTS(validate_server_command(&c, &lim, &res), pamhil_REJECT_MODE_RANGE,

@@ -106,8 +106,12 @@ static void test_step_and_server_command(void **state)
 	lim.lockstep = false;
 
 	pamhil_ServerCommand c = {.rig_id = 7, .kind = pamhil_SERVER_RECORD_START};
-	REJECTS(validate_server_command(&c, &lim, &res), pamhil_REJECT_FAULT_RANGE, "needs a path");
+	REJECTS(validate_server_command(&c, &lim, &res), pamhil_REJECT_SERVER_COMMAND, "needs a file name");
 	strcpy(c.arg, "/tmp/x.csv");
+	REJECTS(validate_server_command(&c, &lim, &res), pamhil_REJECT_SERVER_COMMAND, "not a path");
+	strcpy(c.arg, "x.csv");
+	REJECTS(validate_server_command(&c, &lim, &res), pamhil_REJECT_SERVER_COMMAND, "set [log] record_dir");
+	lim.record_dir_set = true;
 	assert_true(validate_server_command(&c, &lim, &res));
 	c.kind = 9;
 	REJECTS(validate_server_command(&c, &lim, &res), pamhil_REJECT_MODE_RANGE, "kind = 9");
