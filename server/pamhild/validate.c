@@ -196,7 +196,7 @@ bool validate_server_command(const pamhil_ServerCommand *s, const struct validat
 		}
 		if (!l->record_dir_set)
 			return reject(r, pamhil_REJECT_SERVER_COMMAND,
-				      "ServerCommand RECORD_START: no record directory: set [log] record_dir");
+				      "ServerCommand.kind = 1 (RECORD_START): no record directory: set [log] record_dir");
 		break;
 	default:
 		return reject(r, pamhil_REJECT_MODE_RANGE, "ServerCommand.kind = %d: must be 0..3", (int)s->kind);

@@ -36,7 +36,7 @@ src_fuzz_config=(tests/fuzz/fuzz_config.c server/pamhild/config.c "${core_src[@]
 libs_fuzz_config="inih gsl"
 extra_fuzz_config="-lsundials_arkode -lsundials_cvode -lsundials_nvecserial -lsundials_sunmatrixdense -lsundials_sunlinsoldense"
 
-src_fuzz_validate=(tests/fuzz/fuzz_validate.c server/pamhild/validate.c idl/pamhil_topics.c @IDL@/pamhil.c)
+src_fuzz_validate=(tests/fuzz/fuzz_validate.c server/pamhild/validate.c server/pamhild/record_name.c idl/pamhil_topics.c @IDL@/pamhil.c)
 libs_fuzz_validate="CycloneDDS"
 extra_fuzz_validate=""
 

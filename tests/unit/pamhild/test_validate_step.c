@@ -278,7 +278,7 @@ static void test_server_command(void **state)
 		"ServerCommand.arg = \"/tmp/x.csv\": a file name in [log] record_dir, not a path: no '/'");
 	strcpy(c.arg, "x.csv");
 	REJECTS(validate_server_command(&c, &lim, &res), pamhil_REJECT_SERVER_COMMAND,
-		"ServerCommand RECORD_START: no record directory: set [log] record_dir");
+		"ServerCommand.kind = 1 (RECORD_START): no record directory: set [log] record_dir");
 	lim.record_dir_set = true;
 	assert_true(validate_server_command(&c, &lim, &res));
 	c.kind = 9;
