@@ -141,6 +141,9 @@ void pamctl_status_json(FILE *f, const pamhil_ServerStatus *st)
 	pamctl_json_bool(&j, "recording", st->recording);
 	pamctl_json_u64(&j, "states_dropped", st->states_dropped);
 	pamctl_json_bool(&j, "reference_replayed", st->reference_replayed);
+	pamctl_json_u64(&j, "command_seq", st->command_seq);
+	pamctl_json_i64(&j, "command_status", st->command_status);
+	pamctl_json_string(&j, "command_reason", st->command_reason);
 	pamctl_json_end(&j);
 }
 
@@ -177,6 +180,11 @@ void pamctl_status_text(FILE *f, const pamhil_ServerStatus *st)
 	if (st->safety_state != pamhil_SAFETY_NORMAL)
 		fprintf(f, " (%s)", pamctl_cause_name(st->safety_cause));
 	fprintf(f, ", %" PRIu64 " trips\n", st->safety_trips);
+	if (st->command_seq != 0 && st->command_status >= 0)
+		fprintf(f, "last command  %" PRIu64 ": done\n", st->command_seq);
+	else if (st->command_seq != 0)
+		fprintf(f, "last command  %" PRIu64 ": refused (%s): %s\n", st->command_seq,
+			pamhil_reject_name(-st->command_status - 1), st->command_reason);
 }
 
 void pamctl_safety_json(FILE *f, const pamhil_ServerStatus *st, const pamhil_SafetyEvent *ev)

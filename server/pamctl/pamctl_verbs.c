@@ -236,11 +236,6 @@ static bool is_normal(const pamhil_ServerStatus *st, const void *arg)
 	return st->safety_state == pamhil_SAFETY_NORMAL;
 }
 
-static bool is_recording(const pamhil_ServerStatus *st, const void *arg)
-{
-	return st->recording == *(const bool *)arg;
-}
-
 static int safety_reset(struct pamctl_session *s)
 {
 	int rc = pamctl_session_wait_server(s);
@@ -366,31 +361,58 @@ static int server_command(const struct pamctl_opts *opt, int32_t kind, const cha
 	return pamctl_session_send_once(s, PAMHIL_TOPIC_SERVER_COMMAND, &cmd);
 }
 
-/* FILE as the absolute path the server opens: relative to pamctl's
- * directory, as the usual case is a server on this machine; it must fit
- * ServerCommand.arg. 0, or the usage code (printed). */
-static int record_path(const char *file, char path[PATH_MAX])
+static bool is_answer(const pamhil_ServerStatus *st, const void *arg)
 {
-	char msg[160];
-	if (file[0] != '/') {
-		char cwd[PATH_MAX];
-		if (getcwd(cwd, sizeof cwd) == NULL)
-			return pamctl_usage_error("record-server start: cannot read the "
-						  "working directory for a relative FILE");
-		if ((size_t)snprintf(path, PATH_MAX, "%s/%s", cwd, file) >= PATH_MAX)
-			path[0] = '\0';
+	return st->command_seq == *(const uint64_t *)arg;
+}
+
+/* The ServerStatus that answers ServerCommand seq: PAMCTL_EXIT_OK with
+ * s->status holding it, or PAMCTL_EXIT_NO_SERVER after one line. */
+static int await_answer(struct pamctl_session *s, uint64_t newer_than, uint64_t seq, const char *what)
+{
+	if (wait_status(s, newer_than, pamctl_session_timeout_ns(s), is_answer, &seq))
+		return PAMCTL_EXIT_OK;
+	fprintf(stderr, "pamctl: %s: pamhild rig %u did not answer ServerCommand %" PRIu64 " within %.1f s "
+			"(ServerStatus.command_seq %" PRIu64 ")\n",
+		what, s->opt.rig_id, seq, s->opt.timeout_s, s->status.command_seq);
+	return PAMCTL_EXIT_NO_SERVER;
+}
+
+/* RECORD_START NAME / RECORD_STOP and the server's answer: printed; a
+ * refusal is one line on stderr with the server's reason, exit 1. */
+static int record_command(const struct pamctl_opts *opt, bool start, const char *name)
+{
+	struct pamctl_session s;
+	int rc = pamctl_session_open(&s, opt);
+	if (rc != PAMCTL_EXIT_OK)
+		return rc;
+	if ((rc = pamctl_session_wait_server(&s)) != PAMCTL_EXIT_OK)
+		goto out;
+	pamhil_ServerCommand cmd = {
+		.rig_id = opt->rig_id,
+		.seq = pamctl_session_next_seq(&s),
+		.kind = start ? pamhil_SERVER_RECORD_START : pamhil_SERVER_RECORD_STOP,
+	};
+	if (start)
+		snprintf(cmd.arg, sizeof cmd.arg, "%s", name);
+	uint64_t before = s.status.seq;
+	if ((rc = pamctl_session_send_once(&s, PAMHIL_TOPIC_SERVER_COMMAND, &cmd)) != PAMCTL_EXIT_OK)
+		goto out;
+	const char *what = start ? "record-server start" : "record-server stop";
+	if ((rc = await_answer(&s, before, cmd.seq, what)) != PAMCTL_EXIT_OK)
+		goto out;
+	if (s.status.command_status < 0) {
+		fprintf(stderr, "pamctl: %s: pamhild rig %u refused (%s): %s\n", what, opt->rig_id,
+			pamhil_reject_name(-s.status.command_status - 1), s.status.command_reason);
+		rc = PAMCTL_EXIT_NO_SERVER;
+	} else if (start) {
+		printf("pamhild rig %u records into %s in its [log] record_dir\n", opt->rig_id, name);
 	} else {
-		snprintf(path, PATH_MAX, "%s", file);
+		printf("pamhild rig %u stopped recording\n", opt->rig_id);
 	}
-	size_t len = strlen(path);
-	if (len == 0 || len > sizeof(((pamhil_ServerCommand *)0)->arg) - 1) {
-		snprintf(msg, sizeof msg,
-			 "record-server start FILE: the absolute path has %zu characters, "
-			 "must be 1..256",
-			 len);
-		return pamctl_usage_error(msg);
-	}
-	return 0;
+out:
+	pamctl_session_close(&s);
+	return rc;
 }
 
 int pamctl_verb_record_server(const struct pamctl_opts *opt, int argc, char **argv)
@@ -398,10 +420,9 @@ int pamctl_verb_record_server(const struct pamctl_opts *opt, int argc, char **ar
 	const char *pos[3];
 	size_t npos;
 	char msg[PATH_MAX + 96];
-	int rc;
 	SCAN_POS_OR_USAGE("record-server", pos, npos);
 	if (npos == 0)
-		return pamctl_usage_error("record-server: missing action (start FILE or stop)");
+		return pamctl_usage_error("record-server: missing action (start NAME or stop)");
 	bool start = strcmp(pos[0], "start") == 0;
 	if (!start && strcmp(pos[0], "stop") != 0) {
 		snprintf(msg, sizeof msg, "record-server: action '%s' is unknown: must be start or stop",
@@ -409,35 +430,20 @@ int pamctl_verb_record_server(const struct pamctl_opts *opt, int argc, char **ar
 		return pamctl_usage_error(msg);
 	}
 	if (start && npos < 2)
-		return pamctl_usage_error("record-server start: missing FILE (a CSV path on the "
-					  "server's machine)");
+		return pamctl_usage_error("record-server start: missing NAME (a file name in the "
+					  "server's [log] record_dir, ending in .csv or .mcap)");
 	if (npos > (start ? 2u : 1u)) {
 		snprintf(msg, sizeof msg, "record-server %s: unexpected argument '%s'", pos[0],
 			 pos[start ? 2 : 1]);
 		return pamctl_usage_error(msg);
 	}
-	char path[PATH_MAX] = "";
-	if (start && (rc = record_path(pos[1], path)) != 0)
-		return rc;
-	struct pamctl_session s;
-	rc = server_command(opt, start ? pamhil_SERVER_RECORD_START : pamhil_SERVER_RECORD_STOP,
-			    start ? path : NULL, &s);
-	if (rc == PAMCTL_EXIT_OK) {
-		bool want = start;
-		if (wait_status(&s, s.status.seq, DDS_SECS(2), is_recording, &want)) {
-			if (start)
-				printf("pamhild rig %u records into %s\n", opt->rig_id, path);
-			else
-				printf("pamhild rig %u stopped recording\n", opt->rig_id);
-		} else {
-			fprintf(stderr, "pamctl: pamhild rig %u acknowledged, but %s recording "
-					"(see its log)\n",
-				opt->rig_id, start ? "did not start" : "is still");
-			rc = PAMCTL_EXIT_NO_SERVER;
-		}
+	/* the name as given: the server alone judges it (its reason is printed) */
+	size_t len = start ? strlen(pos[1]) : 0;
+	if (len > sizeof(((pamhil_ServerCommand *)0)->arg) - 1) {
+		snprintf(msg, sizeof msg, "record-server start NAME: %zu characters, must be <= 256", len);
+		return pamctl_usage_error(msg);
 	}
-	pamctl_session_close(&s);
-	return rc;
+	return record_command(opt, start, start ? pos[1] : NULL);
 }
 
 int pamctl_verb_reset_plant(const struct pamctl_opts *opt, int argc, char **argv)

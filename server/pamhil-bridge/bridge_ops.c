@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "bridge_client.h"
 #include "bridge_codec.h"
@@ -265,7 +266,16 @@ static void call_service(struct bridge_server *s, struct bridge_client *c, const
 	} else if (rc == 1) {
 		bridge_service_reply(s, c, b->service_id, b->call_id, reply);
 	} else {
-		cmd.seq = ++r->seq[PAMHIL_TOPIC_SERVER_COMMAND];
+		/* from the wall clock on: a restarted bridge's first command is
+		 * not taken for the answer to an earlier bridge's */
+		uint64_t *seq = &r->seq[PAMHIL_TOPIC_SERVER_COMMAND];
+		if (*seq == 0) {
+			struct timespec now;
+			clock_gettime(CLOCK_REALTIME, &now);
+			*seq = (uint64_t)now.tv_sec * 1000000000u + (uint64_t)now.tv_nsec;
+		}
+		cmd.seq = ++*seq;
+		bridge_call_sent(&p->call, cmd.seq);
 		dds_return_t w = bridge_dds_write(&s->dds, PAMHIL_TOPIC_SERVER_COMMAND, &cmd);
 		if (w < 0) {
 			snprintf(msg, sizeof msg, "DDS write of the ServerCommand failed: %s", dds_strretcode(w));

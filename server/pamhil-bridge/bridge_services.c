@@ -23,10 +23,10 @@ static const struct {
 	[BRIDGE_SVC_SAFETY_RESET] = {"safety_reset", "pamhil/SafetyReset", "{\"type\":\"object\"}"},
 	[BRIDGE_SVC_PLANT_RESET] = {"plant_reset", "pamhil/PlantReset", "{\"type\":\"object\"}"},
 	[BRIDGE_SVC_RECORD_START] = {"record_start", "pamhil/RecordStart",
-				     "{\"type\":\"object\",\"properties\":{\"path\":{\"type\":\"string\","
-				     "\"minLength\":1,\"maxLength\":256,\"description\":\"absolute path "
-				     "on the server's machine (.csv, or .mcap where pamhild records "
-				     "MCAP)\"}},\"required\":[\"path\"]}"},
+				     "{\"type\":\"object\",\"properties\":{\"name\":{\"type\":\"string\","
+				     "\"minLength\":1,\"maxLength\":128,\"description\":\"a new file's "
+				     "name in the server's [log] record_dir, no path: name.csv, or "
+				     "name.mcap for MCAP\"}},\"required\":[\"name\"]}"},
 	[BRIDGE_SVC_RECORD_STOP] = {"record_stop", "pamhil/RecordStop", "{\"type\":\"object\"}"},
 };
 
@@ -56,9 +56,10 @@ const char *bridge_service_response_schema(void)
 	return "{\"type\":\"object\",\"properties\":{"
 	       "\"ok\":{\"type\":\"boolean\",\"description\":\"the server did what was asked\"},"
 	       "\"outcome\":{\"type\":\"string\",\"description\":\"normal, already_normal, refused, "
-	       "plant_reset, recording, stopped, not_recording, still_recording, lockstep, no_server, "
-	       "timeout\"},"
+	       "plant_reset, recording, stopped, lockstep, no_server, timeout\"},"
 	       "\"message\":{\"type\":\"string\"},"
+	       "\"reason\":{\"type\":\"string\",\"description\":\"record_start, record_stop refused: "
+	       "pamhild's reason (ServerStatus.command_reason)\"},"
 	       "\"rig_id\":{\"type\":\"integer\"},"
 	       "\"safety_state\":{\"type\":\"string\"},\"safety_cause\":{\"type\":\"string\"},"
 	       "\"safety_trips\":{\"type\":\"integer\"},\"recording\":{\"type\":\"boolean\"}},"
@@ -91,6 +92,9 @@ static void reply(char *out, size_t cap, bool ok, const char *outcome, const str
 		json_object_set_new(r, "safety_cause", json_string(bridge_cause_name(v->status.safety_cause)));
 		json_object_set_new(r, "safety_trips", json_integer((json_int_t)v->status.safety_trips));
 		json_object_set_new(r, "recording", json_boolean(v->status.recording));
+		if (!ok && v->status.command_seq == c->command_seq && c->command_seq != 0 &&
+		    v->status.command_status < 0)
+			json_object_set_new(r, "reason", json_string(v->status.command_reason));
 	}
 	char *s = r ? json_dumps(r, JSON_COMPACT | JSON_PRESERVE_ORDER) : NULL;
 	snprintf(out, cap, "%s", s ? s : "{\"ok\":false,\"outcome\":\"error\",\"message\":\"out of memory\"}");
@@ -115,13 +119,14 @@ static int parse_request(enum bridge_service kind, const unsigned char *payload,
 	}
 	int rc = 0;
 	if (kind == BRIDGE_SVC_RECORD_START) {
-		json_t *p = json_object_get(root, "path");
+		/* the name as given (pamhild judges it and says why it refuses one) */
+		json_t *p = json_object_get(root, "name");
 		size_t plen = json_is_string(p) ? json_string_length(p) : 0;
-		if (plen == 0 || plen > sizeof cmd->arg - 1 || json_string_value(p)[0] != '/' ||
-		    strlen(json_string_value(p)) != plen) {
+		if (plen == 0 || plen > sizeof cmd->arg - 1 || strlen(json_string_value(p)) != plen ||
+		    json_object_size(root) != 1) {
 			snprintf(msg, msglen,
-				 "record_start: \"path\" must be an absolute path of 1..%zu characters on "
-				 "the server's machine",
+				 "record_start: the request is {\"name\": NAME}, NAME a file name of "
+				 "1..%zu characters in the server's [log] record_dir",
 				 sizeof cmd->arg - 1);
 			rc = -1;
 		} else {
@@ -213,22 +218,27 @@ static int poll_plant(const struct bridge_call *c, const struct bridge_rig_view 
 	return 0;
 }
 
+/* pamhild's answer: the ServerStatus whose command_seq is the call's */
 static int poll_record(const struct bridge_call *c, const struct bridge_rig_view *v, char *out,
-		       size_t cap, bool settled)
+		       size_t cap)
 {
-	bool want = c->kind == BRIDGE_SVC_RECORD_START;
-	if (v->status.seq > c->status_seq0 && v->status.recording == want) {
-		reply(out, cap, true, want ? "recording" : "stopped", c, v, "rig %" PRIu32 " %s", c->rig_id,
-		      want ? "records" : "stopped recording");
+	bool start = c->kind == BRIDGE_SVC_RECORD_START;
+	if (v->status.seq <= c->status_seq0 || v->status.command_seq != c->command_seq)
+		return 0;
+	if (v->status.command_status < 0) {
+		reply(out, cap, false, "refused", c, v, "%s refused by pamhild rig %" PRIu32 " (%s): %s",
+		      services[c->kind].name, c->rig_id, pamhil_reject_name(-v->status.command_status - 1),
+		      v->status.command_reason);
 		return 1;
 	}
-	if (settled) {
-		reply(out, cap, false, want ? "not_recording" : "still_recording", c, v,
-		      "pamhild rig %" PRIu32 " acknowledged, but %s recording (see its log)", c->rig_id,
-		      want ? "did not start" : "is still");
-		return 1;
-	}
-	return 0;
+	reply(out, cap, true, start ? "recording" : "stopped", c, v, "rig %" PRIu32 " %s", c->rig_id,
+	      start ? "records" : "stopped recording");
+	return 1;
+}
+
+void bridge_call_sent(struct bridge_call *c, uint64_t seq)
+{
+	c->command_seq = seq;
 }
 
 int bridge_call_poll(const struct bridge_call *c, const struct bridge_rig_view *v, int64_t now_ns,
@@ -247,7 +257,7 @@ int bridge_call_poll(const struct bridge_call *c, const struct bridge_rig_view *
 	else if (c->kind == BRIDGE_SVC_PLANT_RESET)
 		done = poll_plant(c, v, out, cap, settled);
 	else
-		done = poll_record(c, v, out, cap, settled);
+		done = poll_record(c, v, out, cap);
 	if (done)
 		return 1;
 	if (now_ns >= c->deadline_ns) {

@@ -33,6 +33,7 @@ struct bridge_call {
 	enum bridge_service kind;
 	uint32_t rig_id;
 	uint64_t status_seq0, state_seq0, event_seq0, mode_rejects0;
+	uint64_t command_seq; /* the ServerCommand's seq (bridge_call_sent) */
 	int64_t deadline_ns;
 };
 
@@ -43,8 +44,9 @@ const char *bridge_service_response_schema(void);
 const char *bridge_cause_name(int32_t cause); /* "none", "overspeed", ... */
 
 /* Start a call: check the request payload (JSON, may be empty for all but
- * record_start: {"path": "/absolute/file"}), fill the ServerCommand to
- * write (seq is the caller's) and note where the rig stood.
+ * record_start: {"name": "file.csv"}, a file name in pamhild's [log]
+ * record_dir), fill the ServerCommand to write (seq is the caller's: then
+ * bridge_call_sent) and note where the rig stood.
  * 0: write cmd, then poll; 1: answered at once (no server known for the
  * rig: nothing to write), reply in out; -1: a malformed request, msg. */
 int bridge_call_begin(struct bridge_call *c, enum bridge_service kind, uint32_t rig_id,
@@ -52,9 +54,14 @@ int bridge_call_begin(struct bridge_call *c, enum bridge_service kind, uint32_t 
 		      int64_t now_ns, int64_t timeout_ns, pamhil_ServerCommand *cmd, char *out,
 		      size_t cap, char *msg, size_t msglen);
 
+/* The command was written with this seq: record_start and record_stop
+ * wait for pamhild's answer to it (ServerStatus.command_seq). */
+void bridge_call_sent(struct bridge_call *c, uint64_t seq);
+
 /* After the command was written: 0 still waiting, 1 done with the reply (a
  * JSON object: ok, outcome, message, safety_state, safety_cause,
- * safety_trips, recording) in out. */
+ * safety_trips, recording, and for a refused record_start or record_stop
+ * pamhild's reason) in out. */
 int bridge_call_poll(const struct bridge_call *c, const struct bridge_rig_view *v, int64_t now_ns,
 		     char *out, size_t cap);
 

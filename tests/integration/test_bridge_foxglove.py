@@ -7,9 +7,11 @@
    topic over DDS in the same run: every state both saw has the same seq and
    the same value in every field (both print %.17g); the messageData
    timestamp is the plant time; the schema names every field.
-2. Services (record start / stop, plant reset, safety reset refused while
-   the watchdog cause is present, then accepted) reply with what pamhild did,
-   as its ServerStatus shows; malformed calls fail with a message.
+2. Services (record start of a name in pamhild's record_dir, a second start
+   refused while it runs, stop, a path refused with pamhild's reason, plant
+   reset, safety reset refused while the watchdog cause is present, then
+   accepted) reply with what pamhild did, as its ServerStatus answers;
+   malformed calls fail with a message.
 3. clientPublish with --allow-publish: a ValveCommand published over the
    bridge is applied (PlantState.last_valve_seq, commands_applied); bad
    publishes get status errors. Without --allow-publish: no clientPublish
@@ -32,7 +34,8 @@ js_ready()
 # CSV column of each PlantState field (docs/topics.md, Recording)
 COLUMN = {"seq": "period", "t_sim_s": "t_s", "damper_engaged": "damper"}
 
-srv = Server(["--rate", "1000", "--set", "safety.watchdog_timeout_s=0.5"], domain)
+srv = Server(["--rate", "1000", "--set", "safety.watchdog_timeout_s=0.5", "--set", f"log.record_dir={tmp}"],
+             domain)
 if not check(srv.wait_ready(), "pamhild started"):
     finish()
 br = Bridge(domain, port, ["--allow-publish"])
@@ -84,15 +87,24 @@ if got is not None and rec.returncode == 0:
           f"a channel per topic: {len(got['channels'])} channels")
 
 # 2 + 3. services and clientPublish allowed
-r = node("bridge_services.mjs", br.url, 1, os.path.join(tmp, "server.csv"), 1)
+r = node("bridge_services.mjs", br.url, 1, "server.csv", 1)
 check(r is not None, "services client ran")
 if r is not None:
     check("clientPublish" in r["capabilities"], f"capabilities with --allow-publish: {r['capabilities']}")
     check(r["record_start"]["ok"] and r["record_start"]["outcome"] == "recording" and r["status_recording_after_start"],
           f"record_start: {r['record_start']['message']}")
     check(os.path.exists(os.path.join(tmp, "server.csv")), "pamhild wrote the recording the service asked for")
+    again = r["record_start_again"]
+    check(not again["ok"] and again["outcome"] == "refused" and "a recording is running: server.csv" in
+          again.get("reason", "") and "RECORD_STOP first" in again["message"],
+          f"a second record_start while recording refused with pamhild's reason: {again}")
+    check(not os.path.exists(os.path.join(tmp, "again-server.csv")), "the refused second recording not created")
     check(r["record_stop"]["ok"] and not r["status_recording_after_stop"], f"record_stop: {r['record_stop']['message']}")
-    check("absolute path" in r["bad_path"], f"a relative path refused: {r['bad_path']}")
+    rp = r["record_path"]
+    check(not rp["ok"] and rp["outcome"] == "refused" and "not a path" in rp.get("reason", ""),
+          f"a path refused by pamhild, its reason in the response: {rp}")
+    check(not os.path.exists("/tmp/pamhil-bridge-escape.csv"), "nothing created outside the record directory")
+    check("{\"name\": NAME}" in r["bad_request"], f"a request without name refused: {r['bad_request']}")
     check("takes no fields" in r["bad_field"], f"an unknown request field refused: {r['bad_field']}")
     check(r["plant_reset"]["ok"] and r["t_after_reset"] < 1.0, f"plant_reset: {r['plant_reset']['message']} "
           f"(plant time {r['t_after_reset']:.3f} s after it)")
@@ -115,7 +127,7 @@ check("malformed requests" in br.text(), "the bridge's summary line")
 # 3. without --allow-publish
 br = Bridge(domain, port)
 check(br.wait_ready(), "pamhil-bridge (read-only) started")
-r = node("bridge_services.mjs", br.url, 1, os.path.join(tmp, "server2.csv"), 0)
+r = node("bridge_services.mjs", br.url, 1, "server2.csv", 0)
 check(r is not None, "read-only client ran")
 if r is not None:
     check("clientPublish" not in r["capabilities"], f"capabilities without --allow-publish: {r['capabilities']}")

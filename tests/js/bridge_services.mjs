@@ -1,13 +1,15 @@
-// node bridge_services.mjs URL RIG RECORD_PATH PUBLISH(0|1)
+// node bridge_services.mjs URL RIG RECORD_NAME PUBLISH(0|1)
 // Services and clientPublish through the npm Foxglove client:
-// record_start / record_stop, plant_reset, a ValveCommand published on
+// record_start (a file name in pamhild's record_dir) / a second
+// record_start refused while the first runs / record_stop, a path refused by
+// pamhild with its reason, plant_reset, a ValveCommand published on
 // /rigRIG/pamhil_ValveCommand (applied when the bridge allows publishing:
 // PlantState.last_valve_seq and valve_mode show it), the watchdog trip
 // that follows, safety_reset; malformed service calls. RESULT: each reply
 // and what the states showed.
 import { call, connect, publish, result, sleep, subscribe, waitFor } from "./foxglove.mjs";
 
-const [url, rig, recPath, pub] = process.argv.slice(2);
+const [url, rig, recName, pub] = process.argv.slice(2);
 const s = await connect(url);
 const r = { capabilities: s.info.capabilities };
 let state = null, status = null;
@@ -17,12 +19,14 @@ await subscribe(s, `/rig${rig}/pamhil_ServerStatus`, (m) => (status = m));
 await subscribe(s, `/rig${rig}/pamhil_SafetyEvent`, (m) => events.push(m));
 await waitFor(() => state && status, 20000, "PlantState and ServerStatus");
 
-r.record_start = await call(s, `/rig${rig}/record_start`, { path: recPath });
+r.record_start = await call(s, `/rig${rig}/record_start`, { name: recName });
 r.status_recording_after_start = status.recording;
+r.record_start_again = await call(s, `/rig${rig}/record_start`, { name: `again-${recName}` });
 r.record_stop = await call(s, `/rig${rig}/record_stop`);
 r.status_recording_after_stop = status.recording;
-try { await call(s, `/rig${rig}/record_start`, { path: "relative.csv" }); r.bad_path = "accepted"; }
-catch (e) { r.bad_path = String(e.message); }
+r.record_path = await call(s, `/rig${rig}/record_start`, { name: "/tmp/pamhil-bridge-escape.csv" });
+try { await call(s, `/rig${rig}/record_start`, { path: recName }); r.bad_request = "accepted"; }
+catch (e) { r.bad_request = String(e.message); }
 try { await call(s, `/rig${rig}/plant_reset`, { unexpected: 1 }); r.bad_field = "accepted"; }
 catch (e) { r.bad_field = String(e.message); }
 

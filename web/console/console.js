@@ -228,7 +228,7 @@ function redraw() {
 
 $("btn-reset").onclick = () => callService("safety_reset", {}, "safety reset");
 $("btn-plant-reset").onclick = () => callService("plant_reset", {}, "plant reset");
-$("btn-rec-start").onclick = () => callService("record_start", { path: $("rec-path").value }, "record start");
+$("btn-rec-start").onclick = () => callService("record_start", { name: $("rec-name").value }, "record start");
 $("btn-rec-stop").onclick = () => callService("record_stop", {}, "record stop");
 for (const b of document.querySelectorAll("#faults button")) b.onclick = () => injectFault(b);
 window.addEventListener("resize", () => {

@@ -202,19 +202,45 @@ static void test_services(void **state)
 	assert_int_equal(bridge_call_poll(&c, &v, 999, out, sizeof out), 0);
 	assert_int_equal(bridge_call_poll(&c, &v, 1000, out, sizeof out), 1);
 	assert_string_equal(outcome(out), "-timeout");
-	/* record start: the path goes into arg; recording seen */
-	const char *req = "{\"path\":\"/tmp/x.csv\"}";
+	/* record start: the name goes into arg; pamhild's answer to its seq decides */
+	const char *req = "{\"name\":\"x.csv\"}";
 	assert_int_equal(bridge_call_begin(&c, BRIDGE_SVC_RECORD_START, 1, &v, (const unsigned char *)req,
 					   strlen(req), 0, 1000, &cmd, out, sizeof out, msg, sizeof msg), 0);
-	assert_string_equal(cmd.arg, "/tmp/x.csv");
+	assert_string_equal(cmd.arg, "x.csv");
+	bridge_call_sent(&c, 77);
 	v.status.seq = 15;
+	v.status.command_seq = 76; /* an earlier command's answer: not this one's */
+	assert_int_equal(bridge_call_poll(&c, &v, 1, out, sizeof out), 0);
+	v.status.seq = 16;
+	v.status.command_seq = 77;
 	assert_int_equal(bridge_call_poll(&c, &v, 1, out, sizeof out), 1);
 	assert_string_equal(outcome(out), "+recording");
-	static const char *const bad_paths[] = {"{}", "{\"path\":\"rel.csv\"}", "{\"path\":3}", "[]", "{"};
-	for (size_t i = 0; i < 5; i++)
+	/* refused: the reason in the response */
+	assert_int_equal(bridge_call_begin(&c, BRIDGE_SVC_RECORD_START, 1, &v, (const unsigned char *)req,
+					   strlen(req), 0, 1000, &cmd, out, sizeof out, msg, sizeof msg), 0);
+	bridge_call_sent(&c, 78);
+	v.status.seq = 17;
+	v.status.command_seq = 78;
+	v.status.command_status = -pamhil_REJECT_SERVER_COMMAND - 1;
+	snprintf(v.status.command_reason, sizeof v.status.command_reason,
+		 "a recording is running: x.csv (RECORD_START); RECORD_STOP first");
+	assert_int_equal(bridge_call_poll(&c, &v, 1, out, sizeof out), 1);
+	assert_string_equal(outcome(out), "-refused");
+	json_t *j = json_loads(out, 0, NULL);
+	assert_non_null(j);
+	assert_string_equal(json_string_value(json_object_get(j, "reason")),
+			    "a recording is running: x.csv (RECORD_START); RECORD_STOP first");
+	assert_non_null(strstr(json_string_value(json_object_get(j, "message")), "(server_command)"));
+	json_decref(j);
+	v.status.command_status = 0;
+	v.status.command_reason[0] = '\0';
+	static const char *const bad_requests[] = {"{}", "{\"path\":\"/tmp/x.csv\"}", "{\"name\":3}",
+						   "{\"name\":\"\"}", "[]", "{",
+						   "{\"name\":\"x.csv\",\"path\":\"/x\"}"};
+	for (size_t i = 0; i < sizeof bad_requests / sizeof bad_requests[0]; i++)
 		assert_int_equal(bridge_call_begin(&c, BRIDGE_SVC_RECORD_START, 1, &v,
-						   (const unsigned char *)bad_paths[i], strlen(bad_paths[i]), 0,
-						   1000, &cmd, out, sizeof out, msg, sizeof msg), -1);
+						   (const unsigned char *)bad_requests[i], strlen(bad_requests[i]),
+						   0, 1000, &cmd, out, sizeof out, msg, sizeof msg), -1);
 	/* plant reset: a state whose reset period is at or after the newest at the call */
 	v.have_state = true;
 	v.state = (pamhil_PlantState){.seq = 5000, .t_sim_s = 5.0};
