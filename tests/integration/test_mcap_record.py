@@ -27,8 +27,9 @@ scripts/install-deps.sh from tests/js/package-lock.json).
    at 3 s (`pamctl scenario separation`): blackbox-<UTC>-load_separation.mcap
    appears in record_dir, holds the trip's SafetyEvent and every period
    from 2 s before the trip to 1 s after it.
-5. RECORD_START with a .mcap name (`pamctl record-server start`) and
-   RECORD_STOP: a valid file, its ServerStatus says recording.
+5. RECORD_START with a .mcap name (`pamctl record-server start NAME`, a
+   file of [log] record_dir) and RECORD_STOP: a valid file of mode 0640 in
+   record_dir, its ServerStatus says recording and answers the command.
 6. Refusals: an MCAP path that cannot be written, a record_dir that does
    not exist, blackbox_s out of bounds: one line each, exit 1 / 1 / 2."""
 import glob
@@ -351,23 +352,31 @@ if check(srv.wait_ready(), "4: pamhild started with the black box (2 s before, 1
                 check(25 <= n_status <= 35, f"4: {n_status} ServerStatus messages in the 3 s window (10 Hz)")
 
 # ---- 5. RECORD_START / RECORD_STOP with a .mcap name ------------------------------------
-srec = os.path.join(tmp, "started.mcap")
-srv = Server(["--rate", "1000"], domain)
+recdir = os.path.join(tmp, "recdir")
+os.mkdir(recdir)
+srec = os.path.join(recdir, "started.mcap")
+srv = Server(["--rate", "1000", "--set", f"log.record_dir={recdir}"], domain)
 if check(srv.wait_ready(), "5: pamhild started without a recording"):
-    r1 = pamctl("record-server", "start", srec)
+    r1 = pamctl("record-server", "start", "started.mcap")
     time.sleep(1.5)
     r2 = pamctl("record-server", "stop")
     check(r1.returncode == 0 and r2.returncode == 0,
-          f"5: record-server start {srec} / stop: {r1.stdout.strip()} / {r2.stdout.strip()}")
+          f"5: record-server start started.mcap / stop: {r1.stdout.strip()} / {r2.stdout.strip()}")
     t0 = time.monotonic()
     while "recording stopped" not in srv.text() and time.monotonic() - t0 < 20:
         time.sleep(0.05)
+    check(os.path.exists(srec) and (os.stat(srec).st_mode & 0o7777) == 0o640,
+          f"5: started.mcap in record_dir, mode 0640 ({oct(os.stat(srec).st_mode & 0o7777) if os.path.exists(srec) else 'absent'})")
     d = mcap_check("indexed", srec)
     if check("fatal" not in d, f"5: started.mcap opens ({d.get('fatal')})"):
         ps = d["topics"].get("pamhil_PlantState", {})
         check(ps.get("messages", 0) > 500 and ps.get("seq_gaps") == 0,
               f"5: {ps.get('messages')} PlantStates without a gap")
-        check((d.get("last_status") or {}).get("recording") is True, "5: its ServerStatus says recording")
+        last = d.get("last_status") or {}
+        check(last.get("recording") is True, "5: its ServerStatus says recording")
+        check(last.get("command_status") == 0 and last.get("command_reason") == "" and
+              last.get("command_seq", 0) > 0,
+              f"5: its ServerStatus answers the RECORD_START: done ({last.get('command_seq')})")
     srv.stop()
 
 # ---- 6. refusals -------------------------------------------------------------------------

@@ -33,7 +33,7 @@ bad = [
     (["scenario", "lift-lower", "--jsn"], ["--jsn"]),
     (["safety", "restart"], ["action 'restart'"]),
     (["safety", "reset", "--json"], ["--json"]),
-    (["record-server", "start"], ["missing FILE"]),
+    (["record-server", "start"], ["missing NAME"]),
     (["record-server", "pause"], ["'pause'"]),
     (["step", "0"], ["step N", "[1, 100000]"]),
     (["step", "1.5"], ["step N"]),

@@ -2,10 +2,12 @@
 pamhild in sim mode: status --json and safety status --json carry their
 keys; commands are acknowledged and applied; watch is decimated to ~10
 lines/s (every state with --all); record writes every PlantState to CSV and
-reports the periods it covered; the server's own recording starts and stops;
+reports the periods it covered; the server's own recording starts in its
+record_dir, a second start is refused with the server's reason, it stops;
 step is refused outside lockstep."""
 import csv
 import os
+import shutil
 import subprocess
 import tempfile
 import time
@@ -16,12 +18,16 @@ args = parse_args()
 STATUS_KEYS = {"rig_id", "seq", "mode", "rate_hz", "uptime_s", "t_sim_s", "periods", "overruns",
                "missed_periods", "wake_latency_us", "compute_us", "commands_applied", "commands_superseded",
                "rejected", "rejected_total", "safety_state", "safety_cause", "safety_trips", "rt_scheduling",
-               "recording", "states_dropped", "reference_replayed"}
+               "recording", "states_dropped", "reference_replayed", "command_seq", "command_status",
+               "command_reason"}
 TIMING_KEYS = {"min", "mean", "p50", "p99", "max"}
 REJECT_NAMES = {"not_finite", "mode_range", "u_range", "force_range", "unknown_rig", "stale",
-                "out_of_order", "blocked", "fault_range", "mailbox_full", "lockstep", "can_frame"}
+                "out_of_order", "blocked", "fault_range", "mailbox_full", "lockstep", "can_frame",
+                "server_command"}
 
-with Server(args, args.pamhild, args.pamctl, mode="sim") as srv:
+RECDIR = tempfile.mkdtemp(prefix="pamhil-ctl-recdir-")  # the server's [log] record_dir
+
+with Server(args, args.pamhild, args.pamctl, mode="sim", extra=["--set", f"log.record_dir={RECDIR}"]) as srv:
     st, _ = srv.ctl_json("status", "--json")
     check(set(st) == STATUS_KEYS, f"status --json has exactly the keys {sorted(STATUS_KEYS)}")
     for k in ("wake_latency_us", "compute_us"):
@@ -79,9 +85,15 @@ with Server(args, args.pamhild, args.pamctl, mode="sim") as srv:
               f"record reports {reported} covered / {missing} missing = rows' seq span {covered}")
         print(f"measured: record 2 s at 1 kHz: {len(rows)} states, {missing} missing")
 
-        server_csv = os.path.join(tmp, "server.csv")
-        p = srv.ctl("record-server", "start", server_csv)
+        server_csv = os.path.join(RECDIR, "server.csv")
+        p = srv.ctl("record-server", "start", "server.csv")
         check(p.returncode == 0 and "records into" in p.stdout, f"record-server start: {p.stdout.strip()}")
+        st3, _ = srv.ctl_json("status", "--json")
+        check(st3["command_status"] == 0 and st3["command_reason"] == "" and st3["command_seq"] > 0,
+              f"status: the command answered as done ({st3['command_seq']}, {st3['command_status']})")
+        p = srv.ctl("record-server", "start", "other.csv")
+        check(p.returncode == 1 and "a recording is running: server.csv" in p.stderr,
+              f"record-server start while recording: refused, exit 1 ({p.stderr.strip()})")
         p = srv.ctl("watch", "--for", "500ms")
         p = srv.ctl("record-server", "stop")
         check(p.returncode == 0 and "stopped" in p.stdout, f"record-server stop: {p.stdout.strip()}")
@@ -117,3 +129,4 @@ with Server(args, args.pamhild, args.pamctl, mode="sim") as srv:
     stream.wait(30)
     check(p.returncode == 0 and "normal" in p.stdout,
           f"safety reset while a controller streams: {p.stdout.strip() or p.stderr.strip()}")
+shutil.rmtree(RECDIR, ignore_errors=True)
