@@ -17,6 +17,7 @@
 #include "plant_state.h"
 #include "publisher.h"
 #include "rec_tap.h"
+#include "record_name.h"
 
 struct publisher {
 	/* the ring's consumer side and the recording: this thread's, and a
@@ -166,7 +167,12 @@ static void start_recording(struct server *s, struct recorder *rec, const struct
 			    struct command_answer *answer)
 {
 	char msg[400];
-	if (s->record_dirfd < 0) { /* the comms thread refuses it first: [log] record_dir unset */
+	/* the comms thread has checked both (validate.c); checked again where the file is made */
+	if (!record_name_check(rq->name, msg, sizeof msg)) {
+		refuse_recording(s, rq, msg, answer);
+		return;
+	}
+	if (s->record_dirfd < 0) {
 		refuse_recording(s, rq, "no record directory: set [log] record_dir", answer);
 		return;
 	}

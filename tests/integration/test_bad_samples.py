@@ -20,7 +20,7 @@ if not check(srv.wait_ready(), "pamhild started"):
     finish()
 
 REJECT = ["not_finite", "mode_range", "u_range", "force_range", "unknown_rig", "stale",
-          "out_of_order", "blocked", "fault_range", "mailbox_full", "lockstep", "can_frame"]
+          "out_of_order", "blocked", "fault_range", "mailbox_full", "lockstep", "can_frame", "server_command"]
 
 
 def status():
@@ -43,6 +43,7 @@ bad = [
     (["raw-disturb", 5, 1.0, 0, -1], "fault_range"),
     (["raw-step", 1], "lockstep"),                  # no steps in sim mode
     (["raw-servercmd", 9], "mode_range"),
+    (["raw-servercmd", 1, "/etc/pamhil-bad-samples.csv"], "server_command"),  # a path, not a name
 ]
 expect = {k: 0 for k in REJECT}
 for args, cause in bad:

@@ -47,7 +47,7 @@ WATCHDOG_S = 0.15
 CONTROL_HZ = 10
 PROBE_EVERY_S = 1.0
 REJECT_NAMES = ["not_finite", "mode_range", "u_range", "force_range", "unknown_rig", "stale", "out_of_order",
-                "blocked", "fault_range", "mailbox_full", "lockstep", "can_frame"]
+                "blocked", "fault_range", "mailbox_full", "lockstep", "can_frame", "server_command"]
 UNKNOWN_RIG, LOCKSTEP = REJECT_NAMES.index("unknown_rig"), REJECT_NAMES.index("lockstep")
 
 # The controllers are what the watchdog judges: as root they get SCHED_FIFO (below the servers'

@@ -17,7 +17,7 @@ from harness import TESTCLIENT, Server, check, finish  # noqa: E402
 
 domain = int(sys.argv[1]) if len(sys.argv) > 1 else 66
 REJECT_NAMES = ["not_finite", "mode_range", "u_range", "force_range", "unknown_rig", "stale", "out_of_order",
-                "blocked", "fault_range", "mailbox_full", "lockstep", "can_frame"]
+                "blocked", "fault_range", "mailbox_full", "lockstep", "can_frame", "server_command"]
 LOCKSTEP, U_RANGE = -(REJECT_NAMES.index("lockstep") + 1), -(REJECT_NAMES.index("u_range") + 1)
 
 

@@ -327,12 +327,18 @@ static void test_recording_requests(void **state)
 	assert_int_equal(ans.status, -9);
 	assert_string_equal(ans.reason, "full");
 
+	/* a path that did not pass the comms thread's check: refused here too */
+	start = start_of("../escape.csv", 11);
+	publisher_recording_request(s, &rec, &start, &ans);
+	assert_refused(&ans, 11, "not a path");
+	assert_false(recorder_active(&rec));
+
 	/* no record directory */
 	close(s->record_dirfd);
 	s->record_dirfd = -1;
-	start = start_of("d.csv", 10);
+	start = start_of("d.csv", 12);
 	publisher_recording_request(s, &rec, &start, &ans);
-	assert_refused(&ans, 10, "set [log] record_dir");
+	assert_refused(&ans, 12, "set [log] record_dir");
 
 	unlink(a);
 	unlink(b);
