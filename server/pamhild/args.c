@@ -12,7 +12,8 @@ static void usage(FILE *out)
 	fprintf(out,
 		"usage: pamhild [--config FILE] [--mode sim|lockstep|rig] [--rate HZ] [--rig-id N]\n"
 		"               [--domain N] [--cpu N] [--priority N] [--duration SECONDS]\n"
-		"               [--record FILE.csv|FILE.mcap] [--can IFACE] [--require-rt] [--stimulus FILE] [--seed N]\n"
+		"               [--record FILE.csv|FILE.mcap] [--record-dir DIR] [--can IFACE] [--require-rt]\n"
+		"               [--stimulus FILE] [--seed N]\n"
 		"               [--set SECTION.KEY=VALUE]...\n"
 		"               [--quiet | --verbose] [--describe-config] [--print-config]\n"
 		"Runs the PAM manipulator plant of Kotkas et al. (2022) in real time and serves it\n"
@@ -33,6 +34,7 @@ static const struct key_flag {
 	{"priority", "rt", "priority", NULL},
 	{"duration", "server", "duration_s", NULL},
 	{"record", "log", "record", NULL},
+	{"record-dir", "log", "record_dir", NULL},
 	{"can", "can", "iface", NULL},
 	{"stimulus", "server", "stimulus", NULL},
 	{"seed", "server", "seed", NULL},

@@ -112,7 +112,7 @@ def contiguous(path):
 
 
 # ---- 1. with the operator's --record running ---------------------------------------------
-srv = Server(["--rate", "1000", "--record", oprec, "--set", f"log.record_dir={rec}"], domain)
+srv = Server(["--rate", "1000", "--record", oprec, "--record-dir", rec], domain)
 if not check(srv.wait_ready(), "pamhild started with --record and [log] record_dir"):
     srv.dump()
     finish()
