@@ -160,6 +160,8 @@ static const struct pamhil_json_field status_fields[] = {
 	F(T, recording, BOOL, "the server's recording is on"),
 	F(T, states_dropped, U64, "RT -> publisher hand-off full: states not published"),
 	F(T, reference_replayed, BOOL, "a Reference is published with every PlantState"),
+	F(T, secured, BOOL, "DDS Security on"),
+	F(T, insecure, BOOL, "rig mode running open by [dds] insecure = true"),
 };
 #undef T
 const struct pamhil_json_type pamhil_json_ServerStatus =

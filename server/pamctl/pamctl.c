@@ -9,6 +9,7 @@
 #include "pamhil_limits.h"
 #include "pamctl_session.h"
 #include "pamctl_verbs.h"
+#include "pamhil_security.h"
 
 #define DEFAULT_TIMEOUT_S 5.0
 
@@ -31,7 +32,7 @@ static const struct verb {
 
 static void usage(FILE *f)
 {
-	fputs("usage: pamctl [--rig-id N] [--domain N] [--timeout S] VERB ...\n"
+	fputs("usage: pamctl [--rig-id N] [--domain N] [--timeout S] [--security DIR/NAME] VERB ...\n"
 	      "  valve fill|hold|exhaust|prop U [--repeat HZ] [--for DURATION]\n"
 	      "  operator Q                         operator force [N], up positive\n",
 	      f);
@@ -46,8 +47,26 @@ static void usage(FILE *f)
 	      "  reset-plant                        plant back to rest, faults cleared\n"
 	      "  step [N]                           lockstep: advance N periods (default 1)\n"
 	      "defaults: --rig-id 1 --domain 0 --timeout 5s. DURATION: 10s, 500ms, 2min.\n"
+	      "--security DIR/NAME: DDS Security with the identity pamhil-keys made (docs/security.md).\n"
 	      "exit: 0 ok, 1 no server or timeout, 2 bad usage.\n",
 	      f);
+}
+
+/* the files of --security, before any verb: one line naming the file and the reason */
+static int check_security(const struct pamctl_opts *opt)
+{
+	struct pamhil_security sec;
+	char msg[PAMHIL_SECURITY_MSG_MAX];
+	if (opt->domain > PAMHIL_SECURITY_DOMAIN_MAX) {
+		fprintf(stderr, "pamctl: security: --domain %u: the governance covers domains 0..%u only\n",
+			opt->domain, PAMHIL_SECURITY_DOMAIN_MAX);
+		return -1;
+	}
+	if (pamhil_security_load(&sec, opt->security, 0, msg, sizeof msg) != 0) {
+		fprintf(stderr, "pamctl: %s\n", msg);
+		return -1;
+	}
+	return 0;
 }
 
 int main(int argc, char **argv)
@@ -74,18 +93,24 @@ int main(int argc, char **argv)
 			if (pamctl_parse_u64(v, "--domain", 0, PAMHIL_DOMAIN_MAX, &n, &err) < 0)
 				return pamctl_usage_error(err.msg);
 			opt.domain = (uint32_t)n;
+		} else if (strcmp(a, "--security") == 0) {
+			if (v == NULL || v[0] == '\0')
+				return pamctl_usage_error("--security: needs DIR/NAME (made by pamhil-keys add)");
+			opt.security = v;
 		} else if (strcmp(a, "--timeout") == 0) {
 			if (pamctl_parse_duration(v, "--timeout", 0.1, 3600.0, &opt.timeout_s, &err) < 0)
 				return pamctl_usage_error(err.msg);
 		} else {
 			snprintf(err.msg, sizeof err.msg,
-				 "unknown option %s (global options: --rig-id, --domain, --timeout; "
+				 "unknown option %s (global options: --rig-id, --domain, --timeout, --security; "
 				 "they come before the verb)",
 				 a);
 			return pamctl_usage_error(err.msg);
 		}
 		i++; /* the value */
 	}
+	if (opt.security != NULL && check_security(&opt) != 0)
+		return PAMCTL_EXIT_USAGE;
 	if (i >= argc) {
 		usage(stderr);
 		return PAMCTL_EXIT_USAGE;

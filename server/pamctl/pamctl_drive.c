@@ -66,6 +66,11 @@ int pamctl_drive_start(struct pamctl_drive *d, struct pamctl_session *s)
 							   PAMHIL_TOPIC_SERVER_COMMAND,
 							   PAMHIL_TOPIC_DISTURBANCE};
 	for (size_t i = 0; i < sizeof sim_writers / sizeof sim_writers[0]; i++) {
+		/* a controller identity may not write ServerCommand or Disturbance: its
+		 * scenario runs without them, and a reset or fault is refused when asked */
+		if (sim_writers[i] != PAMHIL_TOPIC_VALVE_COMMAND &&
+		    pamctl_session_writer_try(s, sim_writers[i]) == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
+			continue;
 		rc = pamctl_session_wait_matched(s, sim_writers[i]);
 		if (rc != PAMCTL_EXIT_OK)
 			return rc;

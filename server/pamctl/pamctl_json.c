@@ -141,6 +141,8 @@ void pamctl_status_json(FILE *f, const pamhil_ServerStatus *st)
 	pamctl_json_bool(&j, "recording", st->recording);
 	pamctl_json_u64(&j, "states_dropped", st->states_dropped);
 	pamctl_json_bool(&j, "reference_replayed", st->reference_replayed);
+	pamctl_json_bool(&j, "secured", st->secured);
+	pamctl_json_bool(&j, "insecure", st->insecure);
 	pamctl_json_end(&j);
 }
 
@@ -160,6 +162,8 @@ void pamctl_status_text(FILE *f, const pamhil_ServerStatus *st)
 		   ", states dropped %" PRIu64 "%s\n",
 		st->rt_scheduling ? "SCHED_FIFO" : "normal (no real-time priority)", st->overruns,
 		st->missed_periods, st->states_dropped, st->recording ? "; recording" : "");
+	fprintf(f, "security      %s\n", st->secured ? "DDS Security on"
+		: st->insecure ? "NONE: rig mode running open ([dds] insecure = true)" : "none");
 	if (st->reference_replayed)
 		fprintf(f, "reference     replayed from the server's stimulus (a Reference with every state)\n");
 	timing_text(f, "wake latency", &st->wake_latency);

@@ -13,6 +13,7 @@
 #include <time.h>
 
 #include "pamctl_session.h"
+#include "pamhil_security.h"
 
 static size_t max_sample_size(void)
 {
@@ -42,10 +43,10 @@ int pamctl_session_open(struct pamctl_session *s, const struct pamctl_opts *opt)
 		fprintf(stderr, "pamctl: out of memory\n");
 		goto out_free_buffers;
 	}
-	s->participant = dds_create_participant((dds_domainid_t)opt->domain, NULL, NULL);
+	char msg[PAMHIL_SECURITY_MSG_MAX];
+	s->participant = pamhil_participant_create((dds_domainid_t)opt->domain, opt->security, msg, sizeof msg);
 	if (s->participant < 0) {
-		fprintf(stderr, "pamctl: cannot start DDS on domain %u: %s\n", opt->domain,
-			dds_strretcode(s->participant));
+		fprintf(stderr, "pamctl: %s\n", msg);
 		goto out_free_buffers;
 	}
 	dds_return_t rc = pamhil_topics_create(s->participant, &s->topics);
@@ -97,19 +98,27 @@ uint64_t pamctl_session_next_valve_seq(struct pamctl_session *s)
 	return s->next_valve_seq++;
 }
 
-dds_entity_t pamctl_session_writer(struct pamctl_session *s, enum pamhil_topic_id id)
+dds_entity_t pamctl_session_writer_try(struct pamctl_session *s, enum pamhil_topic_id id)
 {
 	if (s->writer[id] > 0)
 		return s->writer[id];
 	dds_duration_t deadline =
 		id == PAMHIL_TOPIC_VALVE_COMMAND ? PAMHIL_CLIENT_DEADLINE : DDS_INFINITY;
 	dds_entity_t wr = pamhil_create_writer(s->participant, &s->topics, id, deadline);
-	if (wr < 0) {
+	if (wr > 0)
+		s->writer[id] = wr;
+	return wr;
+}
+
+dds_entity_t pamctl_session_writer(struct pamctl_session *s, enum pamhil_topic_id id)
+{
+	dds_entity_t wr = pamctl_session_writer_try(s, id);
+	if (wr == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
+		fprintf(stderr, "pamctl: the permissions of %s do not allow writing %s (DDS Security)\n",
+			s->opt.security, pamhil_topic_name(id));
+	else if (wr < 0)
 		fprintf(stderr, "pamctl: cannot create a writer for %s: %s\n", pamhil_topic_name(id),
 			dds_strretcode(wr));
-		return wr;
-	}
-	s->writer[id] = wr;
 	return wr;
 }
 

@@ -23,6 +23,7 @@ struct pamctl_opts {
 	uint32_t rig_id;
 	uint32_t domain;
 	double timeout_s; /* discovery and each wait for an answer */
+	const char *security; /* DDS Security identity DIR/NAME, NULL: none */
 };
 
 #define PAMCTL_STATE_QUEUE 8192 /* PlantStates buffered between two pops */
@@ -73,6 +74,9 @@ void pamctl_session_close(struct pamctl_session *s);
 /* The writer / reader of a topic, created on first use; < 0 on failure.
  * The ValveCommand writer offers PAMHIL_CLIENT_DEADLINE. */
 dds_entity_t pamctl_session_writer(struct pamctl_session *s, enum pamhil_topic_id id);
+/* the same without a message: DDS_RETCODE_NOT_ALLOWED_BY_SECURITY when the
+ * identity's permissions do not allow the topic */
+dds_entity_t pamctl_session_writer_try(struct pamctl_session *s, enum pamhil_topic_id id);
 dds_entity_t pamctl_session_reader(struct pamctl_session *s, enum pamhil_topic_id id);
 
 /* Next sequence number for any sample this run writes. Seeded from

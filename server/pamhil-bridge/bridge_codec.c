@@ -139,6 +139,8 @@ static const struct field status_fields[] = {
 	F(pamhil_ServerStatus, recording, K_BOOL, 0, "the server's recording is on"),
 	F(pamhil_ServerStatus, states_dropped, K_U64, 0, "states the RT thread could not hand over"),
 	F(pamhil_ServerStatus, reference_replayed, K_BOOL, 0, "a Reference is published with every PlantState"),
+	F(pamhil_ServerStatus, secured, K_BOOL, 0, "DDS Security on"),
+	F(pamhil_ServerStatus, insecure, K_BOOL, 0, "rig mode running open by [dds] insecure = true"),
 };
 
 static const struct field step_request_fields[] = {

@@ -11,14 +11,16 @@ static void usage(FILE *out)
 {
 	fprintf(out,
 		"usage: pamhild [--config FILE] [--mode sim|lockstep|rig] [--rate HZ] [--rig-id N]\n"
-		"               [--domain N] [--cpu N] [--priority N] [--duration SECONDS]\n"
+		"               [--domain N] [--security DIR/NAME] [--cpu N] [--priority N] [--duration SECONDS]\n"
 		"               [--record FILE.csv|FILE.mcap] [--can IFACE] [--require-rt] [--stimulus FILE] [--seed N]\n"
 		"               [--set SECTION.KEY=VALUE]...\n"
 		"               [--quiet | --verbose] [--describe-config] [--print-config]\n"
 		"Runs the PAM manipulator plant of Kotkas et al. (2022) in real time and serves it\n"
 		"over DDS (see docs/topics.md). Flags override the config file; --set reaches any key,\n"
 		"e.g. --set plant.m=20 --set safety.v_max_m_s=3. --describe-config lists every key.\n"
-		"Cyclone DDS reads CYCLONEDDS_URI: pin it to an interface (tests/cyclonedds-loopback.xml).\n");
+		"Cyclone DDS reads CYCLONEDDS_URI: pin it to an interface (tests/cyclonedds-loopback.xml).\n"
+		"--security DIR/NAME: DDS Security with the identity pamhil-keys made (docs/security.md);\n"
+		"rig mode refuses to run without it unless [dds] insecure = true.\n");
 }
 
 /* the flags that set one config key; value NULL: the flag's argument */
@@ -29,6 +31,7 @@ static const struct key_flag {
 	{"rate", "server", "rate_hz", NULL},
 	{"rig-id", "server", "rig_id", NULL},
 	{"domain", "dds", "domain", NULL},
+	{"security", "dds", "security", NULL},
 	{"cpu", "rt", "cpu", NULL},
 	{"priority", "rt", "priority", NULL},
 	{"duration", "server", "duration_s", NULL},

@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "comms.h"
+#include "pamhil_security.h"
 
 #define TAKE_MAX 32
 
@@ -527,7 +528,8 @@ static dds_return_t set_rig_filters(struct server *s, struct comms *c)
 static int dds_setup(struct server *s, struct comms *c)
 {
 	dds_return_t rc;
-	c->participant = dds_create_participant(s->cfg.domain, NULL, NULL);
+	char msg[PAMHIL_SECURITY_MSG_MAX]; /* the files were checked at start-up; Cyclone's reason is caught */
+	c->participant = pamhil_participant_create(s->cfg.domain, s->cfg.security, msg, sizeof msg);
 	if (c->participant < 0)
 		return c->participant;
 	/* the filters before the readers: a reader sees only this rig from its first sample on */

@@ -55,6 +55,8 @@ static const struct key_desc keys[] = {
 	{"rt", "warmup_periods", K_U32, OFF(warmup_periods), 1, 100000, NULL, "", "periods before the loop counts as steady (allocation probe)", NULL},
 	{"rt", "lockstep_thread", K_ENUM, OFF(lockstep_thread), 0, 1, "dds|rt", "", "lockstep: dds runs a step on the DDS thread that received it (no hand-off), rt hands it to the RT thread", NULL},
 	{"dds", "domain", K_U32, OFF(domain), 0, PAMHIL_DOMAIN_MAX, NULL, "", "DDS domain id", NULL},
+	{"dds", "security", K_PATH, OFF(security), 0, 0, NULL, "", "DDS Security identity DIR/NAME made by pamhil-keys ('' = none; docs/security.md)", NULL},
+	{"dds", "insecure", K_BOOL, OFF(insecure), 0, 1, NULL, "", "rig mode: run without DDS Security (said at start-up and in every ServerStatus)", NULL},
 	{"log", "record", K_PATH, OFF(record_path), 0, 0, NULL, "", "recording of every period: CSV, or MCAP of every channel for a name ending in .mcap ('' = none)", NULL},
 	{"log", "blackbox_s", K_DOUBLE, OFF(blackbox_s), 0, 60, NULL, "s", "black box: the last seconds of every channel kept in memory, written with each safety trip to record_dir (0 = off)", NULL},
 	{"log", "blackbox_after_s", K_DOUBLE, OFF(blackbox_after_s), 0, 60, NULL, "s", "black box: seconds after a trip in its file", NULL},
@@ -429,6 +431,12 @@ int config_build(const struct config_builder *b, struct server_config *out, char
 	set_defaults(c);
 	if (apply_pass(b, c, NULL, msg, len) != 0)
 		return -1;
+	/* before anything of the rig: its CAN bus is not even opened */
+	if (c->mode == HIL_MODE_RIG && c->security[0] == '\0' && !c->insecure) {
+		snprintf(msg, len, "mode rig refuses to run without DDS Security: give --security DIR/NAME "
+			 "([dds] security, made by pamhil-keys) or set [dds] insecure = true");
+		return -1;
+	}
 	if (apply_pass(b, c, "plant", msg, len) != 0)
 		return -1;
 	if (check_initial_state(c, msg, len) != 0)
@@ -546,8 +554,9 @@ void config_print(const struct server_config *c, FILE *out)
 		c->require_rt ? "true" : "false", c->lock_memory ? "true" : "false", c->warmup_periods,
 		c->comms_priority);
 	fprintf(out, "lockstep_thread = %s\n", c->lockstep_thread == LOCKSTEP_THREAD_DDS ? "dds" : "rt");
-	fprintf(out, "\n[dds]\ndomain = %u\n\n[log]\nrecord = %s\nverbosity = %d\n", c->domain,
-		c->record_path, c->verbosity);
+	fprintf(out, "\n[dds]\ndomain = %u\nsecurity = %s\ninsecure = %s\n", c->domain, c->security,
+		c->insecure ? "true" : "false");
+	fprintf(out, "\n[log]\nrecord = %s\nverbosity = %d\n", c->record_path, c->verbosity);
 	fprintf(out, "blackbox_s = %g\nblackbox_after_s = %g\nrecord_dir = %s\n", c->blackbox_s,
 		c->blackbox_after_s, c->record_dir);
 	fprintf(out, "\n[plant]\n");

@@ -64,6 +64,8 @@ struct server_config {
 	enum lockstep_thread lockstep_thread;
 	/* [dds] */
 	uint32_t domain;
+	char security[PATH_MAX];      /* DDS Security identity DIR/NAME, '' = none */
+	bool insecure;                /* rig mode may run without it (loudly) */
 	/* [log] */
 	char record_path[PATH_MAX];   /* CSV, or MCAP for a name ending in .mcap */
 	int verbosity;                /* 0 quiet, 1 info, 2 debug */

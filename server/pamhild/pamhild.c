@@ -17,6 +17,7 @@
 #include "args.h"
 #include "pamhil.h"
 #include "lifecycle.h"
+#include "pamhil_security.h"
 #include "server.h"
 
 static void pin_self(int cpu)
@@ -48,6 +49,30 @@ static void print_summary(struct server *s)
 		   (unsigned long long)(atomic_load(&s->stats.commands_superseded) + atomic_load(&s->commands_unseen)),
 		   (unsigned long long)rejected, (unsigned long long)atomic_load(&s->stats.safety_trips),
 		   (unsigned long long)atomic_load(&s->stats.states_dropped));
+}
+
+/* --security: every file checked before anything starts (one line naming the
+ * file and the reason); rig mode open by [dds] insecure = true says so loudly */
+static int check_security(const struct server *s)
+{
+	char msg[PAMHIL_SECURITY_MSG_MAX];
+	struct pamhil_security sec;
+	if (s->cfg.security[0] != '\0') {
+		if (s->cfg.domain > PAMHIL_SECURITY_DOMAIN_MAX) {
+			server_log(0, "security: [dds] domain = %u: the governance covers domains 0..%u only",
+				   s->cfg.domain, PAMHIL_SECURITY_DOMAIN_MAX);
+			return -1;
+		}
+		if (pamhil_security_load(&sec, s->cfg.security, 0, msg, sizeof msg) != 0) {
+			server_log(0, "%s", msg);
+			return -1;
+		}
+		server_log(1, "DDS Security: identity %s (CA %s)", sec.cert, sec.ca);
+	} else if (s->cfg.mode == HIL_MODE_RIG && s->cfg.insecure) {
+		server_log(0, "WARNING: rig mode WITHOUT DDS Security ([dds] insecure = true): any process "
+			   "that reaches DDS domain %u can move the rig", s->cfg.domain);
+	}
+	return 0;
 }
 
 static int init_core(struct server *s)
@@ -223,6 +248,8 @@ int main(int argc, char **argv)
 		config_print(&s.cfg, stdout);
 		return 0;
 	}
+	if (check_security(&s) != 0)
+		return 2;
 	if (lifecycle_start_signal_thread(&s) != 0) {
 		server_log(0, "cannot start the signal thread: %s", strerror(errno));
 		return 1;

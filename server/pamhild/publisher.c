@@ -130,6 +130,8 @@ void publisher_fill_status(pamhil_ServerStatus *m, const struct server *s, uint6
 	m->recording = recording;
 	m->states_dropped = atomic_load(&st->states_dropped);
 	m->reference_replayed = s->reference_replayed;
+	m->secured = s->cfg.security[0] != '\0';
+	m->insecure = s->cfg.mode == HIL_MODE_RIG && !m->secured && s->cfg.insecure;
 }
 
 void publisher_recording_request(struct recorder *rec, const struct rec_request *rq)
