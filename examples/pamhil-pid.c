@@ -6,7 +6,7 @@
  * lockstep modes; prints a summary at the end.
  *
  *   pamhil-pid SETPOINT_M [--kp K] [--ki K] [--kd K] [--json]
- *              [--rig-id N] [--domain N] [--rate HZ] [--duration S] [--priority N] [--reset]
+ *              [--rig-id N] [--domain N] [--rate HZ] [--duration S] [--priority N] [--security DIR/NAME] [--reset]
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -47,7 +47,7 @@ static void observe(void *ctx, const pamhil_PlantState *st, const pamhil_Referen
 static int usage(const char *prog)
 {
 	fprintf(stderr, "usage: %s SETPOINT_M [--kp K] [--ki K] [--kd K] [--json] [--rig-id N] "
-			"[--domain N] [--rate HZ] [--duration S] [--timeout S] [--priority N] [--reset]\n",
+			"[--domain N] [--rate HZ] [--duration S] [--timeout S] [--priority N] [--security DIR/NAME] [--reset]\n",
 		prog);
 	return PAMHIL_EXIT_USAGE;
 }

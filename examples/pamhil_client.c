@@ -13,6 +13,7 @@
 
 #include "pamhil_client.h"
 #include "pamhil_limits.h"
+#include "pamhil_security.h"
 
 struct client {
 	const struct pamhil_client_opts *opts;
@@ -52,6 +53,7 @@ void pamhil_client_opts_default(struct pamhil_client_opts *o)
 	o->timeout_s = 5.0;
 	o->reset_plant = false;
 	o->priority = 0;
+	o->security = NULL;
 }
 
 int pamhil_parse_number(const char *prog, const char *name, const char *text, double lo,
@@ -102,7 +104,14 @@ int pamhil_client_parse_opt(struct pamhil_client_opts *o, int argc, char **argv,
 		rc = parse_integer(argv[0], "--rig-id", v, 0, PAMHIL_RIG_ID_MAX, &o->rig_id);
 	else if (strcmp(a, "--domain") == 0)
 		rc = parse_integer(argv[0], "--domain", v, 0, PAMHIL_DOMAIN_MAX, &o->domain);
-	else if (strcmp(a, "--rate") == 0)
+	else if (strcmp(a, "--security") == 0) {
+		if (v == NULL || v[0] == '\0') {
+			fprintf(stderr, "%s: --security needs DIR/NAME (made by pamhil-keys add)\n", argv[0]);
+			return -1;
+		}
+		o->security = v;
+		rc = 0;
+	} else if (strcmp(a, "--rate") == 0)
 		rc = pamhil_parse_number(argv[0], "--rate HZ", v, 100, 10000, &o->rate_hz);
 	else if (strcmp(a, "--duration") == 0)
 		rc = pamhil_parse_number(argv[0], "--duration S", v, 0.01, 86400, &o->duration_s);
@@ -224,9 +233,13 @@ static void set_priority(int priority)
 static int setup(struct client *c)
 {
 	set_priority(c->opts->priority);
-	c->participant = dds_create_participant((dds_domainid_t)c->opts->domain, NULL, NULL);
-	if (c->participant < 0)
-		return fail("cannot start DDS", c->participant);
+	char msg[PAMHIL_SECURITY_MSG_MAX];
+	c->participant = pamhil_participant_create((dds_domainid_t)c->opts->domain, c->opts->security, msg,
+						   sizeof msg);
+	if (c->participant < 0) {
+		fprintf(stderr, "pamhil client: %s\n", msg);
+		return PAMHIL_EXIT_NO_SERVER;
+	}
 	dds_return_t rc = pamhil_topics_create(c->participant, &c->topics);
 	if (rc < 0)
 		return fail("cannot create the topics", rc);
@@ -241,8 +254,9 @@ static int setup(struct client *c)
 		return fail("cannot create the readers", c->rd_state < 0 ? c->rd_state : c->rd_status);
 	c->wr_valve = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_VALVE_COMMAND,
 					   PAMHIL_CLIENT_DEADLINE);
-	c->wr_server = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_SERVER_COMMAND,
-					    DDS_INFINITY);
+	/* only for --reset: a controller's DDS Security permissions do not allow it */
+	c->wr_server = !c->opts->reset_plant ? 0
+		: pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_SERVER_COMMAND, DDS_INFINITY);
 	if (c->wr_valve < 0 || c->wr_server < 0)
 		return fail("cannot create the writers", c->wr_valve < 0 ? c->wr_valve : c->wr_server);
 	/* seqs must grow across runs too: start from the wall clock in ns */

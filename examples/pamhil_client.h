@@ -39,6 +39,7 @@ struct pamhil_client_opts {
 	double timeout_s;   /* discovery, and the longest silence of the server */
 	bool reset_plant;   /* start with ServerCommand PLANT_RESET (also resets safety) */
 	int priority;       /* SCHED_FIFO priority of the controller, 0: normal scheduling */
+	const char *security; /* --security DIR/NAME: DDS Security identity (pamhil-keys), NULL: none */
 };
 
 struct pamhil_controller {

@@ -20,13 +20,14 @@
 void bridge_usage(FILE *f)
 {
 	fprintf(f,
-		"usage: pamhil-bridge [--domain N] [--port P] [--bind ADDR] [--rig-id N]...\n"
+		"usage: pamhil-bridge [--domain N] [--security DIR/NAME] [--port P] [--bind ADDR] [--rig-id N]...\n"
 		"                     [--allow-publish] [--decimate TOPIC:N]... [--queue-bytes B]\n"
 		"                     [--control-bytes B] [--max-clients N] [--service-timeout S]\n"
 		"                     [--coalesce-us N] [--web-root DIR] [--verbose]\n"
 		"Serves the pamhil topics of a DDS domain over the Foxglove WebSocket protocol\n"
 		"(ws://ADDR:P, subprotocol foxglove.websocket.v1) and the web console (http://ADDR:P/).\n"
 		"  --domain N          DDS domain (default 0)\n"
+		"  --security DIR/NAME DDS Security with the identity pamhil-keys made (docs/security.md)\n"
 		"  --port P            TCP port (default 8765)\n"
 		"  --bind ADDR         listen address or interface (default 127.0.0.1; 0.0.0.0: all)\n"
 		"  --rig-id N          serve only rig N (repeat for more, at most %d; default: every rig seen)\n"
@@ -107,6 +108,10 @@ int bridge_parse_args(int argc, char **argv, struct bridge_opts *o, char *msg, s
 			if (parse_ull(v, 0, 232, &n) != 0)
 				return BAD("--domain '%s': must be an integer in [0, 232]", v);
 			o->domain = (uint32_t)n;
+		} else if (strcmp(a, "--security") == 0) {
+			if (strlen(v) == 0 || strlen(v) >= sizeof o->security)
+				return BAD("--security: DIR/NAME of 1..%zu characters", sizeof o->security - 1);
+			snprintf(o->security, sizeof o->security, "%s", v);
 		} else if (strcmp(a, "--port") == 0) {
 			if (parse_ull(v, 1, 65535, &n) != 0)
 				return BAD("--port '%s': must be an integer in [1, 65535]", v);

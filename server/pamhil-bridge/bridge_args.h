@@ -12,6 +12,7 @@
 
 struct bridge_opts {
 	uint32_t domain;
+	char security[512];              /* DDS Security identity DIR/NAME, "" none */
 	int port;
 	char bind[64];                   /* address or interface; "" all */
 	uint32_t rigs[BRIDGE_MAX_RIGS];  /* --rig-id: only these (none: every rig seen) */

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "bridge_codec.h"
+#include "pamhil_security.h"
 
 #define TAKE_BATCH 64
 
@@ -135,7 +136,7 @@ static dds_entity_t make_reader(struct bridge_dds *d, int topic)
 	return rd;
 }
 
-int bridge_dds_open(struct bridge_dds *d, uint32_t domain, bool publish, const uint32_t *rigs,
+int bridge_dds_open(struct bridge_dds *d, uint32_t domain, const char *security, bool publish, const uint32_t *rigs,
 		    size_t nrigs, char *msg, size_t msglen)
 {
 	memset(d, 0, sizeof *d);
@@ -145,11 +146,9 @@ int bridge_dds_open(struct bridge_dds *d, uint32_t domain, bool publish, const u
 	}
 	memcpy(d->rigs, rigs, nrigs * sizeof *rigs);
 	d->nrigs = nrigs;
-	d->participant = dds_create_participant(domain, NULL, NULL);
-	if (d->participant < 0) {
-		snprintf(msg, msglen, "DDS domain %u: %s", domain, dds_strretcode(d->participant));
+	d->participant = pamhil_participant_create(domain, security, msg, msglen);
+	if (d->participant < 0)
 		return -1;
-	}
 	dds_return_t rc = pamhil_topics_create(d->participant, &d->topics);
 	d->waitset = dds_create_waitset(d->participant);
 	d->stop_guard = dds_create_guardcondition(d->participant);
@@ -176,6 +175,10 @@ int bridge_dds_open(struct bridge_dds *d, uint32_t domain, bool publish, const u
 		d->writer[t] = pamhil_create_writer(d->participant, &d->topics, t,
 						    t == PAMHIL_TOPIC_VALVE_COMMAND ? PAMHIL_CLIENT_DEADLINE
 										   : DDS_INFINITY);
+		if (d->writer[t] == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
+			d->writer[t] = 0;
+			continue;
+		}
 		if (d->writer[t] < 0) {
 			snprintf(msg, msglen, "DDS writer %s: %s", pamhil_topic_name(t),
 				 dds_strretcode(d->writer[t]));

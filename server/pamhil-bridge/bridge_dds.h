@@ -37,8 +37,11 @@ struct bridge_dds {
 	atomic_uint_least64_t samples, filtered, failed;
 };
 
-/* Join domain, create the readers and writers. 0, or -1 with msg. */
-int bridge_dds_open(struct bridge_dds *d, uint32_t domain, bool publish, const uint32_t *rigs,
+/* Join domain (secured by the identity DIR/NAME unless security is NULL or
+ * ""), create the readers and writers; a writer the identity's permissions
+ * refuse is left out (its service answers that it cannot write). 0, or -1
+ * with msg. */
+int bridge_dds_open(struct bridge_dds *d, uint32_t domain, const char *security, bool publish, const uint32_t *rigs,
 		    size_t nrigs, char *msg, size_t msglen);
 /* Start the taking thread; wake(arg) is called (from it) when the inbox
  * turns non-empty. d->coalesce_ns (0: none) bounds the wake-ups: on this

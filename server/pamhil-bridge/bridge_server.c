@@ -182,7 +182,7 @@ int bridge_server_open(struct bridge_server *s, const struct bridge_opts *o, cha
 		snprintf(msg, msglen, "out of memory");
 		return -1;
 	}
-	if (bridge_dds_open(&s->dds, o->domain, o->allow_publish, o->rigs, o->nrigs, msg, msglen) != 0)
+	if (bridge_dds_open(&s->dds, o->domain, o->security[0] ? o->security : NULL, o->allow_publish, o->rigs, o->nrigs, msg, msglen) != 0)
 		return -1;
 	struct lws_context_creation_info info;
 	memset(&info, 0, sizeof info);

@@ -33,8 +33,10 @@ int case_ini_write(const struct test_case *c, const struct case_ini_paths *p, co
 	if (!isnan(c->initial_pressure_MPa_gauge))
 		fprintf(f, "initial_pressure_MPa_gauge = %.17g\n", c->initial_pressure_MPa_gauge);
 	write_kvs(f, c->server, c->n_server);
-	fprintf(f, "\n[dds]\ndomain = %u\n\n[log]\nrecord = %s\nverbosity = 1\n", p->domain,
-		p->recording);
+	fprintf(f, "\n[dds]\ndomain = %u\n", p->domain);
+	if (p->security != NULL)
+		fprintf(f, "security = %s\n", p->security);
+	fprintf(f, "\n[log]\nrecord = %s\nverbosity = 1\n", p->recording);
 	fputs("\n[plant]\n", f);
 	write_kvs(f, c->plant, c->n_plant);
 	fputs("\n[safety]\n", f);

@@ -11,6 +11,7 @@ struct case_ini_paths {
 	const char *recording;
 	const char *stimulus; /* NULL: none */
 	unsigned domain;
+	const char *security; /* [dds] security, NULL: none */
 };
 
 /* 0, or -1 with one line in err. */

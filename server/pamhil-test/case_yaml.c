@@ -232,7 +232,7 @@ static int parse_server(struct parse *p, const struct ynode *n)
 static int check_placeholders(struct parse *p, const struct ynode *n, const char *s)
 {
 	static const char *const words[] = {"rig_id", "domain", "rate", "duration", "seed", "out",
-					    "examples", NULL};
+					    "examples", "security", NULL};
 	for (size_t i = 0; s[i]; i++) {
 		if (s[i] != '{' || (i > 0 && s[i - 1] == '$'))
 			continue;
@@ -246,7 +246,7 @@ static int check_placeholders(struct parse *p, const struct ynode *n, const char
 			known = strlen(words[k]) == j - i - 1 && !strncmp(words[k], s + i + 1, j - i - 1);
 		if (!known)
 			return ycx_fail(&p->x, n, "controller.command",
-					"unknown placeholder {%.*s} (rig_id, domain, rate, duration, seed, out, examples)",
+					"unknown placeholder {%.*s} (rig_id, domain, rate, duration, seed, out, examples, security)",
 					(int)(j - i - 1 > 32 ? 32 : j - i - 1), s + i + 1);
 	}
 	return 0;

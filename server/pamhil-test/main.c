@@ -17,6 +17,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "pamhil_security.h"
 #include "case_file.h"
 #include "report.h"
 #include "run_case.h"
@@ -42,6 +43,8 @@ static int usage(FILE *f)
 {
 	fputs("usage: pamhil-test run FILE... [-j N] [--shard K/N] [--junit F] [--json F] [--out DIR]\n"
 	      "                       [--plot] [--domain-base D] [--pamhild PATH] [--list] [--verbose]\n"
+	      "                       [--security DIR/NAME] [--server-security DIR/NAME]\n"
+	      "                       [--controller-security DIR/NAME]   (DDS Security, docs/testing.md)\n"
 	      "       pamhil-test merge [--junit F] [--json F] REPORT.json...\n"
 	      "       pamhil-test check FILE...\n"
 	      "exit: 0 every case passed, 1 a case failed, 2 an error of a file, the command line or the set-up\n"
@@ -129,6 +132,22 @@ static const char *find_pamhild(struct cli *c)
 	return NULL;
 }
 
+/* the identities of --security, --server-security, --controller-security
+ * checked before any case: one line naming the file and the reason */
+static int check_security(const struct runner_opts *o)
+{
+	const char *ids[] = {o->security, o->server_security, o->controller_security};
+	for (size_t i = 0; i < sizeof ids / sizeof ids[0]; i++) {
+		struct pamhil_security sec;
+		char msg[PAMHIL_SECURITY_MSG_MAX];
+		if (ids[i] != NULL && pamhil_security_load(&sec, ids[i], 0, msg, sizeof msg) != 0) {
+			fprintf(stderr, "pamhil-test: %s\n", msg);
+			return -1;
+		}
+	}
+	return 0;
+}
+
 static int parse_cli(int argc, char **argv, struct cli *c)
 {
 	*c = (struct cli){.jobs = 1, .shard_k = 1, .shard_n = 1,
@@ -158,7 +177,9 @@ static int parse_cli(int argc, char **argv, struct cli *c)
 		else if (run && strcmp(a, "--domain-base") == 0)
 			rc = parse_uint("--domain-base", v, 0, DOMAIN_MAX, &c->run.domain_base);
 		else if (out && (strcmp(a, "--junit") == 0 || strcmp(a, "--json") == 0 ||
-				 (run && (strcmp(a, "--out") == 0 || strcmp(a, "--pamhild") == 0)))) {
+				 (run && (strcmp(a, "--out") == 0 || strcmp(a, "--pamhild") == 0 ||
+					  strcmp(a, "--security") == 0 || strcmp(a, "--server-security") == 0 ||
+					  strcmp(a, "--controller-security") == 0)))) {
 			if (v == NULL) {
 				fprintf(stderr, "pamhil-test: %s needs a path\n", a);
 				return -1;
@@ -166,6 +187,9 @@ static int parse_cli(int argc, char **argv, struct cli *c)
 			const char **dst = strcmp(a, "--junit") == 0 ? &c->junit
 					   : strcmp(a, "--json") == 0 ? &c->json
 					   : strcmp(a, "--out") == 0  ? &c->run.out_dir
+					   : strcmp(a, "--security") == 0 ? &c->run.security
+					   : strcmp(a, "--server-security") == 0 ? &c->run.server_security
+					   : strcmp(a, "--controller-security") == 0 ? &c->run.controller_security
 								      : &c->run.pamhild;
 			*dst = v;
 			rc = 0;
@@ -195,6 +219,8 @@ static int parse_cli(int argc, char **argv, struct cli *c)
 			strcmp(c->verb, "merge") == 0 ? "report" : "case file");
 		return usage(stderr), -1;
 	}
+	if (check_security(&c->run) != 0)
+		return -1;
 	if (c->run.domain_base + c->jobs - 1 > DOMAIN_MAX) {
 		fprintf(stderr, "pamhil-test: --domain-base %u with -j %u goes beyond DDS domain %u\n",
 			c->run.domain_base, c->jobs, DOMAIN_MAX);

@@ -19,6 +19,7 @@
 
 #include "case_ini.h"
 #include "expect.h"
+#include "pamhil_security.h"
 #include "pamhil_topics.h"
 #include "rec_table.h"
 #include "report.h"
@@ -209,6 +210,9 @@ static int expand_command(const struct run *x, char *out, size_t len)
 			snprintf(val, sizeof val, "%s", x->dir);
 		else if (n == 8 && strncmp(p + 1, "examples", 8) == 0 && x->o->examples_dir != NULL)
 			snprintf(val, sizeof val, "%s", x->o->examples_dir);
+		else if (n == 8 && strncmp(p + 1, "security", 8) == 0)
+			snprintf(val, sizeof val, "%s%s", x->o->controller_security ? "--security " : "",
+				 x->o->controller_security ? x->o->controller_security : "");
 		else
 			return -1;
 		size_t vl = strlen(val);
@@ -224,9 +228,12 @@ static int expand_command(const struct run *x, char *out, size_t len)
 
 static int dds_open(struct run *x)
 {
-	x->participant = dds_create_participant((dds_domainid_t)x->domain, NULL, NULL);
-	if (x->participant < 0)
+	char msg[PAMHIL_SECURITY_MSG_MAX];
+	x->participant = pamhil_participant_create((dds_domainid_t)x->domain, x->o->security, msg, sizeof msg);
+	if (x->participant < 0) {
+		fail(x, "%s", msg);
 		return -1;
+	}
 	if (pamhil_topics_create(x->participant, &x->topics) < 0)
 		return -1;
 	/* every PlantState only where the plant time must be known within a
@@ -306,7 +313,8 @@ static int start_server(struct run *x)
 		fail(x, "%s", err);
 		return -1;
 	}
-	struct case_ini_paths p = {.recording = rec, .stimulus = need ? stim : NULL, .domain = x->domain};
+	struct case_ini_paths p = {.recording = rec, .stimulus = need ? stim : NULL, .domain = x->domain,
+				  .security = x->o->server_security};
 	if (case_ini_write(x->c, &p, ini, err, sizeof err) < 0) {
 		fail(x, "%s", err);
 		return -1;
@@ -376,7 +384,7 @@ static int start_controller(struct run *x)
 		return 0;
 	if (expand_command(x, cmd, sizeof cmd) < 0) {
 		fail(x, "controller.command: a placeholder is not one of {rig_id} {domain} {rate} "
-			"{duration} {seed} {out} {examples} (known here), or the command is too long");
+			"{duration} {seed} {out} {examples} {security} (known here), or the command is too long");
 		return -1;
 	}
 	snprintf(x->r->controller_log, sizeof x->r->controller_log, "%s", log);

@@ -13,6 +13,11 @@ struct runner_opts {
 	const char *out_dir;   /* cases go to OUT/SUITE/NAME/ */
 	unsigned domain_base;  /* a case of worker slot s runs on domain_base + s */
 	const char *examples_dir; /* {examples}; NULL: not known */
+	/* DDS Security identities DIR/NAME (docs/security.md), NULL: none: the
+	 * runner's own participant, the pamhild it starts, {security} */
+	const char *security;
+	const char *server_security;
+	const char *controller_security;
 	bool plot;
 	bool verbose;
 };

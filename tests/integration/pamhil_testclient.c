@@ -22,6 +22,10 @@
  *   pamhil_testclient ... reference-log OUT.csv SECONDS
  *       every Reference sample (seq,t_from_s,position_m,velocity_m_s,has_velocity, %.17g)
  *       until SIGTERM / SIGINT or SECONDS; "matched" on stdout once the server's writer is
+ *   pamhil_testclient [--security DIR/NAME] ... probe valve|command|none SECONDS
+ *       DDS Security: a PlantState reader and a writer of ValveCommand (FILL, every 10 ms) or
+ *       ServerCommand (SAFETY_RESET, every 100 ms) for SECONDS; one JSON line: whether each
+ *       was created or refused, the most matches each saw, the states received
  */
 #include <inttypes.h>
 #include <math.h>
@@ -32,9 +36,11 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "pamhil_security.h"
 #include "pamhil_topics.h"
 
 static uint32_t rig_id = 1, domain = 0;
+static const char *security;
 static dds_entity_t participant;
 static struct pamhil_topics topics;
 
@@ -581,6 +587,56 @@ static int cmd_reference_log(const char *out_path, double seconds)
 	return 0;
 }
 
+static void probe_write(dds_entity_t wr, enum pamhil_topic_id id, uint64_t k)
+{
+	if (id == PAMHIL_TOPIC_VALVE_COMMAND) {
+		pamhil_ValveCommand v = {.rig_id = rig_id, .seq = k + 1, .source_time_ns = pamhil_monotonic_ns(),
+					 .mode = pamhil_VALVE_FILL, .u = 0.0};
+		dds_write(wr, &v);
+	} else if (k % 10 == 0) {
+		pamhil_ServerCommand c = {.rig_id = rig_id, .seq = k + 1, .kind = pamhil_SERVER_SAFETY_RESET};
+		dds_write(wr, &c);
+	}
+}
+
+/* what an identity may do: writer and reader created or refused, matches seen */
+static int cmd_probe(const char *what, double seconds)
+{
+	enum pamhil_topic_id id = !strcmp(what, "valve") ? PAMHIL_TOPIC_VALVE_COMMAND : PAMHIL_TOPIC_SERVER_COMMAND;
+	dds_entity_t wr = 0;
+	if (strcmp(what, "none") != 0)
+		wr = pamhil_create_writer(participant, &topics, id, id == PAMHIL_TOPIC_VALVE_COMMAND ? PAMHIL_CLIENT_DEADLINE : DDS_INFINITY);
+	dds_entity_t rd = pamhil_create_reader(participant, &topics, PAMHIL_TOPIC_PLANT_STATE, DDS_INFINITY);
+	uint32_t wmatch = 0, rmatch = 0;
+	uint64_t states = 0, k = 0;
+	int64_t end = pamhil_monotonic_ns() + (int64_t)(seconds * 1e9);
+	while (pamhil_monotonic_ns() < end) {
+		dds_publication_matched_status_t ps;
+		dds_subscription_matched_status_t ss;
+		if (wr > 0 && dds_get_publication_matched_status(wr, &ps) == 0 && ps.current_count > wmatch)
+			wmatch = ps.current_count;
+		if (rd > 0 && dds_get_subscription_matched_status(rd, &ss) == 0 && ss.current_count > rmatch)
+			rmatch = ss.current_count;
+		if (wr > 0)
+			probe_write(wr, id, k++);
+		if (rd > 0) {
+			void *buf[16] = {NULL};
+			dds_sample_info_t info[16];
+			dds_return_t n = dds_take(rd, buf, info, 16, 16);
+			for (dds_return_t j = 0; j < n; j++)
+				states += info[j].valid_data;
+			if (n > 0)
+				dds_return_loan(rd, buf, n);
+		}
+		sleep_ms(10);
+	}
+	printf("{\"writer\": \"%s\", \"writer_error\": \"%s\", \"writer_matched\": %u, \"reader\": \"%s\", "
+	       "\"reader_matched\": %u, \"states\": %" PRIu64 "}\n",
+	       wr > 0 ? "created" : wr == 0 ? "none" : "refused", wr < 0 ? dds_strretcode(wr) : "", wmatch,
+	       rd > 0 ? "created" : "refused", rmatch, states);
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
 	int i = 1;
@@ -589,6 +645,8 @@ int main(int argc, char **argv)
 			domain = (uint32_t)atoi(argv[i + 1]);
 		else if (!strcmp(argv[i], "--rig-id"))
 			rig_id = (uint32_t)atoi(argv[i + 1]);
+		else if (!strcmp(argv[i], "--security"))
+			security = argv[i + 1];
 		else
 			break;
 	}
@@ -597,9 +655,12 @@ int main(int argc, char **argv)
 		return 2;
 	}
 	const char *verb = argv[i++];
-	participant = dds_create_participant(domain, NULL, NULL);
-	if (participant < 0)
-		die("participant", participant);
+	char msg[PAMHIL_SECURITY_MSG_MAX];
+	participant = pamhil_participant_create(domain, security, msg, sizeof msg);
+	if (participant < 0) {
+		fprintf(stderr, "pamhil_testclient: %s\n", msg);
+		return 1;
+	}
 	dds_return_t rc = pamhil_topics_create(participant, &topics);
 	if (rc < 0)
 		die("topics", rc);
@@ -648,6 +709,8 @@ int main(int argc, char **argv)
 		status = cmd_step_probe((unsigned)strtoul(argv[i], NULL, 0), strtod(argv[i + 1], NULL),
 					(uint32_t)strtoul(argv[i + 2], NULL, 0), strtoull(argv[i + 3], NULL, 0),
 					strtod(argv[i + 4], NULL), argc - i >= 6 ? argv[i + 5] : NULL);
+	} else if (!strcmp(verb, "probe") && argc - i >= 2) {
+		status = cmd_probe(argv[i], strtod(argv[i + 1], NULL));
 	} else if (!strcmp(verb, "reference-log") && argc - i >= 2) {
 		status = cmd_reference_log(argv[i], strtod(argv[i + 1], NULL));
 	} else {

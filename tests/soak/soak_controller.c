@@ -33,6 +33,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "pamhil_security.h"
 #include "pamhil_topics.h"
 #include "soak_program.h"
 
@@ -45,6 +46,7 @@ struct options {
 	double duration_s;
 	int cpu, priority;
 	const char *send_log;
+	const char *security; /* --security DIR/NAME, NULL: none */
 	uint32_t stale_every;
 	double stale_age_s;
 	double keepalive_s;
@@ -82,7 +84,7 @@ static int usage(FILE *f)
 	fprintf(f, "usage: " PROG " [--domain N] [--rig-id N] [--duration S] [--cpu N] [--priority N]\n"
 		   "       [--faults separation,bias,pause|none] [--fault-every S] [--pause S] [--watchdog S]\n"
 		   "       [--bias M] [--setpoint-hold S] [--no-lift-lower] [--seed N] [--send-log FILE]\n"
-		   "       [--stale-every N] [--stale-age S] [--keepalive-ms N]\n"
+		   "       [--stale-every N] [--stale-age S] [--keepalive-ms N] [--security DIR/NAME]\n"
 		   "(see the top of tests/soak/soak_controller.c and docs/realtime.md)\n");
 	return 2;
 }
@@ -153,6 +155,12 @@ static int parse_args(int argc, char **argv, struct options *o)
 		} else if (strcmp(a, "--domain") == 0) {
 			if ((rc = parse_num(a, v, 0, 232, &x)) == 0)
 				o->domain = (uint32_t)x;
+		} else if (strcmp(a, "--security") == 0) {
+			if (v == NULL || v[0] == '\0') {
+				fprintf(stderr, PROG ": --security needs DIR/NAME\n");
+				rc = -1;
+			}
+			o->security = v;
 		} else if (strcmp(a, "--rig-id") == 0) {
 			if ((rc = parse_num(a, v, 0, 65535, &x)) == 0)
 				o->rig_id = (uint32_t)x;
@@ -265,9 +273,12 @@ static dds_entity_t attach_reader(struct controller *c, enum pamhil_topic_id id,
 static int setup_dds(struct controller *c)
 {
 	dds_return_t rc;
-	c->participant = dds_create_participant((dds_domainid_t)c->o.domain, NULL, NULL);
-	if (c->participant < 0)
-		return fail("cannot start DDS (is CYCLONEDDS_URI set?)", c->participant);
+	char msg[PAMHIL_SECURITY_MSG_MAX];
+	c->participant = pamhil_participant_create((dds_domainid_t)c->o.domain, c->o.security, msg, sizeof msg);
+	if (c->participant < 0) {
+		fprintf(stderr, PROG ": %s (is CYCLONEDDS_URI set?)\n", msg);
+		return 1;
+	}
 	if ((rc = pamhil_topics_create(c->participant, &c->topics)) < 0)
 		return fail("cannot create the topics", rc);
 	if ((c->waitset = dds_create_waitset(c->participant)) < 0)
