@@ -101,7 +101,9 @@ dds_return_t pamhil_topics_create(dds_entity_t participant, struct pamhil_topics
 		out->topic[i] = dds_create_topic(participant, topic_table[i].desc,
 						 topic_table[i].name, qos, NULL);
 		dds_delete_qos(qos);
-		if (out->topic[i] < 0)
+		/* DDS Security: a topic the permissions neither publish nor
+		 * subscribe stays refused; its readers and writers are refused too */
+		if (out->topic[i] < 0 && out->topic[i] != DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
 			return out->topic[i];
 	}
 	return DDS_RETCODE_OK;
@@ -110,6 +112,8 @@ dds_return_t pamhil_topics_create(dds_entity_t participant, struct pamhil_topics
 dds_entity_t pamhil_create_reader(dds_entity_t participant, const struct pamhil_topics *t,
 				  enum pamhil_topic_id id, dds_duration_t deadline)
 {
+	if (t->topic[id] < 0)
+		return t->topic[id];
 	dds_qos_t *qos = pamhil_topic_qos(id, deadline);
 	if (qos == NULL)
 		return DDS_RETCODE_BAD_PARAMETER;
@@ -128,6 +132,8 @@ dds_entity_t pamhil_create_reader(dds_entity_t participant, const struct pamhil_
 dds_entity_t pamhil_create_writer(dds_entity_t participant, const struct pamhil_topics *t,
 				  enum pamhil_topic_id id, dds_duration_t deadline)
 {
+	if (t->topic[id] < 0)
+		return t->topic[id];
 	dds_qos_t *qos = pamhil_topic_qos(id, deadline);
 	if (qos == NULL)
 		return DDS_RETCODE_BAD_PARAMETER;

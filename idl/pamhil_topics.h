@@ -48,7 +48,10 @@ const dds_topic_descriptor_t *pamhil_topic_descriptor(enum pamhil_topic_id id);
  * none), ignored elsewhere. The caller dds_delete_qos()es the result. */
 dds_qos_t *pamhil_topic_qos(enum pamhil_topic_id id, dds_duration_t deadline);
 
-/* Create every topic on a participant. Negative DDS return code on failure. */
+/* Create every topic on a participant. Negative DDS return code on failure.
+ * A topic DDS Security does not allow this participant keeps
+ * DDS_RETCODE_NOT_ALLOWED_BY_SECURITY as its entity, and so do its readers and
+ * writers from the functions below. */
 dds_return_t pamhil_topics_create(dds_entity_t participant, struct pamhil_topics *out);
 
 dds_entity_t pamhil_create_reader(dds_entity_t participant, const struct pamhil_topics *t,

@@ -16,7 +16,7 @@ set -euo pipefail
 
 prog=pamhil-keys
 ROLES="server controller operator observer"
-DOMAIN_MAX=232
+DOMAIN_MAX=230 # the highest domain id Cyclone 0.10's governance parser accepts
 
 die() { echo "$prog: $*" >&2; exit 1; }
 
