@@ -306,8 +306,15 @@ int pamctl_drive_reset_to_rest(struct pamctl_drive *d, pamhil_PlantState *rest)
 		return rc;
 	/* rig mode: a real rig cannot be reset (pamhild refuses PLANT_RESET);
 	 * the run starts from the rest the rig is in, with HOLD applied */
-	bool rig = d->s->status.mode == pamhil_MODE_RIG;
-	if (!rig) {
+	bool rig = d->s->status.mode == pamhil_MODE_RIG, no_reset = rig;
+	/* DDS Security: a controller identity may not write ServerCommand; it
+	 * starts from the rest the plant is in (a fresh server's initial state) */
+	if (!rig && pamctl_session_writer_try(d->s, PAMHIL_TOPIC_SERVER_COMMAND) == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
+		fprintf(stderr, "pamctl: %s may not write ServerCommand: no plant reset, the run starts "
+			"from the plant's present rest\n", d->s->opt.security);
+		no_reset = true;
+	}
+	if (!no_reset) {
 		rc = pamctl_drive_server_command(d, pamhil_SERVER_PLANT_RESET, NULL);
 		if (rc != PAMCTL_EXIT_OK)
 			return rc;
@@ -321,7 +328,7 @@ int pamctl_drive_reset_to_rest(struct pamctl_drive *d, pamhil_PlantState *rest)
 		if (rc != PAMCTL_EXIT_OK)
 			return rc;
 		bool normal = st.safety_state == pamhil_SAFETY_NORMAL;
-		bool reset_seen = rig || reset_period(d, &st) >= (int64_t)before.seq;
+		bool reset_seen = no_reset || reset_period(d, &st) >= (int64_t)before.seq;
 		if (normal && reset_seen && pamctl_drive_applied(d, &st) && at_rest(&st, rig)) {
 			resting++;
 			*rest = st;

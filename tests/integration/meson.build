@@ -22,6 +22,11 @@ endforeach
 
 subdir('ctl')
 
+# DDS Security end to end (docs/security.md): domains 200 and 201
+test('security_dds', python3, args : [files('test_security.py'), '200'],
+  env : test_env, depends : integration_deps,
+  suite : ['integration', 'security'], timeout : 600, is_parallel : false)
+
 # pamhil-test end to end on examples/cases (docs/testing.md). Debian's python3
 # (its python3-junitparser is the JUnit consumer). Each takes DOMAIN_BASE and
 # DOMAIN_BASE + 1 (-j 2).
