@@ -28,3 +28,9 @@ run_target('bench-cases', command : ['sh', '-c',
 run_target('bench-lockstep',
   command : [find_program('python3'), files('bench_lockstep.py'), '--build', meson.project_build_root()],
   depends : [pamhild, pamhil_pid_exe])
+
+# meson compile -C build bench-security: lockstep round trip, wake-up p99 and
+# discovery secured over unsecured in the same run (docs/benchmarks.md)
+run_target('bench-security',
+  command : [find_program('python3'), files('bench_security.py'), '--build', meson.project_build_root()],
+  depends : [pamhild, pamhil_pid_exe, pamctl_exe, pamhil_testclient])
