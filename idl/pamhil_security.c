@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <openssl/bio.h>
 #include <openssl/err.h>
@@ -87,6 +88,10 @@ static int resolve_paths(struct pamhil_security *sec, const char *dir_name, char
 	if (slash == NULL || slash == dir)
 		return failf(msg, len, dir_name, "expected DIR/NAME, not a top-level directory");
 	*slash = '\0';
+	if (join(sec->crl, sizeof sec->crl, dir, "crl.pem"))
+		return failf(msg, len, dir_name, "path too long");
+	if (access(sec->crl, F_OK) != 0)
+		sec->crl[0] = '\0';
 	if (join(sec->ca, sizeof sec->ca, dir, "ca.pem") || join(sec->governance, sizeof sec->governance, dir, "governance.p7s") ||
 	    join(sec->cert, sizeof sec->cert, id, "cert.pem") || join(sec->key, sizeof sec->key, id, "key.pem") ||
 	    join(sec->permissions, sizeof sec->permissions, id, "permissions.p7s"))
@@ -277,6 +282,32 @@ static int check_permissions_doc(const char *doc, const char *path, X509 *cert,
 	return 0;
 }
 
+/* DIR/crl.pem, when there is one: signed by the CA, and not listing cert */
+static int check_revoked(const struct pamhil_security *sec, X509 *ca, X509 *cert, char *msg, size_t len)
+{
+	if (sec->crl[0] == '\0')
+		return 0;
+	if (check_file(sec->crl, msg, len) != 0)
+		return -1;
+	FILE *f = fopen(sec->crl, "r");
+	if (f == NULL)
+		return failf(msg, len, sec->crl, "cannot read: %s", strerror(errno));
+	X509_CRL *crl = PEM_read_X509_CRL(f, NULL, NULL, NULL);
+	fclose(f);
+	if (crl == NULL)
+		return failf(msg, len, sec->crl, "corrupt: not a PEM CRL (%s)", ssl_reason("no CRL"));
+	int rc = 0;
+	X509_REVOKED *rev = NULL;
+	EVP_PKEY *pub = X509_get0_pubkey(ca);
+	if (pub == NULL || X509_CRL_verify(crl, pub) != 1)
+		rc = failf(msg, len, sec->crl, "wrongly signed: not issued by the CA %s", sec->ca);
+	else if (X509_CRL_get0_by_cert(crl, &rev, cert) == 1)
+		rc = failf(msg, len, sec->cert, "revoked (listed in %s)", sec->crl);
+	X509_CRL_free(crl);
+	ERR_clear_error();
+	return rc;
+}
+
 static int check_identity(const struct pamhil_security *sec, X509 *ca, time_t now, char *msg,
 			  size_t len)
 {
@@ -291,6 +322,7 @@ static int check_identity(const struct pamhil_security *sec, X509 *ca, time_t no
 	}
 	if (check_signed_by(cert, ca, sec->cert, sec->ca, msg, len) != 0 ||
 	    check_dates(cert, sec->cert, now, msg, len) != 0 ||
+	    check_revoked(sec, ca, cert, msg, len) != 0 ||
 	    check_key(sec->key, cert, sec->cert, msg, len) != 0 ||
 	    verify_smime(sec->governance, ca, sec->ca, now, doc, DOC_MAX, msg, len) != 0)
 		goto out;
@@ -364,6 +396,10 @@ void pamhil_security_set_qos(const struct pamhil_security *sec, dds_qos_t *qos)
 	set_file_prop(qos, DDS_SEC_PROP_ACCESS_PERMISSIONS_CA, sec->ca);
 	set_file_prop(qos, DDS_SEC_PROP_ACCESS_GOVERNANCE, sec->governance);
 	set_file_prop(qos, DDS_SEC_PROP_ACCESS_PERMISSIONS, sec->permissions);
+	/* Cyclone's own CRL property: peers whose certificates it lists are
+	 * refused in the handshake too */
+	if (sec->crl[0] != '\0')
+		set_file_prop(qos, ORG_ECLIPSE_CYCLONEDDS_SEC_AUTH_CRL, sec->crl);
 }
 
 dds_entity_t pamhil_participant_create(dds_domainid_t domain, const char *dir_name, char *msg,

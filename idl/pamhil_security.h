@@ -7,6 +7,7 @@
  *   DIR/governance.p7s           governance, S/MIME signed by the CA
  *   DIR/NAME/cert.pem key.pem    the identity, its certificate signed by the CA
  *   DIR/NAME/permissions.p7s     its permissions, S/MIME signed by the CA
+ *   DIR/crl.pem                  optional: the certificates the CA revoked
  *
  * CYCLONEDDS_URI is left as it is: the security settings go into the
  * participant's QoS, not into the XML configuration.
@@ -30,6 +31,7 @@ struct pamhil_security {
 	char key[PATH_MAX];
 	char governance[PATH_MAX];
 	char permissions[PATH_MAX];
+	char crl[PATH_MAX]; /* "" when DIR has no crl.pem */
 };
 
 /* Resolve DIR/NAME into the five absolute paths and check every file at time

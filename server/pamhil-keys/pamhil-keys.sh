@@ -4,6 +4,7 @@
 #
 #   pamhil-keys init DIR [--force]
 #   pamhil-keys add DIR NAME ROLE [--days N] [--force]
+#   pamhil-keys revoke DIR NAME
 #   pamhil-keys --help
 #
 # Layout of DIR (what `--security DIR/NAME` reads):
@@ -11,6 +12,7 @@
 #   DIR/governance.xml .p7s        the governance, signed by the CA (S/MIME)
 #   DIR/NAME/cert.pem key.pem      NAME's identity, signed by the CA
 #   DIR/NAME/permissions.xml .p7s  NAME's permissions for ROLE, signed by the CA
+#   DIR/crl.pem                    the certificates revoked, signed by the CA (after a revoke)
 #   DIR/ca-db/                     openssl ca's database (serials, issued certificates)
 set -euo pipefail
 
@@ -36,6 +38,10 @@ pamhil-keys - DDS Security keys, certificates, governance and permissions for pa
             controller  publishes ValveCommand, OperatorInput, StepRequest; reads the state
             operator    a controller that also publishes ServerCommand and Disturbance
             observer    reads every topic, publishes nothing
+  pamhil-keys revoke DIR NAME
+      revoke NAME's certificate: DIR/crl.pem (signed by the CA) lists it; every
+      program whose DIR has crl.pem refuses it, locally and in the handshake.
+      Copy the new crl.pem to every machine.
   --force   replace files that exist (otherwise an existing file is an error)
 
 Programs take `--security DIR/NAME` (pamhild also `[dds] security = DIR/NAME`).
@@ -93,6 +99,8 @@ private_key = $dir/ca.key
 default_md = sha256
 policy = any
 unique_subject = no
+default_crl_days = 3650
+crlnumber = $dir/ca-db/crlnumber
 copy_extensions = none
 x509_extensions = v3_id
 [any]
@@ -206,6 +214,8 @@ cmd_init() {
 	mkdir -p "$dir/ca-db/certs"
 	: >"$dir/ca-db/index.txt"
 	openssl rand -hex 16 >"$dir/ca-db/serial"
+	echo 01 >"$dir/ca-db/crlnumber"
+	rm -f "$dir/crl.pem"
 	ca_ext | sed "s|DIRPLACE|$(cd "$dir" && pwd)|" >"$dir/ca-db/openssl.cnf"
 	(umask 077 && run_openssl ecparam -name prime256v1 -genkey -noout -out "$dir/ca.key")
 	run_openssl req -new -x509 -config "$dir/ca-db/openssl.cnf" -extensions v3_ca \
@@ -248,6 +258,22 @@ cmd_add() {
 	echo "$prog: $role $id (subject $subject, valid $(xml_time "$t0") to $(xml_time "$t1") UTC)"
 }
 
+cmd_revoke() {
+	local dir=$1 name=$2
+	[ -f "$dir/ca.key" ] && [ -f "$dir/ca-db/openssl.cnf" ] || die "$dir: no CA (run: pamhil-keys init $dir)"
+	[ -f "$dir/$name/cert.pem" ] || die "$dir/$name/cert.pem: missing (no identity $name)"
+	[ -f "$dir/ca-db/crlnumber" ] || echo 01 >"$dir/ca-db/crlnumber"
+	local out
+	if ! out=$(openssl ca -config "$dir/ca-db/openssl.cnf" -revoke "$dir/$name/cert.pem" 2>&1); then
+		case "$out" in
+		*"Already revoked"* | *"already revoked"*) ;;
+		*) die "openssl ca -revoke failed: $(printf '%s' "$out" | grep -v '^\s*$' | tail -n 1)" ;;
+		esac
+	fi
+	run_openssl ca -config "$dir/ca-db/openssl.cnf" -gencrl -out "$dir/crl.pem"
+	echo "$prog: $dir/$name revoked; $dir/crl.pem lists $(openssl crl -in "$dir/crl.pem" -noout -text | grep -c 'Serial Number') certificate(s): copy it to every machine"
+}
+
 main() {
 	force=0
 	local days=365 start=0 pos=()
@@ -277,8 +303,11 @@ main() {
 	add)
 		[ ${#pos[@]} -eq 4 ] || die "usage: pamhil-keys add DIR NAME ROLE [--days N] [--force]"
 		cmd_add "${pos[1]}" "${pos[2]}" "${pos[3]}" "$days" "$start" ;;
+	revoke)
+		[ ${#pos[@]} -eq 3 ] || die "usage: pamhil-keys revoke DIR NAME"
+		cmd_revoke "${pos[1]}" "${pos[2]}" ;;
 	'') usage >&2; exit 2 ;;
-	*) die "unknown command '${pos[0]}' (init, add; pamhil-keys --help)" ;;
+	*) die "unknown command '${pos[0]}' (init, add, revoke; pamhil-keys --help)" ;;
 	esac
 }
 

@@ -5,7 +5,9 @@ keys pamhil-keys makes here, on DOMAIN and DOMAIN + 1:
 - a secured pamhild (sim): a participant without credentials, one with a
   certificate of another CA, and an observer each get no ValveCommand applied
   (ServerStatus.commands_applied stays 0; the server's PlantState writer never
-  matches the first two; the observer's ValveCommand writer is refused); the
+  matches the first two; the observer's ValveCommand writer is refused), nor
+  does a revoked controller that skips its own check (the server has the
+  CRL pamhil-keys revoke wrote); the
   observer reads PlantState; a controller cannot create a ServerCommand writer
   (an operator can, and it matches);
 - on the wire (AF_PACKET on lo, root): the bytes of a distinctive load mass
@@ -15,7 +17,7 @@ keys pamhil-keys makes here, on DOMAIN and DOMAIN + 1:
 - rig mode without keys and without [dds] insecure = true exits non-zero with
   one line saying why, before its CAN bus; with insecure = true it passes that
   check, says so loudly, and stops at the (bogus) CAN interface instead;
-- a missing, expired, corrupt or wrongly signed file: pamhild and pamctl exit
+- a missing, expired, corrupt, wrongly signed or revoked file: pamhild and pamctl exit
   non-zero with one line naming the file and the reason.
 Nothing waits a fixed time for a result: every wait is on a condition."""
 import json
@@ -58,6 +60,19 @@ def make_keys():
     run(["openssl", "smime", "-sign", "-text", "-in", os.path.join(K, "forged", "permissions.xml"),
          "-out", os.path.join(K, "forged", "permissions.p7s"), "-signer", os.path.join(K2, "ca.pem"),
          "-inkey", os.path.join(K2, "ca.key")])
+
+
+def make_revoked():
+    """K/gone revoked (K/crl.pem); a copy of its home without the CRL, as a
+    client that skipped the check would have it"""
+    keys("add", K, "gone", "controller")
+    keys("revoke", K, "gone")
+    home = os.path.join(tmp, "gone-home")
+    os.makedirs(home)
+    for f in ("ca.pem", "governance.p7s"):
+        shutil.copy(os.path.join(K, f), home)
+    shutil.copytree(os.path.join(K, "gone"), os.path.join(home, "gone"))
+    return os.path.join(home, "gone")
 
 
 def ctl_json(dom, ident, *args, timeout=30):
@@ -146,6 +161,10 @@ def test_access(dom):
         print(f"{who}: {p}")
         check(p is not None and p["writer_matched"] == 0 and p["reader_matched"] == 0 and p["states"] == 0,
               f"{who}: its ValveCommand writer and PlantState reader never match the server, no state received")
+    p = probe(dom, gone_elsewhere, "valve", 4)
+    print(f"revoked (its own copy without the CRL): {p}")
+    check(p is not None and p["writer_matched"] == 0 and p["reader_matched"] == 0 and p["states"] == 0,
+          "a revoked controller: the server (with crl.pem) never matches it")
     p = probe(dom, os.path.join(K, "obs"), "valve", 4)
     print(f"observer: {p}")
     check(p is not None and p["writer"] == "refused" and "Security" in p["writer_error"],
@@ -154,7 +173,7 @@ def test_access(dom):
           f"observer: reads PlantState ({p and p['states']} states)")
     st, _ = ctl_json(dom, os.path.join(K, "obs"), "status", "--json")
     check(st is not None and st["commands_applied"] == 0,
-          f"after all three: ServerStatus.commands_applied = {st and st['commands_applied']} (0)")
+          f"after all four: ServerStatus.commands_applied = {st and st['commands_applied']} (0)")
     p = probe(dom, os.path.join(K, "ctl"), "command", 2)
     print(f"controller, ServerCommand: {p}")
     check(p is not None and p["writer"] == "refused" and "Security" in p["writer_error"],
@@ -224,13 +243,15 @@ def test_bad_files(dom):
     cases = [("missing", os.path.join(K, "nobody"), ["nobody", "missing"]),
              ("expired", os.path.join(K, "old"), ["old/cert.pem", "expired"]),
              ("corrupt", os.path.join(K, "corrupt"), ["corrupt/key.pem", "corrupt"]),
-             ("wrongly signed", os.path.join(K, "forged"), ["forged/permissions.p7s", "wrongly signed"])]
+             ("wrongly signed", os.path.join(K, "forged"), ["forged/permissions.p7s", "wrongly signed"]),
+             ("revoked", os.path.join(K, "gone"), ["gone/cert.pem", "revoked"])]
     for what, ident, want in cases:
         one_line_failure(f"pamhild, {what}", [PAMHILD, "--domain", str(dom), "--security", ident], want)
         one_line_failure(f"pamctl, {what}", [PAMCTL, "--domain", str(dom), "--security", ident, "status"], want)
 
 
 make_keys()
+gone_elsewhere = make_revoked()
 test_bad_files(domain)
 test_rig_mode(domain)
 test_access(domain)

@@ -198,6 +198,39 @@ static void test_mismatch(void **state)
 	expect_refused("x", 0, "x/permissions.p7s", "CN=obs,O=pamhil");
 }
 
+/* pamhil-keys revoke: the identity is refused, the others still pass, and
+ * the CRL goes into the QoS for Cyclone's handshake */
+static void test_revoked(void **state)
+{
+	(void)state;
+	assert_int_equal(sh("bash %s init %s/r >/dev/null && bash %s add %s/r a controller >/dev/null && "
+			    "bash %s add %s/r b controller >/dev/null && bash %s revoke %s/r a >/dev/null",
+			    keys_prog, top, keys_prog, top, keys_prog, top, keys_prog, top), 0);
+	struct pamhil_security sec;
+	char id[320], msg[PAMHIL_SECURITY_MSG_MAX];
+	snprintf(id, sizeof id, "%s/r/a", top);
+	assert_int_not_equal(pamhil_security_load(&sec, id, 0, msg, sizeof msg), 0);
+	if (strstr(msg, "r/a/cert.pem") == NULL || strstr(msg, "revoked") == NULL)
+		fail_msg("%s", msg);
+	snprintf(id, sizeof id, "%s/r/b", top);
+	if (pamhil_security_load(&sec, id, 0, msg, sizeof msg) != 0)
+		fail_msg("%s", msg);
+	dds_qos_t *qos = dds_create_qos();
+	pamhil_security_set_qos(&sec, qos);
+	char *v = NULL;
+	assert_true(dds_qget_prop(qos, ORG_ECLIPSE_CYCLONEDDS_SEC_AUTH_CRL, &v));
+	assert_non_null(strstr(v, "/r/crl.pem"));
+	dds_free(v);
+	dds_delete_qos(qos);
+	/* a CRL of another CA */
+	assert_int_equal(sh("cp %s/r/crl.pem %s/crl.keep && bash %s add %s/other x controller >/dev/null && "
+			    "bash %s revoke %s/other x >/dev/null && cp %s/other/crl.pem %s/r/crl.pem",
+			    top, top, keys_prog, top, keys_prog, top, top, top), 0);
+	assert_int_not_equal(pamhil_security_load(&sec, id, 0, msg, sizeof msg), 0);
+	if (strstr(msg, "crl.pem") == NULL || strstr(msg, "wrongly signed") == NULL)
+		fail_msg("%s", msg);
+}
+
 static void test_keys_never_overwritten(void **state)
 {
 	(void)state;
@@ -228,6 +261,7 @@ int main(int argc, char **argv)
 		cmocka_unit_test(test_corrupt),
 		cmocka_unit_test(test_wrongly_signed),
 		cmocka_unit_test(test_mismatch),
+		cmocka_unit_test(test_revoked),
 		cmocka_unit_test(test_keys_never_overwritten),
 	};
 	return cmocka_run_group_tests(tests, setup_keys, teardown_keys);
