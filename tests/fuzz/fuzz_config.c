@@ -126,6 +126,7 @@ static void check_build_error(const char *msg, const struct config_builder *b)
 		"[can] ",         /* pam_can_config_validate: [can] <key> ... */
 		"[rt] cpu = ",    /* cores of this machine */
 		"mode rig needs", /* rig mode without [can] iface */
+		"mode rig refuses", /* rig mode without [dds] security or insecure */
 	};
 	for (size_t i = 0; i < sizeof cross / sizeof cross[0]; i++)
 		if (strncmp(msg, cross[i], strlen(cross[i])) == 0)

@@ -25,6 +25,9 @@ HANG_S = 10.0  # a process still there after this has hung
 HOOK = os.path.join(BUILD, "tests", "integration", "libpamhil_startup_hook.so")
 tmp = tempfile.mkdtemp(prefix="pamhil-startup-")
 table = []  # (case, exit status, seconds, line) for the summary at the end
+# rig mode runs open here only with [dds] insecure = true, which says so on a line of its own
+INSECURE_WARNING = "WARNING: rig mode WITHOUT DDS Security"
+RIG_OPEN = ["--mode", "rig", "--set", "dds.insecure=true"]
 
 
 def no_rtprio():
@@ -49,7 +52,7 @@ def run(case, args, prefix=None, env=None, preexec=None):
         check(False, f"{case}: still running after {HANG_S:g} s (killed)")
         return None, err.splitlines(), HANG_S
     dt = time.monotonic() - t0
-    lines = [ln for ln in err.splitlines() if ln.strip()]
+    lines = [ln for ln in err.splitlines() if ln.strip() and INSECURE_WARNING not in ln]
     table.append((case, p.returncode, dt, lines[0] if lines else ""))
     return p.returncode, lines, dt
 
@@ -102,7 +105,10 @@ if not ran_rt_case:
           "(setpriv) is available here")
 
 # ---- a CAN interface that does not exist (or no PF_CAN at all in this kernel)
-failure("--mode rig --can nosuchcan0", ["--mode", "rig", "--can", "nosuchcan0"], 1, "nosuchcan0")
+failure("--mode rig --can nosuchcan0 (insecure)", RIG_OPEN + ["--can", "nosuchcan0"], 1, "nosuchcan0")
+# ---- rig mode without DDS Security and without insecure = true: before the CAN bus
+failure("--mode rig --can nosuchcan0 (no security)", ["--mode", "rig", "--can", "nosuchcan0"], 2,
+        "mode rig refuses to run without DDS Security")
 
 # ---- a recording that cannot be written
 failure("--record /nonexistent/dir/x.csv", ["--record", "/nonexistent/dir/x.csv"], 1,
@@ -229,7 +235,8 @@ def held(case, phase, hold_s, args, signals, want_rc, want_text):
         return
     dt = time.monotonic() - t0
     log.seek(0)
-    lines = [ln for ln in log.read().splitlines() if ln.strip() and not ln.startswith("startup_hook:")]
+    lines = [ln for ln in log.read().splitlines()
+             if ln.strip() and not ln.startswith("startup_hook:") and INSECURE_WARNING not in ln]
     table.append((case, rc, dt, lines[0] if lines else ""))
     check(rc == want_rc, f"{case}: exit status {rc} == {want_rc}, {dt:.3f} s after the signal")
     check(len(lines) == 1 and want_text in lines[0], f"{case}: one line {want_text!r}: {lines}")
@@ -239,7 +246,7 @@ for phase in PHASES:
     held(f"SIGTERM while {phase} is held 1 s", phase, 1.0, [], [signal.SIGTERM], 0,
          f"SIGTERM during start-up ({phase}): stopping")
 # the rig master's phase (the hold comes before the CAN socket: no CAN needed to stop there)
-held("SIGTERM while rig master is held 1 s", "rig master", 1.0, ["--mode", "rig", "--can", "nosuchcan0"],
+held("SIGTERM while rig master is held 1 s", "rig master", 1.0, RIG_OPEN + ["--can", "nosuchcan0"],
      [signal.SIGTERM], 0, "SIGTERM during start-up (rig master): stopping")
 held("SIGINT while DDS set-up is held 1 s", "DDS set-up", 1.0, [], [signal.SIGINT], 0,
      "SIGINT during start-up (DDS set-up): stopping")

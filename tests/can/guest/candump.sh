@@ -35,6 +35,8 @@ wait_dump_mark vcan1 /tmp/dump1.raw 01 || { echo "FAIL: candump on vcan1 wrote n
 cat > /tmp/rig.ini <<INI
 [server]
 mode = rig
+[dds]
+insecure = true
 [can]
 iface = vcan1
 node_id = 5

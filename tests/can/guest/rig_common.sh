@@ -76,6 +76,9 @@ write_rig_ini() {
 [server]
 mode = rig
 rate_hz = $RIG_RATE
+[dds]
+; the CAN path inside the guest: rig mode runs open (docs/security.md)
+insecure = true
 [can]
 iface = vcan0
 node_id = 5

@@ -440,7 +440,7 @@ static const struct bad bad_files[] = {
 	 "got boom"},
 	{"duration: 5\ncontroller: {command: \"run {dommain}\"}\n",
 	 "t.yaml:2:23: controller.command: unknown placeholder {dommain} (rig_id, domain, rate, "
-	 "duration, seed, out, examples)"},
+	 "duration, seed, out, examples, security)"},
 	/* a segment's forms, an expectation's kinds */
 	{BASE "reference:\n  - {at: 1}\n", "t.yaml:4:5: reference[0]: one of hold, ramp, sine, table"},
 	{BASE "reference:\n  - {at: 1, hold: 0.5, ramp: {to: 1, duration: 1}}\n",

@@ -98,7 +98,11 @@ static void test_bad_values(void **state)
 	EXPECT_ERROR("[rt]\ncpu = 512\n", "cores 0..");
 	EXPECT_ERROR("[rt]\npriority = 50\ncomms_priority = 60\n", "must be below the RT thread's priority 50");
 	EXPECT_ERROR("[rt]\ncomms_priority = 99\n", "comms_priority = 99: must be an integer in [0, 98]");
-	EXPECT_ERROR("[server]\nmode = rig\n", "needs a CAN interface");
+	EXPECT_ERROR("[server]\nmode = rig\n", "mode rig refuses to run without DDS Security");
+	EXPECT_ERROR("[server]\nmode = rig\n[can]\niface = vcan0\n", "mode rig refuses to run without DDS Security");
+	EXPECT_ERROR("[server]\nmode = rig\n[dds]\ninsecure = true\n", "needs a CAN interface");
+	EXPECT_ERROR("[server]\nmode = rig\n[dds]\nsecurity = k/rig1\n", "needs a CAN interface");
+	EXPECT_ERROR("[dds]\ninsecure = maybe\n", "must be true or false");
 	EXPECT_ERROR("this is not ini\n", "not an INI line");
 	EXPECT_ERROR("rate_hz = 100\n", "outside any [section]");
 }
