@@ -79,6 +79,24 @@ static void test_status(void **state)
 	assert_true(m.rt_scheduling);
 	assert_true(m.recording);
 	assert_int_equal(m.states_dropped, 6);
+	/* lockstep, no --security: neither secured nor open by insecure = true */
+	assert_false(m.secured);
+	assert_false(m.insecure);
+	s->cfg.insecure = true; /* insecure = true matters in rig mode only */
+	publisher_fill_status(&m, s, 43, INT64_C(12000000000), true);
+	assert_false(m.insecure);
+	s->cfg.mode = HIL_MODE_RIG;
+	publisher_fill_status(&m, s, 44, INT64_C(12000000000), true);
+	assert_true(m.insecure);
+	assert_false(m.secured);
+	snprintf(s->cfg.security, sizeof s->cfg.security, "k/rig1");
+	publisher_fill_status(&m, s, 45, INT64_C(12000000000), true);
+	assert_true(m.secured);
+	assert_false(m.insecure);
+	s->cfg.mode = HIL_MODE_LOCKSTEP;
+	s->cfg.insecure = false;
+	s->cfg.security[0] = '\0';
+	publisher_fill_status(&m, s, 42, INT64_C(12000000000), true);
 	/* one sample each: min = max, within a bucket's width (3 %) */
 	assert_true(m.wake_latency.min_us > 9.6 && m.wake_latency.max_us < 10.4);
 	assert_true(m.compute.p99_us > 2.8 && m.compute.p99_us < 3.2);
