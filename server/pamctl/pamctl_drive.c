@@ -287,6 +287,17 @@ static int64_t reset_period(const struct pamctl_drive *d, const pamhil_PlantStat
 	return (int64_t)st->seq - (int64_t)llround(st->t_sim_s * d->rate_hz);
 }
 
+/* DDS Security: a controller identity may not write ServerCommand; it starts
+ * from the rest the plant is in (a fresh server's initial state) */
+static bool may_reset(struct pamctl_drive *d)
+{
+	if (pamctl_session_writer_try(d->s, PAMHIL_TOPIC_SERVER_COMMAND) != DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
+		return true;
+	fprintf(stderr, "pamctl: %s may not write ServerCommand: no plant reset, the run starts "
+		"from the plant's present rest\n", d->s->opt.security);
+	return false;
+}
+
 int pamctl_drive_reset_to_rest(struct pamctl_drive *d, pamhil_PlantState *rest)
 {
 	/* HOLD, written now in both modes (the reset's acknowledgement wait
@@ -306,14 +317,7 @@ int pamctl_drive_reset_to_rest(struct pamctl_drive *d, pamhil_PlantState *rest)
 		return rc;
 	/* rig mode: a real rig cannot be reset (pamhild refuses PLANT_RESET);
 	 * the run starts from the rest the rig is in, with HOLD applied */
-	bool rig = d->s->status.mode == pamhil_MODE_RIG, no_reset = rig;
-	/* DDS Security: a controller identity may not write ServerCommand; it
-	 * starts from the rest the plant is in (a fresh server's initial state) */
-	if (!rig && pamctl_session_writer_try(d->s, PAMHIL_TOPIC_SERVER_COMMAND) == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY) {
-		fprintf(stderr, "pamctl: %s may not write ServerCommand: no plant reset, the run starts "
-			"from the plant's present rest\n", d->s->opt.security);
-		no_reset = true;
-	}
+	bool rig = d->s->status.mode == pamhil_MODE_RIG, no_reset = rig || !may_reset(d);
 	if (!no_reset) {
 		rc = pamctl_drive_server_command(d, pamhil_SERVER_PLANT_RESET, NULL);
 		if (rc != PAMCTL_EXIT_OK)
