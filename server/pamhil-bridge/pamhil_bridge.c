@@ -20,7 +20,7 @@ static void on_signal(int sig)
 int main(int argc, char **argv)
 {
 	struct bridge_opts o;
-	char msg[400];
+	char msg[640];
 	int rc = bridge_parse_args(argc, argv, &o, msg, sizeof msg);
 	if (rc == 1)
 		return 0;

@@ -24,7 +24,7 @@ subdir('ctl')
 
 # DDS Security end to end (docs/security.md): domains 200 and 201
 test('security_dds', python3, args : [files('test_security.py'), '200'],
-  env : test_env, depends : integration_deps,
+  env : test_env, depends : integration_deps + [pamhil_test_exe, pamhil_bridge_exe],
   suite : ['integration', 'security'], timeout : 600, is_parallel : false)
 
 # pamhil-test end to end on examples/cases (docs/testing.md). Debian's python3

@@ -32,10 +32,24 @@ import threading
 import time
 
 sys.path.insert(0, os.path.dirname(__file__))
-from harness import BUILD, PAMCTL, PAMHILD, TESTCLIENT, Server, check, finish, run  # noqa: E402
+from harness import BRIDGE, BUILD, PAMCTL, PAMHILD, TESTCLIENT, Bridge, Server, check, finish, run  # noqa: E402
 
 domain = int(sys.argv[1]) if len(sys.argv) > 1 else 200
 KEYS = os.path.join(BUILD, "server", "pamhil-keys", "pamhil-keys")
+PAMHIL_TEST = os.path.join(BUILD, "server", "pamhil-test", "pamhil-test")
+CASE = """suite: security
+name: pid-step
+duration: 3
+server: {mode: lockstep, rate: 1000}
+controller:
+  command: "{examples}/pamhil-pid 0.8 --rig-id {rig_id} --domain {domain} --rate {rate} --duration {duration} {security}"
+reference:
+  - {at: 0, hold: 0.8}
+expect:
+  - settle: {value: 0.8, tolerance: 0.01, by: 1.5}
+  - no_trip: {}
+  - no_rejected: {}
+"""
 LOAD_KG = 23.456789012345  # PlantState.load_kg: the distinctive value looked for on the wire
 tmp = tempfile.mkdtemp(prefix="pamhil-security-")
 K, K2 = os.path.join(tmp, "keys"), os.path.join(tmp, "other-ca")
@@ -250,6 +264,35 @@ def test_bad_files(dom):
         one_line_failure(f"pamctl, {what}", [PAMCTL, "--domain", str(dom), "--security", ident, "status"], want)
 
 
+def test_bench(dom):
+    """pamhil-test: its own participant (operator), the case's pamhild (server), {security} (controller)"""
+    case = os.path.join(tmp, "case.yaml")
+    open(case, "w").write(CASE)
+    out = os.path.join(tmp, "bench")
+    r = run([PAMHIL_TEST, "run", case, "--domain-base", str(dom), "--out", out, "--security", os.path.join(K, "op"),
+             "--server-security", os.path.join(K, "srv"), "--controller-security", os.path.join(K, "ctl")],
+            timeout=300, check_rc=False)
+    print(r.stdout)
+    slog = open(os.path.join(out, "security", "pid-step", "server.log")).read() \
+        if os.path.exists(os.path.join(out, "security", "pid-step", "server.log")) else ""
+    check(r.returncode == 0 and "DDS Security: identity" in slog,
+          f"pamhil-test: a secured case passes (exit {r.returncode}; the server ran secured)")
+    one_line_failure("pamhil-test, expired --controller-security",
+                     [PAMHIL_TEST, "run", case, "--domain-base", str(dom), "--out", out,
+                      "--controller-security", os.path.join(K, "old")], ["old/cert.pem", "expired"])
+
+
+def test_bridge(dom):
+    srv = Server(["--mode", "sim", "--security", os.path.join(K, "srv")], dom)
+    srv.wait_ready()
+    br = Bridge(dom, 18765 + dom % 100, ["--security", os.path.join(K, "obs")])
+    check(br.wait_ready(), "pamhil-bridge starts with an observer identity")
+    br.stop()
+    srv.stop()
+    one_line_failure("pamhil-bridge, wrongly signed", [BRIDGE, "--domain", str(dom), "--security",
+                                                       os.path.join(K, "forged")], ["forged/permissions.p7s", "wrongly signed"])
+
+
 make_keys()
 gone_elsewhere = make_revoked()
 test_bad_files(domain)
@@ -257,5 +300,7 @@ test_rig_mode(domain)
 test_access(domain)
 test_wire(domain + 1)
 test_lift_lower(domain + 1)
+test_bench(domain)
+test_bridge(domain + 1)
 shutil.rmtree(tmp, ignore_errors=True)
 finish()
