@@ -232,14 +232,15 @@ void bridge_server_close(struct bridge_server *s)
 	uint64_t dropped = s->n.dropped_closed;
 	for (struct bridge_client *c = s->clients; c != NULL; c = c->next)
 		dropped += c->q.dropped;
-	fprintf(stderr,
-		"pamhil-bridge: %" PRIu64 " clients served (%" PRIu64 " refused, %" PRIu64
-		" closed for their queue), %" PRIu64 " malformed requests, %" PRIu64 " DDS samples, %" PRIu64
-		" frames sent, %" PRIu64 " dropped for slow clients, %" PRIu64 " published, %" PRIu64
-		" service calls\n",
-		s->n.clients_total, s->n.clients_refused, s->n.clients_dropped, s->n.malformed,
-		(uint64_t)atomic_load(&s->dds.samples), s->n.frames, dropped, s->n.published,
-		s->n.service_calls);
+	if (s->ctx != NULL) /* a start-up failure is its one line, without a summary */
+			fprintf(stderr,
+			"pamhil-bridge: %" PRIu64 " clients served (%" PRIu64 " refused, %" PRIu64
+			" closed for their queue), %" PRIu64 " malformed requests, %" PRIu64 " DDS samples, %" PRIu64
+			" frames sent, %" PRIu64 " dropped for slow clients, %" PRIu64 " published, %" PRIu64
+			" service calls\n",
+			s->n.clients_total, s->n.clients_refused, s->n.clients_dropped, s->n.malformed,
+			(uint64_t)atomic_load(&s->dds.samples), s->n.frames, dropped, s->n.published,
+			s->n.service_calls);
 	if (s->ctx != NULL)
 		lws_context_destroy(s->ctx); /* closes the clients: CLOSED frees each */
 	s->ctx = NULL;
