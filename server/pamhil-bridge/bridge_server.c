@@ -233,7 +233,7 @@ void bridge_server_close(struct bridge_server *s)
 	for (struct bridge_client *c = s->clients; c != NULL; c = c->next)
 		dropped += c->q.dropped;
 	if (s->ctx != NULL) /* a start-up failure is its one line, without a summary */
-			fprintf(stderr,
+		fprintf(stderr,
 			"pamhil-bridge: %" PRIu64 " clients served (%" PRIu64 " refused, %" PRIu64
 			" closed for their queue), %" PRIu64 " malformed requests, %" PRIu64 " DDS samples, %" PRIu64
 			" frames sent, %" PRIu64 " dropped for slow clients, %" PRIu64 " published, %" PRIu64
