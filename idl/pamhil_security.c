@@ -92,7 +92,8 @@ static int resolve_paths(struct pamhil_security *sec, const char *dir_name, char
 		return failf(msg, len, dir_name, "path too long");
 	if (access(sec->crl, F_OK) != 0)
 		sec->crl[0] = '\0';
-	if (join(sec->ca, sizeof sec->ca, dir, "ca.pem") || join(sec->governance, sizeof sec->governance, dir, "governance.p7s") ||
+	if (join(sec->ca, sizeof sec->ca, dir, "ca.pem") ||
+	    join(sec->permissions_ca, sizeof sec->permissions_ca, dir, "permissions-ca.pem") || join(sec->governance, sizeof sec->governance, dir, "governance.p7s") ||
 	    join(sec->cert, sizeof sec->cert, id, "cert.pem") || join(sec->key, sizeof sec->key, id, "key.pem") ||
 	    join(sec->permissions, sizeof sec->permissions, id, "permissions.p7s"))
 		return failf(msg, len, dir_name, "path too long");
@@ -189,10 +190,18 @@ static int verify_smime(const char *path, X509 *ca, const char *ca_path, time_t 
 		      ssl_reason("unreadable"));
 		goto out;
 	}
+	/* the signer must be the CA itself, not any certificate it issued
+	 * (PKCS7_NOINTERN: the certificates inside the document are not
+	 * candidates; an identity's own key cannot sign its permissions) */
 	X509_STORE *store = X509_STORE_new();
-	X509_STORE_add_cert(store, ca);
-	X509_VERIFY_PARAM_set_time(X509_STORE_get0_param(store), now);
-	int ok = PKCS7_verify(p7, NULL, store, content, out, PKCS7_TEXT);
+	STACK_OF(X509) *signers = sk_X509_new_null();
+	int ok = 0;
+	if (store != NULL && signers != NULL && X509_STORE_add_cert(store, ca) == 1 &&
+	    sk_X509_push(signers, ca) > 0) {
+		X509_VERIFY_PARAM_set_time(X509_STORE_get0_param(store), now);
+		ok = PKCS7_verify(p7, signers, store, content, out, PKCS7_TEXT | PKCS7_NOINTERN);
+	}
+	sk_X509_free(signers);
 	X509_STORE_free(store);
 	if (ok != 1) {
 		failf(msg, len, path, "wrongly signed: its signature does not verify against the CA %s (%s)",
@@ -308,8 +317,8 @@ static int check_revoked(const struct pamhil_security *sec, X509 *ca, X509 *cert
 	return rc;
 }
 
-static int check_identity(const struct pamhil_security *sec, X509 *ca, time_t now, char *msg,
-			  size_t len)
+static int check_identity(const struct pamhil_security *sec, X509 *ca, X509 *pca, time_t now,
+			  char *msg, size_t len)
 {
 	X509 *cert = read_cert(sec->cert, msg, len);
 	if (cert == NULL)
@@ -324,13 +333,13 @@ static int check_identity(const struct pamhil_security *sec, X509 *ca, time_t no
 	    check_dates(cert, sec->cert, now, msg, len) != 0 ||
 	    check_revoked(sec, ca, cert, msg, len) != 0 ||
 	    check_key(sec->key, cert, sec->cert, msg, len) != 0 ||
-	    verify_smime(sec->governance, ca, sec->ca, now, doc, DOC_MAX, msg, len) != 0)
+	    verify_smime(sec->governance, pca, sec->permissions_ca, now, doc, DOC_MAX, msg, len) != 0)
 		goto out;
 	if (strstr(doc, "<domain_access_rules>") == NULL) {
 		failf(msg, len, sec->governance, "corrupt: not a governance document (no <domain_access_rules>)");
 		goto out;
 	}
-	if (verify_smime(sec->permissions, ca, sec->ca, now, doc, DOC_MAX, msg, len) != 0 ||
+	if (verify_smime(sec->permissions, pca, sec->permissions_ca, now, doc, DOC_MAX, msg, len) != 0 ||
 	    check_permissions_doc(doc, sec->permissions, cert, sec->cert, now, msg, len) != 0)
 		goto out;
 	rc = 0;
@@ -340,26 +349,52 @@ out:
 	return rc;
 }
 
+int pamhil_security_resolve(struct pamhil_security *sec, const char *dir_name, char *msg, size_t len)
+{
+	memset(sec, 0, sizeof *sec);
+	return resolve_paths(sec, dir_name, msg, len);
+}
+
+/* a CA certificate: present, parses, self-signed, within its dates */
+static X509 *read_ca(const char *path, time_t now, char *msg, size_t len)
+{
+	X509 *ca = read_cert(path, msg, len);
+	if (ca == NULL)
+		return NULL;
+	if (X509_check_issued(ca, ca) != X509_V_OK) {
+		failf(msg, len, path, "not a self-signed CA certificate");
+		X509_free(ca);
+		return NULL;
+	}
+	if (check_dates(ca, path, now, msg, len) != 0) {
+		X509_free(ca);
+		return NULL;
+	}
+	return ca;
+}
+
 int pamhil_security_load(struct pamhil_security *sec, const char *dir_name, time_t now,
 			 char *msg, size_t len)
 {
-	memset(sec, 0, sizeof *sec);
 	if (now == 0)
 		now = time(NULL);
-	if (resolve_paths(sec, dir_name, msg, len) != 0)
+	if (pamhil_security_resolve(sec, dir_name, msg, len) != 0)
 		return -1;
-	X509 *ca = read_cert(sec->ca, msg, len);
-	if (ca == NULL)
-		return -1;
+	X509 *ca = read_ca(sec->ca, now, msg, len), *pca = NULL;
 	int rc = -1;
-	if (X509_check_issued(ca, ca) != X509_V_OK) {
-		failf(msg, len, sec->ca, "not a self-signed CA certificate");
+	if (ca == NULL)
+		goto out;
+	pca = read_ca(sec->permissions_ca, now, msg, len);
+	if (pca == NULL)
+		goto out;
+	if (X509_cmp(ca, pca) == 0) {
+		failf(msg, len, sec->permissions_ca, "the same certificate as the identity CA %s: any "
+		      "identity could sign its own permissions (pamhil-keys init makes two CAs)", sec->ca);
 		goto out;
 	}
-	if (check_dates(ca, sec->ca, now, msg, len) != 0)
-		goto out;
-	rc = check_identity(sec, ca, now, msg, len);
+	rc = check_identity(sec, ca, pca, now, msg, len);
 out:
+	X509_free(pca);
 	X509_free(ca);
 	ERR_clear_error();
 	return rc;
@@ -393,7 +428,7 @@ void pamhil_security_set_qos(const struct pamhil_security *sec, dds_qos_t *qos)
 	set_file_prop(qos, DDS_SEC_PROP_AUTH_IDENTITY_CA, sec->ca);
 	set_file_prop(qos, DDS_SEC_PROP_AUTH_IDENTITY_CERT, sec->cert);
 	set_file_prop(qos, DDS_SEC_PROP_AUTH_PRIV_KEY, sec->key);
-	set_file_prop(qos, DDS_SEC_PROP_ACCESS_PERMISSIONS_CA, sec->ca);
+	set_file_prop(qos, DDS_SEC_PROP_ACCESS_PERMISSIONS_CA, sec->permissions_ca);
 	set_file_prop(qos, DDS_SEC_PROP_ACCESS_GOVERNANCE, sec->governance);
 	set_file_prop(qos, DDS_SEC_PROP_ACCESS_PERMISSIONS, sec->permissions);
 	/* Cyclone's own CRL property: peers whose certificates it lists are

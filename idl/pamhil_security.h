@@ -3,10 +3,13 @@
  * before Cyclone sees them (Cyclone gives only a bare error code and prints
  * its reason on stderr), and the DDS Security 1.1 participant properties.
  *
- *   DIR/ca.pem                   identity CA and permissions CA
- *   DIR/governance.p7s           governance, S/MIME signed by the CA
+ *   DIR/ca.pem                   identity CA: signs the certificates
+ *   DIR/permissions-ca.pem       permissions CA: signs governance and permissions
+ *                                (a CA of its own: an identity's key chains to
+ *                                the identity CA and must not sign permissions)
+ *   DIR/governance.p7s           governance, S/MIME signed by the permissions CA
  *   DIR/NAME/cert.pem key.pem    the identity, its certificate signed by the CA
- *   DIR/NAME/permissions.p7s     its permissions, S/MIME signed by the CA
+ *   DIR/NAME/permissions.p7s     its permissions, S/MIME signed by the permissions CA
  *   DIR/crl.pem                  optional: the certificates the CA revoked
  *
  * CYCLONEDDS_URI is left as it is: the security settings go into the
@@ -27,6 +30,7 @@
 
 struct pamhil_security {
 	char ca[PATH_MAX];
+	char permissions_ca[PATH_MAX];
 	char cert[PATH_MAX];
 	char key[PATH_MAX];
 	char governance[PATH_MAX];
@@ -34,7 +38,11 @@ struct pamhil_security {
 	char crl[PATH_MAX]; /* "" when DIR has no crl.pem */
 };
 
-/* Resolve DIR/NAME into the five absolute paths and check every file at time
+/* Resolve DIR/NAME into the absolute paths only, no check (tests). 0, or -1
+ * with msg. */
+int pamhil_security_resolve(struct pamhil_security *sec, const char *dir_name, char *msg, size_t len);
+
+/* Resolve DIR/NAME into the absolute paths and check every file at time
  * `now` (seconds since the epoch; 0: the current time). 0, or -1 with one
  * line in msg naming the file and the reason. */
 int pamhil_security_load(struct pamhil_security *sec, const char *dir_name, time_t now,

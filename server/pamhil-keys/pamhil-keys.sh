@@ -8,10 +8,11 @@
 #   pamhil-keys --help
 #
 # Layout of DIR (what `--security DIR/NAME` reads):
-#   DIR/ca.pem DIR/ca.key          the CA: identities and permissions (EC P-256)
-#   DIR/governance.xml .p7s        the governance, signed by the CA (S/MIME)
+#   DIR/ca.pem DIR/ca.key          the identity CA: signs the certificates (EC P-256)
+#   DIR/permissions-ca.pem .key    the permissions CA: signs governance and permissions
+#   DIR/governance.xml .p7s        the governance, signed by the permissions CA (S/MIME)
 #   DIR/NAME/cert.pem key.pem      NAME's identity, signed by the CA
-#   DIR/NAME/permissions.xml .p7s  NAME's permissions for ROLE, signed by the CA
+#   DIR/NAME/permissions.xml .p7s  NAME's permissions for ROLE, signed by the permissions CA
 #   DIR/crl.pem                    the certificates revoked, signed by the CA (after a revoke)
 #   DIR/ca-db/                     openssl ca's database (serials, issued certificates)
 set -euo pipefail
@@ -27,7 +28,9 @@ usage() {
 pamhil-keys - DDS Security keys, certificates, governance and permissions for pamhil
 
   pamhil-keys init DIR [--force]
-      create the CA (EC P-256, DIR/ca.pem, DIR/ca.key) and the signed governance
+      create the identity CA (EC P-256, DIR/ca.pem, DIR/ca.key), the permissions
+      CA (DIR/permissions-ca.pem, .key: a CA of its own, so that no identity's key
+      can sign permissions) and the signed governance
       (DIR/governance.p7s): authentication required, discovery, liveliness,
       metadata and data encrypted on every pamhil topic, every domain.
   pamhil-keys add DIR NAME ROLE [--days N] [--force]
@@ -86,6 +89,10 @@ CN = pamhil CA
 [v3_ca]
 basicConstraints = critical, CA:true
 keyUsage = critical, keyCertSign, cRLSign, digitalSignature
+subjectKeyIdentifier = hash
+[v3_perm]
+basicConstraints = critical, CA:true
+keyUsage = critical, digitalSignature, keyCertSign
 subjectKeyIdentifier = hash
 [ca]
 default_ca = pamhil
@@ -203,12 +210,12 @@ EOF
 }
 
 sign_smime() { # dir in out
-	run_openssl smime -sign -text -in "$2" -out "$3" -signer "$1/ca.pem" -inkey "$1/ca.key"
+	run_openssl smime -sign -text -in "$2" -out "$3" -signer "$1/permissions-ca.pem" -inkey "$1/permissions-ca.key"
 }
 
 cmd_init() {
 	local dir=$1
-	check_new "$dir/ca.pem" "$dir/ca.key" "$dir/governance.p7s"
+	check_new "$dir/ca.pem" "$dir/ca.key" "$dir/permissions-ca.pem" "$dir/permissions-ca.key" "$dir/governance.p7s"
 	mkdir -p "$dir" || die "$dir: cannot create the directory"
 	[ -w "$dir" ] || die "$dir: not writable"
 	mkdir -p "$dir/ca-db/certs"
@@ -220,9 +227,13 @@ cmd_init() {
 	(umask 077 && run_openssl ecparam -name prime256v1 -genkey -noout -out "$dir/ca.key")
 	run_openssl req -new -x509 -config "$dir/ca-db/openssl.cnf" -extensions v3_ca \
 		-key "$dir/ca.key" -sha256 -days 3650 -out "$dir/ca.pem"
+	(umask 077 && run_openssl ecparam -name prime256v1 -genkey -noout -out "$dir/permissions-ca.key")
+	run_openssl req -new -x509 -config "$dir/ca-db/openssl.cnf" -extensions v3_perm \
+		-subj "/O=pamhil/CN=pamhil permissions CA" -key "$dir/permissions-ca.key" -sha256 -days 3650 \
+		-out "$dir/permissions-ca.pem"
 	governance_xml >"$dir/governance.xml"
 	sign_smime "$dir" "$dir/governance.xml" "$dir/governance.p7s"
-	echo "$prog: CA $dir/ca.pem, governance $dir/governance.p7s"
+	echo "$prog: identity CA $dir/ca.pem, permissions CA $dir/permissions-ca.pem, governance $dir/governance.p7s"
 }
 
 # UTC time as openssl ca wants it and as the permissions XML wants it
@@ -231,7 +242,8 @@ xml_time() { date -u -d "@$1" +%Y-%m-%dT%H:%M:%S; }
 
 cmd_add() {
 	local dir=$1 name=$2 role=$3 days=$4 start=$5
-	[ -f "$dir/ca.pem" ] && [ -f "$dir/ca.key" ] || die "$dir: no CA (run: pamhil-keys init $dir)"
+	[ -f "$dir/ca.pem" ] && [ -f "$dir/ca.key" ] && [ -f "$dir/permissions-ca.key" ] ||
+		die "$dir: no CA (run: pamhil-keys init $dir)"
 	[ -f "$dir/ca-db/openssl.cnf" ] || die "$dir/ca-db/openssl.cnf: missing (run: pamhil-keys init $dir --force)"
 	case "$name" in
 	'' | *[!A-Za-z0-9_.-]* | .*) die "NAME '$name': letters, digits, '_', '-', '.' only, not starting with '.'" ;;

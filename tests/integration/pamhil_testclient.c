@@ -22,7 +22,8 @@
  *   pamhil_testclient ... reference-log OUT.csv SECONDS
  *       every Reference sample (seq,t_from_s,position_m,velocity_m_s,has_velocity, %.17g)
  *       until SIGTERM / SIGINT or SECONDS; "matched" on stdout once the server's writer is
- *   pamhil_testclient [--security DIR/NAME] ... probe valve|command|none SECONDS
+ *   pamhil_testclient [--security DIR/NAME | --security-unchecked DIR/NAME] ...
+ *       probe valve|command|none SECONDS   (unchecked: the files go to Cyclone unchecked)
  *       DDS Security: a PlantState reader and a writer of ValveCommand (FILL, every 10 ms) or
  *       ServerCommand (SAFETY_RESET, every 100 ms) for SECONDS; one JSON line: whether each
  *       was created or refused, the most matches each saw, the states received
@@ -41,6 +42,7 @@
 
 static uint32_t rig_id = 1, domain = 0;
 static const char *security;
+static bool unchecked; /* --security-unchecked: the QoS without pamhil's own check (an attacker's) */
 static dds_entity_t participant;
 static struct pamhil_topics topics;
 
@@ -647,6 +649,10 @@ int main(int argc, char **argv)
 			rig_id = (uint32_t)atoi(argv[i + 1]);
 		else if (!strcmp(argv[i], "--security"))
 			security = argv[i + 1];
+		else if (!strcmp(argv[i], "--security-unchecked")) {
+			security = argv[i + 1];
+			unchecked = true;
+		}
 		else
 			break;
 	}
@@ -656,7 +662,19 @@ int main(int argc, char **argv)
 	}
 	const char *verb = argv[i++];
 	char msg[PAMHIL_SECURITY_MSG_MAX];
-	participant = pamhil_participant_create(domain, security, msg, sizeof msg);
+	if (unchecked) {
+		struct pamhil_security sec;
+		dds_qos_t *qos = dds_create_qos();
+		if (pamhil_security_resolve(&sec, security, msg, sizeof msg) != 0) {
+			fprintf(stderr, "pamhil_testclient: %s\n", msg);
+			return 1;
+		}
+		pamhil_security_set_qos(&sec, qos);
+		participant = dds_create_participant(domain, qos, NULL);
+		dds_delete_qos(qos);
+		snprintf(msg, sizeof msg, "participant: %s", dds_strretcode(participant));
+	} else
+		participant = pamhil_participant_create(domain, security, msg, sizeof msg);
 	if (participant < 0) {
 		fprintf(stderr, "pamhil_testclient: %s\n", msg);
 		return 1;

@@ -72,8 +72,22 @@ def make_keys():
     # wrongly signed: a controller's permissions signed by the other CA
     shutil.copytree(os.path.join(K, "ctl"), os.path.join(K, "forged"))
     run(["openssl", "smime", "-sign", "-text", "-in", os.path.join(K, "forged", "permissions.xml"),
-         "-out", os.path.join(K, "forged", "permissions.p7s"), "-signer", os.path.join(K2, "ca.pem"),
-         "-inkey", os.path.join(K2, "ca.key")])
+         "-out", os.path.join(K, "forged", "permissions.p7s"), "-signer", os.path.join(K2, "permissions-ca.pem"),
+         "-inkey", os.path.join(K2, "permissions-ca.key")])
+
+
+def make_self_signed():
+    """a controller that signed itself an operator's permissions with its own key (CVE-2023-24011's
+    attack: its certificate chains to the identity CA)"""
+    d = os.path.join(K, "selfop")
+    shutil.copytree(os.path.join(K, "ctl"), d)
+    op = open(os.path.join(K, "op", "permissions.xml")).read()
+    subj = open(os.path.join(K, "ctl", "permissions.xml")).read().split("<subject_name>")[1].split("</subject_name>")[0]
+    open(os.path.join(d, "permissions.xml"), "w").write(
+        op.split("<subject_name>")[0] + "<subject_name>" + subj + "</subject_name>" + op.split("</subject_name>")[1])
+    run(["openssl", "smime", "-sign", "-text", "-in", os.path.join(d, "permissions.xml"), "-out",
+         os.path.join(d, "permissions.p7s"), "-signer", os.path.join(d, "cert.pem"), "-inkey", os.path.join(d, "key.pem")])
+    return d
 
 
 def make_revoked():
@@ -192,6 +206,12 @@ def test_access(dom):
     print(f"controller, ServerCommand: {p}")
     check(p is not None and p["writer"] == "refused" and "Security" in p["writer_error"],
           "controller: its ServerCommand writer is refused at creation (Not Allowed By Security)")
+    r = run([TESTCLIENT, "--domain", str(dom), "--security-unchecked", self_signed, "probe", "command", "6"],
+            timeout=90, check_rc=False)
+    p = json.loads(r.stdout) if r.returncode == 0 and r.stdout.strip() else None
+    print(f"controller with self-signed operator permissions, unchecked: {p} {r.stderr.strip()}")
+    check(p is None or p["writer_matched"] == 0,
+          "a controller that signed itself operator permissions: its ServerCommand writer never matches")
     p = probe(dom, os.path.join(K, "op"), "command", 10)
     print(f"operator, ServerCommand: {p}")
     check(p is not None and p["writer"] == "created" and p["writer_matched"] >= 1,
@@ -258,7 +278,8 @@ def test_bad_files(dom):
              ("expired", os.path.join(K, "old"), ["old/cert.pem", "expired"]),
              ("corrupt", os.path.join(K, "corrupt"), ["corrupt/key.pem", "corrupt"]),
              ("wrongly signed", os.path.join(K, "forged"), ["forged/permissions.p7s", "wrongly signed"]),
-             ("revoked", os.path.join(K, "gone"), ["gone/cert.pem", "revoked"])]
+             ("revoked", os.path.join(K, "gone"), ["gone/cert.pem", "revoked"]),
+             ("self-signed permissions", os.path.join(K, "selfop"), ["selfop/permissions.p7s", "wrongly signed"])]
     for what, ident, want in cases:
         one_line_failure(f"pamhild, {what}", [PAMHILD, "--domain", str(dom), "--security", ident], want)
         one_line_failure(f"pamctl, {what}", [PAMCTL, "--domain", str(dom), "--security", ident, "status"], want)
@@ -295,6 +316,7 @@ def test_bridge(dom):
 
 make_keys()
 gone_elsewhere = make_revoked()
+self_signed = make_self_signed()
 test_bad_files(domain)
 test_rig_mode(domain)
 test_access(domain)

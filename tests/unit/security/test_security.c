@@ -103,7 +103,7 @@ static void test_qos_properties(void **state)
 			       DDS_SEC_PROP_AUTH_PRIV_KEY, DDS_SEC_PROP_ACCESS_PERMISSIONS_CA,
 			       DDS_SEC_PROP_ACCESS_GOVERNANCE, DDS_SEC_PROP_ACCESS_PERMISSIONS,
 			       DDS_SEC_PROP_AUTH_LIBRARY_PATH};
-	const char *ends[] = {"/k/ca.pem", "/k/ctl/cert.pem", "/k/ctl/key.pem", "/k/ca.pem",
+	const char *ends[] = {"/k/ca.pem", "/k/ctl/cert.pem", "/k/ctl/key.pem", "/k/permissions-ca.pem",
 			      "/k/governance.p7s", "/k/ctl/permissions.p7s", "dds_security_auth"};
 	for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
 		char *v = NULL;
@@ -148,7 +148,7 @@ static void test_permissions_expired(void **state)
 	copy_identity("k", "ctl", "pexp");
 	assert_int_equal(sh("sed -i 's|<not_after>.*</not_after>|<not_after>2001-01-01T00:00:00</not_after>|' "
 			    "%s/k/pexp/permissions.xml && openssl smime -sign -text -in %s/k/pexp/permissions.xml "
-			    "-out %s/k/pexp/permissions.p7s -signer %s/k/ca.pem -inkey %s/k/ca.key",
+			    "-out %s/k/pexp/permissions.p7s -signer %s/k/permissions-ca.pem -inkey %s/k/permissions-ca.key",
 			    top, top, top, top, top), 0);
 	expect_refused("pexp", 0, "pexp/permissions.p7s", "expired");
 }
@@ -178,6 +178,17 @@ static void test_wrongly_signed(void **state)
 	assert_int_equal(sh("openssl smime -sign -text -in %s/k/w/permissions.xml -out %s/k/w/permissions.p7s "
 			    "-signer %s/other/ca.pem -inkey %s/other/ca.key", top, top, top, top), 0);
 	expect_refused("w", 0, "w/permissions.p7s", "wrongly signed");
+	/* permissions signed by the identity's own key (its certificate chains to
+	 * the CA, but it is not the CA) */
+	copy_identity("k", "ctl", "self");
+	assert_int_equal(sh("openssl smime -sign -text -in %s/k/self/permissions.xml -out %s/k/self/permissions.p7s "
+			    "-signer %s/k/self/cert.pem -inkey %s/k/self/key.pem", top, top, top, top), 0);
+	expect_refused("self", 0, "self/permissions.p7s", "wrongly signed");
+	/* permissions signed by the identity CA, not the permissions CA */
+	copy_identity("k", "ctl", "idca");
+	assert_int_equal(sh("openssl smime -sign -text -in %s/k/idca/permissions.xml -out %s/k/idca/permissions.p7s "
+			    "-signer %s/k/ca.pem -inkey %s/k/ca.key", top, top, top, top), 0);
+	expect_refused("idca", 0, "idca/permissions.p7s", "wrongly signed");
 	/* a changed governance: its signature no longer verifies */
 	assert_int_equal(sh("cp %s/k/governance.p7s %s/gov.keep && sed -i 's|<enable_join_access_control>true|"
 			    "<enable_join_access_control>fals|' %s/k/governance.p7s", top, top, top), 0);
