@@ -97,7 +97,7 @@ def make_revoked():
     keys("revoke", K, "gone")
     home = os.path.join(tmp, "gone-home")
     os.makedirs(home)
-    for f in ("ca.pem", "governance.p7s"):
+    for f in ("ca.pem", "permissions-ca.pem", "governance.p7s"):
         shutil.copy(os.path.join(K, f), home)
     shutil.copytree(os.path.join(K, "gone"), os.path.join(home, "gone"))
     return os.path.join(home, "gone")
@@ -210,8 +210,10 @@ def test_access(dom):
             timeout=90, check_rc=False)
     p = json.loads(r.stdout) if r.returncode == 0 and r.stdout.strip() else None
     print(f"controller with self-signed operator permissions, unchecked: {p} {r.stderr.strip()}")
+    how = "its own Cyclone refuses the participant (the signer is not the permissions CA)" if p is None \
+        else f"its ServerCommand writer {p['writer']}, matched {p['writer_matched']}"
     check(p is None or p["writer_matched"] == 0,
-          "a controller that signed itself operator permissions: its ServerCommand writer never matches")
+          f"a controller that signed itself operator permissions gets no ServerCommand to the server: {how}")
     p = probe(dom, os.path.join(K, "op"), "command", 10)
     print(f"operator, ServerCommand: {p}")
     check(p is not None and p["writer"] == "created" and p["writer_matched"] >= 1,
