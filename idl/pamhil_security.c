@@ -53,7 +53,7 @@ static int check_file(const char *path, char *msg, size_t len)
 {
 	struct stat st;
 	if (stat(path, &st) != 0)
-		return failf(msg, len, path, errno == ENOENT ? "missing" : "%s", strerror(errno));
+		return failf(msg, len, path, "%s", errno == ENOENT ? "missing" : strerror(errno));
 	if (!S_ISREG(st.st_mode))
 		return failf(msg, len, path, "not a regular file");
 	if (st.st_size == 0)
@@ -77,9 +77,11 @@ static int resolve_paths(struct pamhil_security *sec, const char *dir_name, char
 	if (dir_name == NULL || dir_name[0] == '\0' || strlen(dir_name) >= sizeof id - 32)
 		return failf(msg, len, "--security", "expected DIR/NAME (at most %zu characters)",
 			     sizeof id - 33);
-	if (realpath(dir_name, id) == NULL)
-		return failf(msg, len, dir_name, errno == ENOENT ? "missing (expected DIR/NAME made by pamhil-keys add)" : "%s",
-			     strerror(errno));
+	if (realpath(dir_name, id) == NULL) {
+		if (errno == ENOENT)
+			return failf(msg, len, dir_name, "missing (expected DIR/NAME made by pamhil-keys add)");
+		return failf(msg, len, dir_name, "%s", strerror(errno));
+	}
 	struct stat st;
 	if (stat(id, &st) != 0 || !S_ISDIR(st.st_mode))
 		return failf(msg, len, dir_name, "not a directory (expected DIR/NAME made by pamhil-keys add)");
@@ -93,8 +95,10 @@ static int resolve_paths(struct pamhil_security *sec, const char *dir_name, char
 	if (access(sec->crl, F_OK) != 0)
 		sec->crl[0] = '\0';
 	if (join(sec->ca, sizeof sec->ca, dir, "ca.pem") ||
-	    join(sec->permissions_ca, sizeof sec->permissions_ca, dir, "permissions-ca.pem") || join(sec->governance, sizeof sec->governance, dir, "governance.p7s") ||
-	    join(sec->cert, sizeof sec->cert, id, "cert.pem") || join(sec->key, sizeof sec->key, id, "key.pem") ||
+	    join(sec->permissions_ca, sizeof sec->permissions_ca, dir, "permissions-ca.pem") ||
+	    join(sec->governance, sizeof sec->governance, dir, "governance.p7s") ||
+	    join(sec->cert, sizeof sec->cert, id, "cert.pem") ||
+	    join(sec->key, sizeof sec->key, id, "key.pem") ||
 	    join(sec->permissions, sizeof sec->permissions, id, "permissions.p7s"))
 		return failf(msg, len, dir_name, "path too long");
 	return 0;
@@ -283,7 +287,8 @@ static int check_permissions_doc(const char *doc, const char *path, X509 *cert,
 			     want, cert_path);
 	if (xml_element(doc, "not_before", nb, sizeof nb) != 0 || parse_xml_time(nb, &t0) != 0 ||
 	    xml_element(doc, "not_after", na, sizeof na) != 0 || parse_xml_time(na, &t1) != 0)
-		return failf(msg, len, path, "corrupt: <validity> needs <not_before> and <not_after> as YYYY-MM-DDTHH:MM:SS");
+		return failf(msg, len, path, "corrupt: <validity> needs <not_before> and <not_after> "
+			     "as YYYY-MM-DDTHH:MM:SS");
 	if (now < t0)
 		return failf(msg, len, path, "not yet valid (valid from %s UTC)", nb);
 	if (now >= t1)
@@ -465,7 +470,7 @@ dds_entity_t pamhil_participant_create(dds_domainid_t domain, const char *dir_na
 	pp = dds_create_participant(domain, qos, NULL);
 	dds_delete_qos(qos);
 	if (pp < 0)
-		snprintf(msg, len, "security: DDS Security refused the participant for %s on domain %u: %s (Cyclone's reason is on stderr)",
-			 dir_name, (unsigned)domain, dds_strretcode(pp));
+		snprintf(msg, len, "security: DDS Security refused the participant for %s on domain %u: "
+			 "%s (Cyclone's reason is on stderr)", dir_name, (unsigned)domain, dds_strretcode(pp));
 	return pp;
 }
