@@ -163,6 +163,8 @@ static const struct pamhil_json_field status_fields[] = {
 	F(T, command_seq, U64, "seq of the newest ServerCommand handled (0: none)"),
 	F(T, command_status, I32, "its answer: 0 done, < 0 refused (REJECT_* negated - 1)"),
 	F(T, command_reason, STRING, "why it was refused; empty when done"),
+	F(T, secured, BOOL, "DDS Security on"),
+	F(T, insecure, BOOL, "rig mode running open by [dds] insecure = true"),
 };
 #undef T
 const struct pamhil_json_type pamhil_json_ServerStatus =

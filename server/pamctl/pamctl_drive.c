@@ -66,6 +66,11 @@ int pamctl_drive_start(struct pamctl_drive *d, struct pamctl_session *s)
 							   PAMHIL_TOPIC_SERVER_COMMAND,
 							   PAMHIL_TOPIC_DISTURBANCE};
 	for (size_t i = 0; i < sizeof sim_writers / sizeof sim_writers[0]; i++) {
+		/* a controller identity may not write ServerCommand or Disturbance: its
+		 * scenario runs without them, and a reset or fault is refused when asked */
+		if (sim_writers[i] != PAMHIL_TOPIC_VALVE_COMMAND &&
+		    pamctl_session_writer_try(s, sim_writers[i]) == DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
+			continue;
 		rc = pamctl_session_wait_matched(s, sim_writers[i]);
 		if (rc != PAMCTL_EXIT_OK)
 			return rc;
@@ -282,6 +287,17 @@ static int64_t reset_period(const struct pamctl_drive *d, const pamhil_PlantStat
 	return (int64_t)st->seq - (int64_t)llround(st->t_sim_s * d->rate_hz);
 }
 
+/* DDS Security: a controller identity may not write ServerCommand; it starts
+ * from the rest the plant is in (a fresh server's initial state) */
+static bool may_reset(struct pamctl_drive *d)
+{
+	if (pamctl_session_writer_try(d->s, PAMHIL_TOPIC_SERVER_COMMAND) != DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
+		return true;
+	fprintf(stderr, "pamctl: %s may not write ServerCommand: no plant reset, the run starts "
+		"from the plant's present rest\n", d->s->opt.security);
+	return false;
+}
+
 int pamctl_drive_reset_to_rest(struct pamctl_drive *d, pamhil_PlantState *rest)
 {
 	/* HOLD, written now in both modes (the reset's acknowledgement wait
@@ -301,8 +317,8 @@ int pamctl_drive_reset_to_rest(struct pamctl_drive *d, pamhil_PlantState *rest)
 		return rc;
 	/* rig mode: a real rig cannot be reset (pamhild refuses PLANT_RESET);
 	 * the run starts from the rest the rig is in, with HOLD applied */
-	bool rig = d->s->status.mode == pamhil_MODE_RIG;
-	if (!rig) {
+	bool rig = d->s->status.mode == pamhil_MODE_RIG, no_reset = rig || !may_reset(d);
+	if (!no_reset) {
 		rc = pamctl_drive_server_command(d, pamhil_SERVER_PLANT_RESET, NULL);
 		if (rc != PAMCTL_EXIT_OK)
 			return rc;
@@ -316,7 +332,7 @@ int pamctl_drive_reset_to_rest(struct pamctl_drive *d, pamhil_PlantState *rest)
 		if (rc != PAMCTL_EXIT_OK)
 			return rc;
 		bool normal = st.safety_state == pamhil_SAFETY_NORMAL;
-		bool reset_seen = rig || reset_period(d, &st) >= (int64_t)before.seq;
+		bool reset_seen = no_reset || reset_period(d, &st) >= (int64_t)before.seq;
 		if (normal && reset_seen && pamctl_drive_applied(d, &st) && at_rest(&st, rig)) {
 			resting++;
 			*rest = st;

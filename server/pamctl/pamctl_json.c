@@ -144,6 +144,8 @@ void pamctl_status_json(FILE *f, const pamhil_ServerStatus *st)
 	pamctl_json_u64(&j, "command_seq", st->command_seq);
 	pamctl_json_i64(&j, "command_status", st->command_status);
 	pamctl_json_string(&j, "command_reason", st->command_reason);
+	pamctl_json_bool(&j, "secured", st->secured);
+	pamctl_json_bool(&j, "insecure", st->insecure);
 	pamctl_json_end(&j);
 }
 
@@ -163,6 +165,8 @@ void pamctl_status_text(FILE *f, const pamhil_ServerStatus *st)
 		   ", states dropped %" PRIu64 "%s\n",
 		st->rt_scheduling ? "SCHED_FIFO" : "normal (no real-time priority)", st->overruns,
 		st->missed_periods, st->states_dropped, st->recording ? "; recording" : "");
+	fprintf(f, "security      %s\n", st->secured ? "DDS Security on"
+		: st->insecure ? "NONE: rig mode running open ([dds] insecure = true)" : "none");
 	if (st->reference_replayed)
 		fprintf(f, "reference     replayed from the server's stimulus (a Reference with every state)\n");
 	timing_text(f, "wake latency", &st->wake_latency);

@@ -143,6 +143,8 @@ static const struct field status_fields[] = {
 	F(pamhil_ServerStatus, command_status, K_I32, 0, "its answer: 0 done, < 0 refused (REJECT_* negated - 1)"),
 	FN(pamhil_ServerStatus, command_reason, K_STR, sizeof(((pamhil_ServerStatus *)0)->command_reason),
 	   "why it was refused; empty when done"),
+	F(pamhil_ServerStatus, secured, K_BOOL, 0, "DDS Security on"),
+	F(pamhil_ServerStatus, insecure, K_BOOL, 0, "rig mode running open by [dds] insecure = true"),
 };
 
 static const struct field step_request_fields[] = {

@@ -182,7 +182,7 @@ int bridge_server_open(struct bridge_server *s, const struct bridge_opts *o, cha
 		snprintf(msg, msglen, "out of memory");
 		return -1;
 	}
-	if (bridge_dds_open(&s->dds, o->domain, o->allow_publish, o->rigs, o->nrigs, msg, msglen) != 0)
+	if (bridge_dds_open(&s->dds, o->domain, o->security[0] ? o->security : NULL, o->allow_publish, o->rigs, o->nrigs, msg, msglen) != 0)
 		return -1;
 	struct lws_context_creation_info info;
 	memset(&info, 0, sizeof info);
@@ -232,14 +232,15 @@ void bridge_server_close(struct bridge_server *s)
 	uint64_t dropped = s->n.dropped_closed;
 	for (struct bridge_client *c = s->clients; c != NULL; c = c->next)
 		dropped += c->q.dropped;
-	fprintf(stderr,
-		"pamhil-bridge: %" PRIu64 " clients served (%" PRIu64 " refused, %" PRIu64
-		" closed for their queue), %" PRIu64 " malformed requests, %" PRIu64 " DDS samples, %" PRIu64
-		" frames sent, %" PRIu64 " dropped for slow clients, %" PRIu64 " published, %" PRIu64
-		" service calls\n",
-		s->n.clients_total, s->n.clients_refused, s->n.clients_dropped, s->n.malformed,
-		(uint64_t)atomic_load(&s->dds.samples), s->n.frames, dropped, s->n.published,
-		s->n.service_calls);
+	if (s->ctx != NULL) /* a start-up failure is its one line, without a summary */
+		fprintf(stderr,
+			"pamhil-bridge: %" PRIu64 " clients served (%" PRIu64 " refused, %" PRIu64
+			" closed for their queue), %" PRIu64 " malformed requests, %" PRIu64 " DDS samples, %" PRIu64
+			" frames sent, %" PRIu64 " dropped for slow clients, %" PRIu64 " published, %" PRIu64
+			" service calls\n",
+			s->n.clients_total, s->n.clients_refused, s->n.clients_dropped, s->n.malformed,
+			(uint64_t)atomic_load(&s->dds.samples), s->n.frames, dropped, s->n.published,
+			s->n.service_calls);
 	if (s->ctx != NULL)
 		lws_context_destroy(s->ctx); /* closes the clients: CLOSED frees each */
 	s->ctx = NULL;

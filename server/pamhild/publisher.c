@@ -142,6 +142,8 @@ void publisher_fill_status(pamhil_ServerStatus *m, const struct server *s, uint6
 		_Static_assert(sizeof m->command_reason == sizeof answer->reason, "command_reason");
 		memcpy(m->command_reason, answer->reason, sizeof m->command_reason);
 	}
+	m->secured = s->cfg.security[0] != '\0';
+	m->insecure = s->cfg.mode == HIL_MODE_RIG && !m->secured && s->cfg.insecure;
 }
 
 /* src into dst[cap], cut to fit */

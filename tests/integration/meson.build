@@ -1,7 +1,7 @@
 # integration tests: pamhild and clients over DDS on loopback. Each test has a
 # DDS domain of its own so that tests may run side by side.
 pamhil_testclient = executable('pamhil_testclient', 'pamhil_testclient.c',
-  dependencies : [pamhil_common_dep])
+  dependencies : [pamhil_common_dep, pamhil_security_dep])
 alloc_probe = shared_library('pamhil_alloc_probe', 'alloc_probe.c',
   c_args : ['-fno-builtin'])
 startup_hook = shared_library('pamhil_startup_hook', 'startup_hook.c')
@@ -21,6 +21,11 @@ foreach t : [['sigterm', 11], ['bad_samples', 12], ['lockstep_repro', 13],
 endforeach
 
 subdir('ctl')
+
+# DDS Security end to end (docs/security.md): domains 200 and 201
+test('security_dds', python3, args : [files('test_security.py'), '200'],
+  env : test_env, depends : integration_deps + [pamhil_test_exe, pamhil_bridge_exe],
+  suite : ['integration', 'security'], timeout : 600, is_parallel : false)
 
 # pamhil-test end to end on examples/cases (docs/testing.md). Debian's python3
 # (its python3-junitparser is the JUnit consumer). Each takes DOMAIN_BASE and
