@@ -95,6 +95,11 @@ int pam_params_validate(const struct pam_params *p, struct pam_error *err);
  * set; on error leaves *p unchanged. */
 int pam_params_set(struct pam_params *p, const char *name, const char *value,
 		   struct pam_error *err);
+/* A numeric parameter's value in the user unit pam_params_set() takes (p_S
+ * gauge MPa, alpha0 deg, ...); PAM_ERR_NOTFOUND for an unknown or a
+ * non-numeric name. */
+int pam_params_get(const struct pam_params *p, const char *name, double *out,
+		   struct pam_error *err);
 /* The i-th numeric parameter's name, user unit and bound (what
  * pam_params_set() accepts); false past the last. */
 struct pam_param_info {

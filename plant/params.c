@@ -233,6 +233,21 @@ static int parse_choice(const char *name, const char *text, const char *const *n
 		    names[0], names[1]);
 }
 
+int pam_params_get(const struct pam_params *p, const char *name, double *out,
+		   struct pam_error *err)
+{
+	if (p == NULL || name == NULL || out == NULL)
+		return pam_set_error(err, PAM_ERR_PARAM, "parameter: NULL");
+	const struct param_entry *e = find_entry(name);
+	if (e == NULL)
+		return pam_set_error(err, PAM_ERR_NOTFOUND,
+			    "unknown parameter '%s' (pamsim params lists them)", name);
+	if (e->kind != PK_DOUBLE && e->kind != PK_PS_GAUGE)
+		return pam_set_error(err, PAM_ERR_NOTFOUND, "parameter '%s' is not numeric", name);
+	*out = user_value(p, e);
+	return PAM_OK;
+}
+
 int pam_params_set(struct pam_params *p, const char *name, const char *value,
 		   struct pam_error *err)
 {

@@ -10,5 +10,6 @@ int cmd_force(int argc, char **argv);
 int cmd_equilibrium(int argc, char **argv);
 int cmd_fit(int argc, char **argv);
 int cmd_paper(int argc, char **argv);
+int cmd_identify(int argc, char **argv);
 
 #endif /* PAMSIM_COMMANDS_H */

@@ -14,7 +14,7 @@ int main(int argc, char **argv)
 {
 	gsl_set_error_handler_off(); /* every GSL status is checked */
 	if (argc < 2)
-		die("a command is missing (scenario, force, equilibrium, fit, params, paper; "
+		die("a command is missing (scenario, force, equilibrium, fit, identify, params, paper; "
 		    "--help)");
 	const char *cmd = argv[1];
 	if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
@@ -35,7 +35,9 @@ int main(int argc, char **argv)
 		pam_params_describe(stdout);
 		return 0;
 	}
+	if (strcmp(cmd, "identify") == 0)
+		return cmd_identify(argc - 1, argv + 1);
 	if (strcmp(cmd, "paper") == 0)
 		return cmd_paper(argc - 1, argv + 1);
-	die("unknown command '%s' (scenario, force, equilibrium, fit, params, paper)", cmd);
+	die("unknown command '%s' (scenario, force, equilibrium, fit, identify, params, paper)", cmd);
 }
