@@ -11,6 +11,7 @@ pamctl_core_lib = static_library('pamctl_core',
   'pamctl_observe.c',   # status, watch, record
   'pamctl_mcap.c',      # record FILE.mcap
   'pamctl_scenario.c',
+  'pamctl_excite.c',
   dependencies : [pamhil_common_dep, pammcap_dep, pamplant_dep, pamsafety_dep, m_dep])
 pamctl_core_dep = declare_dependency(link_with : pamctl_core_lib,
   include_directories : include_directories('.'),

@@ -23,6 +23,7 @@ static const struct verb {
 	{"watch", pamctl_verb_watch},
 	{"record", pamctl_verb_record},
 	{"scenario", pamctl_verb_scenario},
+	{"excite", pamctl_verb_excite},
 	{"safety", pamctl_verb_safety},
 	{"record-server", pamctl_verb_record_server},
 	{"reset-plant", pamctl_verb_reset_plant},
@@ -41,6 +42,10 @@ static void usage(FILE *f)
 	      "  record FILE.csv --for DURATION     every PlantState into CSV\n"
 	      "  record FILE.mcap --for DURATION    every topic of the rig into MCAP (JSON messages)\n"
 	      "  scenario lift-lower|separation [--json]\n"
+	      "  excite [--duration S] [--seed N] [--record FILE] [--range LO,HI]\n"
+	      "         [--noise-position M] [--noise-pressure MPA]\n"
+	      "                                     a seeded valve-mode PRBS and a proportional chirp\n"
+	      "                                     within X_M in [LO, HI] m, recorded for pamsim identify\n"
 	      "  safety reset | safety status [--json]\n"
 	      "  record-server start FILE | stop    the server's own CSV recording\n"
 	      "  reset-plant                        plant back to rest, faults cleared\n"

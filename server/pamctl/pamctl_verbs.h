@@ -36,5 +36,7 @@ int pamctl_verb_record(const struct pamctl_opts *opt, int argc, char **argv);
 int pamctl_record_mcap(const struct pamctl_opts *opt, const char *path, double for_s);
 /* pamctl_scenario.c */
 int pamctl_verb_scenario(const struct pamctl_opts *opt, int argc, char **argv);
+/* pamctl_excite.c */
+int pamctl_verb_excite(const struct pamctl_opts *opt, int argc, char **argv);
 
 #endif /* PAMCTL_VERBS_H */

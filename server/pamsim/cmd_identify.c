@@ -169,7 +169,8 @@ static void print_json(const struct ident_result *res, const struct ident_residu
 		json_num("stderr", ip->stderr_value, true);
 		printf("\"identifiable\": %s, ", ip->identifiable ? "true" : "false");
 		json_num("start", ip->start, true);
-		printf("\"at_bound\": %s", ip->at_bound ? "true" : "false");
+		printf("\"at_bound\": %s, \"fixed\": %s", ip->at_bound ? "true" : "false",
+		       ip->fixed ? "true" : "false");
 		if (!ip->identifiable)
 			printf(", \"reason\": \"%s\"", ip->why);
 		printf("}");
@@ -182,13 +183,13 @@ static void print_json(const struct ident_result *res, const struct ident_residu
 	printf(", \"correlation\": {");
 	bool first = true;
 	for (size_t j = 0; j < n; j++) {
-		if (!res->param[j].identifiable)
+		if (res->param[j].fixed)
 			continue;
 		printf("%s\"%s\": {", first ? "" : ", ", res->param[j].name);
 		first = false;
 		bool f2 = true;
 		for (size_t k = 0; k < n; k++) {
-			if (!res->param[k].identifiable)
+			if (res->param[k].fixed)
 				continue;
 			printf("%s\"%s\": %.6f", f2 ? "" : ", ", res->param[k].name, res->corr[j * n + k]);
 			f2 = false;
@@ -232,32 +233,39 @@ static void print_human(const struct identify_opts *o, const struct recin *rec,
 	printf("  %-10s %14s %14s %12s %9s\n", "parameter", "start", "estimate", "stderr", "stderr %");
 	for (size_t j = 0; j < n; j++) {
 		const struct ident_param *ip = &res->param[j];
-		if (ip->identifiable)
-			printf("  %-10s %14.6g %14.6g %12.3g %8.3f%%%s\n", ip->name, ip->start, ip->value,
-			       ip->stderr_value, 100.0 * ip->stderr_value / fabs(ip->value),
-			       ip->at_bound ? "  (on its bound)" : "");
-		else
+		if (ip->fixed)
 			printf("  %-10s %14.6g %14s %12s %9s  not identifiable: %s; kept at its start\n",
 			       ip->name, ip->start, "-", "-", "-", ip->why);
+		else
+			printf("  %-10s %14.6g %14.6g %12.3g %8.3f%%%s%s%s\n", ip->name, ip->start,
+			       ip->value, ip->stderr_value, 100.0 * ip->stderr_value / fabs(ip->value),
+			       ip->at_bound ? "  (on its bound)" : "",
+			       ip->identifiable ? "" : "  not identifiable: ",
+			       ip->identifiable ? "" : ip->why);
 	}
-	printf("correlation of the identifiable estimates:\n  %-10s", "");
+	printf("correlation of the estimates:\n  %-10s", "");
 	for (size_t k = 0; k < n; k++)
-		if (res->param[k].identifiable)
+		if (!res->param[k].fixed)
 			printf(" %8s", res->param[k].name);
 	putchar('\n');
 	for (size_t j = 0; j < n; j++) {
-		if (!res->param[j].identifiable)
+		if (res->param[j].fixed)
 			continue;
 		printf("  %-10s", res->param[j].name);
 		for (size_t k = 0; k < n; k++)
-			if (res->param[k].identifiable)
+			if (!res->param[k].fixed)
 				printf(" %8.4f", res->corr[j * n + k]);
 		putchar('\n');
 	}
 	print_residuals("residuals of the fit", b, a);
 	if (vb != NULL)
 		print_residuals(o->validate, vb, va);
-	printf("\n# pamhild config, from pamsim identify %s\n[plant]\n", o->recording);
+	printf("\n# pamhild config, from pamsim identify %s\n", o->recording);
+	for (size_t j = 0; j < n; j++)
+		if (!res->param[j].identifiable)
+			printf("# %s: not identifiable from this recording (%s)%s\n", res->param[j].name,
+			       res->param[j].why, res->param[j].fixed ? ", the start value" : ", the fit's value");
+	printf("[plant]\n");
 	pam_params_write(&res->fitted, stdout);
 }
 

@@ -19,9 +19,11 @@
  * A parameter is not identifiable when its column is zero (the recording
  * does not excite it), when C is near rank-deficient (s_min / s_max below
  * min_sv_ratio: the parameter with the largest share of the last singular
- * vector), when a correlation exceeds max_abs_corr, or when its relative
- * standard error exceeds max_rel_stderr; it is fixed at its start value and
- * the others refitted, one at a time. */
+ * vector): then it is fixed at its start value and the others refitted,
+ * one at a time. It is not identifiable either when its relative standard
+ * error exceeds max_rel_stderr or when its correlation with another exceeds
+ * max_abs_corr (the one of the pair known the worse); it stays in the fit,
+ * so that the others' standard errors carry its uncertainty. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -449,31 +451,6 @@ static int analyse(struct fit_ctx *c, const struct ident_cfg *cfg, const gsl_vec
 			 used_w ? with : "the others", smin / smax);
 		goto out;
 	}
-	double worst_corr = 0.0;
-	size_t wj = 0, wk = 0;
-	for (size_t j = 0; j < q; j++)
-		for (size_t k = j + 1; k < q; k++) {
-			const double r = a->cov[j][k] / sqrt(a->cov[j][j] * a->cov[k][k]);
-			if (fabs(r) > worst_corr)
-				worst_corr = fabs(r), wj = j, wk = k;
-		}
-	if (worst_corr > cfg->max_abs_corr) {
-		/* the one of the pair known the worse */
-		const size_t d = a->cov[wj][wj] >= a->cov[wk][wk] ? wj : wk;
-		a->drop = (int)d;
-		snprintf(a->why, sizeof a->why, "correlated with %s (%.4f)",
-			 c->name[d == wj ? wk : wj], a->cov[wj][wk] / sqrt(a->cov[wj][wj] * a->cov[wk][wk]));
-		goto out;
-	}
-	double worst_rel = 0.0;
-	for (size_t j = 0; j < q; j++) {
-		const double rel = sqrt(a->cov[j][j]);
-		if (rel > cfg->max_rel_stderr && rel > worst_rel)
-			worst_rel = rel, a->drop = (int)j;
-	}
-	if (a->drop >= 0)
-		snprintf(a->why, sizeof a->why, "relative standard error %.3g > %.3g", worst_rel,
-			 cfg->max_rel_stderr);
 out:
 	gsl_matrix_free(J);
 	gsl_matrix_free(V);
@@ -481,6 +458,38 @@ out:
 	gsl_vector_free(S);
 	gsl_vector_free(work);
 	return rc;
+}
+
+/* The estimates the recording leaves imprecise: a relative standard error
+ * beyond the bound, or of a pair correlated beyond the bound the one known
+ * the worse. They stay in the fit (so that the others' standard errors
+ * carry their uncertainty) but are not identifiable. */
+static void mark_imprecise(const struct fit_ctx *c, const struct ident_cfg *cfg,
+			   const struct analysis *a, const size_t *free_idx, struct ident_result *out)
+{
+	const size_t q = c->nfree;
+	for (size_t j = 0; j < q; j++) {
+		struct ident_param *ip = &out->param[free_idx[j]];
+		const double rel = sqrt(a->cov[j][j]);
+		if (!(rel <= cfg->max_rel_stderr)) {
+			ip->identifiable = false;
+			snprintf(ip->why, sizeof ip->why, "relative standard error %.3g > %.3g", rel,
+				 cfg->max_rel_stderr);
+		}
+	}
+	for (size_t j = 0; j < q; j++)
+		for (size_t k = j + 1; k < q; k++) {
+			const double r = a->cov[j][k] / sqrt(a->cov[j][j] * a->cov[k][k]);
+			if (!(fabs(r) > cfg->max_abs_corr))
+				continue;
+			const size_t d = a->cov[j][j] >= a->cov[k][k] ? j : k;
+			struct ident_param *ip = &out->param[free_idx[d]];
+			if (ip->identifiable) {
+				ip->identifiable = false;
+				snprintf(ip->why, sizeof ip->why, "correlated with %s (%.4f)",
+					 c->name[d == j ? k : j], r);
+			}
+		}
 }
 
 static int setup(struct fit_ctx *c, const struct recin *rec, const struct pam_params *start,
@@ -560,7 +569,7 @@ int ident_fit(const struct recin *rec, const struct pam_params *start, const cha
 		c->base = *start;
 		for (size_t j = 0; j < n; j++) {
 			struct ident_param *ip = &out->param[j];
-			if (!ip->identifiable) {
+			if (ip->fixed) {
 				if (set_param(&c->base, ip->name, ip->start, msg, len) != 0)
 					goto out;
 				continue;
@@ -597,6 +606,7 @@ int ident_fit(const struct recin *rec, const struct pam_params *start, const cha
 				struct ident_param *ip = &out->param[free_idx[k]];
 				ip->stderr_value = ip->value * sqrt(a.cov[k][k]);
 			}
+			mark_imprecise(c, cfg, &a, free_idx, out);
 			for (size_t j = 0; j < n * n; j++)
 				out->corr[j] = NAN;
 			for (size_t k = 0; k < c->nfree; k++)
@@ -607,6 +617,7 @@ int ident_fit(const struct recin *rec, const struct pam_params *start, const cha
 		}
 		struct ident_param *ip = &out->param[free_idx[a.drop]];
 		ip->identifiable = false;
+		ip->fixed = true;
 		ip->value = ip->start;
 		ip->stderr_value = NAN;
 		ip->at_bound = false;
@@ -614,7 +625,7 @@ int ident_fit(const struct recin *rec, const struct pam_params *start, const cha
 	}
 	out->fitted = c->base;
 	for (size_t j = 0; j < n; j++)
-		if (out->param[j].identifiable &&
+		if (!out->param[j].fixed &&
 		    set_param(&out->fitted, out->param[j].name, out->param[j].value, msg, len) != 0)
 			goto out;
 	out->evaluations = c->evals;

@@ -5,8 +5,10 @@
  * by weighted least squares of x and p (GSL's trust-region
  * Levenberg-Marquardt, forward-difference Jacobian), each within its bound.
  * The Jacobian at the optimum gives the standard errors and correlations and
- * decides which parameters the recording identifies: one it does not is
- * fixed at its start value, named with the reason, and the rest refitted. */
+ * decides which parameters the recording identifies: one it does not
+ * excite, or one not separable from the others, is fixed at its start
+ * value and the rest refitted; one it determines only imprecisely stays in
+ * the fit; either is named as not identifiable, with the reason. */
 #ifndef PAMSIM_IDENT_H
 #define PAMSIM_IDENT_H
 
@@ -34,6 +36,7 @@ struct ident_param {
 	double value;
 	double stderr_value;    /* NAN if not identifiable */
 	bool identifiable;
+	bool fixed;             /* left out of the fit: its value is the start */
 	bool at_bound;          /* the estimate lies on the parameter's bound */
 	char why[160];          /* why it is not identifiable */
 };
@@ -48,10 +51,10 @@ struct ident_residuals {
 struct ident_result {
 	struct ident_param param[IDENT_MAX_PARAMS];
 	size_t n_params;
-	/* correlation of the identifiable parameters, in param[] order,
-	 * n_params x n_params (entries of the others NAN) */
+	/* correlation of the fitted (not fixed) parameters, in param[] order,
+	 * n_params x n_params (entries of the fixed ones NAN) */
 	double corr[IDENT_MAX_PARAMS * IDENT_MAX_PARAMS];
-	struct pam_params fitted; /* the start with the identifiable estimates */
+	struct pam_params fitted; /* the start with the estimates of the fit */
 	double sigma_x_m, sigma_p_Pa; /* the weights used */
 	size_t iterations, evaluations, refits;
 	int status;               /* GSL's of the last fit (GSL_SUCCESS, GSL_ENOPROG, ...) */
