@@ -13,7 +13,7 @@ foreach t : [['sigterm', 11], ['bad_samples', 12], ['lockstep_repro', 13],
              ['rt_alloc', 14], ['rt_syscalls', 15], ['safety_dds', 16],
              ['startup_failures', 65], ['step_replies', 66], ['superseded_flood', 67],
              ['rigs_apart', 68], ['stimulus_reference', 17], ['sensor_noise', 18],
-             ['mcap_record', 180]]
+             ['mcap_record', 180], ['identify', 161]]
   test(t[0], python3,
     args : [files('test_' + t[0] + '.py'), t[1].to_string()],
     env : test_env, depends : integration_deps,
