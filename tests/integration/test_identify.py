@@ -10,8 +10,9 @@ different seeds): the first is identified, the second held out.
 - every parameter reported identifiable is within 3 % of the truth and
   within 3 standard errors of it;
 - k1 is reported not identifiable (no excitation engages the damper);
-- on the held-out recording the residual p99 of x and of p with the
-  identified parameters is at least 5x smaller than with the defaults;
+- on the held-out recording the residual p99 of x with the identified
+  parameters is at least 5x smaller than with the defaults, and that of x
+  and of p is the sensor noise's (2.576 sigma, +20 %);
 - a HOLD-only recording at rest reports every parameter not identifiable;
 - bad recordings (a missing column, time going back, NaN, an unparsable
   cell) exit 2 with one line naming the line and the column."""
@@ -65,10 +66,17 @@ check(not res["params"]["k1"]["identifiable"], "k1: not identifiable (the damper
 check(sum(p["identifiable"] for p in res["params"].values()) >= 3,
       "at least 3 of the 6 parameters identifiable")
 v = res["validate"]
-for ch, unit, scale in (("x_m", "mm", 1e3), ("p_MPa", "kPa", 1e3)):
+# the twin residual of x (what the rig's residual monitor and the separation
+# monitor see) must shrink 5x; either channel's must come down to the sensor
+# noise: p99 of |N(0, sigma)| is 2.576 sigma, 20 % allowed for the estimate
+for ch, unit, sigma, need_ratio in (("x_m", "mm", 0.0002, 5.0), ("p_MPa", "kPa", 0.002, None)):
     b, a = v[f"p99_{ch}_before"], v[f"p99_{ch}_after"]
-    check(a * 5 <= b, f"held-out residual p99 of {ch}: {b * scale:.3f} {unit} with the defaults, "
-          f"{a * scale:.3f} {unit} identified ({b / a:.1f}x)")
+    print(f"      held-out residual p99 of {ch}: {b * 1e3:.3f} {unit} with the defaults, "
+          f"{a * 1e3:.3f} {unit} identified ({b / a:.1f}x)", flush=True)
+    if need_ratio:
+        check(a * need_ratio <= b, f"held-out p99 of {ch}: at least {need_ratio:g}x smaller ({b / a:.1f}x)")
+    check(a <= 1.2 * 2.576 * sigma, f"held-out p99 of {ch}: {a * 1e3:.3f} {unit}, the sensor noise's "
+          f"({2.576 * sigma * 1e3:.3f} {unit})")
 
 # HOLD only, at rest: nothing is excited
 hold = os.path.join(tmp, "hold.csv")
