@@ -43,7 +43,7 @@ static void usage(FILE *f)
 	      "  record FILE.mcap --for DURATION    every topic of the rig into MCAP (JSON messages)\n"
 	      "  scenario lift-lower|separation [--json]\n"
 	      "  excite [--duration S] [--seed N] [--record FILE] [--range LO,HI]\n"
-	      "         [--noise-position M] [--noise-pressure MPA]\n"
+	      "         [--noise-position M] [--noise-pressure MPA] [--signal prbs|chirp|mixed]\n"
 	      "                                     a seeded valve-mode PRBS and a proportional chirp\n"
 	      "                                     within X_M in [LO, HI] m, recorded for pamsim identify\n"
 	      "  safety reset | safety status [--json]\n"

@@ -1,5 +1,6 @@
 /* pamctl_excite.c - `pamctl excite [--duration S] [--seed N] [--record FILE]
- * [--range LO,HI] [--noise-position M] [--noise-pressure MPA]`: plays an
+ * [--range LO,HI] [--noise-position M] [--noise-pressure MPA]
+ * [--signal prbs|chirp|mixed]`: plays an
  * excitation for identification (pamsim identify, docs/identification.md)
  * on a running pamhild and records every PlantState of it in the recording
  * schema (idl/pamhil_recording.c).
@@ -8,7 +9,8 @@
  * from the rest it is in), the optional seeded sensor noise injected (sim,
  * lockstep), then
  *   1. lift-off: FILL until the arm is inside the range;
- *   2. a pseudo-random sequence of valve modes (first 60 % of the time):
+ *   2. a pseudo-random sequence of valve modes (mixed: the first 60 % of
+ *      the time, prbs: all of it, chirp: none):
  *      FILL, HOLD or EXHAUST, each held 40..400 ms, seeded;
  *   3. a proportional-valve chirp (the rest but 2 s): u = 0.8 sin(phase),
  *      the frequency swept 0.2 -> 3 Hz;
@@ -52,6 +54,7 @@ struct excite {
 	uint64_t rows, reversals;
 	int32_t mode;          /* the current command */
 	double u;
+	double prbs_share;     /* of the time before the lowering */
 };
 
 static uint64_t splitmix64(uint64_t *s)
@@ -164,7 +167,7 @@ static int run(struct excite *e, double noise_x_m, double noise_p_Pa)
 			return PAMCTL_EXIT_NO_SERVER;
 		}
 	}
-	const double t_prbs_end = PRBS_SHARE * (e->duration_s - LOWER_S);
+	const double t_prbs_end = e->prbs_share * (e->duration_s - LOWER_S);
 	const double t_chirp_end = e->duration_s - LOWER_S;
 	double bit_end = t, phase = 0.0, t_chirp0 = -1.0;
 	int32_t want = pamhil_VALVE_FILL;
@@ -229,6 +232,7 @@ int pamctl_verb_excite(const struct pamctl_opts *opt, int argc, char **argv)
 		{.name = "--record", .takes_value = true},   {.name = "--range", .takes_value = true},
 		{.name = "--noise-position", .takes_value = true},
 		{.name = "--noise-pressure", .takes_value = true},
+		{.name = "--signal", .takes_value = true},
 	};
 	const size_t nflags = sizeof flags / sizeof flags[0];
 	const char *pos[1];
@@ -261,6 +265,18 @@ int pamctl_verb_excite(const struct pamctl_opts *opt, int argc, char **argv)
 		return pamctl_usage_error(err.msg);
 	if (flags[2].present)
 		path = flags[2].value;
+	e.prbs_share = PRBS_SHARE;
+	if (flags[6].present) {
+		if (strcmp(flags[6].value, "prbs") == 0) {
+			e.prbs_share = 1.0;
+		} else if (strcmp(flags[6].value, "chirp") == 0) {
+			e.prbs_share = 0.0;
+		} else if (strcmp(flags[6].value, "mixed") != 0) {
+			snprintf(err.msg, sizeof err.msg,
+				 "excite --signal '%s': must be prbs, chirp or mixed", flags[6].value);
+			return pamctl_usage_error(err.msg);
+		}
+	}
 	e.rng = seed;
 	e.csv = fopen(path, "w");
 	if (e.csv == NULL) {
