@@ -160,6 +160,9 @@ static const struct pamhil_json_field status_fields[] = {
 	F(T, recording, BOOL, "the server's recording is on"),
 	F(T, states_dropped, U64, "RT -> publisher hand-off full: states not published"),
 	F(T, reference_replayed, BOOL, "a Reference is published with every PlantState"),
+	F(T, residual_x_p99_m, F64, "m, rig: p99 of |x measured - twin| since start"),
+	F(T, residual_pressure_p99_MPa, F64, "MPa, rig: p99 of |p measured - twin| since start"),
+	F(T, residual_samples, U64, "rig: measured periods in the residual p99s"),
 };
 #undef T
 const struct pamhil_json_type pamhil_json_ServerStatus =

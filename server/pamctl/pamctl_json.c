@@ -141,6 +141,9 @@ void pamctl_status_json(FILE *f, const pamhil_ServerStatus *st)
 	pamctl_json_bool(&j, "recording", st->recording);
 	pamctl_json_u64(&j, "states_dropped", st->states_dropped);
 	pamctl_json_bool(&j, "reference_replayed", st->reference_replayed);
+	pamctl_json_double(&j, "residual_x_p99_m", st->residual_x_p99_m);
+	pamctl_json_double(&j, "residual_pressure_p99_MPa", st->residual_pressure_p99_MPa);
+	pamctl_json_u64(&j, "residual_samples", st->residual_samples);
 	pamctl_json_end(&j);
 }
 
@@ -162,6 +165,9 @@ void pamctl_status_text(FILE *f, const pamhil_ServerStatus *st)
 		st->missed_periods, st->states_dropped, st->recording ? "; recording" : "");
 	if (st->reference_replayed)
 		fprintf(f, "reference     replayed from the server's stimulus (a Reference with every state)\n");
+	if (st->residual_samples > 0)
+		fprintf(f, "twin residual p99 |x| %.3f mm, |p| %.2f kPa over %" PRIu64 " measured periods\n",
+			st->residual_x_p99_m * 1e3, st->residual_pressure_p99_MPa * 1e3, st->residual_samples);
 	timing_text(f, "wake latency", &st->wake_latency);
 	timing_text(f, "compute", &st->compute);
 	fprintf(f, "commands      %" PRIu64 " applied, %" PRIu64 " superseded; rejected:", st->commands_applied,

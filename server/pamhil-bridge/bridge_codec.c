@@ -139,6 +139,9 @@ static const struct field status_fields[] = {
 	F(pamhil_ServerStatus, recording, K_BOOL, 0, "the server's recording is on"),
 	F(pamhil_ServerStatus, states_dropped, K_U64, 0, "states the RT thread could not hand over"),
 	F(pamhil_ServerStatus, reference_replayed, K_BOOL, 0, "a Reference is published with every PlantState"),
+	F(pamhil_ServerStatus, residual_x_p99_m, K_F64, 0, "rig: p99 of |x measured - twin| since start [m]"),
+	F(pamhil_ServerStatus, residual_pressure_p99_MPa, K_F64, 0, "rig: p99 of |p measured - twin| since start [MPa]"),
+	F(pamhil_ServerStatus, residual_samples, K_U64, 0, "rig: measured periods in the residual p99s"),
 };
 
 static const struct field step_request_fields[] = {

@@ -193,6 +193,8 @@ static int run_rings(struct server *s)
 	} else {
 		timing_hist_init(&s->stats.wake);
 		timing_hist_init(&s->stats.compute);
+		timing_hist_init(&s->stats.residual_x);
+		timing_hist_init(&s->stats.residual_p);
 		s->alloc_probe = (void (*)(void))dlsym(RTLD_DEFAULT, "pamhil_alloc_probe_rt_steady");
 		s->alloc_probe_section = (void (*)(int))dlsym(RTLD_DEFAULT, "pamhil_alloc_probe_section");
 		status = run_backend(s);

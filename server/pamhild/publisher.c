@@ -130,6 +130,13 @@ void publisher_fill_status(pamhil_ServerStatus *m, const struct server *s, uint6
 	m->recording = recording;
 	m->states_dropped = atomic_load(&st->states_dropped);
 	m->reference_replayed = s->reference_replayed;
+	struct timing_summary rx, rp;
+	timing_hist_summarize(&st->residual_x, &rx);
+	timing_hist_summarize(&st->residual_p, &rp);
+	m->residual_samples = rx.count;
+	/* the histograms' unit is 1 nm and 1 mPa: p99_us is in um and in Pa */
+	m->residual_x_p99_m = rx.count ? rx.p99_us * 1e-6 : 0.0;
+	m->residual_pressure_p99_MPa = rp.count ? rp.p99_us * 1e-6 : 0.0;
 }
 
 void publisher_recording_request(struct recorder *rec, const struct rec_request *rq)

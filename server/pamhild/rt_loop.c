@@ -17,6 +17,7 @@
 #include <errno.h>
 #include <sched.h>
 #include <stdio.h>
+#include <math.h>
 #include <string.h>
 #include <sys/syscall.h>
 #include <time.h>
@@ -197,6 +198,16 @@ static void publish_applied_valve(struct server *s, const struct hil_period_in *
 
 /* One period: the inputs, the core (read, period, write through the
  * backend), the counters, the outputs. */
+
+/* |residual| into its histogram: x in nm, p in mPa (1 ns per unit), held
+ * to the histogram's range; a non-finite residual counts as its top */
+static void add_residual(struct rt_stats *st, const struct hil_sample *smp)
+{
+	const double top = 2.0e9;
+	double x = fabs(smp->residual_x_m) * 1e9, p = fabs(smp->residual_p_Pa) * 1e3;
+	timing_hist_add(&st->residual_x, (int64_t)(x < top ? x : top));
+	timing_hist_add(&st->residual_p, (int64_t)(p < top ? p : top));
+}
 static void run_period(struct server *s, int64_t now_ns, int64_t stall_ns, uint64_t valve_limit,
 		       uint64_t op_limit)
 {
@@ -216,6 +227,8 @@ static void run_period(struct server *s, int64_t now_ns, int64_t stall_ns, uint6
 	atomic_store_explicit(&st->safety_state, out.sample.safety_state, memory_order_relaxed);
 	atomic_store_explicit(&st->safety_cause, out.sample.safety_cause, memory_order_relaxed);
 	atomic_store_explicit(&st->t_sim_ns, (int64_t)(out.sample.t_s * 1e9), memory_order_relaxed);
+	if (out.sample.measured)
+		add_residual(st, &out.sample);
 	count(&st->periods, 1);
 }
 

@@ -81,6 +81,10 @@ struct rec_request {
 struct rt_stats {
 	struct timing_hist wake;     /* wake latency: actual wake - planned */
 	struct timing_hist compute;  /* wake -> period done */
+	/* rig: |measured - twin| per measured period, x in nm and p in mPa (the
+	 * histogram's ns unit); ServerStatus.residual_*_p99 */
+	struct timing_hist residual_x;
+	struct timing_hist residual_p;
 	_Atomic uint64_t periods;
 	_Atomic uint64_t overruns;
 	_Atomic uint64_t missed_periods;

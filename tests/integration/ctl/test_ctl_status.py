@@ -16,7 +16,8 @@ args = parse_args()
 STATUS_KEYS = {"rig_id", "seq", "mode", "rate_hz", "uptime_s", "t_sim_s", "periods", "overruns",
                "missed_periods", "wake_latency_us", "compute_us", "commands_applied", "commands_superseded",
                "rejected", "rejected_total", "safety_state", "safety_cause", "safety_trips", "rt_scheduling",
-               "recording", "states_dropped", "reference_replayed"}
+               "recording", "states_dropped", "reference_replayed", "residual_x_p99_m",
+               "residual_pressure_p99_MPa", "residual_samples"}
 TIMING_KEYS = {"min", "mean", "p50", "p99", "max"}
 REJECT_NAMES = {"not_finite", "mode_range", "u_range", "force_range", "unknown_rig", "stale",
                 "out_of_order", "blocked", "fault_range", "mailbox_full", "lockstep", "can_frame"}
