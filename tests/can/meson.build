@@ -65,6 +65,7 @@ if not get_option('can_qemu_tests').disabled()
     'can_rig_lift_lower' : 'guest/rig_lift_lower.sh',
     'can_rig_faults' : 'guest/rig_faults.sh',
     'can_rig_candump' : 'guest/rig_candump.sh',
+    'can_rig_identify' : 'guest/rig_identify.sh',
   }
   foreach name, script : rig_guest_tests
     test(name, qemu_run,
