@@ -28,7 +28,7 @@ const char pamsim_usage_text[] =
 	"  fit --muscle M --length L0_m [--fit-alpha0] [--json] data.csv\n"
 	"      data: contraction_m,pressure_MPa,force_N\n"
 	"  identify RECORDING [--params m_M,h,zeta,k1,r,q] [--fixed k=v]... [--validate REC2]\n"
-	"           [--json] [--sigma-x M] [--sigma-p MPA] [--max-rel-stderr R]\n"
+	"           [--json] [--sigma-x M] [--sigma-p MPA] [--lag auto|N] [--max-rel-stderr R]\n"
 	"      fit plant parameters to a pamhild recording by replay (docs/identification.md)\n"
 	"  params      the --set names, units, defaults and bounds\n"
 	"      --plot: lift-lower Figs. 4-5, separation* Fig. 6, table6; operator-force writes\n"

@@ -1,6 +1,6 @@
 /* cmd_identify.c - `pamsim identify RECORDING [--params a,b,...]
  * [--fixed k=v]... [--validate RECORDING2] [--json] [--sigma-x M]
- * [--sigma-p MPA] [--max-rel-stderr R]`: fits plant parameters to a pamhild
+ * [--sigma-p MPA] [--lag auto|N] [--max-rel-stderr R]`: fits plant parameters to a pamhild
  * recording by replay (ident.h) and prints the estimates, their standard
  * errors and correlations, the residuals before and after, a validation on
  * a second recording and a [plant] section for pamhild's config. */
@@ -27,6 +27,7 @@ struct identify_opts {
 	const char *fixed[MAX_FIXED];
 	size_t n_fixed;
 	bool json;
+	bool lag_given;
 	struct ident_cfg cfg;
 };
 
@@ -80,12 +81,20 @@ static void parse_args(struct identify_opts *o, int argc, char **argv)
 		} else if (strcmp(a, "--sigma-p") == 0) {
 			o->cfg.sigma_p_Pa =
 				1e6 * parse_num("--sigma-p", need_value(argc, argv, &i), 1e-9, 1.0, "MPa");
+		} else if (strcmp(a, "--lag") == 0) {
+			const char *v = need_value(argc, argv, &i);
+			o->lag_given = true;
+			o->cfg.lag = strcmp(v, "auto") == 0
+					     ? -1
+					     : (int)parse_num("--lag", v, 0, IDENT_MAX_LAG, "periods");
+			if (o->cfg.lag >= 0 && o->cfg.lag != atof(v))
+				die("identify: --lag %s: must be auto or a whole number of periods", v);
 		} else if (strcmp(a, "--max-rel-stderr") == 0) {
 			o->cfg.max_rel_stderr =
 				parse_num("--max-rel-stderr", need_value(argc, argv, &i), 1e-6, 10.0, "");
 		} else if (a[0] == '-' && a[1] != '\0') {
 			die("identify: unknown option '%s' (--params, --fixed, --validate, --json, "
-			    "--sigma-x, --sigma-p, --max-rel-stderr)", a);
+			    "--sigma-x, --sigma-p, --lag, --max-rel-stderr)", a);
 		} else if (o->recording == NULL) {
 			o->recording = a;
 		} else {
@@ -124,11 +133,11 @@ static void read_or_die(const char *path, struct recin *r)
 		die("identify: %s", msg);
 }
 
-static void residuals_or_fail(const struct recin *r, const struct pam_params *p,
+static void residuals_or_fail(const struct recin *r, const struct pam_params *p, int lag,
 			      struct ident_residuals *out, const char *what)
 {
 	char msg[300];
-	if (ident_residuals(r, p, out, msg, sizeof msg) != 0) {
+	if (ident_residuals(r, p, lag, out, msg, sizeof msg) != 0) {
 		fprintf(stderr, "pamsim: identify: %s: %s\n", what, msg);
 		exit(1);
 	}
@@ -178,8 +187,8 @@ static void print_json(const struct ident_result *res, const struct ident_residu
 	printf("}");
 	json_residuals(", ", b, a);
 	printf(", \"sigma_x_m\": %.6g, \"sigma_p_MPa\": %.6g", res->sigma_x_m, res->sigma_p_Pa * 1e-6);
-	printf(", \"rows\": %zu, \"iterations\": %zu, \"evaluations\": %zu", b->n + 1,
-	       res->iterations, res->evaluations);
+	printf(", \"rows\": %zu, \"lag_periods\": %d, \"iterations\": %zu, \"evaluations\": %zu",
+	       b->n + 1 + (size_t)res->lag, res->lag, res->iterations, res->evaluations);
 	printf(", \"correlation\": {");
 	bool first = true;
 	for (size_t j = 0; j < n; j++) {
@@ -226,8 +235,8 @@ static void print_human(const struct identify_opts *o, const struct recin *rec,
 	printf("identify %s: %zu rows over %.3f s, sigma x %.4g mm, p %.4g kPa (weights 1/sigma)\n",
 	       o->recording, rec->n, rec->t_s[rec->n - 1] - rec->t_s[0], res->sigma_x_m * 1e3,
 	       res->sigma_p_Pa * 1e-3);
-	printf("%zu iterations, %zu replays, %zu fit(s)%s\n", res->iterations, res->evaluations,
-	       res->refits,
+	printf("measurement lag %d period(s); %zu iterations, %zu replays, %zu fit(s)%s\n", res->lag,
+	       res->iterations, res->evaluations, res->refits,
 	       res->status == GSL_SUCCESS ? "" : res->status == GSL_ENOPROG
 				? " (stopped: no further progress)" : " (stopped: iteration limit)");
 	printf("  %-10s %14s %14s %12s %9s\n", "parameter", "start", "estimate", "stderr", "stderr %");
@@ -281,6 +290,9 @@ int cmd_identify(int argc, char **argv)
 	if (o.validate != NULL)
 		read_or_die(o.validate, &val);
 
+	/* a rig's measurement may lag its inputs: chosen by the fit unless given */
+	if (!o.lag_given)
+		o.cfg.lag = rec.rows_measured > 0 ? -1 : 0;
 	struct ident_result *res = malloc(sizeof *res);
 	if (res == NULL)
 		die("out of memory");
@@ -293,11 +305,11 @@ int cmd_identify(int argc, char **argv)
 		return 1;
 	}
 	struct ident_residuals before, after, vbefore, vafter;
-	residuals_or_fail(&rec, &start, &before, o.recording);
-	residuals_or_fail(&rec, &res->fitted, &after, o.recording);
+	residuals_or_fail(&rec, &start, res->lag, &before, o.recording);
+	residuals_or_fail(&rec, &res->fitted, res->lag, &after, o.recording);
 	if (o.validate != NULL) {
-		residuals_or_fail(&val, &start, &vbefore, o.validate);
-		residuals_or_fail(&val, &res->fitted, &vafter, o.validate);
+		residuals_or_fail(&val, &start, res->lag, &vbefore, o.validate);
+		residuals_or_fail(&val, &res->fitted, res->lag, &vafter, o.validate);
 	}
 	const struct ident_residuals *vb = o.validate ? &vbefore : NULL;
 	const struct ident_residuals *va = o.validate ? &vafter : NULL;

@@ -51,6 +51,7 @@ void ident_cfg_default(struct ident_cfg *c)
 	c->max_abs_corr = 0.999;
 	c->min_sv_ratio = 1e-3;
 	c->max_iter = 100;
+	c->lag = 0;
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -89,6 +90,7 @@ struct fit_ctx {
 	struct bound bound[IDENT_MAX_PARAMS];
 	size_t nfree;
 	double wx, wp;              /* 1 / sigma */
+	int lag;                    /* measurement lag [periods] */
 	double *xs, *ps;            /* replayed x [m], p - p_A [Pa] */
 	size_t evals;
 	bool failed;                /* a parameter set or a step failed */
@@ -215,9 +217,9 @@ static bool replay(const struct recin *r, const struct pam_params *p, double sig
 	return true;
 }
 
-static bool row_used(const struct recin *r, size_t i)
+static bool row_used(const struct recin *r, size_t i, int lag)
 {
-	return (r->faults[i] & SENSOR_FAULTS) == 0;
+	return i > (size_t)lag && (r->faults[i] & SENSOR_FAULTS) == 0;
 }
 
 static int residual_f(const gsl_vector *z, void *user, gsl_vector *f)
@@ -234,9 +236,10 @@ static int residual_f(const gsl_vector *z, void *user, gsl_vector *f)
 	}
 	const struct recin *r = c->rec;
 	for (size_t i = 1; i < r->n; i++) {
-		const bool use = row_used(r, i);
-		gsl_vector_set(f, 2 * (i - 1), use ? (c->xs[i] - r->x_m[i]) * c->wx : 0.0);
-		gsl_vector_set(f, 2 * (i - 1) + 1, use ? (c->ps[i] - r->p_gauge_Pa[i]) * c->wp : 0.0);
+		const bool use = row_used(r, i, c->lag);
+		const size_t k = use ? i - (size_t)c->lag : i;
+		gsl_vector_set(f, 2 * (i - 1), use ? (c->xs[k] - r->x_m[i]) * c->wx : 0.0);
+		gsl_vector_set(f, 2 * (i - 1) + 1, use ? (c->ps[k] - r->p_gauge_Pa[i]) * c->wp : 0.0);
 	}
 	return GSL_SUCCESS;
 }
@@ -275,7 +278,7 @@ static double p99(double *a, size_t n)
 	return a[k > 0 ? k - 1 : 0];
 }
 
-static int stats(const struct recin *r, const double *xs, const double *ps,
+static int stats(const struct recin *r, const double *xs, const double *ps, int lag,
 		 struct ident_residuals *out)
 {
 	double *ax = malloc(r->n * sizeof *ax), *ap = malloc(r->n * sizeof *ap);
@@ -287,9 +290,10 @@ static int stats(const struct recin *r, const double *xs, const double *ps,
 	size_t k = 0;
 	double sx = 0.0, sp = 0.0;
 	for (size_t i = 1; i < r->n; i++) {
-		if (!row_used(r, i))
+		if (!row_used(r, i, lag))
 			continue;
-		const double ex = xs[i] - r->x_m[i], ep = ps[i] - r->p_gauge_Pa[i];
+		const size_t j = i - (size_t)lag;
+		const double ex = xs[j] - r->x_m[i], ep = ps[j] - r->p_gauge_Pa[i];
 		sx += ex * ex, sp += ep * ep;
 		ax[k] = fabs(ex), ap[k] = fabs(ep);
 		k++;
@@ -304,7 +308,7 @@ static int stats(const struct recin *r, const double *xs, const double *ps,
 	return 0;
 }
 
-int ident_residuals(const struct recin *rec, const struct pam_params *p,
+int ident_residuals(const struct recin *rec, const struct pam_params *p, int lag,
 		    struct ident_residuals *out, char *msg, size_t len)
 {
 	double *xs = malloc(rec->n * sizeof *xs), *ps = malloc(rec->n * sizeof *ps);
@@ -318,7 +322,7 @@ int ident_residuals(const struct recin *rec, const struct pam_params *p,
 	const double sp = fmax(ident_noise_sigma(rec->p_gauge_Pa, rec->n), SIGMA_P_FLOOR_PA);
 	if (!replay(rec, p, sx, sp, xs, ps, &out->replay_failed, msg, len))
 		goto out;
-	if (stats(rec, xs, ps, out) != 0) {
+	if (stats(rec, xs, ps, lag, out) != 0) {
 		snprintf(msg, len, "out of memory");
 		goto out;
 	}
@@ -370,6 +374,7 @@ static int run_lm(struct fit_ctx *c, const struct ident_cfg *cfg, gsl_vector *z,
 struct analysis {
 	double cov[IDENT_MAX_PARAMS][IDENT_MAX_PARAMS]; /* of z */
 	int drop;       /* the free index to fix, -1 if none */
+	double chi2;
 	char why[160];
 };
 
@@ -394,9 +399,10 @@ static int analyse(struct fit_ctx *c, const struct ident_cfg *cfg, const gsl_vec
 	}
 	double chi2;
 	gsl_blas_ddot(f, f, &chi2);
+	a->chi2 = chi2;
 	size_t used = 0;
 	for (size_t i = 1; i < c->rec->n; i++)
-		used += row_used(c->rec, i) ? 2 : 0;
+		used += row_used(c->rec, i, c->lag) ? 2 : 0;
 	const double s2 = used > q ? chi2 / (double)(used - q) : NAN;
 
 	double max_norm = 0.0;
@@ -531,9 +537,9 @@ static int setup(struct fit_ctx *c, const struct recin *rec, const struct pam_pa
 	return 0;
 }
 
-int ident_fit(const struct recin *rec, const struct pam_params *start, const char *const *names,
-	      size_t n, const struct ident_cfg *cfg, struct ident_result *out, char *msg,
-	      size_t len)
+static int fit_at_lag(const struct recin *rec, const struct pam_params *start,
+		      const char *const *names, size_t n, const struct ident_cfg *cfg, int lag,
+		      struct ident_result *out, char *msg, size_t len)
 {
 	memset(out, 0, sizeof *out);
 	for (size_t j = 0; j < IDENT_MAX_PARAMS * IDENT_MAX_PARAMS; j++)
@@ -554,6 +560,8 @@ int ident_fit(const struct recin *rec, const struct pam_params *start, const cha
 			  : fmax(ident_noise_sigma(rec->p_gauge_Pa, rec->n), SIGMA_P_FLOOR_PA);
 	c->wx = 1.0 / out->sigma_x_m;
 	c->wp = 1.0 / out->sigma_p_Pa;
+	c->lag = lag;
+	out->lag = lag;
 	c->xs = malloc(rec->n * sizeof *c->xs);
 	c->ps = malloc(rec->n * sizeof *c->ps);
 	gsl_vector *z = NULL;
@@ -601,6 +609,7 @@ int ident_fit(const struct recin *rec, const struct pam_params *start, const cha
 		struct analysis a;
 		if (analyse(c, cfg, z, &a, msg, len) != 0)
 			goto out;
+		out->chi2 = a.chi2;
 		if (a.drop < 0) {
 			for (size_t k = 0; k < c->nfree; k++) {
 				struct ident_param *ip = &out->param[free_idx[k]];
@@ -635,5 +644,38 @@ out:
 	free(c->xs);
 	free(c->ps);
 	free(c);
+	return rc;
+}
+
+int ident_fit(const struct recin *rec, const struct pam_params *start, const char *const *names,
+	      size_t n, const struct ident_cfg *cfg, struct ident_result *out, char *msg,
+	      size_t len)
+{
+	if (cfg->lag >= 0)
+		return fit_at_lag(rec, start, names, n, cfg, cfg->lag, out, msg, len);
+	/* the lag of the best fit (the smallest chi^2 per compared row) */
+	struct ident_result *trial = malloc(sizeof *trial);
+	if (trial == NULL) {
+		snprintf(msg, len, "out of memory");
+		return -1;
+	}
+	double best = HUGE_VAL;
+	int rc = -1;
+	for (int lag = 0; lag <= IDENT_MAX_LAG && (size_t)lag + 3 < rec->n; lag++) {
+		int r = fit_at_lag(rec, start, names, n, cfg, lag, trial, msg, len);
+		if (r == -2) {
+			rc = r;
+			break;
+		}
+		if (r != 0)
+			continue;
+		const double per_row = trial->chi2 / (double)(rec->n - 1 - (size_t)lag);
+		if (per_row < best) {
+			best = per_row;
+			*out = *trial;
+			rc = 0;
+		}
+	}
+	free(trial);
 	return rc;
 }

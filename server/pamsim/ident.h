@@ -27,7 +27,12 @@ struct ident_cfg {
 	double max_abs_corr;   /* ... and no correlation beyond this with another */
 	double min_sv_ratio;   /* ... and the scaled Jacobian's s_min / s_max above this */
 	int max_iter;
+	/* periods by which the measurement of a row lags its inputs: row k's
+	 * x and p are compared with the replay's state k - lag; < 0: chosen,
+	 * 0 .. IDENT_MAX_LAG, by the best fit (a rig's recording) */
+	int lag;
 };
+#define IDENT_MAX_LAG 4
 void ident_cfg_default(struct ident_cfg *c);
 
 struct ident_param {
@@ -58,13 +63,15 @@ struct ident_result {
 	double sigma_x_m, sigma_p_Pa; /* the weights used */
 	size_t iterations, evaluations, refits;
 	int status;               /* GSL's of the last fit (GSL_SUCCESS, GSL_ENOPROG, ...) */
+	int lag;                  /* the measurement lag used [periods] */
+	double chi2;              /* the weighted sum of squares at the optimum */
 };
 
 /* Sensor noise of a channel: the robust spread of the recording's second
  * differences (sigma = 1.4826 MAD / sqrt(6)). */
 double ident_noise_sigma(const double *v, size_t n);
-/* Replay with p and compare: 0, or -1 with msg. */
-int ident_residuals(const struct recin *rec, const struct pam_params *p,
+/* Replay with p and compare (measurement lag in periods): 0, or -1 with msg. */
+int ident_residuals(const struct recin *rec, const struct pam_params *p, int lag,
 		    struct ident_residuals *out, char *msg, size_t len);
 /* Fit names[] from start. 0, -1 with msg (a failure), -2 with msg (bad
  * input: a name, a start value). */

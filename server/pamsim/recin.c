@@ -15,14 +15,14 @@
 
 enum col {
 	C_T, C_X, C_P, C_LOAD, C_Q, C_MODE, C_U, C_DAMPER, /* required */
-	C_V, C_FAULTS,                                    /* optional */
+	C_V, C_FAULTS, C_MEASURED,                        /* optional */
 	C_COUNT,
 };
 #define C_REQUIRED (C_DAMPER + 1)
 
 static const char *const col_names[C_COUNT] = {
 	"t_s", "x_m", "pressure_MPa_gauge", "load_kg", "operator_force_N",
-	"valve_mode", "valve_u", "damper", "v_m_s", "faults",
+	"valve_mode", "valve_u", "damper", "v_m_s", "faults", "measured",
 };
 
 struct reader {
@@ -196,6 +196,11 @@ static int parse_row(struct reader *rd, char *line, struct recin *r)
 			return fail(rd, "column %d (faults): a leak (FAULT_LEAK) is active: its orifice "
 				    "area is not in the recording, a replay cannot reproduce it",
 				    rd->index[C_FAULTS] + 1);
+	}
+	if (rd->index[C_MEASURED] >= 0) {
+		if (cell_int(rd, cells, C_MEASURED, 0, 1, &iv) != 0)
+			return -1;
+		r->rows_measured += iv != 0;
 	}
 	r->rows_with_damper += r->damper[i];
 	r->rows_with_proportional += r->valve_mode[i] == 3 && r->valve_u[i] != 0.0;

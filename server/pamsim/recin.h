@@ -25,6 +25,7 @@ struct recin {
 	uint32_t *faults;           /* 0 if the column is absent */
 	size_t rows_with_damper;
 	size_t rows_with_proportional;
+	size_t rows_measured;       /* rig: x and p from the sensors (column measured) */
 };
 
 /* 0, or -1 with one line in msg ("FILE line L, column C (NAME): ..."). */
