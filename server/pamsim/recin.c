@@ -103,7 +103,8 @@ static int cell_num(struct reader *rd, char **cells, int k, double lo, double hi
 		return fail(rd, "column %d (%s): empty cell", col, col_names[k]);
 	if (end == s || *end != '\0')
 		return fail(rd, "column %d (%s): '%.40s' is not a number", col, col_names[k], s);
-	if (!isfinite(v) || errno == ERANGE)
+	/* an underflow (a denormal, as %.17g writes it) is the number; an overflow is not */
+	if (!isfinite(v) || (errno == ERANGE && fabs(v) > 1.0))
 		return fail(rd, "column %d (%s): '%.40s' is not a finite number", col, col_names[k], s);
 	if (!(v >= lo && v <= hi))
 		return fail(rd, "column %d (%s): %g is outside [%g, %g]", col, col_names[k], v, lo, hi);

@@ -7,8 +7,8 @@
 # Judged: every identifiable parameter within 3 % of the node's; the held-out
 # x residual p99 at least 5x smaller than the default twin's; then pamhild
 # restarted with the identified [plant] section: ServerStatus's
-# residual_x_p99_m over a third excitation is smaller than the default
-# twin's over the first two. The residual and separation monitors are off:
+# residual_x_p99_m over a third excitation at least 3x smaller than the
+# default twin's over the first two. The residual and separation monitors are off:
 # the default twin is wrong on purpose.
 . /etc/pamhil/rig_common.sh
 rig_rate_choose
@@ -71,8 +71,10 @@ pamctl --timeout 30s status --json > /tmp/status2.json
 stop $HILD_PID
 after_p99=$(jnum /tmp/status2.json residual_x_p99_m)
 echo "ServerStatus residual_x_p99_m: default twin $before_p99 m, identified twin $after_p99 m"
-awk -v b="$before_p99" -v a="$after_p99" 'BEGIN { exit !(b != "" && a != "" && a < b) }' \
-  && pass "the identified twin's residual p99 ($after_p99 m) below the default's ($before_p99 m)" \
+# (the ServerStatus residual compares each sample with the twin of its own
+# period: a node that answers late adds the motion of the lag to it)
+awk -v b="$before_p99" -v a="$after_p99" 'BEGIN { exit !(b != "" && a != "" && 3 * a <= b) }' \
+  && pass "the identified twin's residual p99 ($after_p99 m) at least 3x below the default's ($before_p99 m)" \
   || fail "the identified twin's residual p99 $after_p99 m, the default's $before_p99 m"
 
 stop_emu
