@@ -16,7 +16,7 @@
  *      the frequency swept 0.2 -> 3 Hz;
  *   4. EXHAUST for 2 s: the lowering and the landing on the stop.
  * A command that would carry the arm out of the range [LO, HI] of X_M, or
- * beyond 60 % of the over-speed bound in its direction, is reversed
+ * beyond half the default over-speed bound in its direction, is reversed
  * (FILL <-> EXHAUST, u -> -u), so that the safety layer never trips. A trip
  * ends the run with an error.
  */
@@ -41,7 +41,7 @@
 #define CHIRP_F0_HZ 0.2
 #define CHIRP_F1_HZ 3.0
 #define CHIRP_AMPLITUDE 0.8
-#define SPEED_GUARD_M_S 1.8 /* 60 % of the default v_max of 3 m/s */
+#define SPEED_GUARD_M_S 1.5 /* half the default v_max of 3 m/s: the pressure lags a reversal */
 #define LIFT_GIVE_UP_S 10.0
 
 struct excite {
@@ -153,11 +153,18 @@ static int run(struct excite *e, double noise_x_m, double noise_p_Pa)
 	pamhil_recording_write_row(e->csv, &row);
 	e->rows++;
 
-	/* 1. lift-off into the range */
+	/* 1. lift-off into the range, under the speed guard */
 	rc = command(e, pamhil_VALVE_FILL, 0.0);
 	double t = 0.0;
 	while (rc == PAMCTL_EXIT_OK) {
 		rc = next(e, &st);
+		if (rc == PAMCTL_EXIT_OK) {
+			int32_t mode = pamhil_VALVE_FILL;
+			double u = 0.0;
+			if (st.arm_velocity_m_s > SPEED_GUARD_M_S)
+				mode = pamhil_VALVE_EXHAUST, e->reversals++;
+			rc = command(e, mode, u);
+		}
 		t = st.t_sim_s - e->t0_s;
 		if (rc != PAMCTL_EXIT_OK || st.arm_position_m >= e->lo_m)
 			break;
