@@ -16,6 +16,7 @@ different seeds): the first is identified, the second held out.
 - a HOLD-only recording at rest reports every parameter not identifiable;
 - bad recordings (a missing column, time going back, NaN, an unparsable
   cell) exit 2 with one line naming the line and the column."""
+import atexit
 import json
 import os
 import random
@@ -34,11 +35,14 @@ truth = {k: v * (1 + rng.choice((-1, 1)) * rng.uniform(0.1, 0.3)) for k, v in DE
 print("truth: " + ", ".join(f"{k} = {v:.6g}" for k, v in truth.items()), flush=True)
 tmp = tempfile.mkdtemp(prefix="pamhil-ident-")
 ctl = [PAMCTL, "--domain", str(domain), "--timeout", "30"]
+servers = []  # stopped at exit, also when a command fails (SystemExit)
+atexit.register(lambda: [s.stop() for s in servers if s.proc.poll() is None])
 
 sets = []
 for k, v in truth.items():
     sets += ["--set", f"plant.{k}={v:.17g}"]
 srv = Server(["--mode", "lockstep", "--seed", str(seed % 1000003)] + sets, domain)
+servers.append(srv)
 check(srv.wait_ready(), "pamhild started in lockstep with the changed parameters")
 recs = []
 for n in (1, 2):
@@ -81,6 +85,7 @@ for ch, unit, sigma, need_ratio in (("x_m", "mm", 0.0002, 5.0), ("p_MPa", "kPa",
 # HOLD only, at rest: nothing is excited
 hold = os.path.join(tmp, "hold.csv")
 srv = Server(["--mode", "lockstep", "--seed", "3", "--record", hold] + sets, domain)
+servers.append(srv)
 check(srv.wait_ready(), "pamhild for the HOLD-only recording")
 run(ctl + ["disturb", "sensor-noise", "position", "0.0002"])
 run(ctl + ["disturb", "sensor-noise", "pressure", "0.002"])
