@@ -165,6 +165,9 @@ static const struct pamhil_json_field status_fields[] = {
 	F(T, command_reason, STRING, "why it was refused; empty when done"),
 	F(T, secured, BOOL, "DDS Security on"),
 	F(T, insecure, BOOL, "rig mode running open by [dds] insecure = true"),
+	F(T, residual_x_p99_m, F64, "m, rig: p99 of |x measured - twin| since start"),
+	F(T, residual_pressure_p99_MPa, F64, "MPa, rig: p99 of |p measured - twin| since start"),
+	F(T, residual_samples, U64, "rig: measured periods in the residual p99s"),
 };
 #undef T
 const struct pamhil_json_type pamhil_json_ServerStatus =

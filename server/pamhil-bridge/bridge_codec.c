@@ -145,6 +145,9 @@ static const struct field status_fields[] = {
 	   "why it was refused; empty when done"),
 	F(pamhil_ServerStatus, secured, K_BOOL, 0, "DDS Security on"),
 	F(pamhil_ServerStatus, insecure, K_BOOL, 0, "rig mode running open by [dds] insecure = true"),
+	F(pamhil_ServerStatus, residual_x_p99_m, K_F64, 0, "rig: p99 of |x measured - twin| since start [m]"),
+	F(pamhil_ServerStatus, residual_pressure_p99_MPa, K_F64, 0, "rig: p99 of |p measured - twin| since start [MPa]"),
+	F(pamhil_ServerStatus, residual_samples, K_U64, 0, "rig: measured periods in the residual p99s"),
 };
 
 static const struct field step_request_fields[] = {
