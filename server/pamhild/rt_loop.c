@@ -16,8 +16,8 @@
  */
 #include <errno.h>
 #include <sched.h>
-#include <stdio.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 #include <sys/syscall.h>
 #include <time.h>
@@ -196,9 +196,6 @@ static void publish_applied_valve(struct server *s, const struct hil_period_in *
 	publish(s, &msg, &s->stats.states_dropped);
 }
 
-/* One period: the inputs, the core (read, period, write through the
- * backend), the counters, the outputs. */
-
 /* |residual| into its histogram: x in nm, p in mPa (1 ns per unit), held
  * to the histogram's range; a non-finite residual counts as its top */
 static void add_residual(struct rt_stats *st, const struct hil_sample *smp)
@@ -208,6 +205,9 @@ static void add_residual(struct rt_stats *st, const struct hil_sample *smp)
 	timing_hist_add(&st->residual_x, (int64_t)(x < top ? x : top));
 	timing_hist_add(&st->residual_p, (int64_t)(p < top ? p : top));
 }
+
+/* One period: the inputs, the core (read, period, write through the
+ * backend), the counters, the outputs. */
 static void run_period(struct server *s, int64_t now_ns, int64_t stall_ns, uint64_t valve_limit,
 		       uint64_t op_limit)
 {
