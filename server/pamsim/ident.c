@@ -498,6 +498,18 @@ static void mark_imprecise(const struct fit_ctx *c, const struct ident_cfg *cfg,
 		}
 }
 
+/* A weakly determined parameter can take one long step early, while the
+ * others are still far from their values, into a region where its effect
+ * vanishes in the fit's log coordinate (towards 0) or onto a bound, and stay
+ * there: then it is started again from its start value, once, with the
+ * others where they got to. */
+#define WANDER_FACTOR 10.0
+
+static bool wandered(const struct ident_param *ip, double z)
+{
+	return ip->at_bound || fabs(z) > log(WANDER_FACTOR);
+}
+
 static int setup(struct fit_ctx *c, const struct recin *rec, const struct pam_params *start,
 		 const char *const *names, size_t n, struct ident_result *out, char *msg, size_t len)
 {
@@ -566,6 +578,7 @@ static int fit_at_lag(const struct recin *rec, const struct pam_params *start,
 	c->ps = malloc(rec->n * sizeof *c->ps);
 	gsl_vector *z = NULL;
 	size_t free_idx[IDENT_MAX_PARAMS]; /* free slot -> param index */
+	bool restarted[IDENT_MAX_PARAMS] = {false};
 	rc = -1;
 	if (c->xs == NULL || c->ps == NULL) {
 		snprintf(msg, len, "out of memory");
@@ -601,11 +614,19 @@ static int fit_at_lag(const struct recin *rec, const struct pam_params *start,
 		if (run_lm(c, cfg, z, &out->iterations, &out->status, msg, len) != 0)
 			goto out;
 		out->refits++;
+		bool reset = false;
 		for (size_t k = 0; k < c->nfree; k++) {
 			struct ident_param *ip = &out->param[free_idx[k]];
 			ip->value = clamp_bound(&c->bound[k], c->start[k] * exp(gsl_vector_get(z, k)),
 						&ip->at_bound);
+			if (wandered(ip, gsl_vector_get(z, k)) && !restarted[free_idx[k]]) {
+				restarted[free_idx[k]] = true;
+				ip->value = ip->start;
+				reset = true;
+			}
 		}
+		if (reset)
+			continue;
 		struct analysis a;
 		if (analyse(c, cfg, z, &a, msg, len) != 0)
 			goto out;

@@ -20,6 +20,7 @@ import atexit
 import json
 import os
 import random
+import shutil
 import sys
 import tempfile
 
@@ -134,4 +135,5 @@ bad("unparsable", junk, ["line 41", f"column {header.index('valve_mode') + 1} (v
 short = lines[:50]
 short[10] = ",".join(short[10].split(",")[:5])
 bad("short-row", short, ["line 11", "5 cells"])
+shutil.rmtree(tmp, ignore_errors=True)
 finish()
