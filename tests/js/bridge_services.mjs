@@ -19,11 +19,17 @@ await subscribe(s, `/rig${rig}/pamhil_ServerStatus`, (m) => (status = m));
 await subscribe(s, `/rig${rig}/pamhil_SafetyEvent`, (m) => events.push(m));
 await waitFor(() => state && status, 20000, "PlantState and ServerStatus");
 
+// the service answers when pamhild's answer reaches the bridge; the ServerStatus
+// channel may bring that status a little later: wait for it (10 s), then look
+const statusShows = async (want) => {
+  try { await waitFor(() => status.recording === want, 10000, `ServerStatus.recording ${want}`); } catch { }
+  return status.recording;
+};
 r.record_start = await call(s, `/rig${rig}/record_start`, { name: recName });
-r.status_recording_after_start = status.recording;
+r.status_recording_after_start = await statusShows(true);
 r.record_start_again = await call(s, `/rig${rig}/record_start`, { name: `again-${recName}` });
 r.record_stop = await call(s, `/rig${rig}/record_stop`);
-r.status_recording_after_stop = status.recording;
+r.status_recording_after_stop = await statusShows(false);
 r.record_path = await call(s, `/rig${rig}/record_start`, { name: "/tmp/pamhil-bridge-escape.csv" });
 try { await call(s, `/rig${rig}/record_start`, { path: recName }); r.bad_request = "accepted"; }
 catch (e) { r.bad_request = String(e.message); }
