@@ -33,6 +33,8 @@ inih_dep = dependency('inih')
 cmocka_dep = dependency('cmocka')
 
 idlc = find_program('idlc')
+# Debian's python3 for the build's generators (idl/gen_types.py)
+python3_sys = find_program('python3', dirs : ['/usr/bin'])
 gnuplot = find_program('gnuplot', required : false)
 
 # Cyclone DDS is pinned to loopback for every test and demo: its default

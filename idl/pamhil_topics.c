@@ -142,29 +142,6 @@ dds_entity_t pamhil_create_writer(dds_entity_t participant, const struct pamhil_
 	return wr;
 }
 
-static const char *const reject_names[pamhil_REJECT_COUNT] = {
-	[pamhil_REJECT_NOT_FINITE] = "not_finite",
-	[pamhil_REJECT_MODE_RANGE] = "mode_range",
-	[pamhil_REJECT_U_RANGE] = "u_range",
-	[pamhil_REJECT_FORCE_RANGE] = "force_range",
-	[pamhil_REJECT_UNKNOWN_RIG] = "unknown_rig",
-	[pamhil_REJECT_STALE] = "stale",
-	[pamhil_REJECT_OUT_OF_ORDER] = "out_of_order",
-	[pamhil_REJECT_BLOCKED] = "blocked",
-	[pamhil_REJECT_FAULT_RANGE] = "fault_range",
-	[pamhil_REJECT_MAILBOX_FULL] = "mailbox_full",
-	[pamhil_REJECT_LOCKSTEP] = "lockstep",
-	[pamhil_REJECT_CAN_FRAME] = "can_frame",
-	[pamhil_REJECT_SERVER_COMMAND] = "server_command",
-};
-
-const char *pamhil_reject_name(int cause)
-{
-	if (cause < 0 || cause >= pamhil_REJECT_COUNT || reject_names[cause] == NULL)
-		return "unknown";
-	return reject_names[cause];
-}
-
 int64_t pamhil_monotonic_ns(void)
 {
 	struct timespec ts;

@@ -10,6 +10,7 @@
 #include <stdbool.h>
 
 #include "pamhil.h"
+#include "pamhil_types.h" /* pamhil_reject_name() and the other names */
 
 enum pamhil_topic_id {
 	PAMHIL_TOPIC_VALVE_COMMAND = 0,
@@ -58,10 +59,6 @@ dds_entity_t pamhil_create_reader(dds_entity_t participant, const struct pamhil_
 				  enum pamhil_topic_id id, dds_duration_t deadline);
 dds_entity_t pamhil_create_writer(dds_entity_t participant, const struct pamhil_topics *t,
 				  enum pamhil_topic_id id, dds_duration_t deadline);
-
-/* The name of a REJECT_* cause ("not_finite", "u_range", ...): the keys of
- * ServerStatus.rejected[] in pamhild's log and pamctl's JSON; "unknown" else. */
-const char *pamhil_reject_name(int cause);
 
 /* Current CLOCK_MONOTONIC in ns (the clock of source_time_ns fields). */
 int64_t pamhil_monotonic_ns(void);

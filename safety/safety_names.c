@@ -1,27 +1,12 @@
-/* safety_names.c - the names of causes, states and actions as they appear
- * in config keys, JSON (`pamctl safety status --json`) and logs, and the
- * text form of an action set ("damper,hold").
+/* safety_names.c - the text form of an action set ("damper,hold") in
+ * config values. The cause and state names are generated from
+ * idl/pamhil.idl (safety_names_gen.c, idl/gen_types.py).
  * RT-SAFE: no allocation, no I/O, no locks (static tables, snprintf).
  */
 #include <stdio.h>
 #include <string.h>
 
 #include "safety_internal.h"
-
-static const char *const cause_names[PAM_CAUSE_COUNT] = {
-	[PAM_CAUSE_NONE] = "none",
-	[PAM_CAUSE_OVERSPEED] = "overspeed",
-	[PAM_CAUSE_LOAD_SEPARATION] = "load_separation",
-	[PAM_CAUSE_WATCHDOG] = "watchdog",
-	[PAM_CAUSE_PRESSURE_LIMIT] = "pressure_limit",
-	[PAM_CAUSE_STROKE_LIMIT] = "stroke_limit",
-	[PAM_CAUSE_POSITION_LIMIT] = "position_limit",
-	[PAM_CAUSE_CAN_HEARTBEAT] = "can_heartbeat",
-	[PAM_CAUSE_CAN_BUS_OFF] = "can_bus_off",
-	[PAM_CAUSE_CAN_ERROR_PASSIVE] = "can_error_passive",
-	[PAM_CAUSE_CAN_STALE_PDO] = "can_stale_pdo",
-	[PAM_CAUSE_RESIDUAL] = "residual",
-};
 
 static const struct {
 	uint32_t bit;
@@ -33,32 +18,6 @@ static const struct {
 	{PAM_ACTION_BLOCK_COMMANDS, "block"},
 };
 #define ACTION_NAME_COUNT (sizeof action_names / sizeof action_names[0])
-
-const char *pam_trip_cause_name(enum pam_trip_cause c)
-{
-	return (unsigned)c < PAM_CAUSE_COUNT ? cause_names[c] : "unknown";
-}
-
-enum pam_trip_cause pam_trip_cause_from_name(const char *name)
-{
-	if (name == NULL)
-		return PAM_CAUSE_COUNT;
-	for (int c = 0; c < PAM_CAUSE_COUNT; c++)
-		if (strcmp(name, cause_names[c]) == 0)
-			return (enum pam_trip_cause)c;
-	return PAM_CAUSE_COUNT;
-}
-
-const char *pam_safety_state_name(enum pam_safety_state s)
-{
-	switch (s) {
-	case PAM_SAFETY_NORMAL:
-		return "normal";
-	case PAM_SAFETY_TRIPPED:
-		return "tripped";
-	}
-	return "unknown";
-}
 
 int pam_safety_actions_format(uint32_t actions, char *buf, size_t buflen)
 {

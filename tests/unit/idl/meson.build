@@ -1,0 +1,6 @@
+# unit tests of idl/ (suite "idl"): the generated type and enum tables
+# against idlc's types and safety/'s numbers
+test('idl_types',
+  executable('test_idl_types', 'test_idl_types.c',
+    dependencies : [pamhil_types_dep, pamsafety_dep, cmocka_dep]),
+  suite : ['idl', 'unit'], env : test_env, timeout : 60)
