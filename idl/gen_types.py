@@ -55,6 +55,7 @@ def parse(path):
     cur = None        # the struct being read
     last = None       # the item the previous line's comment belongs to
     last_col = -1
+    block = []        # the comment lines just above this line
     for n, raw in enumerate(lines, 1):
         code, comment, col = strip_comment(raw)
         code = code.strip()
@@ -63,8 +64,10 @@ def parse(path):
                 last["comment"] += " " + comment
             else:
                 last = None
+                block = block + [comment] if comment is not None else []
             continue
         last = None
+        above, block = " ".join(block), []
         m = re.fullmatch(r"module\s+(\w+)\s*\{", code)
         if m:
             continue
@@ -76,7 +79,7 @@ def parse(path):
             continue
         m = re.fullmatch(r"struct\s+(\w+)\s*\{", code)
         if m:
-            cur = (m.group(1), [])
+            cur = (m.group(1), [], above)
             idl.structs.append(cur)
             continue
         if code in ("};",):
@@ -150,10 +153,10 @@ def gen_types(idl, out):
         w(f"\t&pamhil_enum_{p},\n")
     w("};\nconst unsigned pamhil_enum_count = sizeof pamhil_enums / sizeof pamhil_enums[0];\n\n")
     names = [s[0] for s in idl.structs]
-    for name, _ in idl.structs:
+    for name, _, _ in idl.structs:
         w(f"extern const struct pamhil_type pamhil_type_{name};\n")
     w("\n")
-    for name, members in idl.structs:
+    for name, members, desc in idl.structs:
         ct = f"pamhil_{name}"
         w(f"static const struct pamhil_field fields_{name}[] = {{\n")
         for m in members:
@@ -167,7 +170,7 @@ def gen_types(idl, out):
               f"{'&pamhil_enum_' + p if p else 'NULL'}, PAMHIL_ENUM_{use or 'NONE'}, {sub}}},\n")
         w("};\n")
         w(f"const struct pamhil_type pamhil_type_{name} = {{{c_string(name)}, {c_string('pamhil::' + name)}, "
-          f"sizeof({ct}), fields_{name}, {len(members)}}};\n\n")
+          f"sizeof({ct}), fields_{name}, {len(members)}, {c_string(desc)}}};\n\n")
     w("const struct pamhil_type *const pamhil_types[] = {\n")
     for name in names:
         w(f"\t&pamhil_type_{name},\n")
@@ -208,7 +211,7 @@ def gen_markdown(idl, out):
     docs/topics.md carries them (tests/unit/idl diffs the two)"""
     en = enums(idl)
     w = out.write
-    for name, members in idl.structs:
+    for name, members, _ in idl.structs:
         w(f"<!-- fields {name} -->\n| field | type | unit | meaning |\n|---|---|---|---|\n")
         for m in members:
             t = {"U32": "uint32", "I32": "int32", "U64": "uint64", "I64": "int64", "F64": "double",

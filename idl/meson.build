@@ -25,6 +25,7 @@ pamhil_types_gen = custom_target('pamhil_types_tables',
   depend_files : gen_types_py)
 pamhil_header_only_dep = cyclonedds_dep.partial_dependency(compile_args : true, includes : true)
 pamhil_types_lib = static_library('pamhil_types', pamhil_types_gen, 'pamhil_names.c',
+  'pamhil_text.c',        # the one UTF-8 check and JSON string writer
   pamhil_idl_gen[1],
   dependencies : pamhil_header_only_dep)
 pamhil_types_dep = declare_dependency(link_with : pamhil_types_lib,

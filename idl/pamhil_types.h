@@ -70,6 +70,7 @@ struct pamhil_type {
 	size_t size;             /* sizeof the C type */
 	const struct pamhil_field *fields;
 	unsigned n_fields;
+	const char *desc; /* the IDL comment above the struct, "" when none */
 };
 
 /* every struct of the IDL, in IDL order, and every enumeration */

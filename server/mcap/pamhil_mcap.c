@@ -6,13 +6,13 @@
 
 #include "pamhil_mcap.h"
 
-static const struct pamhil_json_type *const types[PAMHIL_MCAP_CHANNELS] = {
-	[PAMHIL_MCAP_PLANT_STATE] = &pamhil_json_PlantState,
-	[PAMHIL_MCAP_VALVE_COMMAND] = &pamhil_json_ValveCommand,
-	[PAMHIL_MCAP_OPERATOR_INPUT] = &pamhil_json_OperatorInput,
-	[PAMHIL_MCAP_DISTURBANCE] = &pamhil_json_Disturbance,
-	[PAMHIL_MCAP_SAFETY_EVENT] = &pamhil_json_SafetyEvent,
-	[PAMHIL_MCAP_SERVER_STATUS] = &pamhil_json_ServerStatus,
+static const struct pamhil_type *const types[PAMHIL_MCAP_CHANNELS] = {
+	[PAMHIL_MCAP_PLANT_STATE] = &pamhil_type_PlantState,
+	[PAMHIL_MCAP_VALVE_COMMAND] = &pamhil_type_ValveCommand,
+	[PAMHIL_MCAP_OPERATOR_INPUT] = &pamhil_type_OperatorInput,
+	[PAMHIL_MCAP_DISTURBANCE] = &pamhil_type_Disturbance,
+	[PAMHIL_MCAP_SAFETY_EVENT] = &pamhil_type_SafetyEvent,
+	[PAMHIL_MCAP_SERVER_STATUS] = &pamhil_type_ServerStatus,
 };
 
 struct pamhil_mcap {
@@ -24,7 +24,7 @@ struct pamhil_mcap {
 	char schema[16384];
 };
 
-const struct pamhil_json_type *pamhil_mcap_type(enum pamhil_mcap_channel ch)
+const struct pamhil_type *pamhil_mcap_type(enum pamhil_mcap_channel ch)
 {
 	return ch < PAMHIL_MCAP_CHANNELS ? types[ch] : NULL;
 }
@@ -36,25 +36,25 @@ bool pamhil_mcap_is_mcap_path(const char *path)
 }
 
 /* the member "seq" of a type: every pamhil type has one, after rig_id */
-static size_t seq_offset(const struct pamhil_json_type *t)
+static size_t seq_offset(const struct pamhil_type *t)
 {
-	for (unsigned i = 0; i < t->n_fields; i++)
-		if (strcmp(t->fields[i].name, "seq") == 0)
-			return t->fields[i].offset;
-	return (size_t)-1;
+	const struct pamhil_field *f = pamhil_type_field(t, "seq");
+	return f != NULL ? f->offset : (size_t)-1;
 }
 
 static int add_channel(struct pamhil_mcap *r, enum pamhil_mcap_channel ch, const char *source)
 {
-	const struct pamhil_json_type *t = types[ch];
+	const struct pamhil_type *t = types[ch];
 	size_t n = pamhil_json_schema(t, r->schema, sizeof r->schema);
 	if (n == 0)
 		return -1;
-	int schema = mcap_writer_schema(r->w, t->name, "jsonschema", r->schema, n);
+	int schema = mcap_writer_schema(r->w, t->scoped_name, "jsonschema", r->schema, n);
 	if (schema < 0)
 		return -1;
 	const char *meta[] = {"source", source, NULL};
-	int id = mcap_writer_channel(r->w, (uint16_t)schema, t->topic, "json", source ? meta : NULL);
+	char topic[64];
+	snprintf(topic, sizeof topic, "pamhil_%s", t->name); /* the DDS topic's name */
+	int id = mcap_writer_channel(r->w, (uint16_t)schema, topic, "json", source ? meta : NULL);
 	if (id < 0)
 		return -1;
 	r->channel[ch] = (uint16_t)id;
@@ -82,7 +82,7 @@ struct pamhil_mcap *pamhil_mcap_open(const char *path, const struct pamhil_mcap_
 	}
 	for (int ch = 0; ch < PAMHIL_MCAP_CHANNELS; ch++) {
 		if (add_channel(r, ch, o->source[ch]) != 0) {
-			snprintf(msg, len, "%s: channel %s: %s", path, types[ch]->topic,
+			snprintf(msg, len, "%s: channel pamhil_%s: %s", path, types[ch]->name,
 				 mcap_writer_error(r->w)[0] ? mcap_writer_error(r->w) : "schema too long");
 			pamhil_mcap_abandon(r);
 			return NULL;

@@ -56,7 +56,7 @@ void pamhil_mcap_abandon(struct pamhil_mcap *r);
 uint64_t pamhil_mcap_count(const struct pamhil_mcap *r, enum pamhil_mcap_channel ch);
 void pamhil_mcap_stats(const struct pamhil_mcap *r, struct mcap_writer_stats *st);
 const char *pamhil_mcap_error(const struct pamhil_mcap *r);
-const struct pamhil_json_type *pamhil_mcap_type(enum pamhil_mcap_channel ch);
+const struct pamhil_type *pamhil_mcap_type(enum pamhil_mcap_channel ch);
 /* Whether path names an MCAP file (ends in ".mcap", any case). */
 bool pamhil_mcap_is_mcap_path(const char *path);
 

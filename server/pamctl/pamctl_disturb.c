@@ -176,9 +176,9 @@ static int parse_kind_args(const struct disturb_kind *k, const char *const *pos,
 /* "disturb sensor_bias pressure 0.1 at plant time 2 s: acknowledged by ..." */
 static void print_ack(const struct disturb_kind *k, const pamhil_Disturbance *d, uint32_t rig_id)
 {
-	printf("disturb %s", pamctl_fault_name(d->kind));
+	printf("disturb %s", pamhil_fault_name(d->kind));
 	if (has_sensor(k))
-		printf(" %s", pamctl_sensor_name(d->channel));
+		printf(" %s", pamhil_sensor_name(d->channel));
 	if (has_value(k))
 		printf(" %g", has_sensor_value(k) ? d->value * sensor_unit(k, d->channel)->typed_per_si
 						  : d->value);

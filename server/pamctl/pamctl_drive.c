@@ -345,8 +345,8 @@ int pamctl_drive_reset_to_rest(struct pamctl_drive *d, pamhil_PlantState *rest)
 				"pamctl: the plant did not come to rest under HOLD within %.1f s "
 				"(X_M %.4f m, p %.4f MPa, safety %s, cause %s%s)\n",
 				d->s->opt.timeout_s, st.arm_position_m, st.pressure_MPa_gauge,
-				pamctl_safety_state_name(st.safety_state),
-				pamctl_cause_name(st.safety_cause),
+				pamhil_safety_state_name(st.safety_state),
+				pamhil_cause_name(st.safety_cause),
 				reset_seen ? "" : ", the plant reset not applied");
 			return PAMCTL_EXIT_NO_SERVER;
 		}

@@ -109,7 +109,7 @@ static int next(struct excite *e, pamhil_PlantState *st)
 	if (st->safety_state != pamhil_SAFETY_NORMAL) {
 		fprintf(stderr, "pamctl: excite: the safety layer tripped (%s) at t = %.3f s: the run "
 				"is cut there\n",
-			pamctl_cause_name(st->safety_cause), st->t_sim_s - e->t0_s);
+			pamhil_cause_name(st->safety_cause), st->t_sim_s - e->t0_s);
 		return PAMCTL_EXIT_NO_SERVER;
 	}
 	if (pamctl_interrupted) {

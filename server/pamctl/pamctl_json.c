@@ -115,7 +115,7 @@ void pamctl_status_json(FILE *f, const pamhil_ServerStatus *st)
 	pamctl_json_begin(&j, f);
 	pamctl_json_u64(&j, "rig_id", st->rig_id);
 	pamctl_json_u64(&j, "seq", st->seq);
-	pamctl_json_string(&j, "mode", pamctl_mode_name(st->mode));
+	pamctl_json_string(&j, "mode", pamhil_mode_name(st->mode));
 	pamctl_json_double(&j, "rate_hz", st->rate_hz);
 	pamctl_json_double(&j, "uptime_s", st->uptime_s);
 	pamctl_json_double(&j, "t_sim_s", st->t_sim_s);
@@ -134,8 +134,8 @@ void pamctl_status_json(FILE *f, const pamhil_ServerStatus *st)
 	}
 	pamctl_json_close(&j);
 	pamctl_json_u64(&j, "rejected_total", total);
-	pamctl_json_string(&j, "safety_state", pamctl_safety_state_name(st->safety_state));
-	pamctl_json_string(&j, "safety_cause", pamctl_cause_name(st->safety_cause));
+	pamctl_json_string(&j, "safety_state", pamhil_safety_state_name(st->safety_state));
+	pamctl_json_string(&j, "safety_cause", pamhil_cause_name(st->safety_cause));
 	pamctl_json_u64(&j, "safety_trips", st->safety_trips);
 	pamctl_json_bool(&j, "rt_scheduling", st->rt_scheduling);
 	pamctl_json_bool(&j, "recording", st->recording);
@@ -162,7 +162,7 @@ void pamctl_status_text(FILE *f, const pamhil_ServerStatus *st)
 {
 	fprintf(f, "rig %" PRIu32 ": mode %s, %.0f Hz, up %.1f s, plant time %.3f s, %" PRIu64
 		   " periods\n",
-		st->rig_id, pamctl_mode_name(st->mode), st->rate_hz, st->uptime_s, st->t_sim_s,
+		st->rig_id, pamhil_mode_name(st->mode), st->rate_hz, st->uptime_s, st->t_sim_s,
 		st->periods);
 	fprintf(f, "scheduling    %s; overruns %" PRIu64 ", missed periods %" PRIu64
 		   ", states dropped %" PRIu64 "%s\n",
@@ -186,9 +186,9 @@ void pamctl_status_text(FILE *f, const pamhil_ServerStatus *st)
 			fprintf(f, " %s %" PRIu64, pamhil_reject_name(i), st->rejected[i]);
 	}
 	fprintf(f, "%s\n", total == 0 ? " none" : "");
-	fprintf(f, "safety        %s", pamctl_safety_state_name(st->safety_state));
+	fprintf(f, "safety        %s", pamhil_safety_state_name(st->safety_state));
 	if (st->safety_state != pamhil_SAFETY_NORMAL)
-		fprintf(f, " (%s)", pamctl_cause_name(st->safety_cause));
+		fprintf(f, " (%s)", pamhil_cause_name(st->safety_cause));
 	fprintf(f, ", %" PRIu64 " trips\n", st->safety_trips);
 	if (st->command_seq != 0 && st->command_status >= 0)
 		fprintf(f, "last command  %" PRIu64 ": done\n", st->command_seq);
@@ -201,8 +201,8 @@ void pamctl_safety_json(FILE *f, const pamhil_ServerStatus *st, const pamhil_Saf
 {
 	struct pamctl_json j;
 	pamctl_json_begin(&j, f);
-	pamctl_json_string(&j, "state", pamctl_safety_state_name(st->safety_state));
-	pamctl_json_string(&j, "cause", pamctl_cause_name(st->safety_cause));
+	pamctl_json_string(&j, "state", pamhil_safety_state_name(st->safety_state));
+	pamctl_json_string(&j, "cause", pamhil_cause_name(st->safety_cause));
 	pamctl_json_u64(&j, "trips", st->safety_trips);
 	if (ev == NULL) {
 		pamctl_json_null(&j, "last_event");
@@ -210,9 +210,9 @@ void pamctl_safety_json(FILE *f, const pamhil_ServerStatus *st, const pamhil_Saf
 		pamctl_json_object(&j, "last_event");
 		pamctl_json_u64(&j, "period", ev->period);
 		pamctl_json_double(&j, "t_sim_s", ev->t_sim_s);
-		pamctl_json_string(&j, "from", pamctl_safety_state_name(ev->from_state));
-		pamctl_json_string(&j, "to", pamctl_safety_state_name(ev->to_state));
-		pamctl_json_string(&j, "cause", pamctl_cause_name(ev->cause));
+		pamctl_json_string(&j, "from", pamhil_safety_state_name(ev->from_state));
+		pamctl_json_string(&j, "to", pamhil_safety_state_name(ev->to_state));
+		pamctl_json_string(&j, "cause", pamhil_cause_name(ev->cause));
 		pamctl_json_bool(&j, "damper", (ev->actions & pamhil_ACTION_DAMPER) != 0);
 		pamctl_json_bool(&j, "valve_hold", (ev->actions & pamhil_ACTION_VALVE_HOLD) != 0);
 		pamctl_json_bool(&j, "valve_safe", (ev->actions & pamhil_ACTION_VALVE_SAFE) != 0);
@@ -237,15 +237,15 @@ void pamctl_safety_json(FILE *f, const pamhil_ServerStatus *st, const pamhil_Saf
 
 void pamctl_safety_text(FILE *f, const pamhil_ServerStatus *st, const pamhil_SafetyEvent *ev)
 {
-	fprintf(f, "safety %s", pamctl_safety_state_name(st->safety_state));
+	fprintf(f, "safety %s", pamhil_safety_state_name(st->safety_state));
 	if (st->safety_state != pamhil_SAFETY_NORMAL)
-		fprintf(f, " (cause %s)", pamctl_cause_name(st->safety_cause));
+		fprintf(f, " (cause %s)", pamhil_cause_name(st->safety_cause));
 	fprintf(f, ", %" PRIu64 " trips\n", st->safety_trips);
 	if (ev != NULL)
 		fprintf(f, "last event: period %" PRIu64 ", t %.4f s, %s -> %s, cause %s, "
 			   "value %.4g (bound %.4g), X_M %.4f m, X_M' %.4f m/s%s\n",
-			ev->period, ev->t_sim_s, pamctl_safety_state_name(ev->from_state),
-			pamctl_safety_state_name(ev->to_state), pamctl_cause_name(ev->cause),
+			ev->period, ev->t_sim_s, pamhil_safety_state_name(ev->from_state),
+			pamhil_safety_state_name(ev->to_state), pamhil_cause_name(ev->cause),
 			ev->detail, ev->bound, ev->arm_position_m, ev->arm_velocity_m_s,
 			(ev->actions & pamhil_ACTION_DAMPER) ? ", damper engaged" : "");
 }

@@ -67,10 +67,10 @@ static void watch_line(const pamhil_PlantState *st)
 	printf("%10.3f %9.4f %9.4f %10.5f %9.1f %12s %+6.2f %6.1f %6s %s%s%s\n", st->t_sim_s,
 	       shown(st->arm_position_m, 1e-4), shown(st->arm_velocity_m_s, 1e-4),
 	       shown(st->pressure_MPa_gauge, 1e-5), shown(st->force_N, 0.1),
-	       pamctl_valve_name(st->valve_mode), shown(st->valve_u, 0.01), st->load_kg,
-	       st->damper_engaged ? "on" : "off", pamctl_safety_state_name(st->safety_state),
+	       pamhil_valve_name(st->valve_mode), shown(st->valve_u, 0.01), st->load_kg,
+	       st->damper_engaged ? "on" : "off", pamhil_safety_state_name(st->safety_state),
 	       st->safety_state != pamhil_SAFETY_NORMAL ? ":" : "",
-	       st->safety_state != pamhil_SAFETY_NORMAL ? pamctl_cause_name(st->safety_cause) : "");
+	       st->safety_state != pamhil_SAFETY_NORMAL ? pamhil_cause_name(st->safety_cause) : "");
 }
 
 /* Lines until --for is over, an interrupt, or the server falls silent for

@@ -82,7 +82,7 @@ static int start_lift(struct scenario_run *r)
 			break;
 		if (st.safety_state != pamhil_SAFETY_NORMAL) {
 			fprintf(stderr, "pamctl: scenario: safety tripped (%s) before the lift began\n",
-				pamctl_cause_name(st.safety_cause));
+				pamhil_cause_name(st.safety_cause));
 			return PAMCTL_EXIT_NO_SERVER;
 		}
 		prev = st;
@@ -224,7 +224,7 @@ static void print_verbose(const struct scenario_run *r)
 	fprintf(stderr,
 		"pamctl: scenario on rig %u (%s, %.0f Hz): fill at %.6f s, %" PRIu64
 		" states, %" PRIu64 " missing, %" PRIu64 " commands, %" PRIu64 " steps",
-		r->d.s->opt.rig_id, pamctl_mode_name(r->d.s->status.mode), r->d.rate_hz, r->t_fill_s,
+		r->d.s->opt.rig_id, pamhil_mode_name(r->d.s->status.mode), r->d.rate_hz, r->t_fill_s,
 		r->samples, r->d.states_missing, r->d.commands_sent, r->d.steps);
 	if (!isnan(r->t_exhaust_s))
 		fprintf(stderr, ", exhaust applied at %.6f s (t = %.4f s)", r->t_exhaust_s,
@@ -245,7 +245,7 @@ static void print_lift_lower(const struct scenario_run *r, bool json)
 		return;
 	}
 	printf("lift-lower on pamhild rig %u (%s, %.0f Hz)\n", r->d.s->opt.rig_id,
-	       pamctl_mode_name(r->d.s->status.mode), r->d.rate_hz);
+	       pamhil_mode_name(r->d.s->status.mode), r->d.rate_hz);
 	printf("  max arm position   %.4f m\n", f.max_arm_position_m);
 	printf("  max arm velocity   %.4f m/s\n", f.max_arm_velocity_m_s);
 	printf("  lift time (2 %%)    %.4f s\n", f.lift_time_s);
@@ -261,7 +261,7 @@ static void print_separation(const struct scenario_run *r, const pamhil_SafetyEv
 	double t_fault = trip != NULL && trip->fault_time_s >= 0.0 ? trip->fault_time_s
 								  : r->t_separation_s;
 	double latency_ms = trip != NULL ? (trip->t_sim_s - t_fault) * 1e3 : NAN;
-	const char *cause = pamctl_cause_name(trip != NULL ? trip->cause : pamhil_CAUSE_NONE);
+	const char *cause = pamhil_cause_name(trip != NULL ? trip->cause : pamhil_CAUSE_NONE);
 	long latency_periods = trip != NULL ? lround((trip->t_sim_s - t_fault) * r->d.rate_hz) : 0;
 	char actions[64] = "";
 	if (trip != NULL)
@@ -285,7 +285,7 @@ static void print_separation(const struct scenario_run *r, const pamhil_SafetyEv
 		return;
 	}
 	printf("separation on pamhild rig %u (%s, %.0f Hz)\n", r->d.s->opt.rig_id,
-	       pamctl_mode_name(r->d.s->status.mode), r->d.rate_hz);
+	       pamhil_mode_name(r->d.s->status.mode), r->d.rate_hz);
 	printf("  peak arm velocity after separation  %.4f m/s\n",
 	       f.peak_arm_velocity_after_separation_m_s);
 	printf("  trip cause                          %s\n", cause);

@@ -52,7 +52,7 @@ static void note_if_tripped(const struct pamctl_session *s)
 		fprintf(stderr,
 			"pamctl: note: safety is tripped (cause %s): controller commands are not "
 			"applied until `pamctl safety reset`\n",
-			pamctl_cause_name(s->status.safety_cause));
+			pamhil_cause_name(s->status.safety_cause));
 }
 
 /* ---- valve ---- */
@@ -175,7 +175,7 @@ int pamctl_verb_valve(const struct pamctl_opts *opt, int argc, char **argv)
 			       p.u, sent, sent == 1 ? "" : "s", opt->rig_id);
 		else
 			printf("valve %s: %" PRIu64 " command%s acknowledged by pamhild rig %u\n",
-			       pamctl_valve_name(p.mode), sent, sent == 1 ? "" : "s", opt->rig_id);
+			       pamhil_valve_name(p.mode), sent, sent == 1 ? "" : "s", opt->rig_id);
 		note_if_tripped(&s);
 	}
 	pamctl_session_close(&s);
@@ -316,7 +316,7 @@ static int safety_reset(struct pamctl_session *s)
 		return PAMCTL_EXIT_OK;
 	}
 	fprintf(stderr, "pamctl: safety reset refused: still tripped (cause %s is still present)\n",
-		pamctl_cause_name(s->status.safety_cause));
+		pamhil_cause_name(s->status.safety_cause));
 	return PAMCTL_EXIT_NO_SERVER;
 }
 
@@ -346,7 +346,7 @@ static int safety_status(struct pamctl_session *s, bool json)
 				"pamctl: the last SafetyEvent of rig %u (%" PRIu64 " trips, %s) did not "
 				"arrive within %.1f s; newest received: %s\n",
 				s->opt.rig_id, s->status.safety_trips,
-				pamctl_safety_state_name(s->status.safety_state), s->opt.timeout_s,
+				pamhil_safety_state_name(s->status.safety_state), s->opt.timeout_s,
 				newest);
 			rc = PAMCTL_EXIT_NO_SERVER;
 			break;
@@ -562,7 +562,7 @@ int pamctl_verb_step(const struct pamctl_opts *opt, int argc, char **argv)
 	if (s.status.mode != pamhil_MODE_LOCKSTEP) {
 		fprintf(stderr, "pamctl: step: pamhild rig %u runs in %s mode; step needs a server "
 				"started with --mode lockstep\n",
-			opt->rig_id, pamctl_mode_name(s.status.mode));
+			opt->rig_id, pamhil_mode_name(s.status.mode));
 		rc = PAMCTL_EXIT_NO_SERVER;
 		goto out_close;
 	}

@@ -1,8 +1,9 @@
-/* bridge_codec.h - the pamhil topics as JSON: one field table per IDL type
- * (idl/pamhil.idl) gives the message encoder (every double %.17g, a
- * non-finite one as null), the JSON Schema the bridge advertises, and the
- * decoder of what a client may publish (ValveCommand, OperatorInput,
- * Disturbance). Pure: no DDS calls, no threads.
+/* bridge_codec.h - the pamhil topics as JSON: the one description of the
+ * IDL types (idl/pamhil_types.h) gives the message encoder and the JSON
+ * Schema the bridge advertises (idl/pamhil_json.h: every double %.17g, a
+ * non-finite one as null; enums as named values), and the decoder of what a
+ * client may publish (ValveCommand, OperatorInput, Disturbance). Pure: no
+ * DDS calls, no threads.
  */
 #ifndef BRIDGE_CODEC_H
 #define BRIDGE_CODEC_H
@@ -10,11 +11,11 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "pamhil_json.h"
 #include "pamhil_topics.h"
 
-/* Longest JSON of one sample (ServerStatus is about 1.3 KiB; a
- * ServerCommand's arg escaped as \uXXXX at worst 1.6 KiB). */
-#define BRIDGE_JSON_MAX 4096
+/* Longest JSON of one sample (idl/pamhil_json.h) */
+#define BRIDGE_JSON_MAX PAMHIL_JSON_MESSAGE_MAX
 
 /* "pamhil::PlantState": the schemaName of a topic's channel. */
 const char *bridge_schema_name(enum pamhil_topic_id id);

@@ -30,12 +30,6 @@ static const struct {
 	[BRIDGE_SVC_RECORD_STOP] = {"record_stop", "pamhil/RecordStop", "{\"type\":\"object\"}"},
 };
 
-static const char *const cause_names[pamhil_CAUSE_COUNT] = {
-	"none",		 "overspeed",	   "load_separation", "watchdog",
-	"pressure_limit", "stroke_limit",  "position_limit",  "can_heartbeat",
-	"can_bus_off",	 "can_error_passive", "can_stale_pdo", "residual",
-};
-
 const char *bridge_service_name(enum bridge_service s)
 {
 	return (unsigned)s < BRIDGE_SVC_COUNT ? services[s].name : NULL;
@@ -66,11 +60,6 @@ const char *bridge_service_response_schema(void)
 	       "\"required\":[\"ok\",\"outcome\",\"message\"]}";
 }
 
-const char *bridge_cause_name(int32_t cause)
-{
-	return cause >= 0 && cause < pamhil_CAUSE_COUNT ? cause_names[cause] : "unknown";
-}
-
 static void reply(char *out, size_t cap, bool ok, const char *outcome, const struct bridge_call *c,
 		  const struct bridge_rig_view *v, const char *fmt, ...)
 	__attribute__((format(printf, 7, 8)));
@@ -87,9 +76,8 @@ static void reply(char *out, size_t cap, bool ok, const char *outcome, const str
 			      "rig_id", (json_int_t)c->rig_id);
 	if (r != NULL && v->have_status) {
 		json_object_set_new(r, "safety_state",
-				    json_string(v->status.safety_state == pamhil_SAFETY_NORMAL ? "normal"
-												: "tripped"));
-		json_object_set_new(r, "safety_cause", json_string(bridge_cause_name(v->status.safety_cause)));
+				    json_string(pamhil_safety_state_name(v->status.safety_state)));
+		json_object_set_new(r, "safety_cause", json_string(pamhil_cause_name(v->status.safety_cause)));
 		json_object_set_new(r, "safety_trips", json_integer((json_int_t)v->status.safety_trips));
 		json_object_set_new(r, "recording", json_boolean(v->status.recording));
 		if (!ok && v->status.command_seq == c->command_seq && c->command_seq != 0 &&
@@ -192,7 +180,7 @@ static int poll_safety(const struct bridge_call *c, const struct bridge_rig_view
 	if (settled) {
 		reply(out, cap, false, "refused", c, v,
 		      "safety reset refused: still tripped (cause %s is still present)",
-		      bridge_cause_name(v->status.safety_cause));
+		      pamhil_cause_name(v->status.safety_cause));
 		return 1;
 	}
 	return 0;

@@ -41,7 +41,6 @@ const char *bridge_service_name(enum bridge_service s); /* "safety_reset" ... */
 const char *bridge_service_type(enum bridge_service s); /* "pamhil/SafetyReset" ... */
 const char *bridge_service_request_schema(enum bridge_service s);  /* JSON Schema */
 const char *bridge_service_response_schema(void);
-const char *bridge_cause_name(int32_t cause); /* "none", "overspeed", ... */
 
 /* Start a call: check the request payload (JSON, may be empty for all but
  * record_start: {"name": "file.csv"}, a file name in pamhild's [log]

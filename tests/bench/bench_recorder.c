@@ -149,7 +149,7 @@ int main(int argc, char **argv)
 		double t2 = cpu_s();
 		json_bytes = 0;
 		for (size_t i = 0; i < n; i++)
-			json_bytes += pamhil_json_encode(&pamhil_json_PlantState, &rows[i].state, json, sizeof json);
+			json_bytes += pamhil_json_encode(&pamhil_type_PlantState, &rows[i].state, json, sizeof json);
 		double t3 = cpu_s();
 		for (size_t i = 0; i < n; i++)
 			blackbox_put(bb, PAMHIL_MCAP_PLANT_STATE, &rows[i].state, rows[i].state.t_mono_ns,

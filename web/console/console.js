@@ -9,9 +9,12 @@
 const PLOT_HZ = 200;       // PlantState samples per second the plots take
 const WINDOW_S = 10;       // sliding window of plant time
 const REDRAW_MS = 100;
-const CAUSES = ["none", "overspeed", "load_separation", "watchdog", "pressure_limit", "stroke_limit",
-  "position_limit", "can_heartbeat", "can_bus_off", "can_error_passive", "can_stale_pdo", "residual"];
-const MODES = ["sim", "lockstep", "rig"];
+// The names of enumerated values (causes, modes, safety states, faults,
+// reject reasons) come from the JSON Schemas the bridge advertises (the
+// contract's, idl/pamhil_json.c): a field's oneOf of {const, title,
+// description: the wire name}, an indexed array's prefixItems. Values stay
+// integers on the wire.
+const names = { cause: new Map(), mode: new Map(), safety: new Map(), fault: new Map(), reject: [] };
 
 const params = new URLSearchParams(location.search);
 const wsUrl = params.get("ws") || `ws://${location.host}/`;
@@ -25,6 +28,27 @@ const st = {
   nextSub: 1, nextCall: 1, calls: new Map(), disturbanceChannel: null, statePending: false,
   t: [], xm: [], vm: [], p: [], valve: [], trips: new Set(), status: null,
 };
+
+function enumNames(schema, field) {
+  const p = schema?.properties?.[field] ?? {};
+  return (p.oneOf ?? p.prefixItems ?? []).map((e, i) => [e.const ?? i, e.description ?? e.title]);
+}
+
+function learnNames(channel) {
+  let schema;
+  try { schema = JSON.parse(channel.schema); } catch { return; }
+  const take = (map, field) => { for (const [v, n] of enumNames(schema, field)) map.set(v, n); };
+  switch (channel.schemaName) {
+    case "pamhil::SafetyEvent": take(names.cause, "cause"); take(names.safety, "to_state"); break;
+    case "pamhil::ServerStatus":
+      take(names.mode, "mode"); take(names.cause, "safety_cause"); take(names.safety, "safety_state");
+      names.reject = enumNames(schema, "rejected").map(([, n]) => n);
+      break;
+    case "pamhil::Disturbance": take(names.fault, "kind"); break;
+  }
+}
+
+const nameOf = (map, v) => map.get(v) ?? String(v);
 
 function log(text, error) {
   const li = document.createElement("li");
@@ -89,7 +113,9 @@ function injectFault(btn) {
     send({ op: "advertise", channels: [{ id: 1, topic: `/rig${st.rig}/pamhil_Disturbance`,
       encoding: "json", schemaName: "pamhil::Disturbance" }] });
   }
-  const sample = { kind: Number(btn.dataset.kind), value: Number(btn.dataset.value),
+  const kind = [...names.fault].find(([, n]) => n === btn.dataset.fault);
+  if (!kind) { log(`fault: the bridge's schema has no fault ${btn.dataset.fault}`, true); return; }
+  const sample = { kind: kind[0], value: Number(btn.dataset.value),
     channel: Number(btn.dataset.channel || 0), at_time_s: -1 };
   const body = encoder.encode(JSON.stringify(sample));
   const buf = new Uint8Array(5 + body.length);
@@ -115,17 +141,19 @@ function showSafety(state, cause) {
   const tripped = state === 1;
   $("safety-state").textContent = tripped ? "TRIPPED" : "NORMAL";
   $("safety-state").className = "badge " + (tripped ? "tripped" : "normal");
-  $("safety-cause").textContent = tripped ? `cause: ${CAUSES[cause] ?? cause}` : "";
+  $("safety-cause").textContent = tripped ? `cause: ${nameOf(names.cause, cause)}` : "";
 }
 
 function onStatus(s) {
   st.status = s;
-  $("mode").textContent = `${MODES[s.mode] ?? s.mode} ${s.rate_hz} Hz`;
+  $("mode").textContent = `${nameOf(names.mode, s.mode)} ${s.rate_hz} Hz`;
   $("trips").textContent = s.safety_trips;
   for (const [k, t] of [["wake", s.wake_latency], ["comp", s.compute]])
     for (const q of ["p50", "p99", "max"]) $(`${k}-${q}`).textContent = t[`${q}_us`] === null ? "-" : t[`${q}_us`].toFixed(1);
   $("periods").textContent = s.periods;
   $("overruns").textContent = s.overruns;
+  const rejected = s.rejected.map((n, i) => [names.reject[i] ?? String(i), n]).filter(([, n]) => n > 0);
+  $("rejected").textContent = rejected.length ? rejected.map(([k, n]) => `${k} ${n}`).join(", ") : "none";
   $("rt").textContent = s.rt_scheduling ? "yes" : "no";
   $("recording").textContent = s.recording ? "on" : "off";
   if (!st.lastState) showSafety(s.safety_state, s.safety_cause);
@@ -139,8 +167,8 @@ function onEvent(e) {
   if (e.to_state !== 1 || st.trips.has(e.seq)) return;
   st.trips.add(e.seq);
   const li = document.createElement("li");
-  li.textContent = `t ${e.t_sim_s.toFixed(3)} s: ${CAUSES[e.cause] ?? e.cause} (${Number(e.detail).toPrecision(4)} vs bound ${Number(e.bound).toPrecision(4)})`;
-  li.dataset.cause = CAUSES[e.cause] ?? String(e.cause);
+  li.textContent = `t ${e.t_sim_s.toFixed(3)} s: ${nameOf(names.cause, e.cause)} (${Number(e.detail).toPrecision(4)} vs bound ${Number(e.bound).toPrecision(4)})`;
+  li.dataset.cause = nameOf(names.cause, e.cause);
   $("trip-list").prepend(li);
 }
 
@@ -162,7 +190,7 @@ function onText(msg) {
       $("faults").hidden = !st.caps.includes("clientPublish");
       break;
     case "advertise":
-      for (const c of msg.channels) st.channels.set(c.id, c);
+      for (const c of msg.channels) { st.channels.set(c.id, c); learnNames(c); }
       pickRig();
       break;
     case "unadvertise":
@@ -238,6 +266,7 @@ window.addEventListener("resize", () => {
 // for tests and the curious: the last value each plot was given
 window.pamConsole = {
   state: st,
+  names,
   plotLast: (name) => { const d = plots[name].data[1]; return d.length ? d[d.length - 1] : null; },
 };
 

@@ -116,20 +116,20 @@ static void test_names_match_libraries(void **state)
 {
 	(void)state;
 	for (int c = 0; c < PAM_CAUSE_COUNT; c++)
-		assert_string_equal(pamctl_cause_name(c), pam_trip_cause_name((enum pam_trip_cause)c));
-	assert_string_equal(pamctl_cause_name(pamhil_CAUSE_WATCHDOG), "watchdog");
-	assert_string_equal(pamctl_cause_name(pamhil_CAUSE_LOAD_SEPARATION), "load_separation");
-	assert_string_equal(pamctl_cause_name(pamhil_CAUSE_OVERSPEED), "overspeed");
-	assert_string_equal(pamctl_cause_name(-1), "unknown");
-	assert_string_equal(pamctl_cause_name(pamhil_CAUSE_COUNT), "unknown");
-	assert_string_equal(pamctl_safety_state_name(pamhil_SAFETY_NORMAL), "normal");
-	assert_string_equal(pamctl_safety_state_name(pamhil_SAFETY_TRIPPED), "tripped");
-	assert_string_equal(pamctl_safety_state_name(7), "unknown");
+		assert_string_equal(pamhil_cause_name(c), pam_trip_cause_name((enum pam_trip_cause)c));
+	assert_string_equal(pamhil_cause_name(pamhil_CAUSE_WATCHDOG), "watchdog");
+	assert_string_equal(pamhil_cause_name(pamhil_CAUSE_LOAD_SEPARATION), "load_separation");
+	assert_string_equal(pamhil_cause_name(pamhil_CAUSE_OVERSPEED), "overspeed");
+	assert_string_equal(pamhil_cause_name(-1), "unknown");
+	assert_string_equal(pamhil_cause_name(pamhil_CAUSE_COUNT), "unknown");
+	assert_string_equal(pamhil_safety_state_name(pamhil_SAFETY_NORMAL), "normal");
+	assert_string_equal(pamhil_safety_state_name(pamhil_SAFETY_TRIPPED), "tripped");
+	assert_string_equal(pamhil_safety_state_name(7), "unknown");
 	for (int r = 0; r < pamhil_REJECT_COUNT; r++)
 		assert_string_not_equal(pamhil_reject_name(r), "unknown");
 	assert_string_equal(pamhil_reject_name(pamhil_REJECT_COUNT), "unknown");
-	assert_string_equal(pamctl_mode_name(pamhil_MODE_LOCKSTEP), "lockstep");
-	assert_string_equal(pamctl_mode_name(99), "unknown");
+	assert_string_equal(pamhil_mode_name(pamhil_MODE_LOCKSTEP), "lockstep");
+	assert_string_equal(pamhil_mode_name(99), "unknown");
 	assert_int_equal(pamctl_valve_from_name("fill"), pamhil_VALVE_FILL);
 	assert_int_equal(pamctl_valve_from_name("hold"), pamhil_VALVE_HOLD);
 	assert_int_equal(pamctl_valve_from_name("exhaust"), pamhil_VALVE_EXHAUST);
@@ -138,7 +138,7 @@ static void test_names_match_libraries(void **state)
 	assert_int_equal(pamctl_sensor_from_name("position"), pamhil_SENSOR_POSITION);
 	assert_int_equal(pamctl_sensor_from_name("force"), -1);
 	for (int k = 0; k < pamhil_FAULT_KIND_COUNT; k++)
-		assert_string_not_equal(pamctl_fault_name(k), "unknown");
+		assert_string_not_equal(pamhil_fault_name(k), "unknown");
 }
 
 static char *capture(void (*fn)(FILE *, const void *, const void *), const void *a, const void *b)

@@ -106,6 +106,15 @@ static void test_command_arg_escaped(void **state)
 	assert_non_null(j);
 	assert_string_equal(json_string_value(json_object_get(j, "arg")), "/tmp/a\"b\\c\n\x01\xef\xbf\xbd\xc3\xa9.csv");
 	json_decref(j);
+	/* a surrogate (U+D800 as ED A0 80) and an overlong '/' are not UTF-8 either */
+	const char bad[] = "x\xed\xa0\x80y\xc0\xafz";
+	memset(c.arg, 0, sizeof c.arg);
+	memcpy(c.arg, bad, sizeof bad);
+	assert_true(bridge_encode(PAMHIL_TOPIC_SERVER_COMMAND, &c, buf, sizeof buf) > 0);
+	assert_non_null(strstr(buf, "\"arg\":\"x\\ufffd\\ufffd\\ufffdy\\ufffd\\ufffdz\""));
+	j = json_loads(buf, 0, NULL);
+	assert_non_null(j);
+	json_decref(j);
 }
 
 static void test_decode(void **state)

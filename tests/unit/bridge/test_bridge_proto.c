@@ -263,8 +263,8 @@ static void test_services(void **state)
 					   sizeof out, msg, sizeof msg), 0);
 	assert_int_equal(bridge_call_poll(&c, &v, 1, out, sizeof out), 1);
 	assert_string_equal(outcome(out), "+lockstep");
-	assert_string_equal(bridge_cause_name(2), "load_separation");
-	assert_string_equal(bridge_cause_name(99), "unknown");
+	assert_string_equal(pamhil_cause_name(2), "load_separation");
+	assert_string_equal(pamhil_cause_name(99), "unknown");
 }
 
 int main(void)
