@@ -30,7 +30,7 @@ ALLOWED = {
     "server/core": {"plant", "safety", "server/can"},
     "server/pamhild": {"plant", "safety", "idl", "server/can", "server/core", "server/mcap"},
     "server/pamctl": {"plant", "safety", "idl", "server/mcap"},
-    "server/pamsim": {"plant", "safety", "server/core"},
+    "server/pamsim": {"plant", "safety", "idl", "server/core"},
     "server/pamrig-emu": {"plant", "server/can"},
     "server/pamhil-test": {"plant", "safety", "idl"},
     "server/pamhil-bridge": {"idl"},

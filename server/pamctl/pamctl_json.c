@@ -4,9 +4,10 @@
  */
 #include <inttypes.h>
 #include <math.h>
+#include <string.h>
 
 #include "pamctl_json.h"
-#include "pamctl_names.h"
+#include "pamhil_text.h"
 #include "pamhil_topics.h"
 
 static void json_key(struct pamctl_json *j, const char *key)
@@ -83,19 +84,15 @@ void pamctl_json_null(struct pamctl_json *j, const char *key)
 	fputs("null", j->f);
 }
 
+static void put_file(void *f, const char *p, size_t n)
+{
+	fwrite(p, 1, n, f);
+}
+
 void pamctl_json_string(struct pamctl_json *j, const char *key, const char *s)
 {
 	json_key(j, key);
-	fputc('"', j->f);
-	for (const unsigned char *p = (const unsigned char *)s; *p != '\0'; p++) {
-		if (*p == '"' || *p == '\\')
-			fprintf(j->f, "\\%c", *p);
-		else if (*p < 0x20)
-			fprintf(j->f, "\\u%04x", *p);
-		else
-			fputc(*p, j->f);
-	}
-	fputc('"', j->f);
+	pamhil_json_write_string(s, strlen(s), put_file, j->f);
 }
 
 static void timing_json(struct pamctl_json *j, const char *key, const pamhil_TimingStats *t)

@@ -9,6 +9,7 @@
 #include "expect_judge.h"
 #include "pam_safety.h"
 #include "pamhil.h"
+#include "pamhil_types.h"
 
 /* ---- trip: when a fault applied ---- */
 
@@ -103,7 +104,7 @@ static long first_trip(const struct judge *j, int scol, size_t r0)
 static const char *cause_at(const struct judge *j, int ccol, size_t r)
 {
 	double c = rec_table_at(j->t, r, ccol);
-	return isnan(c) ? "unknown" : pam_trip_cause_name((enum pam_trip_cause)(int)c);
+	return isnan(c) ? "unknown" : pamhil_cause_name((int32_t)c);
 }
 
 void judge_trip(const struct judge *j, const struct expectation *e, struct verdict *v)
@@ -114,7 +115,7 @@ void judge_trip(const struct judge *j, const struct expectation *e, struct verdi
 	    !judge_need_column(j, "load_kg", &lcol, v))
 		return;
 	int fi = e->fault_index < 0 ? 0 : e->fault_index;
-	const char *want = pam_trip_cause_name((enum pam_trip_cause)e->cause);
+	const char *want = pamhil_cause_name((int32_t)e->cause);
 	if ((size_t)fi >= j->c->n_faults) {
 		judge_set(v, VERDICT_ERROR, NAN, e->within_ms, NAN);
 		judge_say(v, "trip: fault %d: the case has %zu faults", fi, j->c->n_faults);

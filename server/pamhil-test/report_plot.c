@@ -22,6 +22,7 @@
 #include "expect.h"
 #include "pam_safety.h"
 #include "pamhil.h"
+#include "pamhil_types.h"
 #include "profile.h"
 #include "report.h"
 
@@ -215,7 +216,7 @@ static void write_marks(FILE *f, const struct plot *p, double t_end)
 		char label[64];
 		double c = ccol >= 0 ? rec_table_at(p->t, r, ccol) : NAN;
 		snprintf(label, sizeof label, "trip: %s",
-			 isnan(c) ? "?" : pam_trip_cause_name((enum pam_trip_cause)(int)c));
+			 isnan(c) ? "?" : pamhil_cause_name((int32_t)c));
 		vline(f, rec_table_at(p->t, r, p->tcol), "#d62728", "dt 1", label, false);
 		trips++;
 	}

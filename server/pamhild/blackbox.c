@@ -22,6 +22,7 @@
 
 #include "blackbox.h"
 #include "pam_safety.h"
+#include "pamhil_types.h"
 #include "runtime.h"
 
 #define BLACKBOX_POLL_NS 10000000LL      /* the writer's look for more, 10 ms */
@@ -211,7 +212,7 @@ static void file_name(const struct blackbox *b, const struct job *j, int n, char
 	if (n > 0)
 		snprintf(suffix, sizeof suffix, "-%d", n);
 	snprintf(path, len, "%s/blackbox-%s.%03ldZ-%s%s.mcap", b->cfg.dir, when, j->wall.tv_nsec / 1000000,
-		 pam_trip_cause_name((enum pam_trip_cause)j->cause), suffix);
+		 pamhil_cause_name((int32_t)j->cause), suffix);
 }
 
 static struct pamhil_mcap *open_file(const struct blackbox *b, const struct job *j, char *path, size_t len)
@@ -226,7 +227,7 @@ static struct pamhil_mcap *open_file(const struct blackbox *b, const struct job 
 	for (size_t i = 0; b->cfg.metadata != NULL && b->cfg.metadata[i] != NULL && n < 50; i++)
 		meta[n++] = b->cfg.metadata[i];
 	const char *extra[] = {"blackbox_trip_period", trip_period, "blackbox_trip_log_time_ns", trip_ns,
-			       "blackbox_cause", pam_trip_cause_name((enum pam_trip_cause)j->cause),
+			       "blackbox_cause", pamhil_cause_name((int32_t)j->cause),
 			       "blackbox_before_s", before, "blackbox_after_s", after};
 	for (size_t i = 0; i < sizeof extra / sizeof extra[0]; i++)
 		meta[n++] = extra[i];
@@ -309,7 +310,7 @@ static void finish_file(struct blackbox *b, const struct job *j, struct pamhil_m
 	atomic_fetch_add(&b->files, 1);
 	server_log(1, "black box: %s: %g s before and %g s after the trip at period %llu (%s), %llu messages, "
 		   "%llu PlantStates%s", path, b->cfg.before_s, b->cfg.after_s, (unsigned long long)j->period,
-		   pam_trip_cause_name((enum pam_trip_cause)j->cause), (unsigned long long)n,
+		   pamhil_cause_name((int32_t)j->cause), (unsigned long long)n,
 		   (unsigned long long)states, lost_text);
 }
 

@@ -16,6 +16,7 @@
 #include "comms.h"
 #include "plant_state.h"
 #include "publisher.h"
+#include "pamhil_types.h"
 #include "rec_tap.h"
 #include "record_name.h"
 
@@ -70,7 +71,7 @@ void publisher_format_event(char *buf, size_t len, const struct pam_safety_event
 	char actions[64];
 	pam_safety_actions_format(e->actions, actions, sizeof actions);
 	snprintf(buf, len, "safety %s -> %s: %s at t = %.4f s (period %llu): value %g, bound %g; actions %s",
-		 pam_safety_state_name(e->from), pam_safety_state_name(e->to), pam_trip_cause_name(e->cause),
+		 pamhil_safety_state_name((int32_t)e->from), pamhil_safety_state_name((int32_t)e->to), pamhil_cause_name((int32_t)e->cause),
 		 e->t_s, (unsigned long long)e->period, e->value, e->bound, actions);
 }
 

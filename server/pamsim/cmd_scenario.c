@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "dynamic.h"
 #include "figures.h"
+#include "pamhil_types.h"
 #include "plot.h"
 #include "safety_run.h"
 
@@ -48,7 +49,7 @@ static int run_with_safety(const struct pam_scenario *sc, const struct cli *c)
 		       params.manip.damper_velocity == PAM_DAMPER_ON_ARM ? "X_M' (arm)" : "x' (muscle)",
 		       params.manip.k1_N_s2_per_m2, c->run.rate_hz);
 		printf("  trip: %s at t = %.4f s, %lu period(s) = %.3g ms after the separation; actions %s\n",
-		       pam_trip_cause_name(r.trip_cause), r.t_trip_s, r.latency_periods,
+		       pamhil_cause_name((int32_t)r.trip_cause), r.t_trip_s, r.latency_periods,
 		       r.detection_latency_ms, actions);
 		printf("  peak X_M' after the separation: %.3f m/s (no damper 5.905, always-on damper "
 		       "3.52 on x' / 0.98 on X_M')\n",

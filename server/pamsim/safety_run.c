@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "safety_run.h"
+#include "pamhil_types.h"
 
 static int valve_at(const struct pam_scenario *sc, double t)
 {
@@ -157,7 +158,7 @@ void pam_safety_run_write_json(FILE *out, const struct pam_safety_run_result *r)
 	pam_safety_actions_format(r->actions, actions, sizeof actions);
 	fputc('{', out);
 	pam_headline_write_json_members(out, &r->fig);
-	fprintf(out, ", \"trip_cause\": \"%s\"", pam_trip_cause_name(r->trip_cause));
+	fprintf(out, ", \"trip_cause\": \"%s\"", pamhil_cause_name((int32_t)r->trip_cause));
 	if (r->tripped)
 		fprintf(out, ", \"detection_latency_ms\": %.6g, \"detection_latency_periods\": %lu, "
 			     "\"t_trip_s\": %.6f", r->detection_latency_ms, r->latency_periods, r->t_trip_s);
