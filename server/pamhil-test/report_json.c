@@ -14,7 +14,7 @@
 
 #include "report.h"
 #include "report_file.h"
-#include "utf8.h"
+#include "pamhil_text.h"
 
 #define REPORT_TOOL "pamhil-test"
 #define REPORT_FORMAT 1
@@ -46,8 +46,7 @@ static json_t *text(const char *s)
 	if (buf == NULL)
 		return json_string("");
 	for (size_t i = 0; i < n;) {
-		uint32_t cp;
-		size_t len = u[i] < 0x80 ? 1 : utf8_seq_len(u + i, n - i, &cp);
+		size_t len = pamhil_utf8_seq_len(u + i, n - i, NULL);
 		if (len == 0) {
 			memcpy(buf + o, "\xEF\xBF\xBD", 3);
 			o += 3;

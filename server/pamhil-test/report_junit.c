@@ -17,7 +17,7 @@
 
 #include "report.h"
 #include "report_file.h"
-#include "utf8.h"
+#include "pamhil_text.h"
 
 #define REPLACEMENT "\xEF\xBF\xBD"
 
@@ -25,9 +25,9 @@
  * well-formed and a character XML 1.0 allows, else 0. */
 static size_t xml_char(const unsigned char *s, size_t n)
 {
-	uint32_t cp;
-	size_t len = utf8_seq_len(s, n, &cp);
-	return cp == 0xFFFE || cp == 0xFFFF ? 0 : len;
+	uint32_t cp = 0;
+	size_t len = pamhil_utf8_seq_len(s, n, &cp);
+	return len == 0 || cp == 0xFFFE || cp == 0xFFFF ? 0 : len;
 }
 
 static void xml_put(FILE *f, const char *str, bool attr)

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "pamhil_text.h"
 #include "yaml_tree.h"
 
 struct builder {
@@ -285,18 +286,9 @@ static size_t utf8_char(const unsigned char *p, size_t n)
 	const unsigned c = p[0];
 	if (c < 0x80)
 		return (c >= 0x20 && c != 0x7f) || c == '\t' || c == '\n' || c == '\r';
-	size_t len = c >= 0xc2 && c <= 0xdf ? 2 : c >= 0xe0 && c <= 0xef ? 3 : c >= 0xf0 && c <= 0xf4 ? 4 : 0;
-	if (len == 0 || len > n)
-		return 0;
-	uint32_t cp = c & (0x7f >> len);
-	for (size_t i = 1; i < len; i++) {
-		if ((p[i] & 0xc0) != 0x80)
-			return 0;
-		cp = (cp << 6) | (p[i] & 0x3f);
-	}
-	static const uint32_t least[5] = {0, 0, 0x80, 0x800, 0x10000};
-	if (cp < least[len] || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff) ||
-	    (cp >= 0x80 && cp <= 0x9f && cp != 0x85))
+	uint32_t cp = 0;
+	size_t len = pamhil_utf8_seq_len(p, n, &cp);
+	if (len == 0 || (cp >= 0x80 && cp <= 0x9f && cp != 0x85))
 		return 0;
 	return len;
 }
