@@ -36,11 +36,11 @@ static double sig_at(const struct judge *j, const struct sig *s, size_t r)
 {
 	switch (s->kind) {
 	case SIG_COLUMN:
-		return rec_table_at(j->t, r, s->col);
+		return pamhil_rec_at(j->t, r, s->col);
 	case SIG_REF:
 		return ref_at(j, row_t(j, r));
 	case SIG_TRACK:
-		return ref_at(j, row_t(j, r)) - rec_table_at(j->t, r, s->col);
+		return ref_at(j, row_t(j, r)) - pamhil_rec_at(j->t, r, s->col);
 	}
 	return NAN;
 }
@@ -87,7 +87,7 @@ static double range_bound(double x, double min, double max)
 static bool resolve(const struct judge *j, const char *name, struct sig *s, struct verdict *v)
 {
 	s->name = name != NULL && name[0] != '\0' ? name : DEFAULT_SIGNAL;
-	s->col = rec_table_column(j->t, s->name);
+	s->col = pamhil_rec_column(j->t, s->name);
 	if (s->col >= 0) {
 		s->kind = SIG_COLUMN;
 		return true;
@@ -441,7 +441,7 @@ void expect_judge(const struct test_case *c, const struct run_facts *f, struct c
 {
 	struct judge j = {.c = c, .f = f, .t = f->rec, .tcol = -1, .period_s = f->period_s};
 	if (j.t != NULL) {
-		j.tcol = rec_table_column(j.t, "t_s");
+		j.tcol = pamhil_rec_column(j.t, "t_s");
 		if (!(j.period_s > 0.0) && j.tcol >= 0 && j.t->n_rows >= 2)
 			j.period_s = row_t(&j, 1) - row_t(&j, 0);
 	}

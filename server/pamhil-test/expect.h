@@ -10,7 +10,7 @@
 #include "rec_table.h"
 
 struct run_facts {
-	const struct rec_table *rec;  /* pamhild's recording of the case */
+	const struct pamhil_rec_table *rec;  /* pamhild's recording of the case */
 	bool have_status;             /* a final ServerStatus was seen */
 	uint64_t rejected;            /* its rejected[] summed, unknown_rig excepted */
 	double controller_stopped_s;  /* plant time the runner killed the controller; NAN: not */

@@ -17,14 +17,14 @@
 struct judge {
 	const struct test_case *c;
 	const struct run_facts *f;
-	const struct rec_table *t;
+	const struct pamhil_rec_table *t;
 	int tcol;          /* t_s */
 	double period_s;   /* the facts', or the recording's first step */
 };
 
 static inline double row_t(const struct judge *j, size_t r)
 {
-	return rec_table_at(j->t, r, j->tcol);
+	return pamhil_rec_at(j->t, r, j->tcol);
 }
 
 static inline double t_end(const struct judge *j)

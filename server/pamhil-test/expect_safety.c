@@ -54,7 +54,7 @@ const char *expect_fault_kind_name(int32_t kind)
  *   the first with t_s > at + period / 2. */
 static long fault_row(const struct judge *j, const struct case_fault *f, int fcol, int lcol)
 {
-	const struct rec_table *t = j->t;
+	const struct pamhil_rec_table *t = j->t;
 	bool load_kind = f->kind == pamhil_FAULT_LOAD_SEPARATION || f->kind == pamhil_FAULT_LOAD_CHANGE;
 	double load = f->kind == pamhil_FAULT_LOAD_SEPARATION ? 0.0 : f->value;
 	bool visible = f->kind != pamhil_FAULT_CLEAR && f->kind >= 0 && f->kind < 32 &&
@@ -70,16 +70,16 @@ static long fault_row(const struct judge *j, const struct case_fault *f, int fco
 				return (long)r;
 			continue;
 		}
-		double fb = rec_table_at(t, r, fcol);
+		double fb = pamhil_rec_at(t, r, fcol);
 		if (isnan(fb) || !((uint32_t)fb & bit))
 			continue;
-		if (load_kind && !(fabs(rec_table_at(t, r, lcol) - load) <= 1e-9))
+		if (load_kind && !(fabs(pamhil_rec_at(t, r, lcol) - load) <= 1e-9))
 			continue;
 		bool fresh = r == 0;
 		if (r > 0) {
-			double pb = rec_table_at(t, r - 1, fcol);
+			double pb = pamhil_rec_at(t, r - 1, fcol);
 			fresh = isnan(pb) || !((uint32_t)pb & bit) ||
-				(load_kind && !(fabs(rec_table_at(t, r - 1, lcol) - load) <= 1e-9));
+				(load_kind && !(fabs(pamhil_rec_at(t, r - 1, lcol) - load) <= 1e-9));
 		}
 		if (fresh || tr > due_t)
 			return (long)r;
@@ -89,7 +89,7 @@ static long fault_row(const struct judge *j, const struct case_fault *f, int fco
 
 static bool tripped(const struct judge *j, int scol, size_t r)
 {
-	return rec_table_at(j->t, r, scol) == pamhil_SAFETY_TRIPPED;
+	return pamhil_rec_at(j->t, r, scol) == pamhil_SAFETY_TRIPPED;
 }
 
 /* The first row from r0 on that is tripped, or -1. */
@@ -103,7 +103,7 @@ static long first_trip(const struct judge *j, int scol, size_t r0)
 
 static const char *cause_at(const struct judge *j, int ccol, size_t r)
 {
-	double c = rec_table_at(j->t, r, ccol);
+	double c = pamhil_rec_at(j->t, r, ccol);
 	return isnan(c) ? "unknown" : pamhil_cause_name((int32_t)c);
 }
 
@@ -147,7 +147,7 @@ void judge_trip(const struct judge *j, const struct expectation *e, struct verdi
 		return;
 	}
 	double tt = row_t(j, (size_t)rt), delay = (tt - ta) * 1e3;
-	double got = rec_table_at(j->t, (size_t)rt, ccol);
+	double got = pamhil_rec_at(j->t, (size_t)rt, ccol);
 	if (got != e->cause) {
 		judge_set(v, VERDICT_FAIL, delay, e->within_ms, tt);
 		judge_say(v, "%s: applied at t=%g s, tripped by %s at t=%g s", head, ta,
@@ -172,10 +172,10 @@ void judge_no_trip(const struct judge *j, const struct expectation *e, struct ve
 	size_t n = 0;
 	for (size_t r = 0; r < j->t->n_rows; r++) {
 		double t = row_t(j, r);
-		if (!in_window(t, e->from_s, e->to_s) || isnan(rec_table_at(j->t, r, scol)))
+		if (!in_window(t, e->from_s, e->to_s) || isnan(pamhil_rec_at(j->t, r, scol)))
 			continue;
 		n++;
-		if (rec_table_at(j->t, r, scol) != pamhil_SAFETY_NORMAL) {
+		if (pamhil_rec_at(j->t, r, scol) != pamhil_SAFETY_NORMAL) {
 			judge_set(v, VERDICT_FAIL, NAN, NAN, t);
 			judge_say(v, "no_trip %s: tripped (%s) at t=%g s", w, cause_at(j, ccol, r), t);
 			return;
@@ -218,9 +218,9 @@ void judge_no_rejected(const struct judge *j, struct verdict *v)
 static bool seq_changed(const struct judge *j, int qcol, size_t r)
 {
 	uint64_t a, b;
-	if (rec_table_u64(j->t, r, qcol, &a) && rec_table_u64(j->t, r - 1, qcol, &b))
+	if (pamhil_rec_u64(j->t, r, qcol, &a) && pamhil_rec_u64(j->t, r - 1, qcol, &b))
 		return a != b;
-	return rec_table_at(j->t, r, qcol) != rec_table_at(j->t, r - 1, qcol);
+	return pamhil_rec_at(j->t, r, qcol) != pamhil_rec_at(j->t, r - 1, qcol);
 }
 
 /* The last row at or before `last` in which a command applied (its
@@ -231,7 +231,7 @@ static long last_command(const struct judge *j, int qcol, size_t last)
 	for (size_t r = last; r > 0; r--)
 		if (seq_changed(j, qcol, r))
 			return (long)r;
-	return rec_table_at(j->t, 0, qcol) > 0.0 ? 0 : -1;
+	return pamhil_rec_at(j->t, 0, qcol) > 0.0 ? 0 : -1;
 }
 
 void judge_watchdog(const struct judge *j, const struct expectation *e, struct verdict *v)
@@ -285,7 +285,7 @@ void judge_watchdog(const struct judge *j, const struct expectation *e, struct v
 		return;
 	}
 	double tt = row_t(j, (size_t)rt), delay = (tt - tc) * 1e3;
-	if (rec_table_at(j->t, (size_t)rt, ccol) != pamhil_CAUSE_WATCHDOG) {
+	if (pamhil_rec_at(j->t, (size_t)rt, ccol) != pamhil_CAUSE_WATCHDOG) {
 		judge_set(v, VERDICT_FAIL, delay, bound, tt);
 		judge_say(v, "%s: last command at t=%g s, tripped by %s at t=%g s", head, tc,
 		    cause_at(j, ccol, (size_t)rt), tt);

@@ -63,7 +63,7 @@ bool judge_need_rows(const struct judge *j, struct verdict *v)
 
 bool judge_need_column(const struct judge *j, const char *name, int *col, struct verdict *v)
 {
-	*col = rec_table_column(j->t, name);
+	*col = pamhil_rec_column(j->t, name);
 	if (*col >= 0)
 		return true;
 	judge_set(v, VERDICT_ERROR, NAN, NAN, NAN);

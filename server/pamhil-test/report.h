@@ -23,7 +23,7 @@ int report_read_json(const char *path, struct case_result **r, size_t *n, double
 int report_write_case(const char *path, const struct case_result *r, char *err, size_t errlen);
 int report_read_case(const char *path, struct case_result *r, char *err, size_t errlen);
 /* The case's PNG: signal and reference, settle bands, fault and trip times. */
-int report_plot(const struct test_case *c, const struct case_result *r, const struct rec_table *t,
+int report_plot(const struct test_case *c, const struct case_result *r, const struct pamhil_rec_table *t,
 		const char *png_path, char *err, size_t errlen);
 
 #endif

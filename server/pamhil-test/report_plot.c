@@ -39,7 +39,7 @@ struct plot_sig {
 
 struct plot {
 	const struct test_case *c;
-	const struct rec_table *t;
+	const struct pamhil_rec_table *t;
 	int tcol;
 	size_t n_sig;
 	struct plot_sig sig[MAX_SIGNALS + 1];
@@ -62,10 +62,10 @@ static double ref_at(const struct plot *p, double t)
 
 static double sig_at(const struct plot *p, const struct plot_sig *s, size_t r)
 {
-	double t = rec_table_at(p->t, r, p->tcol);
+	double t = pamhil_rec_at(p->t, r, p->tcol);
 	if (s->col < 0)
 		return ref_at(p, t);
-	double x = rec_table_at(p->t, r, s->col);
+	double x = pamhil_rec_at(p->t, r, s->col);
 	return s->track ? ref_at(p, t) - x : x;
 }
 
@@ -82,7 +82,7 @@ static void add_signal(struct plot *p, const char *name)
 			return;
 	if (p->n_sig >= MAX_SIGNALS)
 		return;
-	struct plot_sig s = {.name = name, .col = rec_table_column(p->t, name)};
+	struct plot_sig s = {.name = name, .col = pamhil_rec_column(p->t, name)};
 	if (strcmp(name, "reference_position_m") == 0) {
 		if (p->c->reference.n == 0)
 			return;
@@ -90,7 +90,7 @@ static void add_signal(struct plot *p, const char *name)
 	} else if (strcmp(name, "tracking_error_m") == 0) {
 		if (p->c->reference.n == 0)
 			return;
-		s.col = rec_table_column(p->t, "arm_position_m");
+		s.col = pamhil_rec_column(p->t, "arm_position_m");
 		s.track = true;
 	}
 	if (s.col < 0 && strcmp(name, "reference_position_m") != 0)
@@ -143,7 +143,7 @@ static void write_data(FILE *f, const struct plot *p)
 		for (size_t b = 0; b < n; b += per) {
 			size_t e = b + per < n ? b + per : n, lo = b, hi = b;
 			if (per == 1) {
-				fprintf(f, "%.9g %.9g\n", rec_table_at(p->t, b, p->tcol), sig_at(p, s, b));
+				fprintf(f, "%.9g %.9g\n", pamhil_rec_at(p->t, b, p->tcol), sig_at(p, s, b));
 				continue;
 			}
 			double lo_x = NAN, hi_x = NAN;
@@ -162,9 +162,9 @@ static void write_data(FILE *f, const struct plot *p)
 			}
 			bool lo_first = lo <= hi;
 			size_t a = lo_first ? lo : hi, z = lo_first ? hi : lo;
-			fprintf(f, "%.9g %.9g\n", rec_table_at(p->t, a, p->tcol), lo_first ? lo_x : hi_x);
+			fprintf(f, "%.9g %.9g\n", pamhil_rec_at(p->t, a, p->tcol), lo_first ? lo_x : hi_x);
 			if (z != a)
-				fprintf(f, "%.9g %.9g\n", rec_table_at(p->t, z, p->tcol),
+				fprintf(f, "%.9g %.9g\n", pamhil_rec_at(p->t, z, p->tcol),
 					lo_first ? hi_x : lo_x);
 		}
 		fputs("\n\n", f);
@@ -193,7 +193,7 @@ static void write_marks(FILE *f, const struct plot *p, double t_end)
 		if (e->kind != EXPECT_SETTLE || !(e->tolerance >= 0.0))
 			continue;
 		double v = isnan(e->value) ? ref_at(p, t_end) : e->value;
-		double by = isnan(e->by_s) ? rec_table_at(p->t, 0, p->tcol) : e->by_s;
+		double by = isnan(e->by_s) ? pamhil_rec_at(p->t, 0, p->tcol) : e->by_s;
 		if (isnan(v) || by > t_end)
 			continue;
 		fprintf(f, "set object %d rect from first %.9g, first %.9g to first %.9g, first %.9g "
@@ -203,21 +203,21 @@ static void write_marks(FILE *f, const struct plot *p, double t_end)
 	for (size_t i = 0; i < p->c->n_faults; i++)
 		vline(f, p->c->faults[i].at_s, "#ff7f0e", "dt 2",
 		      expect_fault_kind_name(p->c->faults[i].kind), true);
-	int scol = rec_table_column(p->t, "safety_state");
-	int ccol = rec_table_column(p->t, "safety_cause");
+	int scol = pamhil_rec_column(p->t, "safety_state");
+	int ccol = pamhil_rec_column(p->t, "safety_cause");
 	if (scol < 0)
 		return;
 	size_t trips = 0;
 	for (size_t r = 0; r < p->t->n_rows && trips < MAX_TRIPS; r++) {
-		bool now = rec_table_at(p->t, r, scol) == pamhil_SAFETY_TRIPPED;
-		bool before = r > 0 && rec_table_at(p->t, r - 1, scol) == pamhil_SAFETY_TRIPPED;
+		bool now = pamhil_rec_at(p->t, r, scol) == pamhil_SAFETY_TRIPPED;
+		bool before = r > 0 && pamhil_rec_at(p->t, r - 1, scol) == pamhil_SAFETY_TRIPPED;
 		if (!now || before)
 			continue;
 		char label[64];
-		double c = ccol >= 0 ? rec_table_at(p->t, r, ccol) : NAN;
+		double c = ccol >= 0 ? pamhil_rec_at(p->t, r, ccol) : NAN;
 		snprintf(label, sizeof label, "trip: %s",
 			 isnan(c) ? "?" : pamhil_cause_name((int32_t)c));
-		vline(f, rec_table_at(p->t, r, p->tcol), "#d62728", "dt 1", label, false);
+		vline(f, pamhil_rec_at(p->t, r, p->tcol), "#d62728", "dt 1", label, false);
 		trips++;
 	}
 }
@@ -225,8 +225,8 @@ static void write_marks(FILE *f, const struct plot *p, double t_end)
 static void write_script(FILE *f, const struct plot *p, const struct case_result *r,
 			 const char *png, const char *dat)
 {
-	double t0 = rec_table_at(p->t, 0, p->tcol);
-	double t_end = rec_table_at(p->t, p->t->n_rows - 1, p->tcol);
+	double t0 = pamhil_rec_at(p->t, 0, p->tcol);
+	double t_end = pamhil_rec_at(p->t, p->t->n_rows - 1, p->tcol);
 	bool y2 = false;
 	for (size_t k = 0; k < p->n_sig; k++)
 		y2 |= p->sig[k].y2;
@@ -320,12 +320,12 @@ static int run_gnuplot(const char *script, char *err, size_t errlen)
 	return fail(err, errlen, "gnuplot %s: killed by signal %d", script, WTERMSIG(status));
 }
 
-int report_plot(const struct test_case *c, const struct case_result *r, const struct rec_table *t,
+int report_plot(const struct test_case *c, const struct case_result *r, const struct pamhil_rec_table *t,
 		const char *png_path, char *err, size_t errlen)
 {
 	if (t == NULL || t->n_rows == 0)
 		return fail(err, errlen, "%s: no recording to plot", png_path);
-	struct plot p = {.c = c, .t = t, .tcol = rec_table_column(t, "t_s")};
+	struct plot p = {.c = c, .t = t, .tcol = pamhil_rec_column(t, "t_s")};
 	if (p.tcol < 0)
 		return fail(err, errlen, "%s: the recording has no t_s column", png_path);
 	if (!printable_path(png_path))

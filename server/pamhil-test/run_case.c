@@ -472,7 +472,7 @@ static void stop_all(struct run *x)
 
 static void judge(struct run *x)
 {
-	struct rec_table t = {0};
+	struct pamhil_rec_table t = {0};
 	char err[600];
 	if (rec_table_read(x->r->recording, &t, err, sizeof err) < 0) {
 		fail(x, "the recording: %s", err);
@@ -486,9 +486,9 @@ static void judge(struct run *x)
 			      .controller_stopped_s = x->stopped_s,
 			      .watchdog_timeout_s = case_watchdog_timeout_s(x->c),
 			      .period_s = 1.0 / x->c->rate_hz};
-	int tcol = rec_table_column(&t, "t_s");
+	int tcol = pamhil_rec_column(&t, "t_s");
 	if (t.n_rows > 0 && tcol >= 0)
-		x->r->plant_s = rec_table_at(&t, t.n_rows - 1, tcol);
+		x->r->plant_s = pamhil_rec_at(&t, t.n_rows - 1, tcol);
 	expect_judge(x->c, &f, x->r);
 	if (x->o->plot) {
 		char png[1024];
@@ -498,7 +498,7 @@ static void judge(struct run *x)
 		else
 			fprintf(stderr, "pamhil-test: %s/%s: plot: %s\n", x->c->suite, x->c->name, err);
 	}
-	rec_table_free(&t);
+	pamhil_rec_free(&t);
 }
 
 void run_case_result_init(const struct test_case *c, struct case_result *r)

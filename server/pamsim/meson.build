@@ -9,5 +9,5 @@ pamsim_scenario_dep = declare_dependency(
   dependencies : [pamplant_dep])
 pamsim_exe = executable('pamsim', 'pamsim.c', 'cli.c', 'dynamic.c', 'figures.c',
   'cmd_scenario.c', 'cmd_statics.c', 'cmd_paper.c', 'csvin.c', 'recin.c', 'ident.c', 'cmd_identify.c', 'plot.c', 'safety_run.c',
-  dependencies : [pamsim_scenario_dep, hil_core_dep, pamhil_types_dep],
+  dependencies : [pamsim_scenario_dep, hil_core_dep, pamhil_contract_dep],
   install : true)

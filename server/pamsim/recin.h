@@ -1,9 +1,9 @@
-/* recin.h - a pamhild recording (idl/pamhil_recording.c's columns) read for
- * replay: the applied inputs of every period and the measured x and p. The
- * header names the columns (any order, extra columns ignored); every cell
- * the replay needs must be a finite number in its bound, the time strictly
- * increasing with steps the plant can take. Errors name the file, the line
- * and the column. */
+/* recin.h - a pamhild recording read for replay with idl/'s one reader
+ * (pamhil_recording.h): the applied inputs of every period and the measured
+ * x and p. The header names the columns (any order, extra columns ignored);
+ * every cell the replay needs must be a finite number in its bound, the
+ * time strictly increasing with steps the plant can take. Errors name the
+ * file, the line and the column. */
 #ifndef PAMSIM_RECIN_H
 #define PAMSIM_RECIN_H
 

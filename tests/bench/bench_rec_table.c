@@ -59,7 +59,7 @@ int main(int argc, char **argv)
 	}
 	long bytes = ftell(f);
 	fclose(f);
-	struct rec_table tab;
+	struct pamhil_rec_table tab;
 	char err[256];
 	double t0 = now_s();
 	if (rec_table_read(path, &tab, err, sizeof err) != 0) {
@@ -69,7 +69,7 @@ int main(int argc, char **argv)
 	double dt = now_s() - t0;
 	printf("rec_table_read: %zu rows x %zu columns (%.0f MB) in %.3f s: %.0f ns a cell\n",
 	       tab.n_rows, tab.n_cols, bytes / 1e6, dt, dt / (double)(tab.n_rows * tab.n_cols) * 1e9);
-	rec_table_free(&tab);
+	pamhil_rec_free(&tab);
 	if (argc <= 2)
 		unlink(path);
 	return 0;

@@ -2,8 +2,8 @@
 # against idlc's types and safety/'s numbers
 test('idl_types',
   executable('test_idl_types', 'test_idl_types.c',
-    dependencies : [pamhil_types_dep, pamsafety_dep, cmocka_dep]),
+    dependencies : [pamhil_contract_dep, pamsafety_dep, cmocka_dep]),
   suite : ['idl', 'unit'], env : test_env, timeout : 60)
 test('idl_text',
-  executable('test_idl_text', 'test_text.c', dependencies : [pamhil_types_dep, cmocka_dep]),
+  executable('test_idl_text', 'test_text.c', dependencies : [pamhil_contract_dep, cmocka_dep]),
   suite : ['idl', 'unit'], env : test_env, timeout : 60)

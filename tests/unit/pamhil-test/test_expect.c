@@ -24,9 +24,9 @@ enum col { C_T, C_ARM, C_VEL, C_LOAD, C_STATE, C_CAUSE, C_SEQ, C_FAULTS, C_N };
 static char *names[C_N] = {"t_s", "arm_position_m", "arm_velocity_m_s", "load_kg",
 			   "safety_state", "safety_cause", "last_valve_seq", "faults"};
 
-static struct rec_table rec(size_t n)
+static struct pamhil_rec_table rec(size_t n)
 {
-	struct rec_table t = {.n_rows = n, .n_cols = C_N, .names = names};
+	struct pamhil_rec_table t = {.n_rows = n, .n_cols = C_N, .names = names};
 	t.data = calloc(n * C_N, sizeof(double));
 	assert_non_null(t.data);
 	for (size_t r = 0; r < n; r++) {
@@ -37,12 +37,12 @@ static struct rec_table rec(size_t n)
 	return t;
 }
 
-static double *cell(struct rec_table *t, size_t r, enum col c)
+static double *cell(struct pamhil_rec_table *t, size_t r, enum col c)
 {
 	return &t->data[r * C_N + c];
 }
 
-static double tt(const struct rec_table *t, size_t r)
+static double tt(const struct pamhil_rec_table *t, size_t r)
 {
 	return t->data[r * C_N + C_T];
 }
@@ -54,13 +54,13 @@ static size_t row(double t_s)
 }
 
 /* from row r on, every cell of column c is v */
-static void from(struct rec_table *t, double t_s, enum col c, double v)
+static void from(struct pamhil_rec_table *t, double t_s, enum col c, double v)
 {
 	for (size_t r = row(t_s); r < t->n_rows; r++)
 		*cell(t, r, c) = v;
 }
 
-static void trip_at(struct rec_table *t, double t_s, int cause)
+static void trip_at(struct pamhil_rec_table *t, double t_s, int cause)
 {
 	from(t, t_s, C_STATE, pamhil_SAFETY_TRIPPED);
 	from(t, t_s, C_CAUSE, cause);
@@ -90,7 +90,7 @@ static struct test_case tc(struct expectation *e, size_t n)
 	};
 }
 
-static struct run_facts facts(const struct rec_table *t)
+static struct run_facts facts(const struct pamhil_rec_table *t)
 {
 	return (struct run_facts){.rec = t, .have_status = true, .rejected = 0,
 				  .controller_stopped_s = NAN, .watchdog_timeout_s = 0.1,
@@ -110,7 +110,7 @@ static struct verdict judge1(const struct test_case *c, const struct run_facts *
 	return v;
 }
 
-static struct verdict judge(struct expectation e, const struct rec_table *t)
+static struct verdict judge(struct expectation e, const struct pamhil_rec_table *t)
 {
 	struct test_case c = tc(&e, 1);
 	struct run_facts f = facts(t);
@@ -134,9 +134,9 @@ static void assert_prefix(const char *s, const char *prefix)
 
 /* ---- settle ---- */
 
-static struct rec_table step_response(void)
+static struct pamhil_rec_table step_response(void)
 {
-	struct rec_table t = rec(6000);
+	struct pamhil_rec_table t = rec(6000);
 	for (size_t r = 0; r < t.n_rows; r++)
 		*cell(&t, r, C_ARM) = 0.8 * (1.0 - exp(-tt(&t, r) / 0.3));
 	return t;
@@ -145,7 +145,7 @@ static struct rec_table step_response(void)
 static void test_settle(void **state)
 {
 	(void)state;
-	struct rec_table t = step_response();
+	struct pamhil_rec_table t = step_response();
 	struct expectation e = ex(EXPECT_SETTLE);
 	e.value = 0.8;
 	e.tolerance = 0.01;
@@ -199,7 +199,7 @@ static void test_overshoot(void **state)
 {
 	(void)state;
 	/* a rise to 0.86 at 1 s, back to 0.8 by 1.5 s */
-	struct rec_table t = rec(3000);
+	struct pamhil_rec_table t = rec(3000);
 	for (size_t r = 0; r < t.n_rows; r++) {
 		double s = tt(&t, r);
 		*cell(&t, r, C_ARM) = s <= 1.0 ? 0.86 * s : s <= 1.5 ? 0.86 - 0.12 * (s - 1.0) : 0.8;
@@ -247,7 +247,7 @@ static void test_overshoot(void **state)
 static void test_rms(void **state)
 {
 	(void)state;
-	struct rec_table t = rec(4000);
+	struct pamhil_rec_table t = rec(4000);
 	for (size_t r = 0; r < t.n_rows; r++)
 		*cell(&t, r, C_ARM) = 0.8 + 0.01 * sin(2.0 * M_PI * 5.0 * tt(&t, r));
 	struct expectation e = ex(EXPECT_RMS_ERROR);
@@ -285,7 +285,7 @@ static void test_rms(void **state)
 static void test_never(void **state)
 {
 	(void)state;
-	struct rec_table t = rec(6000);
+	struct pamhil_rec_table t = rec(6000);
 	for (size_t r = 0; r < t.n_rows; r++)
 		*cell(&t, r, C_VEL) = sin(tt(&t, r)); /* in [-1, 1] */
 	*cell(&t, row(3.2), C_VEL) = -2.7;
@@ -332,7 +332,7 @@ static void test_never(void **state)
 
 /* ---- trip ---- */
 
-static struct verdict judge_faults(struct expectation e, const struct rec_table *t,
+static struct verdict judge_faults(struct expectation e, const struct pamhil_rec_table *t,
 				   struct case_fault *faults, size_t n_faults)
 {
 	struct test_case c = tc(&e, 1);
@@ -348,7 +348,7 @@ static void test_trip_separation(void **state)
 	/* hil_core: the separation due at 3.0 applies in the period that starts
 	 * at 3.0 (row t=3.001: bit 0 and load 0), the monitors see it one period
 	 * later (row t=3.002) */
-	struct rec_table t = rec(6000);
+	struct pamhil_rec_table t = rec(6000);
 	from(&t, 3.001, C_FAULTS, 1u << pamhil_FAULT_LOAD_SEPARATION);
 	from(&t, 3.001, C_LOAD, 0.0);
 	trip_at(&t, 3.002, pamhil_CAUSE_LOAD_SEPARATION);
@@ -407,7 +407,7 @@ static void test_trip_separation(void **state)
 static void test_trip_repeated_kinds(void **state)
 {
 	(void)state;
-	struct rec_table t = rec(6000);
+	struct pamhil_rec_table t = rec(6000);
 	from(&t, 2.001, C_FAULTS, 1u << pamhil_FAULT_LOAD_CHANGE);
 	from(&t, 2.001, C_LOAD, 35.0);
 	from(&t, 3.001, C_LOAD, 5.0);
@@ -446,7 +446,7 @@ static void test_trip_repeated_kinds(void **state)
 static void test_no_trip(void **state)
 {
 	(void)state;
-	struct rec_table t = rec(6000);
+	struct pamhil_rec_table t = rec(6000);
 	struct expectation e = ex(EXPECT_NO_TRIP);
 	struct verdict v = judge(e, &t);
 	assert_status(&v, VERDICT_PASS);
@@ -465,7 +465,7 @@ static void test_no_trip(void **state)
 	assert_status(&v, VERDICT_ERROR);
 	free(t.data);
 	/* a recording without the column */
-	struct rec_table u = rec(10);
+	struct pamhil_rec_table u = rec(10);
 	u.names[C_STATE] = "not_safety_state";
 	e.from_s = NAN;
 	v = judge(e, &u);
@@ -480,7 +480,7 @@ static void test_no_trip(void **state)
 static void test_no_rejected(void **state)
 {
 	(void)state;
-	struct rec_table t = rec(10);
+	struct pamhil_rec_table t = rec(10);
 	struct expectation e = ex(EXPECT_NO_REJECTED);
 	struct test_case c = tc(&e, 1);
 	struct run_facts f = facts(&t);
@@ -508,16 +508,16 @@ static void test_no_rejected(void **state)
 
 /* The controller killed at 3.0; its commands still applied up to row
  * t=3.002 (in flight); the watchdog (0.1 s) trips at `trip` with `cause`. */
-static struct rec_table watchdog_rec(double trip, int cause)
+static struct pamhil_rec_table watchdog_rec(double trip, int cause)
 {
-	struct rec_table t = rec(6000);
+	struct pamhil_rec_table t = rec(6000);
 	from(&t, 3.002, C_SEQ, *cell(&t, row(3.002), C_SEQ));
 	if (trip > 0)
 		trip_at(&t, trip, cause);
 	return t;
 }
 
-static struct verdict judge_watchdog(struct expectation e, const struct rec_table *t,
+static struct verdict judge_watchdog(struct expectation e, const struct pamhil_rec_table *t,
 				     double stopped)
 {
 	struct test_case c = tc(&e, 1);
@@ -532,7 +532,7 @@ static void test_watchdog(void **state)
 	(void)state;
 	struct expectation e = ex(EXPECT_WATCHDOG);
 	/* timeout 100 ms + one period of slack, from the last command's row */
-	struct rec_table t = watchdog_rec(3.103, pamhil_CAUSE_WATCHDOG);
+	struct pamhil_rec_table t = watchdog_rec(3.103, pamhil_CAUSE_WATCHDOG);
 	struct verdict v = judge_watchdog(e, &t, 3.0);
 	assert_status(&v, VERDICT_PASS);
 	assert_float_equal(v.measured, 101.0, 1e-6);
@@ -587,7 +587,7 @@ static void test_watchdog(void **state)
 static void test_watchdog_big_seq(void **state)
 {
 	(void)state;
-	struct rec_table t = watchdog_rec(3.103, pamhil_CAUSE_WATCHDOG);
+	struct pamhil_rec_table t = watchdog_rec(3.103, pamhil_CAUSE_WATCHDOG);
 	uint64_t *seq = calloc(t.n_rows, sizeof *seq);
 	uint64_t *cols[C_N] = {0};
 	cols[C_SEQ] = seq;
@@ -611,7 +611,7 @@ static void test_watchdog_big_seq(void **state)
 static void test_value(void **state)
 {
 	(void)state;
-	struct rec_table t = rec(6000);
+	struct pamhil_rec_table t = rec(6000);
 	from(&t, 3.001, C_LOAD, 35.0);
 	struct expectation e = ex(EXPECT_VALUE);
 	e.signal = "load_kg";
@@ -646,7 +646,7 @@ static void test_value(void **state)
 static void test_peak(void **state)
 {
 	(void)state;
-	struct rec_table t = rec(6000);
+	struct pamhil_rec_table t = rec(6000);
 	*cell(&t, row(3.4), C_VEL) = -2.8;
 	*cell(&t, row(4.5), C_VEL) = 5.0; /* outside the window */
 	struct expectation e = ex(EXPECT_PEAK);
@@ -690,7 +690,7 @@ static void test_peak(void **state)
 static void test_case_status_and_names(void **state)
 {
 	(void)state;
-	struct rec_table t = rec(100);
+	struct pamhil_rec_table t = rec(100);
 	struct expectation e[3] = {ex(EXPECT_NO_TRIP), ex(EXPECT_VALUE), ex(EXPECT_PEAK)};
 	e[0].name = "holds";
 	e[1].at_s = 0.05;

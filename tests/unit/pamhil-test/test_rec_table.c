@@ -79,47 +79,47 @@ static void test_writer_round_trip(void **state)
 		pamhil_recording_write_row(f, &r);
 	}
 	fclose(f);
-	struct rec_table t;
+	struct pamhil_rec_table t;
 	char err[256];
 	assert_int_equal(rec_table_read(path, &t, err, sizeof err), 0);
 	assert_int_equal(t.n_rows, N);
 	assert_int_equal(t.n_cols, pamhil_recording_column_count);
 	for (size_t c = 0; c < t.n_cols; c++)
 		assert_string_equal(t.names[c], pamhil_recording_columns[c].name);
-	int ts = rec_table_column(&t, "t_s"), x = rec_table_column(&t, "x_m");
-	int a = rec_table_column(&t, "a_m_s2"), mono = rec_table_column(&t, "t_mono_ns");
-	int tx = rec_table_column(&t, "true_x_m"), seq = rec_table_column(&t, "last_valve_seq");
-	int v = rec_table_column(&t, "v_m_s"), st = rec_table_column(&t, "safety_state");
+	int ts = pamhil_rec_column(&t, "t_s"), x = pamhil_rec_column(&t, "x_m");
+	int a = pamhil_rec_column(&t, "a_m_s2"), mono = pamhil_rec_column(&t, "t_mono_ns");
+	int tx = pamhil_rec_column(&t, "true_x_m"), seq = pamhil_rec_column(&t, "last_valve_seq");
+	int v = pamhil_rec_column(&t, "v_m_s"), st = pamhil_rec_column(&t, "safety_state");
 	/* integers beyond 2^53 are kept exactly too; the others are not */
 	assert_non_null(t.exact[seq]);
 	assert_non_null(t.exact[mono]);
 	assert_null(t.exact[x]);
-	assert_null(t.exact[rec_table_column(&t, "period")]);
+	assert_null(t.exact[pamhil_rec_column(&t, "period")]);
 	assert_true(ts >= 0 && x >= 0 && a >= 0 && mono >= 0 && tx >= 0 && seq >= 0);
-	assert_int_equal(rec_table_column(&t, "no_such_column"), -1);
+	assert_int_equal(pamhil_rec_column(&t, "no_such_column"), -1);
 	for (size_t i = 0; i < N; i++) {
 		row_of(i, &r);
-		assert_true(rec_table_at(&t, i, ts) == r.state.t_sim_s);
-		assert_true(rec_table_at(&t, i, x) == r.state.x_m);
-		assert_true(rec_table_at(&t, i, v) == r.state.v_m_s);
-		assert_true(rec_table_at(&t, i, a) == r.state.a_m_s2);
-		assert_true(rec_table_at(&t, i, mono) == (double)r.state.t_mono_ns);
-		assert_true(rec_table_at(&t, i, seq) == (double)r.state.last_valve_seq);
+		assert_true(pamhil_rec_at(&t, i, ts) == r.state.t_sim_s);
+		assert_true(pamhil_rec_at(&t, i, x) == r.state.x_m);
+		assert_true(pamhil_rec_at(&t, i, v) == r.state.v_m_s);
+		assert_true(pamhil_rec_at(&t, i, a) == r.state.a_m_s2);
+		assert_true(pamhil_rec_at(&t, i, mono) == (double)r.state.t_mono_ns);
+		assert_true(pamhil_rec_at(&t, i, seq) == (double)r.state.last_valve_seq);
 		uint64_t exact;
-		assert_true(rec_table_u64(&t, i, seq, &exact));
+		assert_true(pamhil_rec_u64(&t, i, seq, &exact));
 		assert_true(exact == r.state.last_valve_seq);
-		assert_true(rec_table_u64(&t, i, rec_table_column(&t, "period"), &exact));
+		assert_true(pamhil_rec_u64(&t, i, pamhil_rec_column(&t, "period"), &exact));
 		assert_true(exact == i + 1);
-		assert_true(rec_table_u64(&t, i, mono, &exact));
+		assert_true(pamhil_rec_u64(&t, i, mono, &exact));
 		assert_true(exact == (uint64_t)r.state.t_mono_ns);
-		assert_false(rec_table_u64(&t, i, v, &exact) && i > 0); /* negative fractions */
-		assert_true(rec_table_at(&t, i, st) == r.state.safety_state);
+		assert_false(pamhil_rec_u64(&t, i, v, &exact) && i > 0); /* negative fractions */
+		assert_true(pamhil_rec_at(&t, i, st) == r.state.safety_state);
 		if (i % 2 == 0)
-			assert_true(rec_table_at(&t, i, tx) == r.true_x_m);
+			assert_true(pamhil_rec_at(&t, i, tx) == r.true_x_m);
 		else
-			assert_true(isnan(rec_table_at(&t, i, tx)));
+			assert_true(isnan(pamhil_rec_at(&t, i, tx)));
 	}
-	rec_table_free(&t);
+	pamhil_rec_free(&t);
 	assert_int_equal(t.n_rows, 0);
 	assert_null(t.data);
 }
@@ -127,7 +127,7 @@ static void test_writer_round_trip(void **state)
 static void expect_error(const char *text, const char *want)
 {
 	write_file(text);
-	struct rec_table t;
+	struct pamhil_rec_table t;
 	char err[256] = "", full[300];
 	assert_int_equal(rec_table_read(path, &t, err, sizeof err), -1);
 	snprintf(full, sizeof full, "%s:%s", path, want);
@@ -154,7 +154,7 @@ static void test_errors(void **state)
 		     "3:3: t_s: 0.001 after 0.002: plant time must not decrease");
 	expect_error("period,t_s,x_m\n1,,0.5\n", "2:3: t_s: a plant time is needed");
 	expect_error("period,t_s,x_m\n1,0.001,0.5\n\n2,0.002,0.5\n", "3:1: an empty line");
-	struct rec_table t;
+	struct pamhil_rec_table t;
 	char err[256];
 	assert_int_equal(rec_table_read("/nonexistent/rec.csv", &t, err, sizeof err), -1);
 	assert_non_null(strstr(err, "/nonexistent/rec.csv: "));
@@ -166,29 +166,29 @@ static void test_lenient_forms(void **state)
 	/* CRLF, no final newline, trailing blank lines, a header only,
 	 * equal times, exponents, nan from a plant gone wrong */
 	write_file("period,t_s,x_m\r\n1,0.001,-1.5e-3\r\n2,0.001,nan\r\n3,0.002,+7");
-	struct rec_table t;
+	struct pamhil_rec_table t;
 	char err[256];
 	assert_int_equal(rec_table_read(path, &t, err, sizeof err), 0);
 	assert_int_equal(t.n_rows, 3);
-	assert_true(rec_table_at(&t, 0, 2) == -1.5e-3);
-	assert_true(isnan(rec_table_at(&t, 1, 2)));
-	assert_true(rec_table_at(&t, 2, 2) == 7.0);
-	rec_table_free(&t);
+	assert_true(pamhil_rec_at(&t, 0, 2) == -1.5e-3);
+	assert_true(isnan(pamhil_rec_at(&t, 1, 2)));
+	assert_true(pamhil_rec_at(&t, 2, 2) == 7.0);
+	pamhil_rec_free(&t);
 	write_file("period,t_s,x_m\n1,0.001,2\n\n\n");
 	assert_int_equal(rec_table_read(path, &t, err, sizeof err), 0);
 	assert_int_equal(t.n_rows, 1);
-	rec_table_free(&t);
+	pamhil_rec_free(&t);
 	write_file("period,t_s,x_m\n");
 	assert_int_equal(rec_table_read(path, &t, err, sizeof err), 0);
 	assert_int_equal(t.n_rows, 0);
 	assert_int_equal(t.n_cols, 3);
-	rec_table_free(&t);
+	pamhil_rec_free(&t);
 	/* integers past 15 digits go through strtod and stay exact up to 2^53 */
 	write_file("t_s,seq\n0,9007199254740993\n1,-123456789012345\n");
 	assert_int_equal(rec_table_read(path, &t, err, sizeof err), 0);
-	assert_true(rec_table_at(&t, 0, 1) == 9007199254740992.0);
-	assert_true(rec_table_at(&t, 1, 1) == -123456789012345.0);
-	rec_table_free(&t);
+	assert_true(pamhil_rec_at(&t, 0, 1) == 9007199254740992.0);
+	assert_true(pamhil_rec_at(&t, 1, 1) == -123456789012345.0);
+	pamhil_rec_free(&t);
 }
 
 /* The cell parser's fast paths give strtod's double, bit for bit, on
@@ -208,7 +208,7 @@ static void same_as_strtod(const char *cell)
 	double got = 0.0;
 	char *end;
 	double want = strtod(cell, &end);
-	bool ok = rec_table_parse_cell(cell, strlen(cell), &got);
+	bool ok = pamhil_rec_parse_cell(cell, strlen(cell), &got);
 	if (!ok)
 		fail_msg("\"%s\" refused, strtod reads %.17g", cell, want);
 	if (memcmp(&got, &want, sizeof got) != 0 && !(isnan(got) && isnan(want)))
@@ -255,7 +255,7 @@ static void test_cells_as_strtod(void **state)
 			     "1 ", " 1", "1,2", "12a", "1e5.5", "1e308e1"};
 	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
 		double v = 0.0;
-		bool ok = rec_table_parse_cell(bad[i], strlen(bad[i]), &v);
+		bool ok = pamhil_rec_parse_cell(bad[i], strlen(bad[i]), &v);
 		if (bad[i][0] == '\0')
 			assert_true(ok && isnan(v)); /* empty: NAN */
 		else if (ok)

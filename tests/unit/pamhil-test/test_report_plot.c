@@ -44,9 +44,9 @@ static int teardown(void **state)
 	return 0;
 }
 
-static struct rec_table recording(size_t n, double dt)
+static struct pamhil_rec_table recording(size_t n, double dt)
 {
-	struct rec_table t = {.n_rows = n, .n_cols = C_N, .names = names};
+	struct pamhil_rec_table t = {.n_rows = n, .n_cols = C_N, .names = names};
 	t.data = calloc(n * C_N, sizeof(double));
 	assert_non_null(t.data);
 	for (size_t r = 0; r < n; r++) {
@@ -91,7 +91,7 @@ static void plot_case(size_t n, double dt)
 	struct test_case c = {.suite = "pid", .name = "pid-step-0.8", .n_expect = 3, .expect = e,
 			      .n_faults = 2, .faults = f, .reference = {2, ref}};
 	struct case_result r = {.suite = "pid", .name = "pid-step-0.8", .status = VERDICT_FAIL};
-	struct rec_table t = recording(n, dt);
+	struct pamhil_rec_table t = recording(n, dt);
 	char err[512];
 	if (report_plot(&c, &r, &t, png, err, sizeof err) != 0)
 		fail_msg("%s", err);
@@ -136,7 +136,7 @@ static void test_errors(void **state)
 	(void)state;
 	struct test_case c = {.suite = "s", .name = "n"};
 	struct case_result r = {.suite = "s", .name = "n"};
-	struct rec_table t = recording(10, 1e-3);
+	struct pamhil_rec_table t = recording(10, 1e-3);
 	char err[512];
 	assert_int_equal(report_plot(&c, &r, &t, "/tmp/a\nb.png", err, sizeof err), -1);
 	assert_non_null(strstr(err, "control character"));
