@@ -95,57 +95,98 @@ void pamctl_json_string(struct pamctl_json *j, const char *key, const char *s)
 	pamhil_json_write_string(s, strlen(s), put_file, j->f);
 }
 
-static void timing_json(struct pamctl_json *j, const char *key, const pamhil_TimingStats *t)
+/* A nested type whose fields share a unit suffix ("_us" of TimingStats):
+ * the suffix, which moves to the object's key ("wake_latency_us": {"min"}). */
+static const char *shared_suffix(const struct pamhil_type *t)
 {
-	pamctl_json_object(j, key);
-	pamctl_json_double(j, "min", t->min_us);
-	pamctl_json_double(j, "mean", t->mean_us);
-	pamctl_json_double(j, "p50", t->p50_us);
-	pamctl_json_double(j, "p99", t->p99_us);
-	pamctl_json_double(j, "max", t->max_us);
-	pamctl_json_close(j);
+	const char *u = strrchr(t->fields[0].name, '_');
+	for (unsigned i = 0; u != NULL && i < t->n_fields; i++) {
+		size_t n = strlen(t->fields[i].name), k = strlen(u);
+		if (n <= k || strcmp(t->fields[i].name + n - k, u) != 0)
+			return NULL;
+	}
+	return u;
+}
+
+static void field_json(struct pamctl_json *j, const char *key, const struct pamhil_field *f,
+		       const unsigned char *base)
+{
+	const unsigned char *m = base + f->offset;
+	uint64_t u64;
+	uint32_t u32;
+	int64_t i64;
+	int32_t i32;
+	double d;
+	bool b;
+	if (f->kind == PAMHIL_KIND_U64 && f->enum_use == PAMHIL_ENUM_INDEX) {
+		/* counts by cause: an object by name, then their total */
+		uint64_t total = 0;
+		pamctl_json_object(j, key);
+		for (unsigned i = 0; i < f->count; i++) {
+			memcpy(&u64, m + 8 * i, 8);
+			pamctl_json_u64(j, pamhil_enum_name(f->enumeration, (int32_t)i), u64);
+			total += u64;
+		}
+		pamctl_json_close(j);
+		char k[64];
+		snprintf(k, sizeof k, "%s_total", key);
+		pamctl_json_u64(j, k, total);
+		return;
+	}
+	switch (f->kind) {
+	case PAMHIL_KIND_U32: memcpy(&u32, m, 4); pamctl_json_u64(j, key, u32); break;
+	case PAMHIL_KIND_U64: memcpy(&u64, m, 8); pamctl_json_u64(j, key, u64); break;
+	case PAMHIL_KIND_I64: memcpy(&i64, m, 8); pamctl_json_i64(j, key, i64); break;
+	case PAMHIL_KIND_I32:
+		memcpy(&i32, m, 4);
+		if (f->enum_use == PAMHIL_ENUM_VALUE)
+			pamctl_json_string(j, key, pamhil_enum_name(f->enumeration, i32));
+		else
+			pamctl_json_i64(j, key, i32);
+		break;
+	case PAMHIL_KIND_F64: memcpy(&d, m, 8); pamctl_json_double(j, key, d); break;
+	case PAMHIL_KIND_BOOL: memcpy(&b, m, sizeof b); pamctl_json_bool(j, key, b); break;
+	case PAMHIL_KIND_STRING: pamctl_json_string(j, key, (const char *)m); break;
+	case PAMHIL_KIND_STRUCT: {
+		const char *suffix = shared_suffix(f->type);
+		char k[64], inner[64];
+		snprintf(k, sizeof k, "%s%s", key, suffix != NULL ? suffix : "");
+		pamctl_json_object(j, k);
+		for (unsigned i = 0; i < f->type->n_fields; i++) {
+			const struct pamhil_field *g = &f->type->fields[i];
+			snprintf(inner, sizeof inner, "%.*s", (int)(strlen(g->name) - (suffix ? strlen(suffix) : 0)),
+				 g->name);
+			field_json(j, inner, g, m);
+		}
+		pamctl_json_close(j);
+		break;
+	}
+	}
+}
+
+/* the fields scripts have read first, in this order; the rest follow in
+ * IDL order, so a field added to ServerStatus is printed without a change
+ * here */
+static const char *const status_lead[] = {"rig_id", "seq", "mode"};
+
+static bool is_lead(const char *name)
+{
+	for (size_t i = 0; i < sizeof status_lead / sizeof status_lead[0]; i++)
+		if (strcmp(name, status_lead[i]) == 0)
+			return true;
+	return false;
 }
 
 void pamctl_status_json(FILE *f, const pamhil_ServerStatus *st)
 {
+	const struct pamhil_type *t = &pamhil_type_ServerStatus;
 	struct pamctl_json j;
 	pamctl_json_begin(&j, f);
-	pamctl_json_u64(&j, "rig_id", st->rig_id);
-	pamctl_json_u64(&j, "seq", st->seq);
-	pamctl_json_string(&j, "mode", pamhil_mode_name(st->mode));
-	pamctl_json_double(&j, "rate_hz", st->rate_hz);
-	pamctl_json_double(&j, "uptime_s", st->uptime_s);
-	pamctl_json_double(&j, "t_sim_s", st->t_sim_s);
-	pamctl_json_u64(&j, "periods", st->periods);
-	pamctl_json_u64(&j, "overruns", st->overruns);
-	pamctl_json_u64(&j, "missed_periods", st->missed_periods);
-	timing_json(&j, "wake_latency_us", &st->wake_latency);
-	timing_json(&j, "compute_us", &st->compute);
-	pamctl_json_u64(&j, "commands_applied", st->commands_applied);
-	pamctl_json_u64(&j, "commands_superseded", st->commands_superseded);
-	uint64_t total = 0;
-	pamctl_json_object(&j, "rejected");
-	for (int32_t i = 0; i < pamhil_REJECT_COUNT; i++) {
-		pamctl_json_u64(&j, pamhil_reject_name(i), st->rejected[i]);
-		total += st->rejected[i];
-	}
-	pamctl_json_close(&j);
-	pamctl_json_u64(&j, "rejected_total", total);
-	pamctl_json_string(&j, "safety_state", pamhil_safety_state_name(st->safety_state));
-	pamctl_json_string(&j, "safety_cause", pamhil_cause_name(st->safety_cause));
-	pamctl_json_u64(&j, "safety_trips", st->safety_trips);
-	pamctl_json_bool(&j, "rt_scheduling", st->rt_scheduling);
-	pamctl_json_bool(&j, "recording", st->recording);
-	pamctl_json_u64(&j, "states_dropped", st->states_dropped);
-	pamctl_json_bool(&j, "reference_replayed", st->reference_replayed);
-	pamctl_json_u64(&j, "command_seq", st->command_seq);
-	pamctl_json_i64(&j, "command_status", st->command_status);
-	pamctl_json_string(&j, "command_reason", st->command_reason);
-	pamctl_json_bool(&j, "secured", st->secured);
-	pamctl_json_bool(&j, "insecure", st->insecure);
-	pamctl_json_double(&j, "residual_x_p99_m", st->residual_x_p99_m);
-	pamctl_json_double(&j, "residual_pressure_p99_MPa", st->residual_pressure_p99_MPa);
-	pamctl_json_u64(&j, "residual_samples", st->residual_samples);
+	for (size_t i = 0; i < sizeof status_lead / sizeof status_lead[0]; i++)
+		field_json(&j, status_lead[i], pamhil_type_field(t, status_lead[i]), (const void *)st);
+	for (unsigned i = 0; i < t->n_fields; i++)
+		if (!is_lead(t->fields[i].name))
+			field_json(&j, t->fields[i].name, &t->fields[i], (const void *)st);
 	pamctl_json_end(&j);
 }
 

@@ -193,6 +193,12 @@ static void test_status_json(void **state)
 	assert_non_null(strstr(out, "\"safety_state\":\"tripped\""));
 	assert_non_null(strstr(out, "\"safety_cause\":\"watchdog\""));
 	assert_non_null(strstr(out, "\"rt_scheduling\":true"));
+	/* every field of the IDL's ServerStatus, a field added included, is a key */
+	for (unsigned i = 0; i < pamhil_type_ServerStatus.n_fields; i++) {
+		char key[80];
+		snprintf(key, sizeof key, "\"%s", pamhil_type_ServerStatus.fields[i].name);
+		assert_non_null(strstr(out, key));
+	}
 	/* one object on one line */
 	assert_int_equal(out[0], '{');
 	assert_ptr_equal(strchr(out, '\n'), out + strlen(out) - 1);
