@@ -4,7 +4,6 @@ idl/pamhil.idl, as C tables (idl/pamhil_types.h is their API).
 
     gen_types.py types  pamhil.idl OUT.c    # field and enum tables (idl/)
     gen_types.py safety pamhil.idl OUT.c    # safety/'s cause and state names
-    gen_types.py markdown pamhil.idl        # docs/topics.md's tables, to stdout
 
 It reads the subset of IDL the file uses: one module, `const long NAME = N;`,
 structs with @key members, the member types below, arrays `T name[N]`,
@@ -202,43 +201,10 @@ def gen_safety(idl, out):
     w("\treturn PAM_CAUSE_COUNT;\n}\n")
 
 
-def md_escape(s):
-    return s.replace("|", "\\|")
-
-
-def gen_markdown(idl, out):
-    """the field table of every type and the names table of every enum, as
-    docs/topics.md carries them (tests/unit/idl diffs the two)"""
-    en = enums(idl)
-    w = out.write
-    for name, members, _ in idl.structs:
-        w(f"<!-- fields {name} -->\n| field | type | unit | meaning |\n|---|---|---|---|\n")
-        for m in members:
-            t = {"U32": "uint32", "I32": "int32", "U64": "uint64", "I64": "int64", "F64": "double",
-                 "BOOL": "bool"}.get(m["kind"])
-            if m["kind"] == "STRING":
-                t = f"string<{m['bound']}>"
-            elif m["kind"] == "STRUCT":
-                t = m["struct"]
-            if m["count"] > 1:
-                t += f"[{m['count']}]"
-            key = " (key)" if m["key"] else ""
-            w(f"| `{m['name']}`{key} | {t} | {unit_of(m['name'])} | {md_escape(m['comment'])} |\n")
-        w(f"<!-- end fields {name} -->\n\n")
-    for p, vals in en.items():
-        w(f"<!-- names {p} -->\n| value | IDL constant | name | meaning |\n|---|---|---|---|\n")
-        for cname, wire, value, comment in vals:
-            w(f"| {value} | `{cname}` | `{wire}` | {md_escape(comment)} |\n")
-        w(f"<!-- end names {p} -->\n\n")
-
-
 def main():
-    if len(sys.argv) < 3 or sys.argv[1] not in ("types", "safety", "markdown"):
+    if len(sys.argv) != 4 or sys.argv[1] not in ("types", "safety"):
         sys.exit(__doc__)
     idl = parse(sys.argv[2])
-    if sys.argv[1] == "markdown":
-        gen_markdown(idl, sys.stdout)
-        return
     with open(sys.argv[3], "w", encoding="utf-8") as out:
         (gen_types if sys.argv[1] == "types" else gen_safety)(idl, out)
 

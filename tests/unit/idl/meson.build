@@ -7,3 +7,8 @@ test('idl_types',
 test('idl_text',
   executable('test_idl_text', 'test_text.c', dependencies : [pamhil_contract_dep, cmocka_dep]),
   suite : ['idl', 'unit'], env : test_env, timeout : 60)
+# docs/topics.md's tables against the contract's one table
+print_tables = executable('print_tables', 'print_tables.c', dependencies : [pamhil_contract_dep])
+test('topics_doc', python3_sys,
+  args : [files('test_topics_doc.py'), print_tables, meson.project_source_root() / 'docs' / 'topics.md'],
+  suite : ['idl', 'unit'], timeout : 60)
