@@ -9,22 +9,24 @@ import csv
 import os
 import shutil
 import subprocess
+import sys
 import tempfile
 import time
 
 from ctl_harness import Server, check, fail, parse_args
 
 args = parse_args()
-STATUS_KEYS = {"rig_id", "seq", "mode", "rate_hz", "uptime_s", "t_sim_s", "periods", "overruns",
-               "missed_periods", "wake_latency_us", "compute_us", "commands_applied", "commands_superseded",
-               "rejected", "rejected_total", "safety_state", "safety_cause", "safety_trips", "rt_scheduling",
-               "recording", "states_dropped", "reference_replayed", "command_seq", "command_status",
-               "command_reason", "secured", "insecure", "residual_x_p99_m",
-               "residual_pressure_p99_MPa", "residual_samples"}
+# the keys: ServerStatus's fields in idl/pamhil.idl (read by the contract's
+# generator), the timing objects named with their unit, and rejected's total
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "idl"))
+sys.dont_write_bytecode = True
+import gen_types  # noqa: E402
+
+_idl = gen_types.parse(os.path.join(os.path.dirname(gen_types.__file__), "pamhil.idl"))
+_members = dict((t[0], t[1]) for t in _idl.structs)["ServerStatus"]
+STATUS_KEYS = {m["name"] + ("_us" if m["kind"] == "STRUCT" else "") for m in _members} | {"rejected_total"}
 TIMING_KEYS = {"min", "mean", "p50", "p99", "max"}
-REJECT_NAMES = {"not_finite", "mode_range", "u_range", "force_range", "unknown_rig", "stale",
-                "out_of_order", "blocked", "fault_range", "mailbox_full", "lockstep", "can_frame",
-                "server_command"}
+REJECT_NAMES = {wire for _, wire, _, _ in gen_types.enums(_idl)["REJECT"]}
 
 RECDIR = tempfile.mkdtemp(prefix="pamhil-ctl-recdir-")  # the server's [log] record_dir
 
