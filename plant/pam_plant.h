@@ -109,6 +109,21 @@ struct pam_param_info {
 	bool lo_open, hi_open;
 };
 bool pam_params_numeric(size_t i, struct pam_param_info *out);
+/* The i-th settable name of any kind (what `pamsim params` lists, in its
+ * order) with its value in p; false past the last. */
+struct pam_param_key {
+	const char *name;
+	const char *alias;    /* NULL or a second accepted name */
+	bool numeric;         /* else one of `choices` */
+	const char *choices;  /* "paper|printed|lever"; NULL for a number */
+	const char *unit;     /* "" for none */
+	double lo, hi;        /* numeric: in user units */
+	bool lo_open, hi_open;
+	const char *meaning;
+	char bound[64];       /* "[0, 10000] kg", "paper|printed|lever" */
+	char value[40];       /* p's, in the user unit */
+};
+bool pam_params_key(size_t i, const struct pam_params *p, struct pam_param_key *out);
 /* Print the settable names, units, defaults and bounds. */
 void pam_params_describe(FILE *out);
 /* Every parameter as "name = value" lines (user units, exact) in an order

@@ -360,6 +360,50 @@ void pam_params_write(const struct pam_params *p, FILE *out)
 	}
 }
 
+/* the bound and the value of p as `pamsim params` shows them */
+static void entry_texts(const struct pam_params *p, const struct param_entry *e, char *bounds,
+			size_t blen, char *value, size_t vlen)
+{
+	switch (e->kind) {
+	case PK_DOUBLE:
+	case PK_PS_GAUGE:
+		snprintf(value, vlen, "%g", user_value(p, e));
+		bound_text(e, bounds, blen);
+		break;
+	case PK_INERTIA:
+		snprintf(value, vlen, "%s", inertia_names[p->manip.inertia]);
+		snprintf(bounds, blen, "paper|printed|lever");
+		break;
+	case PK_DAMPER_VEL:
+		snprintf(value, vlen, "%s", damper_names[p->manip.damper_velocity]);
+		snprintf(bounds, blen, "muscle|arm");
+		break;
+	case PK_MUSCLE:
+		snprintf(value, vlen, "%s", p->muscle.name);
+		snprintf(bounds, blen, "DMSP-10|20|40");
+		break;
+	}
+}
+
+bool pam_params_key(size_t i, const struct pam_params *p, struct pam_param_key *out)
+{
+	static const char *const choices[] = {
+		[PK_INERTIA] = "paper|printed|lever",
+		[PK_DAMPER_VEL] = "muscle|arm",
+		[PK_MUSCLE] = "DMSP-10|DMSP-20|DMSP-40",
+	};
+	if (i >= TABLE_LEN)
+		return false;
+	const struct param_entry *e = &table[i];
+	const bool numeric = e->kind == PK_DOUBLE || e->kind == PK_PS_GAUGE;
+	*out = (struct pam_param_key){.name = e->name, .alias = e->alias, .numeric = numeric,
+				      .choices = numeric ? NULL : choices[e->kind], .unit = e->unit,
+				      .lo = e->lo, .hi = e->hi, .lo_open = e->lo_open,
+				      .hi_open = e->hi_open, .meaning = e->what};
+	entry_texts(p, e, out->bound, sizeof out->bound, out->value, sizeof out->value);
+	return true;
+}
+
 void pam_params_describe(FILE *out)
 {
 	struct pam_params def;
@@ -377,26 +421,7 @@ void pam_params_describe(FILE *out)
 			snprintf(name, sizeof name, "%s (%s)", e->name, e->alias);
 		else
 			snprintf(name, sizeof name, "%s", e->name);
-		switch (e->kind) {
-		case PK_DOUBLE:
-		case PK_PS_GAUGE:
-			snprintf(defv, sizeof defv, "%g", user_value(&def, e));
-			bound_text(e, bounds, sizeof bounds);
-			break;
-		case PK_INERTIA:
-			snprintf(defv, sizeof defv, "%s", inertia_names[def.manip.inertia]);
-			snprintf(bounds, sizeof bounds, "paper|printed|lever");
-			break;
-		case PK_DAMPER_VEL:
-			snprintf(defv, sizeof defv, "%s",
-				 damper_names[def.manip.damper_velocity]);
-			snprintf(bounds, sizeof bounds, "muscle|arm");
-			break;
-		case PK_MUSCLE:
-			snprintf(defv, sizeof defv, "%s", def.muscle.name);
-			snprintf(bounds, sizeof bounds, "DMSP-10|20|40");
-			break;
-		}
+		entry_texts(&def, e, bounds, sizeof bounds, defv, sizeof defv);
 		fprintf(out, "%-16s %-12s %-12s %-22s %s\n", name,
 			e->unit[0] ? e->unit : "-", defv, bounds, e->what);
 	}

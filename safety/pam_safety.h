@@ -218,6 +218,25 @@ const char *pam_safety_config_key(unsigned i);
  * into buf (no I/O here). Returns the length the whole text needs, like
  * snprintf (so a buffer of that + 1 holds it). */
 int pam_safety_config_describe(double period_s, char *buf, size_t buflen);
+/* The i-th key in the order of pam_safety_config_describe() (the keyed
+ * values, the actions.<cause> keys, safe_valve) with its value in cfg;
+ * false past the last. */
+struct pam_safety_key_info {
+	const char *key;       /* "v_max_m_s"; an actions key in key_buf */
+	bool boolean;          /* true|false */
+	bool number;           /* a number (integer if `integer`) in [min, max] */
+	bool integer;
+	bool auto_ok;          /* "auto" also taken */
+	double min, max;       /* of a number, in the key's unit */
+	bool min_open, max_open;
+	const char *unit;      /* "" for none */
+	const char *meaning;
+	char key_buf[48];
+	char bound[64];        /* "(0, 50] m/s", "none|damper,hold,safe,block" */
+	char value[48];        /* cfg's, as pam_safety_config_set() takes it */
+};
+bool pam_safety_config_key_info(unsigned i, const struct pam_safety_config *cfg,
+				struct pam_safety_key_info *out);
 /* "damper,hold,safe,block" or "none". Returns the length like snprintf. */
 int pam_safety_actions_format(uint32_t actions, char *buf, size_t buflen);
 /* Parse such a list; -1 on an unknown word. */

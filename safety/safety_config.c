@@ -427,28 +427,52 @@ static void append_line(char *buf, size_t buflen, size_t *len, const char *key,
 int pam_safety_config_describe(double period_s, char *buf, size_t buflen)
 {
 	struct pam_safety_config def;
-	char value[48], bound[64], key[48];
 	size_t len = 0;
 
 	pam_safety_config_default(&def, period_s);
 	if (buflen > 0)
 		buf[0] = '\0';
 	append_line(buf, buflen, &len, "# key", "default", "bound", "meaning");
-	for (size_t i = 0; i < KEY_COUNT; i++) {
-		pam_safety_config_get(&def, keys[i].name, value, sizeof value);
-		format_bound(&keys[i], bound, sizeof bound);
-		append_line(buf, buflen, &len, keys[i].name, value, bound, keys[i].help);
-	}
-	for (int c = 1; c < PAM_CAUSE_COUNT; c++) {
-		snprintf(key, sizeof key, ACTIONS_PREFIX "%s", pam_trip_cause_name((enum pam_trip_cause)c));
-		pam_safety_config_get(&def, key, value, sizeof value);
-		append_line(buf, buflen, &len, key, value, "none|damper,hold,safe,block",
-			    "what a trip of this cause does");
-	}
-	pam_safety_config_get(&def, "safe_valve", value, sizeof value);
-	append_line(buf, buflen, &len, "safe_valve", value, "hold|exhaust|fill|prop:U",
-		    "valve command of the 'safe' action, U in [-1, 1]");
+	struct pam_safety_key_info k;
+	for (unsigned i = 0; pam_safety_config_key_info(i, &def, &k); i++)
+		append_line(buf, buflen, &len, k.key, k.value, k.bound, k.meaning);
 	return len > (size_t)0x7fffffff ? -1 : (int)len;
+}
+
+bool pam_safety_config_key_info(unsigned i, const struct pam_safety_config *cfg,
+				struct pam_safety_key_info *out)
+{
+	const unsigned n_actions = PAM_CAUSE_COUNT - 1;
+	memset(out, 0, sizeof *out);
+	out->unit = "";
+	if (i < KEY_COUNT) {
+		const struct key_def *k = &keys[i];
+		out->key = k->name;
+		out->boolean = k->type == KEY_BOOL;
+		out->number = !out->boolean;
+		out->integer = k->type == KEY_UINT;
+		out->auto_ok = k->auto_ok;
+		out->min = k->min;
+		out->max = k->max;
+		out->min_open = k->min_open;
+		out->max_open = k->max_open;
+		out->unit = k->unit;
+		out->meaning = k->help;
+		format_bound(k, out->bound, sizeof out->bound);
+	} else if (i < KEY_COUNT + n_actions) {
+		snprintf(out->key_buf, sizeof out->key_buf, ACTIONS_PREFIX "%s",
+			 pam_trip_cause_name((enum pam_trip_cause)(i - KEY_COUNT + 1)));
+		out->key = out->key_buf;
+		out->meaning = "what a trip of this cause does";
+		snprintf(out->bound, sizeof out->bound, "none|damper,hold,safe,block");
+	} else if (i == KEY_COUNT + n_actions) {
+		out->key = "safe_valve";
+		out->meaning = "valve command of the 'safe' action, U in [-1, 1]";
+		snprintf(out->bound, sizeof out->bound, "hold|exhaust|fill|prop:U");
+	} else {
+		return false;
+	}
+	return pam_safety_config_get(cfg, out->key, out->value, sizeof out->value) == 0;
 }
 
 /* ---- cross-field validation ---- */

@@ -1,7 +1,9 @@
-# server/: the period core, the CAN library and the programs, one folder each
+# server/: the period core, the CAN library, the configuration schema and the
+# programs, one folder each
 # (docs/architecture.md).
 subdir('can')
 subdir('core')
+subdir('config')
 subdir('mcap')
 subdir('pamhild')
 subdir('pamsim')

@@ -390,31 +390,55 @@ static void value_text(const struct pam_can_config *c, const struct key_def *k, 
 	}
 }
 
+static void bound_text(const struct key_def *k, char *bounds, size_t len)
+{
+	if (k->type == T_ENUM) {
+		bounds[0] = '\0';
+		for (int j = 0; k->names[j]; j++) {
+			strncat(bounds, j ? "|" : "", len - strlen(bounds) - 1);
+			strncat(bounds, k->names[j], len - strlen(bounds) - 1);
+		}
+	} else if (k->type == T_BOOL) {
+		snprintf(bounds, len, "true|false");
+	} else if (k->type == T_STR) {
+		snprintf(bounds, len, "1..%d chars", (int)k->hi);
+	} else {
+		snprintf(bounds, len, "%g..%g%s%s", k->lo, k->hi, *k->unit ? " " : "", k->unit);
+	}
+}
+
+bool pam_can_config_key_info(size_t i, const struct pam_can_config *cfg,
+			     struct pam_can_key_info *out)
+{
+	static const enum pam_can_key_type types[] = {
+		[T_STR] = PAM_CAN_KEY_STRING, [T_UINT] = PAM_CAN_KEY_UINT, [T_INT] = PAM_CAN_KEY_INT,
+		[T_DOUBLE] = PAM_CAN_KEY_DOUBLE, [T_BOOL] = PAM_CAN_KEY_BOOL, [T_ENUM] = PAM_CAN_KEY_ENUM,
+	};
+	if (i >= N_KEYS)
+		return false;
+	const struct key_def *k = &keys[i];
+	memset(out, 0, sizeof *out);
+	out->key = k->key;
+	out->type = types[k->type];
+	out->lo = k->lo;
+	out->hi = k->hi;
+	out->unit = k->unit;
+	out->meaning = k->help;
+	if (k->type == T_ENUM)
+		bound_text(k, out->names, sizeof out->names);
+	bound_text(k, out->bound, sizeof out->bound);
+	value_text(cfg, k, out->value, sizeof out->value);
+	return true;
+}
+
 void pam_can_config_describe(FILE *out)
 {
 	struct pam_can_config d;
+	struct pam_can_key_info k;
 	pam_can_config_default(&d);
 	fprintf(out, "[can] keys (default; bounds; meaning):\n");
-	for (size_t i = 0; i < N_KEYS; i++) {
-		const struct key_def *k = &keys[i];
-		char def[64], bounds[96];
-		value_text(&d, k, def, sizeof def);
-		if (k->type == T_ENUM) {
-			bounds[0] = '\0';
-			for (int j = 0; k->names[j]; j++) {
-				strncat(bounds, j ? "|" : "", sizeof bounds - strlen(bounds) - 1);
-				strncat(bounds, k->names[j], sizeof bounds - strlen(bounds) - 1);
-			}
-		} else if (k->type == T_BOOL) {
-			snprintf(bounds, sizeof bounds, "true|false");
-		} else if (k->type == T_STR) {
-			snprintf(bounds, sizeof bounds, "1..%d chars", (int)k->hi);
-		} else {
-			snprintf(bounds, sizeof bounds, "%g..%g%s%s", k->lo, k->hi, *k->unit ? " " : "",
-				 k->unit);
-		}
-		fprintf(out, "  %-20s %-12s %-26s %s\n", k->key, def, bounds, k->help);
-	}
+	for (size_t i = 0; pam_can_config_key_info(i, &d, &k); i++)
+		fprintf(out, "  %-20s %-12s %-26s %s\n", k.key, k.value, k.bound, k.meaning);
 }
 
 void pam_can_config_write(const struct pam_can_config *c, FILE *out)

@@ -65,6 +65,22 @@ int pam_can_config_set(struct pam_can_config *cfg, const char *key, const char *
 /* Cross-key checks (bits and channels distinct and in range, spans distinct,
  * timeout above the heartbeat period). 0, or -1 with the reason in msg. */
 int pam_can_config_validate(const struct pam_can_config *cfg, char *msg, size_t msglen);
+/* The i-th key in the order of pam_can_config_describe() with its value in
+ * cfg; false past the last. */
+enum pam_can_key_type { PAM_CAN_KEY_STRING, PAM_CAN_KEY_UINT, PAM_CAN_KEY_INT,
+			PAM_CAN_KEY_DOUBLE, PAM_CAN_KEY_BOOL, PAM_CAN_KEY_ENUM };
+struct pam_can_key_info {
+	const char *key;
+	enum pam_can_key_type type;
+	double lo, hi;       /* inclusive; a string's length */
+	const char *unit;    /* "" for none */
+	const char *meaning;
+	char names[96];      /* an enum's "a|b|c" */
+	char bound[96];      /* "1..127", "1..15 chars", "true|false", the names */
+	char value[64];      /* cfg's, as pam_can_config_set() takes it */
+};
+bool pam_can_config_key_info(size_t i, const struct pam_can_config *cfg,
+			     struct pam_can_key_info *out);
 /* Every key: meaning, unit, default, bounds. */
 void pam_can_config_describe(FILE *out);
 /* The effective values as an INI [can] section. */

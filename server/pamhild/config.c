@@ -1,70 +1,16 @@
 /* config.c - pamhild's configuration (see config.h). libinih reads the file;
- * a table of keys with types and bounds checks each value, so the file
- * format, the command-line flags and `pamhild --describe-config` cannot drift
- * apart.
+ * libpamconfig's schema checks and applies each value, so the file format,
+ * the command-line flags, `pamhild --describe-config` and pamhil-test's case
+ * check cannot drift apart. The checks that read the mode are in one place,
+ * check_mode_needs().
  */
 #include <errno.h>
 #include <ini.h>
-#include <math.h>
 #include <stddef.h>
-#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
 #include "config.h"
-#include "pamhil_limits.h"
-
-enum key_type { K_DOUBLE, K_U32, K_U64, K_INT, K_BOOL, K_ENUM, K_PATH };
-
-struct key_desc {
-	const char *section;
-	const char *key;
-	enum key_type type;
-	size_t offset;
-	double min, max;
-	const char *enums; /* K_ENUM: "a|b|c", index = value */
-	const char *unit;
-	const char *help;
-	const char *bounds; /* --describe-config's bounds when not [min, max] (NULL: those) */
-};
-
-#define OFF(f) offsetof(struct server_config, f)
-#define SEED_MAX 9223372036854775807.0 /* 2^63 - 1, checked exactly by parse_u64 */
-
-static const struct key_desc keys[] = {
-	{"server", "mode", K_ENUM, OFF(mode), 0, 2, "sim|lockstep|rig", "", "sim: free-running real time; lockstep: one period per StepRequest; rig: CAN I/O", NULL},
-	{"server", "rate_hz", K_DOUBLE, OFF(rate_hz), 100, 10000, NULL, "Hz", "plant and safety rate", NULL},
-	{"server", "rig_id", K_U32, OFF(rig_id), 0, PAMHIL_RIG_ID_MAX, NULL, "", "key of every sample this server takes and gives", NULL},
-	{"server", "duration_s", K_DOUBLE, OFF(duration_s), 0, 1e7, NULL, "s", "run time, 0: until SIGINT/SIGTERM", NULL},
-	{"server", "overrun_policy", K_ENUM, OFF(overrun), 0, 1, "skip|catch-up", "", "after a missed period: skip it, or run it late", NULL},
-	{"server", "status_hz", K_DOUBLE, OFF(status_hz), 0.5, 100, NULL, "Hz", "ServerStatus rate", NULL},
-	{"server", "state_decimation", K_U32, OFF(state_decimation), 1, 10000, NULL, "", "publish every Nth PlantState (the recording has all)", NULL},
-	{"server", "command_max_age_ms", K_DOUBLE, OFF(command_max_age_s), 0, 60000, NULL, "ms", "reject commands older than this (source_time_ns, same clock); 0: off", NULL},
-	{"server", "operator_force_max_N", K_DOUBLE, OFF(operator_force_max_N), 0, PAMHIL_OPERATOR_FORCE_MAX_LIMIT_N, NULL, "N", "|Q| bound of OperatorInput", NULL},
-	{"server", "damper_always_on", K_BOOL, OFF(damper_always_on), 0, 1, NULL, "", "engage the hydraulic damper in every period (comparison runs)", NULL},
-	{"server", "stimulus", K_PATH, OFF(stimulus_path), 0, 0, NULL, "", "CSV of a reference / operator-force profile over plant time ('' = none; docs/server.md)", NULL},
-	{"server", "seed", K_U64, OFF(seed), 0, SEED_MAX, NULL, "", "seed of the sensor-noise fault's draws", "[0, 2^63)"},
-	{"server", "initial_x_m", K_DOUBLE, OFF(initial_x_m), 0, 1, NULL, "m", "muscle contraction x to start from and to return to on a plant reset (at rest)", "[0, max_contraction L0] m"},
-	{"server", "initial_pressure_MPa_gauge", K_DOUBLE, OFF(initial_pressure_MPa_gauge), 0, 10, NULL, "MPa", "bladder pressure p - p_A to start from and to return to on a plant reset", "[0, p_S] MPa"},
-	{"rt", "priority", K_INT, OFF(priority), 1, 99, NULL, "", "SCHED_FIFO priority of the RT thread", NULL},
-	{"rt", "cpu", K_INT, OFF(cpu), -1, 1023, NULL, "", "core of the RT thread, -1: not pinned", NULL},
-	{"rt", "comms_cpu", K_INT, OFF(comms_cpu), -1, 1023, NULL, "", "core of the DDS threads, -1: not pinned", NULL},
-	{"rt", "comms_priority", K_INT, OFF(comms_priority), 0, 98, NULL, "", "SCHED_FIFO priority of the comms and publisher threads, 0: normal (below the RT thread's)", NULL},
-	{"rt", "require_rt", K_BOOL, OFF(require_rt), 0, 1, NULL, "", "fail instead of running without SCHED_FIFO", NULL},
-	{"rt", "lock_memory", K_BOOL, OFF(lock_memory), 0, 1, NULL, "", "mlockall(MCL_CURRENT|MCL_FUTURE)", NULL},
-	{"rt", "warmup_periods", K_U32, OFF(warmup_periods), 1, 100000, NULL, "", "periods before the loop counts as steady (allocation probe)", NULL},
-	{"rt", "lockstep_thread", K_ENUM, OFF(lockstep_thread), 0, 1, "dds|rt", "", "lockstep: dds runs a step on the DDS thread that received it (no hand-off), rt hands it to the RT thread", NULL},
-	{"dds", "domain", K_U32, OFF(domain), 0, PAMHIL_DOMAIN_MAX, NULL, "", "DDS domain id", NULL},
-	{"dds", "security", K_PATH, OFF(security), 0, 0, NULL, "", "DDS Security identity DIR/NAME made by pamhil-keys ('' = none; docs/security.md)", NULL},
-	{"dds", "insecure", K_BOOL, OFF(insecure), 0, 1, NULL, "", "rig mode: run without DDS Security (said at start-up and in every ServerStatus)", NULL},
-	{"log", "record", K_PATH, OFF(record_path), 0, 0, NULL, "", "recording of every period: CSV, or MCAP of every channel for a name ending in .mcap ('' = none)", NULL},
-	{"log", "blackbox_s", K_DOUBLE, OFF(blackbox_s), 0, 60, NULL, "s", "black box: the last seconds of every channel kept in memory, written with each safety trip to record_dir (0 = off)", NULL},
-	{"log", "blackbox_after_s", K_DOUBLE, OFF(blackbox_after_s), 0, 60, NULL, "s", "black box: seconds after a trip in its file", NULL},
-	{"log", "record_dir", K_PATH, OFF(record_dir), 0, 0, NULL, "", "directory of the black-box files blackbox-<UTC time>-<cause>.mcap ('' = the working directory) and the only one ServerCommand RECORD_START writes in ('' = RECORD_START refused)", NULL},
-	{"log", "verbosity", K_INT, OFF(verbosity), 0, 2, NULL, "", "0 quiet, 1 info, 2 debug", NULL},
-	{"safety", "enabled", K_BOOL, OFF(safety_enabled), 0, 1, NULL, "", "run the safety monitors every period", NULL},
-};
-#define N_KEYS (sizeof keys / sizeof keys[0])
 
 const char *config_mode_name(enum hil_mode m)
 {
@@ -74,34 +20,6 @@ const char *config_mode_name(enum hil_mode m)
 	case HIL_MODE_RIG: return "rig";
 	}
 	return "?";
-}
-
-static void set_defaults(struct server_config *c)
-{
-	memset(c, 0, sizeof *c);
-	c->mode = HIL_MODE_SIM;
-	c->rate_hz = 1000.0;
-	c->rig_id = PAMHIL_RIG_ID_DEFAULT;
-	c->duration_s = 0.0;
-	c->overrun = OVERRUN_SKIP;
-	c->status_hz = 10.0;
-	c->state_decimation = 1;
-	c->command_max_age_s = 0.0;
-	c->operator_force_max_N = PAMHIL_OPERATOR_FORCE_MAX_N;
-	c->seed = 1;
-	c->priority = 80;
-	c->cpu = 1;
-	c->comms_cpu = 0;
-	c->require_rt = false;
-	c->lock_memory = true;
-	c->warmup_periods = 100;
-	c->lockstep_thread = LOCKSTEP_THREAD_DDS;
-	c->domain = 0;
-	c->verbosity = 1;
-	c->blackbox_s = 0.0;
-	c->blackbox_after_s = 2.0;
-	c->safety_enabled = true;
-	pam_params_table5(&c->params);
 }
 
 void config_builder_init(struct config_builder *b)
@@ -211,213 +129,53 @@ int config_builder_read_file(struct config_builder *b, const char *path, char *m
 	return 0;
 }
 
-static const struct key_desc *find_key(const char *section, const char *key)
+/* The entries of one pass: NULL the own sections ([server] [rt] [dds] [log],
+ * [safety] enabled, and any unknown section, refused here), or "plant",
+ * "safety", "can". */
+static bool in_pass(const struct config_entry *e, const char *only)
 {
-	for (size_t i = 0; i < N_KEYS; i++)
-		if (strcmp(keys[i].section, section) == 0 && strcmp(keys[i].key, key) == 0)
-			return &keys[i];
-	return NULL;
+	const bool safety_key = !strcmp(e->section, "safety") && strcmp(e->key, "enabled") != 0;
+	if (only == NULL)
+		return strcmp(e->section, "plant") && strcmp(e->section, "can") && !safety_key;
+	if (!strcmp(only, "safety"))
+		return safety_key;
+	return !strcmp(e->section, only);
 }
 
-static int enum_index(const char *list, const char *v)
-{
-	size_t vl = strlen(v);
-	int idx = 0;
-	for (const char *p = list; *p;) {
-		const char *bar = strchr(p, '|');
-		size_t n = bar ? (size_t)(bar - p) : strlen(p);
-		if (n == vl && strncmp(p, v, n) == 0)
-			return idx;
-		idx++;
-		if (bar == NULL)
-			break;
-		p = bar + 1;
-	}
-	return -1;
-}
-
-static int parse_double(const char *s, double *out)
-{
-	char *end;
-	errno = 0;
-	double v = strtod(s, &end);
-	if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v))
-		return -1;
-	*out = v;
-	return 0;
-}
-
-/* a decimal integer in [0, 2^63): a double would round beyond 2^53 */
-static int parse_u64(const char *s, uint64_t *out)
-{
-	char *end;
-	errno = 0;
-	if (s[0] == '-' || s[0] == '+' || s[0] == '\0')
-		return -1;
-	unsigned long long v = strtoull(s, &end, 10);
-	if (*end != '\0' || errno == ERANGE || v > 9223372036854775807ull)
-		return -1;
-	*out = v;
-	return 0;
-}
-
-static int parse_bool(const char *s, bool *out)
-{
-	if (!strcmp(s, "true") || !strcmp(s, "yes") || !strcmp(s, "on") || !strcmp(s, "1"))
-		*out = true;
-	else if (!strcmp(s, "false") || !strcmp(s, "no") || !strcmp(s, "off") || !strcmp(s, "0"))
-		*out = false;
-	else
-		return -1;
-	return 0;
-}
-
-/* K_DOUBLE, K_U32, K_INT: a number within the key's bounds */
-static int apply_number(struct server_config *c, const struct key_desc *k, const struct config_entry *e,
-			char *msg, size_t len)
-{
-	char *base = (char *)c + k->offset;
-	double v;
-	if (parse_double(e->value, &v) != 0) {
-		snprintf(msg, len, "%s: [%s] %s = '%s': not a number", e->origin, e->section,
-			 e->key, e->value);
-		return -1;
-	}
-	if (v < k->min || v > k->max || (k->type != K_DOUBLE && v != floor(v))) {
-		const char *what = k->type == K_DOUBLE ? "a number" : "an integer";
-		if (k->bounds != NULL)
-			snprintf(msg, len, "%s: [%s] %s = %s: must be %s in %s", e->origin, e->section,
-				 e->key, e->value, what, k->bounds);
-		else
-			snprintf(msg, len, "%s: [%s] %s = %s: must be %s in [%g, %g]%s%s", e->origin,
-				 e->section, e->key, e->value, what, k->min, k->max,
-				 k->unit[0] ? " " : "", k->unit);
-		return -1;
-	}
-	if (k->type == K_DOUBLE) {
-		/* command_max_age is given in ms and kept in s */
-		*(double *)base = strcmp(k->key, "command_max_age_ms") == 0 ? v / 1000.0 : v;
-	} else if (k->type == K_U32) {
-		*(uint32_t *)base = (uint32_t)v;
-	} else {
-		*(int *)base = (int)v;
-	}
-	return 0;
-}
-
-static int apply_key(struct server_config *c, const struct key_desc *k, const struct config_entry *e,
-		     char *msg, size_t len)
-{
-	char *base = (char *)c + k->offset;
-	switch (k->type) {
-	case K_DOUBLE:
-	case K_U32:
-	case K_INT:
-		return apply_number(c, k, e, msg, len);
-	case K_U64:
-		if (parse_u64(e->value, (uint64_t *)base) != 0) {
-			snprintf(msg, len, "%s: [%s] %s = '%s': must be an integer in %s", e->origin,
-				 e->section, e->key, e->value, k->bounds);
-			return -1;
-		}
-		return 0;
-	case K_BOOL:
-		if (parse_bool(e->value, (bool *)base) != 0) {
-			snprintf(msg, len, "%s: [%s] %s = '%s': must be true or false", e->origin,
-				 e->section, e->key, e->value);
-			return -1;
-		}
-		return 0;
-	case K_ENUM: {
-		int idx = enum_index(k->enums, e->value);
-		if (idx < 0) {
-			snprintf(msg, len, "%s: [%s] %s = '%s': must be one of %s", e->origin, e->section,
-				 e->key, e->value, k->enums);
-			return -1;
-		}
-		*(int *)base = idx; /* every K_ENUM field is an int-sized enum */
-		return 0;
-	}
-	case K_PATH:
-		if (strlen(e->value) >= PATH_MAX) {
-			snprintf(msg, len, "%s: [%s] %s: path longer than %d", e->origin, e->section,
-				 e->key, PATH_MAX - 1);
-			return -1;
-		}
-		strcpy(base, e->value);
-		return 0;
-	}
-	return -1;
-}
-
-static bool can_given; /* a [can] value (or --can) was set */
-
+/* 0, or -1 with msg; *given says whether the pass had an entry */
 static int apply_pass(const struct config_builder *b, struct server_config *c, const char *only,
-		      char *msg, size_t len)
+		      bool *given, char *msg, size_t len)
 {
+	char m[400];
 	for (unsigned i = 0; i < b->n; i++) {
 		const struct config_entry *e = &b->e[i];
-		if (only != NULL && strcmp(e->section, only) != 0)
+		if (!in_pass(e, only))
 			continue;
-		if (only == NULL) {
-			if (!strcmp(e->section, "plant") || !strcmp(e->section, "can") ||
-			    (!strcmp(e->section, "safety") && strcmp(e->key, "enabled") != 0))
-				continue;
-			const struct key_desc *k = find_key(e->section, e->key);
-			if (k == NULL) {
-				if (strcmp(e->section, "server") && strcmp(e->section, "rt") &&
-				    strcmp(e->section, "dds") && strcmp(e->section, "log") &&
-				    strcmp(e->section, "safety"))
-					snprintf(msg, len,
-						 "%s: unknown section [%s] (sections: server rt dds log plant safety can)",
-						 e->origin, e->section);
-				else
-					snprintf(msg, len, "%s: [%s] unknown key '%s' (pamhild --describe-config lists them)",
-						 e->origin, e->section, e->key);
-				return -1;
-			}
-			if (apply_key(c, k, e, msg, len) != 0)
-				return -1;
-		} else if (!strcmp(only, "plant")) {
-			struct pam_error err;
-			if (pam_params_set(&c->params, e->key, e->value, &err) != PAM_OK) {
-				snprintf(msg, len, "%s: [plant] %s", e->origin, err.msg);
-				return -1;
-			}
-		} else if (!strcmp(only, "safety")) {
-			if (!strcmp(e->key, "enabled"))
-				continue;
-			char m[200];
-			if (pam_safety_config_set(&c->safety, e->key, e->value, m, sizeof m) != 0) {
-				snprintf(msg, len, "%s: [safety] %s", e->origin, m);
-				return -1;
-			}
-		} else if (!strcmp(only, "can")) {
-			char m[200];
-			if (pam_can_config_set(&c->can, e->key, e->value, m, sizeof m) != 0) {
-				snprintf(msg, len, "%s: [can] %s", e->origin, m);
-				return -1;
-			}
-			can_given = true;
+		if (pam_config_apply(c, e->section, e->key, e->value, m, sizeof m) != 0) {
+			snprintf(msg, len, "%s: %s", e->origin, m);
+			return -1;
 		}
+		if (given)
+			*given = true;
 	}
 	return 0;
 }
 
-/* the initial state's bounds are the plant's: after [plant] */
-static int check_initial_state(const struct server_config *c, char *msg, size_t len)
+/* What a mode needs of the rest of the configuration: rig mode DDS Security
+ * (or insecure said) and a CAN interface; [can] checked whole when rig mode
+ * or a [can] value uses it. */
+static int check_mode_needs(const struct server_config *c, bool can_given, char *msg, size_t len)
 {
-	const struct pam_params *p = &c->params;
-	double x_max = p->muscle.max_contraction * p->muscle.L0_m;
-	double p_max = (p->pneu.p_supply_Pa - p->pneu.p_atm_Pa) / 1e6;
-	if (c->initial_x_m > x_max) {
-		snprintf(msg, len, "[server] initial_x_m = %g: must be in [0, %g] m (max_contraction L0 of [plant])",
-			 c->initial_x_m, x_max);
+	const bool rig = c->mode == HIL_MODE_RIG;
+	if (rig && c->security[0] == '\0' && !c->insecure) {
+		snprintf(msg, len, "mode rig refuses to run without DDS Security: give --security DIR/NAME "
+			 "([dds] security, made by pamhil-keys) or set [dds] insecure = true");
 		return -1;
 	}
-	if (c->initial_pressure_MPa_gauge > p_max) {
-		snprintf(msg, len, "[server] initial_pressure_MPa_gauge = %g: must be in [0, %g] MPa (p_S of [plant])",
-			 c->initial_pressure_MPa_gauge, p_max);
+	if ((rig || can_given) && pam_can_config_validate(&c->can, msg, len) != 0)
+		return -1;
+	if (rig && !can_given) {
+		snprintf(msg, len, "mode rig needs a CAN interface: --can IFACE or [can] iface");
 		return -1;
 	}
 	return 0;
@@ -427,106 +185,47 @@ int config_build(const struct config_builder *b, struct server_config *out, char
 {
 	/* built aside: the caller's config is written only if every check passes */
 	struct server_config built, *c = &built;
-	set_defaults(c);
-	if (apply_pass(b, c, NULL, msg, len) != 0)
-		return -1;
-	/* before anything of the rig: its CAN bus is not even opened */
-	if (c->mode == HIL_MODE_RIG && c->security[0] == '\0' && !c->insecure) {
-		snprintf(msg, len, "mode rig refuses to run without DDS Security: give --security DIR/NAME "
-			 "([dds] security, made by pamhil-keys) or set [dds] insecure = true");
-		return -1;
-	}
-	if (apply_pass(b, c, "plant", msg, len) != 0)
-		return -1;
-	if (check_initial_state(c, msg, len) != 0)
+	bool can_given = false;
+	pam_config_defaults(c);
+	if (apply_pass(b, c, NULL, NULL, msg, len) != 0 ||
+	    apply_pass(b, c, "plant", NULL, msg, len) != 0 ||
+	    pam_config_check_initial_state(c, msg, len) != 0)
 		return -1;
 	/* safety defaults depend on the rate and the plant */
 	hil_core_safety_defaults(&c->safety, &c->params, 1.0 / c->rate_hz);
-	if (apply_pass(b, c, "safety", msg, len) != 0)
-		return -1;
-	if (pam_safety_config_validate(&c->safety, msg, len) != 0)
+	if (apply_pass(b, c, "safety", NULL, msg, len) != 0 ||
+	    pam_safety_config_validate(&c->safety, msg, len) != 0)
 		return -1;
 	/* the CAN scaling needs p_A and K of the plant unless [can] says otherwise */
 	pam_can_config_default(&c->can);
 	c->can.p_atm_Pa = c->params.pneu.p_atm_Pa;
 	c->can.lever_K = c->params.manip.K;
-	can_given = false;
-	if (apply_pass(b, c, "can", msg, len) != 0)
+	if (apply_pass(b, c, "can", &can_given, msg, len) != 0 ||
+	    pam_config_check_threads(c, sysconf(_SC_NPROCESSORS_ONLN), msg, len) != 0 ||
+	    check_mode_needs(c, can_given, msg, len) != 0)
 		return -1;
-	if ((c->mode == HIL_MODE_RIG || can_given) && pam_can_config_validate(&c->can, msg, len) != 0)
-		return -1;
-
-	long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
-	if (c->comms_priority >= c->priority) {
-		snprintf(msg, len, "[rt] comms_priority = %d: must be below the RT thread's priority %d",
-			 c->comms_priority, c->priority);
-		return -1;
-	}
-	if (c->cpu >= ncpu || c->comms_cpu >= ncpu) {
-		snprintf(msg, len, "[rt] cpu = %d, comms_cpu = %d: this machine has cores 0..%ld",
-			 c->cpu, c->comms_cpu, ncpu - 1);
-		return -1;
-	}
-	if (c->mode == HIL_MODE_RIG && !can_given) {
-		snprintf(msg, len, "mode rig needs a CAN interface: --can IFACE or [can] iface");
-		return -1;
-	}
 	*out = built;
 	return 0;
 }
 
+/* [server] [rt] [dds] [log] and [safety] enabled: the keys whose own
+ * library has no describer */
+static bool described_here(const struct pam_config_key *k)
+{
+	return strcmp(k->section, "plant") && strcmp(k->section, "can") &&
+	       (strcmp(k->section, "safety") || !strcmp(k->key, "enabled"));
+}
+
 void config_describe(FILE *out)
 {
-	struct server_config d;
-	set_defaults(&d);
+	struct pam_config_key k;
 	fprintf(out, "%-8s %-26s %-26s %-14s %s\n", "section", "key", "bounds", "default", "meaning");
-	for (size_t i = 0; i < N_KEYS; i++) {
-		const struct key_desc *k = &keys[i];
-		const char *base = (const char *)&d + k->offset;
-		char bounds[48], def[48];
-		switch (k->type) {
-		case K_DOUBLE:
-			snprintf(def, sizeof def, "%g", strcmp(k->key, "command_max_age_ms") == 0
-				 ? *(const double *)base * 1000.0 : *(const double *)base);
-			snprintf(bounds, sizeof bounds, "[%g, %g] %s", k->min, k->max, k->unit);
-			break;
-		case K_U32:
-			snprintf(def, sizeof def, "%u", *(const uint32_t *)base);
-			snprintf(bounds, sizeof bounds, "[%g, %g]", k->min, k->max);
-			break;
-		case K_U64:
-			snprintf(def, sizeof def, "%llu", (unsigned long long)*(const uint64_t *)base);
-			snprintf(bounds, sizeof bounds, "%s", k->bounds);
-			break;
-		case K_INT:
-			snprintf(def, sizeof def, "%d", *(const int *)base);
-			snprintf(bounds, sizeof bounds, "[%g, %g]", k->min, k->max);
-			break;
-		case K_BOOL:
-			snprintf(def, sizeof def, "%s", *(const bool *)base ? "true" : "false");
-			snprintf(bounds, sizeof bounds, "true|false");
-			break;
-		case K_ENUM: {
-			int idx = *(const int *)base;
-			const char *p = k->enums;
-			for (int j = 0; j < idx && p; j++) {
-				p = strchr(p, '|');
-				p = p ? p + 1 : NULL;
-			}
-			size_t n = p ? strcspn(p, "|") : 0;
-			snprintf(def, sizeof def, "%.*s", (int)n, p ? p : "");
-			snprintf(bounds, sizeof bounds, "%s", k->enums);
-			break;
-		}
-		case K_PATH:
-			snprintf(def, sizeof def, "'%.40s'", base);
-			snprintf(bounds, sizeof bounds, "path");
-			break;
-		}
-		if (k->bounds != NULL)
-			snprintf(bounds, sizeof bounds, "%s", k->bounds);
-		fprintf(out, "%-8s %-26s %-26s %-14s %s\n", k->section, k->key, bounds, def, k->help);
-	}
+	for (size_t i = 0; pam_config_key_at(i, &k) == 0; i++)
+		if (described_here(&k))
+			fprintf(out, "%-8s %-26s %-26s %-14s %s\n", k.section, k.key, k.bound,
+				k.default_text, k.meaning);
+	struct server_config d;
+	pam_config_defaults(&d);
 	fprintf(out, "\n[plant] keys (pam_params_set):\n");
 	pam_params_describe(out);
 	fprintf(out, "\n[safety] keys (pam_safety_config_set), defaults at %g Hz:\n", d.rate_hz);

@@ -5,10 +5,10 @@ pamhild_parts_lib = static_library('pamhild_parts',
   'rt_plan.c', 'rt_loop.c', 'comms.c', 'publisher.c', 'server.c', 'stimulus_file.c',
   'rec_tap.c', 'blackbox.c', 'record_name.c',   # the MCAP recording's channels and the black box
   c_args : ['-DPAMHIL_VERSION="' + meson.project_version() + '"'],
-  dependencies : [hil_core_dep, pamhil_common_dep, pamhil_security_dep, pammcap_dep, inih_dep, pamcan_dep, thread_dep, m_dep])
+  dependencies : [hil_core_dep, pamhil_common_dep, pamhil_security_dep, pammcap_dep, inih_dep, pamcan_dep, pamconfig_dep, thread_dep, m_dep])
 pamhild_parts_dep = declare_dependency(link_with : pamhild_parts_lib,
   include_directories : include_directories('.'),
-  dependencies : [hil_core_dep, pamhil_common_dep, pamhil_security_dep, pammcap_dep, inih_dep, pamcan_dep, thread_dep, m_dep])
+  dependencies : [hil_core_dep, pamhil_common_dep, pamhil_security_dep, pammcap_dep, inih_dep, pamcan_dep, pamconfig_dep, thread_dep, m_dep])
 
 pamhild = executable('pamhild',
   'pamhild.c', 'args.c', 'lifecycle.c',
