@@ -6,8 +6,7 @@
 #include <string.h>
 
 #include "case_ini.h"
-
-#define WATCHDOG_TIMEOUT_DEFAULT_S 0.1 /* pamhild --describe-config */
+#include "pam_safety.h"
 
 static void write_kvs(FILE *f, const struct case_kv *kv, size_t n)
 {
@@ -53,5 +52,7 @@ double case_watchdog_timeout_s(const struct test_case *c)
 	for (size_t i = 0; i < c->n_safety; i++)
 		if (strcmp(c->safety[i].key, "watchdog_timeout_s") == 0)
 			return strtod(c->safety[i].value, NULL);
-	return WATCHDOG_TIMEOUT_DEFAULT_S;
+	struct pam_safety_config d; /* pamhild's default at the case's rate */
+	pam_safety_config_default(&d, 1.0 / c->rate_hz);
+	return d.watchdog_timeout_s;
 }

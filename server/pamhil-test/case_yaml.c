@@ -2,10 +2,10 @@
  * struct test_case: every key with its type, bound and default (the
  * profiles, faults, sweep and expectations in the case_yaml_*.c beside it);
  * then the sweep expanded (case_sweep.c). The first error is the message,
- * one line "FILE:LINE:COLUMN: KEY: what was expected". Plant and safety keys
- * are checked by name against libpamplant and libpamsafety themselves;
- * their values stay text, as pamhild's INI takes them, for pamhild to
- * validate. */
+ * one line "FILE:LINE:COLUMN: KEY: what was expected". The server: keys and
+ * values are pamhild's and are checked by libpamconfig (server/config, the
+ * schema pamhild itself reads) at the YAML's position; they stay text, as
+ * pamhild's INI takes them. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -15,44 +15,13 @@
 #include "case_file.h"
 #include "case_sweep.h"
 #include "case_yaml.h"
-#include "pam_plant.h"
-#include "pam_safety.h"
 #include "pamhil_limits.h"
+#include "server_config.h"
 
 #define CASE_FILE_BYTES_MAX (16u << 20)
 
-/* ---- the names libpamplant and libpamsafety take ---- */
-
-/* What `pamsim params` lists: pam_params_set() knows the name. Its
- * "unknown parameter" and an unknown muscle preset share one code, so a
- * NOTFOUND name is known if it takes a preset. */
-static bool plant_name_known(const char *name)
-{
-	struct pam_params scratch;
-	struct pam_error e;
-	pam_params_table5(&scratch);
-	if (pam_params_set(&scratch, name, "", &e) != PAM_ERR_NOTFOUND)
-		return true;
-	return pam_params_set(&scratch, name, "DMSP-40", &e) == PAM_OK;
-}
-
-/* pamhild's [safety] keys: its own `enabled` and every key libpamsafety's
- * setter takes (the getter knows the same keys, without a value). */
-static bool safety_key_known(const char *key)
-{
-	struct pam_safety_config d;
-	char buf[160];
-	if (strcmp(key, "enabled") == 0)
-		return true;
-	pam_safety_config_default(&d, 1e-3);
-	return pam_safety_config_get(&d, key, buf, sizeof buf) == 0;
-}
-
-/* pamhild's [server] keys (server/pamhild/config.c) but those the case
- * sets itself; the unit test holds this list to `pamhild --describe-config`. */
-static const char *const server_keys[] = {"overrun_policy", "status_hz", "state_decimation",
-					  "command_max_age_ms", "operator_force_max_N",
-					  "damper_always_on", NULL};
+/* the [server] keys the case sets itself (server.mode, server.rate, seed,
+ * duration, server.initial, the profiles; the runner sets rig_id) */
 static const char *const server_keys_own[] = {"mode", "rate_hz", "rig_id", "duration_s", "stimulus", "seed",
 					      "initial_x_m", "initial_pressure_MPa_gauge", NULL};
 
@@ -64,9 +33,30 @@ static bool in_list(const char *const *list, const char *s)
 	return false;
 }
 
-static bool server_key_known(const char *key)
+/* "a, b, c": the [server] keys a case may set under server.config */
+static void server_keys_text(char *buf, size_t len)
 {
-	return in_list(server_keys, key);
+	struct pam_config_key k;
+	size_t used = 0;
+	buf[0] = '\0';
+	for (size_t i = 0; pam_config_key_at(i, &k) == 0; i++) {
+		if (strcmp(k.section, "server") || in_list(server_keys_own, k.key))
+			continue;
+		int n = snprintf(buf + used, len - used, "%s%s", used ? ", " : "", k.key);
+		if (n < 0 || (size_t)n >= len - used)
+			break;
+		used += (size_t)n;
+	}
+}
+
+/* One [section] key's bound as a ybound (a number's). */
+static struct ybound key_bound(const char *section, const char *key)
+{
+	struct pam_config_key k;
+	char msg[160];
+	if (pam_config_find(section, key, &k, msg, sizeof msg) != 0)
+		return any_number;
+	return (struct ybound){k.min, k.max, k.min_open, k.max_open, k.unit};
 }
 
 /* ---- top level ---- */
@@ -133,17 +123,33 @@ static int ini_value(struct parse *p, const struct ynode *v, const char *key, ch
 	return *out ? 0 : ycx_fail(&p->x, v, key, "out of memory");
 }
 
-/* A section's keys: each known(), none of own (the keys the case sets itself). */
+/* A section's keys: each a key of the schema's section, none of own (the keys
+ * the case sets itself), each value checked and applied to cfg in order, as
+ * pamhild applies its INI. */
 struct kv_rule {
-	bool (*known)(const char *key);
-	const char *lists;      /* where the known keys are listed, for the message */
+	const char *section;    /* pamhild's: "plant", "safety", "server" */
 	const char *const *own; /* NULL or NULL-terminated */
 };
 
-static int parse_kv(struct parse *p, const struct ynode *map, const char *where,
-		    const struct kv_rule *rule, struct case_kv **out, size_t *n)
+static int unknown_key(struct parse *p, const struct ynode *k, const char *key,
+		       const struct kv_rule *rule)
 {
-	char key[YKEY_MAX];
+	char list[400];
+	if (!strcmp(rule->section, "plant"))
+		return ycx_fail(&p->x, k, key, "unknown key (`pamsim params` lists the names)");
+	if (!strcmp(rule->section, "safety"))
+		return ycx_fail(&p->x, k, key,
+				"unknown key (`pamhild --describe-config` lists the [safety] keys)");
+	server_keys_text(list, sizeof list);
+	return ycx_fail(&p->x, k, key, "unknown key (%s)", list);
+}
+
+static int parse_kv(struct parse *p, const struct ynode *map, const char *where,
+		    const struct kv_rule *rule, struct server_config *cfg, struct case_kv **out,
+		    size_t *n)
+{
+	char key[YKEY_MAX], msg[400];
+	struct pam_config_key info;
 	if (ymap(&p->x, map, where, NULL) != 0)
 		return -1;
 	if (ytree_is_null(map) || map->n == 0)
@@ -157,8 +163,8 @@ static int parse_kv(struct parse *p, const struct ynode *map, const char *where,
 		if (rule->own && in_list(rule->own, k->text))
 			return ycx_fail(&p->x, k, key,
 					"set by the case itself (server.mode, server.rate, duration; the runner sets rig_id)");
-		if (!rule->known(k->text))
-			return ycx_fail(&p->x, k, key, "unknown key (%s)", rule->lists);
+		if (pam_config_find(rule->section, k->text, &info, msg, sizeof msg) != 0)
+			return unknown_key(p, k, key, rule);
 		struct case_kv *kv = &(*out)[(*n)++];
 		kv->line = k->line;
 		kv->column = k->column;
@@ -167,24 +173,22 @@ static int parse_kv(struct parse *p, const struct ynode *map, const char *where,
 			return ycx_fail(&p->x, k, key, "out of memory");
 		if (ini_value(p, map->item[i], key, &kv->value) != 0)
 			return -1;
+		if (pam_config_apply(cfg, rule->section, kv->key, kv->value, msg, sizeof msg) != 0)
+			return ycx_fail(&p->x, map->item[i], key, "%s", msg);
 	}
 	return 0;
 }
 
-/* The bound of operator_force profiles: [server] operator_force_max_N if the case sets it. */
-static int force_bound(struct parse *p, const struct ynode *config)
-{
-	const struct ybound b = {0, PAMHIL_OPERATOR_FORCE_MAX_LIMIT_N, false, false, "N"};
-	p->force_max_N = PAMHIL_OPERATOR_FORCE_MAX_N;
-	const struct ynode *v = yget(config, "operator_force_max_N");
-	return v ? ynum(&p->x, v, "server.config.operator_force_max_N", &b, &p->force_max_N) : 0;
-}
-
-static int parse_initial(struct parse *p, const struct ynode *n)
+/* The start state: the schema's bound of [server] initial_x_m and
+ * initial_pressure_MPa_gauge, their upper ends the case's plant's. */
+static int parse_initial(struct parse *p, const struct ynode *n, const struct server_config *cfg)
 {
 	static const char *const keys[] = {"x", "pressure_MPa_gauge", NULL};
-	const struct ybound x = {0, 0.4, false, false, "m"};
-	const struct ybound pg = {0, 10, false, false, "MPa gauge"};
+	struct ybound x = key_bound("server", "initial_x_m");
+	struct ybound pg = key_bound("server", "initial_pressure_MPa_gauge");
+	x.hi = pam_config_initial_x_max_m(&cfg->params);
+	pg.hi = pam_config_initial_pressure_max_MPa_gauge(&cfg->params);
+	pg.unit = "MPa gauge";
 	if (ymap(&p->x, n, "server.initial", keys) != 0 ||
 	    ynum_opt(&p->x, n, "server.initial", "x", &x, &p->c->initial_x_m) != 0)
 		return -1;
@@ -192,21 +196,31 @@ static int parse_initial(struct parse *p, const struct ynode *n)
 			&p->c->initial_pressure_MPa_gauge);
 }
 
-static const struct kv_rule plant_rule = {plant_name_known, "`pamsim params` lists the names", NULL};
-static const struct kv_rule safety_rule = {
-	safety_key_known, "`pamhild --describe-config` lists the [safety] keys", NULL};
-static const struct kv_rule server_rule = {
-	server_key_known,
-	"overrun_policy, status_hz, state_decimation, command_max_age_ms, operator_force_max_N, "
-	"damper_always_on",
-	server_keys_own};
+static const struct kv_rule plant_rule = {"plant", NULL};
+static const struct kv_rule safety_rule = {"safety", NULL};
+static const struct kv_rule server_rule = {"server", server_keys_own};
+
+/* the kvs of server: checked as pamhild takes them, on cfg (its defaults) */
+static int parse_server_kvs(struct parse *p, const struct ynode *n, struct server_config *cfg)
+{
+	struct test_case *c = p->c;
+	if (parse_kv(p, yget(n, "plant"), "server.plant", &plant_rule, cfg, &c->plant, &c->n_plant) != 0 ||
+	    parse_kv(p, yget(n, "safety"), "server.safety", &safety_rule, cfg, &c->safety,
+		     &c->n_safety) != 0 ||
+	    parse_kv(p, yget(n, "config"), "server.config", &server_rule, cfg, &c->server,
+		     &c->n_server) != 0)
+		return -1;
+	/* the bound of operator_force profiles */
+	p->force_max_N = cfg->operator_force_max_N;
+	return parse_initial(p, yget(n, "initial"), cfg);
+}
 
 static int parse_server(struct parse *p, const struct ynode *n)
 {
 	static const char *const keys[] = {"mode", "rate", "plant", "safety", "config", "initial",
 					   NULL};
 	static const char *const modes[] = {"lockstep", "sim", NULL};
-	const struct ybound rate = {100, 10000, false, false, "Hz"};
+	const struct ybound rate = key_bound("server", "rate_hz");
 	struct test_case *c = p->c;
 	if (ymap(&p->x, n, "server", keys) != 0)
 		return -1;
@@ -215,15 +229,15 @@ static int parse_server(struct parse *p, const struct ynode *n)
 	if (mode && yword(&p->x, mode, "server.mode", modes, &m) != 0)
 		return -1;
 	c->mode = m == 0 ? CASE_MODE_LOCKSTEP : CASE_MODE_SIM;
-	if (ynum_opt(&p->x, n, "server", "rate", &rate, &c->rate_hz) != 0 ||
-	    parse_kv(p, yget(n, "plant"), "server.plant", &plant_rule, &c->plant, &c->n_plant) != 0 ||
-	    parse_kv(p, yget(n, "safety"), "server.safety", &safety_rule, &c->safety,
-		     &c->n_safety) != 0 ||
-	    parse_kv(p, yget(n, "config"), "server.config", &server_rule, &c->server,
-		     &c->n_server) != 0 ||
-	    force_bound(p, yget(n, "config")) != 0)
+	if (ynum_opt(&p->x, n, "server", "rate", &rate, &c->rate_hz) != 0)
 		return -1;
-	return parse_initial(p, yget(n, "initial"));
+	struct server_config *cfg = malloc(sizeof *cfg); /* big: off the stack */
+	if (cfg == NULL)
+		return ycx_fail(&p->x, n, "server", "out of memory");
+	pam_config_defaults(cfg);
+	int rc = parse_server_kvs(p, n, cfg);
+	free(cfg);
+	return rc;
 }
 
 /* ---- controller ---- */

@@ -25,7 +25,7 @@ pamhil_test_sources = files(
   'stimulus.c',    # the profiles as pamhild's --stimulus table
   'case_ini.c',    # the case as pamhild's config
 )
-pamhil_test_deps = [fyaml_dep, jansson_dep, pamplant_dep, pamsafety_dep, pamhil_common_dep, m_dep]
+pamhil_test_deps = [fyaml_dep, jansson_dep, pamconfig_dep, pamplant_dep, pamsafety_dep, pamhil_common_dep, m_dep]
 
 pamhiltest_lib = static_library('pamhiltest', pamhil_test_sources,
   dependencies : pamhil_test_deps)

@@ -30,8 +30,9 @@ plant_src=($(cd "$top" && echo plant/*.c))
 safety_src=($(cd "$top" && echo safety/*.c))
 can_src=($(cd "$top" && echo server/can/*.c))
 core_src=($(cd "$top" && echo server/core/*.c))
+config_src=($(cd "$top" && echo server/config/*.c))
 
-src_fuzz_config=(tests/fuzz/fuzz_config.c server/pamhild/config.c "${core_src[@]}"
+src_fuzz_config=(tests/fuzz/fuzz_config.c server/pamhild/config.c "${config_src[@]}" "${core_src[@]}"
 	"${plant_src[@]}" "${safety_src[@]}" "${can_src[@]}")
 libs_fuzz_config="inih gsl"
 extra_fuzz_config="-lsundials_arkode -lsundials_cvode -lsundials_nvecserial -lsundials_sunmatrixdense -lsundials_sunlinsoldense"
@@ -50,12 +51,12 @@ case_src=(server/pamhil-test/case.c server/pamhil-test/yaml_tree.c server/pamhil
 	server/pamhil-test/case_yaml.c server/pamhil-test/case_yaml_timeline.c
 	server/pamhil-test/case_yaml_sweep.c server/pamhil-test/case_yaml_expect.c
 	server/pamhil-test/case_sweep.c)
-src_fuzz_case=(tests/fuzz/fuzz_case.c "${case_src[@]}" idl/pamhil_recording.c "${plant_src[@]}"
-	"${safety_src[@]}")
+src_fuzz_case=(tests/fuzz/fuzz_case.c "${case_src[@]}" idl/pamhil_recording.c "${config_src[@]}"
+	"${plant_src[@]}" "${safety_src[@]}" "${can_src[@]}")
 libs_fuzz_case="libfyaml gsl CycloneDDS"
 extra_fuzz_case="$extra_fuzz_config"
 
-incs=(-I"$top/tests/fuzz" -I"$top/server/pamhild" -I"$top/server/core" -I"$top/idl" -I"$top/server/can" -I"$top/plant" -I"$top/safety" -I"$top/server/pamhil-test")
+incs=(-I"$top/tests/fuzz" -I"$top/server/pamhild" -I"$top/server/core" -I"$top/server/config" -I"$top/idl" -I"$top/server/can" -I"$top/plant" -I"$top/safety" -I"$top/server/pamhil-test")
 
 # libFuzzer's defaults exit 77 (= skipped for meson) on a crash and 70 on a timeout
 fuzz_opts=(-error_exitcode=1 -timeout_exitcode=1 -timeout=10 -rss_limit_mb=2048

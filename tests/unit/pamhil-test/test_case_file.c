@@ -15,6 +15,7 @@
 #include "case_file.h"
 #include "case_sweep.h"
 #include "pamhil.h"
+#include "server_config.h"
 
 #ifndef pamhil_FAULT_SENSOR_NOISE
 #define pamhil_FAULT_SENSOR_NOISE 7
@@ -367,8 +368,24 @@ static const struct bad bad_files[] = {
 	{BASE "server: {rate: 50}\n",
 	 "t.yaml:3:16: server.rate: a number in [100, 10000] Hz, got 50"},
 	{BASE "timeout: 1e400\n", "t.yaml:3:10: timeout: a number in (0, 86400] s, got 1e400"},
+	/* the bound is the plant's: max_contraction L0 (0.25 x 1.4 m for Table 5) */
 	{BASE "server:\n  initial: {x: 0.5}\n",
-	 "t.yaml:4:16: server.initial.x: a number in [0, 0.4] m, got 0.5"},
+	 "t.yaml:4:16: server.initial.x: a number in [0, 0.35] m, got 0.5"},
+	{BASE "server:\n  plant: {L0: 2}\n  initial: {x: 0.6}\n",
+	 "t.yaml:5:16: server.initial.x: a number in [0, 0.5] m, got 0.6"},
+	{BASE "server:\n  plant: {p_S: 0.4}\n  initial: {pressure_MPa_gauge: 0.5}\n",
+	 "t.yaml:5:33: server.initial.pressure_MPa_gauge: a number in [0, 0.4] MPa gauge, got 0.5"},
+	/* pamhild's values, refused at check time by its own schema (libpamconfig) */
+	{BASE "server: {plant: {m: -5}}\n",
+	 "t.yaml:3:21: server.plant.m: [plant] m = -5 kg: must be in [0, 10000] kg"},
+	{BASE "server:\n  safety: {watchdog_timeout_s: 100}\n",
+	 "t.yaml:4:32: server.safety.watchdog_timeout_s: [safety] safety.watchdog_timeout_s = \"100\": "
+	 "must be a number in (0, 60] s"},
+	{BASE "server:\n  config: {overrun_policy: late}\n",
+	 "t.yaml:4:28: server.config.overrun_policy: [server] overrun_policy = 'late': must be one "
+	 "of skip|catch-up"},
+	{BASE "server:\n  plant: {inertia: heavy}\n",
+	 "t.yaml:4:20: server.plant.inertia: [plant] inertia = 'heavy': must be one of paper, printed, lever"},
 	{"duration: 5\ncontroller: {command: c, stop_at: 6}\n",
 	 "t.yaml:2:35: controller.stop_at: a number in [0, 5] s (the duration), got 6"},
 	{BASE "faults:\n  - {at: 1, kind: load, value: 2000}\n",
@@ -781,62 +798,62 @@ static void test_doc_example(void **state)
 	free(fixture);
 }
 
-/* ---- every key `pamhild --describe-config` lists is taken where it belongs ---- */
+/* ---- every key of pamhild's schema is taken where it belongs ---- */
 
-static void test_describe_config(void **state)
+/* libpamconfig's listing, each key at its default: server.plant for [plant],
+ * server.safety for [safety], server.config for the [server] keys the case
+ * does not set itself (refused there); and pamhild --describe-config lists
+ * the same keys */
+static void test_schema_keys(void **state)
 {
 	(void)state;
+	char text[512];
+	struct pam_config_key k;
+	unsigned checked = 0, own = 0;
+	for (size_t i = 0; pam_config_key_at(i, &k) == 0; i++) {
+		const char *where = !strcmp(k.section, "plant")    ? "plant"
+				    : !strcmp(k.section, "safety") ? "safety"
+				    : !strcmp(k.section, "server") ? "config"
+								   : NULL;
+		if (where == NULL)
+			continue;
+		/* a path's default is shown quoted (''): a name stands for it */
+		const char *value = k.type == PAM_CONFIG_PATH ? "x.csv" : k.default_text;
+		snprintf(text, sizeof text, BASE "server:\n  %s: {%s: \"%s\"}\n", where, k.key, value);
+		free_cases();
+		if (parse_as("t.yaml", text) == 0) {
+			checked++;
+			continue;
+		}
+		/* refused only as a key the case sets itself */
+		if (strcmp(where, "config") != 0 || strstr(err, "set by the case itself") == NULL)
+			fail_msg("%s.%s = %s refused: %s", where, k.key, value, err);
+		own++;
+	}
+	assert_true(checked > 50);
+	assert_int_equal(own, 8);
+	/* the alias of gas_index */
+	parse_ok(BASE "server:\n  plant: {n: 1.2}\n");
+
 	const char *pamhild = getenv("PAMHILD");
 	if (pamhild == NULL)
 		skip();
-	char cmd[600], line[512], key[128], sec[32], text[512];
+	char cmd[600], line[512], sec[32], key[128];
 	snprintf(cmd, sizeof cmd, "%s --describe-config", pamhild);
 	FILE *p = popen(cmd, "r");
 	assert_non_null(p);
-	enum { TOP, PLANT, SAFETY, OTHER } part = TOP;
-	unsigned checked = 0;
-	while (fgets(line, sizeof line, p)) {
-		if (strncmp(line, "[plant]", 7) == 0) {
-			part = PLANT;
-			continue;
+	unsigned listed = 0;
+	struct pam_config_key found;
+	char msg[256];
+	/* the first table: section key bounds default meaning */
+	while (fgets(line, sizeof line, p) && line[0] != '\n')
+		if (strncmp(line, "section", 7) != 0 && sscanf(line, "%31s %127s", sec, key) == 2) {
+			if (pam_config_find(sec, key, &found, msg, sizeof msg) != 0)
+				fail_msg("pamhild --describe-config lists %s.%s: %s", sec, key, msg);
+			listed++;
 		}
-		if (strncmp(line, "[safety]", 8) == 0) {
-			part = SAFETY;
-			continue;
-		}
-		if (line[0] == '[') {
-			part = OTHER;
-			continue;
-		}
-		const char *where = NULL;
-		if (part == TOP && sscanf(line, "%31s %127s", sec, key) == 2) {
-			/* the case sets these itself (server.mode, rate, seed, initial, the profiles) */
-			static const char *const own[] = {"mode", "rate_hz", "rig_id", "duration_s", "stimulus",
-							  "seed", "initial_x_m", "initial_pressure_MPa_gauge"};
-			bool is_own = false;
-			for (size_t k = 0; k < sizeof own / sizeof own[0]; k++)
-				is_own |= strcmp(key, own[k]) == 0;
-			if (strcmp(sec, "server") == 0 && !is_own)
-				where = "config";
-			else if (strcmp(sec, "safety") == 0)
-				where = "safety";
-		} else if (part == PLANT && sscanf(line, "%127s", key) == 1 && strcmp(key, "name") &&
-			   strcmp(key, "Defaults")) {
-			where = "plant";
-		} else if (part == SAFETY && sscanf(line, "%127s", key) == 1 && key[0] != '#') {
-			where = "safety";
-		}
-		if (where == NULL)
-			continue;
-		snprintf(text, sizeof text, BASE "server:\n  %s: {%s: 1}\n", where, key);
-		if (parse_as("t.yaml", text) != 0)
-			fail_msg("%s.%s refused: %s", where, key, err);
-		checked++;
-	}
 	pclose(p);
-	assert_true(checked > 50);
-	/* the alias of gas_index */
-	parse_ok(BASE "server:\n  plant: {n: 1.2}\n");
+	assert_true(listed > 25);
 }
 
 int main(void)
@@ -851,7 +868,7 @@ int main(void)
 		cmocka_unit_test_teardown(test_sweep_random, teardown),
 		cmocka_unit_test_teardown(test_shard, teardown),
 		cmocka_unit_test_teardown(test_doc_example, teardown),
-		cmocka_unit_test_teardown(test_describe_config, teardown),
+		cmocka_unit_test_teardown(test_schema_keys, teardown),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
