@@ -243,11 +243,15 @@ int pam_config_check_number(const char *section, const char *key, double value, 
 			    size_t len)
 {
 	char text[40];
-	/* the shortest text that reads back to value */
-	for (int digits = 6; digits <= 17; digits++) {
-		snprintf(text, sizeof text, "%.*g", digits, value);
-		if (strtod(text, NULL) == value)
-			break;
+	if (value == floor(value) && fabs(value) < 9007199254740992.0) {
+		snprintf(text, sizeof text, "%.0f", value); /* integer keys take no exponent */
+	} else {
+		/* the shortest text that reads back to value */
+		for (int digits = 6; digits <= 17; digits++) {
+			snprintf(text, sizeof text, "%.*g", digits, value);
+			if (strtod(text, NULL) == value)
+				break;
+		}
 	}
 	return pam_config_check(section, key, text, msg, len);
 }

@@ -41,3 +41,8 @@ report_selftest = executable('report_selftest', 'report_selftest.c', 'synthetic_
 test('junit_consumer', find_program('/usr/bin/python3', 'python3'),
   args : [files('test_junit_consumer.py'), report_selftest],
   suite : ['pamhil-test', 'unit'], timeout : 60)
+
+# `pamhil-test check` refuses pamhild's bad values at the YAML's FILE:LINE:COLUMN
+test('check_schema', find_program('/usr/bin/python3', 'python3'),
+  args : [files('test_check_schema.py'), pamhil_test_exe],
+  suite : ['pamhil-test', 'unit'], timeout : 60)
