@@ -28,11 +28,14 @@ ALLOWED = {
     "server/can": set(),
     "server/mcap": {"idl"},
     "server/core": {"plant", "safety", "server/can"},
-    "server/pamhild": {"plant", "safety", "idl", "server/can", "server/core", "server/mcap"},
+    # the configuration schema: hil_core.h for enum hil_mode only (it links no server/core)
+    "server/config": {"plant", "safety", "idl", "server/can", "server/core"},
+    "server/pamhild": {"plant", "safety", "idl", "server/can", "server/core", "server/mcap",
+                       "server/config"},
     "server/pamctl": {"plant", "safety", "idl", "server/mcap"},
     "server/pamsim": {"plant", "safety", "server/core"},
     "server/pamrig-emu": {"plant", "server/can"},
-    "server/pamhil-test": {"plant", "safety", "idl"},
+    "server/pamhil-test": {"plant", "safety", "idl", "server/config"},
     "server/pamhil-bridge": {"idl"},
     "examples": {"idl"},
 }

@@ -1,6 +1,6 @@
 /* config_internal.h - libpamconfig's own table of [server] [rt] [dds] [log]
- * and [safety] enabled, shared by its listing (config_keys.c) and its
- * parsing (config_value.c). */
+ * and [safety] enabled (config_own.c), which the listing of every section
+ * (config_schema.c) reads. */
 #ifndef CONFIG_INTERNAL_H
 #define CONFIG_INTERNAL_H
 

@@ -3,7 +3,7 @@
 # and the cross-field rules it owns. pamhild, pamhil-test and the docs' key
 # table read it. hil_core.h gives it enum hil_mode only: it links no hil_core.
 pamconfig_lib = static_library('pamconfig',
-  'config_keys.c', 'config_value.c', 'config_rules.c',
+  'config_own.c', 'config_schema.c', 'config_rules.c',
   dependencies : [pamplant_dep, pamsafety_dep, pamcan_dep, pamhil_common_dep,
                   hil_core_dep.partial_dependency(includes : true, compile_args : true), m_dep])
 pamconfig_dep = declare_dependency(link_with : pamconfig_lib,

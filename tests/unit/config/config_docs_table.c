@@ -18,10 +18,14 @@ static bool own_section(const struct pam_config_key *k)
 	       (strcmp(k->section, "safety") || !strcmp(k->key, "enabled"));
 }
 
-/* s with '|' escaped for a table cell */
+/* s with '|' escaped for a table cell and '<' for HTML */
 static void cell(FILE *out, const char *s)
 {
 	for (; *s; s++) {
+		if (*s == '<') {
+			fputs("&lt;", out);
+			continue;
+		}
 		if (*s == '|')
 			fputc('\\', out);
 		fputc(*s, out);

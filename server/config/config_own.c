@@ -1,8 +1,10 @@
-/* config_keys.c - the keys of pamhild's own sections and the one listing of
- * every section's keys (server_config.h): [plant], [safety] and [can] come
- * from the tables beside their libraries. */
+/* config_own.c - the keys of pamhild's own sections ([server] [rt] [dds]
+ * [log], [safety] enabled): the table, pamhild's defaults, and each value's
+ * parser and bound (config_internal.h). */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "config_internal.h"
@@ -90,152 +92,194 @@ void pam_config_defaults(struct server_config *c)
 	pam_can_config_default(&c->can);
 }
 
-const char *pam_config_sections(void)
+enum pam_config_type config_own_type(const struct own_key *k)
 {
-	return "server rt dds log plant safety can";
-}
-
-static const struct server_config *defaults(void)
-{
-	static struct server_config d;
-	static bool made;
-	if (!made) {
-		pam_config_defaults(&d);
-		made = true;
+	switch (k->store) {
+	case ST_DOUBLE: return PAM_CONFIG_NUMBER;
+	case ST_U32:
+	case ST_U64:
+	case ST_INT: return PAM_CONFIG_INTEGER;
+	case ST_BOOL: return PAM_CONFIG_BOOL;
+	case ST_ENUM: return PAM_CONFIG_ENUM;
+	case ST_PATH: return PAM_CONFIG_PATH;
 	}
-	return &d;
+	return PAM_CONFIG_STRING;
 }
 
-static void from_own(const struct own_key *k, struct pam_config_key *out)
+void config_own_bound(const struct own_key *k, char *buf, size_t len)
 {
-	out->section = k->section;
-	out->key = k->key;
-	out->type = config_own_type(k);
-	out->min = k->min;
-	out->max = k->max;
-	out->names = k->names;
-	out->unit = k->unit;
-	out->meaning = k->meaning;
-	config_own_bound(k, out->bound, sizeof out->bound);
-	config_own_value(defaults(), k, out->default_text, sizeof out->default_text);
+	if (k->bounds != NULL)
+		snprintf(buf, len, "%s", k->bounds);
+	else if (k->store == ST_DOUBLE || k->store == ST_U32 || k->store == ST_INT)
+		snprintf(buf, len, "[%g, %g]%s%s", k->min, k->max, k->unit[0] ? " " : "", k->unit);
+	else if (k->store == ST_BOOL)
+		snprintf(buf, len, "true|false");
+	else if (k->store == ST_ENUM)
+		snprintf(buf, len, "%s", k->names);
+	else
+		snprintf(buf, len, "path");
 }
 
-static void from_plant(const struct pam_param_key *p, struct pam_config_key *out)
+/* the idx-th name of "a|b|c" */
+static void enum_name(const char *names, int idx, char *buf, size_t len)
 {
-	out->section = "plant";
-	out->key = p->name;
-	out->alias = p->alias;
-	out->type = p->numeric ? PAM_CONFIG_NUMBER : PAM_CONFIG_ENUM;
-	out->min = p->lo;
-	out->max = p->hi;
-	out->min_open = p->lo_open;
-	out->max_open = p->hi_open;
-	out->names = p->choices;
-	out->unit = p->unit;
-	out->meaning = p->meaning;
-	snprintf(out->bound, sizeof out->bound, "%s", p->bound);
-	snprintf(out->default_text, sizeof out->default_text, "%s", p->value);
-}
-
-static void from_safety(const struct pam_safety_key_info *s, struct pam_config_key *out)
-{
-	out->section = "safety";
-	snprintf(out->key_buf, sizeof out->key_buf, "%s", s->key);
-	out->key = out->key_buf;
-	out->type = s->boolean ? PAM_CONFIG_BOOL
-		  : s->number ? (s->integer ? PAM_CONFIG_INTEGER : PAM_CONFIG_NUMBER)
-			      : PAM_CONFIG_STRING;
-	out->min = s->number ? s->min : 0;
-	out->max = s->number ? s->max : 0;
-	out->min_open = s->min_open;
-	out->max_open = s->max_open;
-	out->unit = s->unit;
-	out->meaning = s->meaning;
-	snprintf(out->bound, sizeof out->bound, "%s", s->bound);
-	snprintf(out->default_text, sizeof out->default_text, "%s", s->value);
-}
-
-static void from_can(const struct pam_can_key_info *k, struct pam_config_key *out)
-{
-	static const enum pam_config_type types[] = {
-		[PAM_CAN_KEY_STRING] = PAM_CONFIG_STRING, [PAM_CAN_KEY_UINT] = PAM_CONFIG_INTEGER,
-		[PAM_CAN_KEY_INT] = PAM_CONFIG_INTEGER, [PAM_CAN_KEY_DOUBLE] = PAM_CONFIG_NUMBER,
-		[PAM_CAN_KEY_BOOL] = PAM_CONFIG_BOOL, [PAM_CAN_KEY_ENUM] = PAM_CONFIG_ENUM,
-	};
-	out->section = "can";
-	out->key = k->key;
-	out->type = types[k->type];
-	out->min = k->lo;
-	out->max = k->hi;
-	if (k->type == PAM_CAN_KEY_ENUM) {
-		snprintf(out->names_buf, sizeof out->names_buf, "%s", k->names);
-		out->names = out->names_buf;
+	const char *p = names;
+	for (int j = 0; j < idx && p; j++) {
+		p = strchr(p, '|');
+		p = p ? p + 1 : NULL;
 	}
-	out->unit = k->unit;
-	out->meaning = k->meaning;
-	snprintf(out->bound, sizeof out->bound, "%s", k->bound);
-	snprintf(out->default_text, sizeof out->default_text, "%s", k->value);
+	size_t n = p ? strcspn(p, "|") : 0;
+	snprintf(buf, len, "%.*s", (int)n, p ? p : "");
 }
 
-int pam_config_key_at(size_t i, struct pam_config_key *out)
+void config_own_value(const struct server_config *c, const struct own_key *k, char *buf,
+		      size_t len)
 {
-	const struct server_config *d = defaults();
-	memset(out, 0, sizeof *out);
-	if (i < N_KEYS) {
-		from_own(&keys[i], out);
-		return 0;
+	const char *base = (const char *)c + k->offset;
+	switch (k->store) {
+	case ST_DOUBLE: snprintf(buf, len, "%g", *(const double *)base / k->scale); break;
+	case ST_U32: snprintf(buf, len, "%u", *(const uint32_t *)base); break;
+	case ST_U64: snprintf(buf, len, "%llu", (unsigned long long)*(const uint64_t *)base); break;
+	case ST_INT: snprintf(buf, len, "%d", *(const int *)base); break;
+	case ST_BOOL: snprintf(buf, len, "%s", *(const bool *)base ? "true" : "false"); break;
+	case ST_ENUM: enum_name(k->names, *(const int *)base, buf, len); break;
+	case ST_PATH: snprintf(buf, len, "'%.40s'", base); break;
 	}
-	i -= N_KEYS;
-	struct pam_param_key p;
-	size_t n = 0;
-	while (pam_params_key(n, &d->params, &p)) {
-		if (n == i) {
-			from_plant(&p, out);
-			return 0;
-		}
-		n++;
-	}
-	i -= n;
-	struct pam_safety_key_info s;
-	for (n = 0; pam_safety_config_key_info((unsigned)n, &d->safety, &s); n++)
-		if (n == i) {
-			from_safety(&s, out);
-			return 0;
-		}
-	i -= n;
-	struct pam_can_key_info c;
-	if (pam_can_config_key_info(i, &d->can, &c)) {
-		from_can(&c, out);
-		return 0;
+}
+
+static int enum_index(const char *list, const char *v)
+{
+	size_t vl = strlen(v);
+	int idx = 0;
+	for (const char *p = list; *p;) {
+		const char *bar = strchr(p, '|');
+		size_t n = bar ? (size_t)(bar - p) : strlen(p);
+		if (n == vl && strncmp(p, v, n) == 0)
+			return idx;
+		idx++;
+		if (bar == NULL)
+			break;
+		p = bar + 1;
 	}
 	return -1;
 }
 
-static bool section_known(const char *section)
+static int parse_double(const char *s, double *out)
 {
-	const char *all = pam_config_sections();
-	size_t n = strlen(section);
-	for (const char *p = all; *p;) {
-		size_t w = strcspn(p, " ");
-		if (w == n && strncmp(p, section, n) == 0)
-			return true;
-		p += w;
-		p += *p == ' ';
-	}
-	return false;
+	char *end;
+	errno = 0;
+	double v = strtod(s, &end);
+	if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v))
+		return -1;
+	*out = v;
+	return 0;
 }
 
-int pam_config_find(const char *section, const char *key, struct pam_config_key *out,
-		    char *msg, size_t len)
+/* a decimal integer in [0, 2^63): a double would round beyond 2^53 */
+static int parse_u64(const char *s, uint64_t *out)
 {
-	if (!section_known(section)) {
-		snprintf(msg, len, "unknown section [%s] (sections: %s)", section, pam_config_sections());
+	char *end;
+	errno = 0;
+	if (s[0] == '-' || s[0] == '+' || s[0] == '\0')
+		return -1;
+	unsigned long long v = strtoull(s, &end, 10);
+	if (*end != '\0' || errno == ERANGE || v > 9223372036854775807ull)
+		return -1;
+	*out = v;
+	return 0;
+}
+
+static int parse_bool(const char *s, bool *out)
+{
+	if (!strcmp(s, "true") || !strcmp(s, "yes") || !strcmp(s, "on") || !strcmp(s, "1"))
+		*out = true;
+	else if (!strcmp(s, "false") || !strcmp(s, "no") || !strcmp(s, "off") || !strcmp(s, "0"))
+		*out = false;
+	else
+		return -1;
+	return 0;
+}
+
+/* ST_DOUBLE, ST_U32, ST_INT: a number within the key's bounds */
+static int set_number(char *base, const struct own_key *k, const char *value, char *msg,
+		      size_t len)
+{
+	double v;
+	if (parse_double(value, &v) != 0) {
+		snprintf(msg, len, "[%s] %s = '%s': not a number", k->section, k->key, value);
 		return -1;
 	}
-	for (size_t i = 0; pam_config_key_at(i, out) == 0; i++)
-		if (strcmp(out->section, section) == 0 &&
-		    (strcmp(out->key, key) == 0 || (out->alias && strcmp(out->alias, key) == 0)))
-			return 0;
-	snprintf(msg, len, "[%s] unknown key '%s' (pamhild --describe-config lists them)", section, key);
+	if (v < k->min || v > k->max || (k->store != ST_DOUBLE && v != floor(v))) {
+		char bound[96];
+		config_own_bound(k, bound, sizeof bound);
+		/* a number's bound has its unit already */
+		snprintf(msg, len, "[%s] %s = %s: must be %s in %s", k->section, k->key, value,
+			 k->store == ST_DOUBLE ? "a number" : "an integer", bound);
+		return -1;
+	}
+	if (base == NULL)
+		return 0;
+	if (k->store == ST_DOUBLE)
+		*(double *)base = v * k->scale;
+	else if (k->store == ST_U32)
+		*(uint32_t *)base = (uint32_t)v;
+	else
+		*(int *)base = (int)v;
+	return 0;
+}
+
+int config_own_set(struct server_config *c, const struct own_key *k, const char *value,
+		   char *msg, size_t len)
+{
+	char *base = c ? (char *)c + k->offset : NULL;
+	switch (k->store) {
+	case ST_DOUBLE:
+	case ST_U32:
+	case ST_INT:
+		return set_number(base, k, value, msg, len);
+	case ST_U64: {
+		uint64_t u;
+		if (parse_u64(value, &u) != 0) {
+			snprintf(msg, len, "[%s] %s = '%s': must be an integer in %s", k->section,
+				 k->key, value, k->bounds);
+			return -1;
+		}
+		if (base)
+			*(uint64_t *)base = u;
+		return 0;
+	}
+	case ST_BOOL: {
+		bool b;
+		if (parse_bool(value, &b) != 0) {
+			snprintf(msg, len, "[%s] %s = '%s': must be true or false", k->section, k->key,
+				 value);
+			return -1;
+		}
+		if (base)
+			*(bool *)base = b;
+		return 0;
+	}
+	case ST_ENUM: {
+		int idx = enum_index(k->names, value);
+		if (idx < 0) {
+			snprintf(msg, len, "[%s] %s = '%s': must be one of %s", k->section, k->key,
+				 value, k->names);
+			return -1;
+		}
+		if (base)
+			*(int *)base = idx; /* every ST_ENUM field is an int-sized enum */
+		return 0;
+	}
+	case ST_PATH:
+		if (strlen(value) >= PATH_MAX) {
+			snprintf(msg, len, "[%s] %s: path longer than %d", k->section, k->key,
+				 PATH_MAX - 1);
+			return -1;
+		}
+		if (base)
+			strcpy(base, value);
+		return 0;
+	}
 	return -1;
 }
+
