@@ -37,11 +37,11 @@ static const struct server_config *defaults(void)
 static void from_own(const struct own_key *k, struct pam_config_key *out)
 {
 	out->section = k->section;
-	out->key = k->key;
+	snprintf(out->key, sizeof out->key, "%s", k->key);
 	out->type = config_own_type(k);
 	out->min = k->min;
 	out->max = k->max;
-	out->names = k->names;
+	snprintf(out->names, sizeof out->names, "%s", k->names ? k->names : "");
 	out->unit = k->unit;
 	out->meaning = k->meaning;
 	config_own_bound(k, out->bound, sizeof out->bound);
@@ -51,14 +51,14 @@ static void from_own(const struct own_key *k, struct pam_config_key *out)
 static void from_plant(const struct pam_param_key *p, struct pam_config_key *out)
 {
 	out->section = "plant";
-	out->key = p->name;
+	snprintf(out->key, sizeof out->key, "%s", p->name);
 	out->alias = p->alias;
 	out->type = p->numeric ? PAM_CONFIG_NUMBER : PAM_CONFIG_ENUM;
 	out->min = p->lo;
 	out->max = p->hi;
 	out->min_open = p->lo_open;
 	out->max_open = p->hi_open;
-	out->names = p->choices;
+	snprintf(out->names, sizeof out->names, "%s", p->choices ? p->choices : "");
 	out->unit = p->unit;
 	out->meaning = p->meaning;
 	snprintf(out->bound, sizeof out->bound, "%s", p->bound);
@@ -68,8 +68,7 @@ static void from_plant(const struct pam_param_key *p, struct pam_config_key *out
 static void from_safety(const struct pam_safety_key_info *s, struct pam_config_key *out)
 {
 	out->section = "safety";
-	snprintf(out->key_buf, sizeof out->key_buf, "%s", s->key);
-	out->key = out->key_buf;
+	snprintf(out->key, sizeof out->key, "%s", s->key);
 	out->type = s->boolean ? PAM_CONFIG_BOOL
 		  : s->number ? (s->integer ? PAM_CONFIG_INTEGER : PAM_CONFIG_NUMBER)
 			      : PAM_CONFIG_STRING;
@@ -91,14 +90,12 @@ static void from_can(const struct pam_can_key_info *k, struct pam_config_key *ou
 		[PAM_CAN_KEY_BOOL] = PAM_CONFIG_BOOL, [PAM_CAN_KEY_ENUM] = PAM_CONFIG_ENUM,
 	};
 	out->section = "can";
-	out->key = k->key;
+	snprintf(out->key, sizeof out->key, "%s", k->key);
 	out->type = types[k->type];
 	out->min = k->lo;
 	out->max = k->hi;
-	if (k->type == PAM_CAN_KEY_ENUM) {
-		snprintf(out->names_buf, sizeof out->names_buf, "%s", k->names);
-		out->names = out->names_buf;
-	}
+	if (k->type == PAM_CAN_KEY_ENUM)
+		snprintf(out->names, sizeof out->names, "%s", k->names);
 	out->unit = k->unit;
 	out->meaning = k->meaning;
 	snprintf(out->bound, sizeof out->bound, "%s", k->bound);

@@ -87,19 +87,17 @@ enum pam_config_type {
 	PAM_CONFIG_PATH,    /* a file or directory name, '' = none */
 };
 
-/* One key as the listing gives it. */
+/* One key as the listing gives it (a value: it may be copied). */
 struct pam_config_key {
 	const char *section;   /* "server" "rt" "dds" "log" "plant" "safety" "can" */
-	const char *key;
+	char key[48];
 	const char *alias;     /* NULL or a second accepted name */
 	enum pam_config_type type;
 	double min, max;       /* NUMBER, INTEGER in the key's unit; +-INFINITY: none */
 	bool min_open, max_open;
-	const char *names;     /* ENUM: "a|b|c"; else NULL */
+	char names[96];        /* ENUM: "a|b|c"; else "" */
 	const char *unit;      /* "" for none */
 	const char *meaning;
-	char key_buf[48];      /* holds key when it is made (safety actions.<cause>) */
-	char names_buf[96];    /* holds names when they are made ([can] enums) */
 	char bound[96];        /* as the messages and --describe-config say it */
 	char default_text[64]; /* at the default rate and plant */
 };

@@ -47,11 +47,11 @@ static void test_listing(void **state)
 			s++;
 		assert_true(s < 7);
 		per[s]++;
-		assert_non_null(k.key);
+		assert_true(k.key[0] != '\0');
 		assert_true(k.meaning != NULL && k.meaning[0] != '\0');
 		assert_true(k.bound[0] != '\0');
 		assert_true(k.default_text[0] != '\0');
-		assert_true(k.type != PAM_CONFIG_ENUM || (k.names != NULL && strchr(k.names, '|')));
+		assert_true((k.type == PAM_CONFIG_ENUM) == (strchr(k.names, '|') != NULL));
 		/* found again under its own name, once */
 		assert_int_equal(pam_config_find(k.section, k.key, &again, msg, sizeof msg), 0);
 		assert_string_equal(again.key, k.key);
