@@ -8,7 +8,9 @@
  *
  * Errors: 0, or -1 with a message in the caller's buffer naming the section,
  * the key and its bound ("[server] rate_hz = 20000: must be a number in
- * [100, 10000] Hz"). No I/O, no printing.
+ * [100, 10000] Hz"). No I/O, no printing. Start-up code: the listing and
+ * the checks keep static defaults and scratch, so they are not for two
+ * threads at once.
  */
 #ifndef SERVER_CONFIG_H
 #define SERVER_CONFIG_H
