@@ -11,6 +11,7 @@ types and names (idl/pamhil_types.h, printed by print_tables):
     test_topics_doc.py PRINT_TABLES DOCS/topics.md [--write]
 
 --write rewrites the generated section from print_tables."""
+import os
 import re
 import subprocess
 import sys
@@ -56,7 +57,7 @@ def main():
     if body != gen:
         failed += 1
         print(f"FAIL  {path}: the generated section differs from print_tables "
-              f"(run {sys.argv[0]} {printer} {path} --write)")
+              f"(run /usr/bin/python3 {os.path.abspath(sys.argv[0])} {os.path.abspath(printer)} {path} --write)")
     else:
         print("ok    the generated field and name tables are the contract's")
     # the fields of each type from the generated tables
