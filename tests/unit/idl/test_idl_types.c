@@ -3,7 +3,8 @@
  * kind's times its count, the fields tile each type in order (only alignment
  * padding between, none left at the end but padding), every enumeration's
  * values are idlc's constants, the wire names are the ones programs print,
- * and safety/'s numbers and names equal the IDL's.
+ * safety/'s numbers and names equal the IDL's, and the recording's columns of
+ * PlantState fields are those fields.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -14,6 +15,7 @@
 #include <cmocka.h>
 
 #include "pam_safety.h"
+#include "pamhil_recording.h"
 #include "pamhil_types.h"
 
 static size_t kind_size(const struct pamhil_field *f)
@@ -151,6 +153,34 @@ static void test_safety_numbers_are_the_idl_s(void **state)
 	assert_int_equal(PAM_SAFETY_VALVE_EXHAUST, pamhil_VALVE_EXHAUST);
 }
 
+/* the CSV schema's columns of PlantState fields are those fields: every
+ * PlantState field but rig_id is one column, at its offset, of its kind */
+static void test_recording_columns_are_the_fields(void **state)
+{
+	(void)state;
+	static const enum pamhil_recording_type kind_of[] = {
+		[PAMHIL_KIND_U32] = PAMHIL_REC_U32, [PAMHIL_KIND_I32] = PAMHIL_REC_I32,
+		[PAMHIL_KIND_U64] = PAMHIL_REC_U64, [PAMHIL_KIND_I64] = PAMHIL_REC_I64,
+		[PAMHIL_KIND_F64] = PAMHIL_REC_F64, [PAMHIL_KIND_BOOL] = PAMHIL_REC_BOOL,
+	};
+	const size_t base = offsetof(struct pamhil_recording_row, state);
+	unsigned from_state = 0;
+	for (size_t c = 0; c < pamhil_recording_column_count; c++)
+		from_state += !pamhil_recording_columns[c].server_only;
+	assert_int_equal(from_state, pamhil_type_PlantState.n_fields - 1);
+	for (unsigned i = 1; i < pamhil_type_PlantState.n_fields; i++) {
+		const struct pamhil_field *f = &pamhil_type_PlantState.fields[i];
+		size_t c = 0;
+		while (c < pamhil_recording_column_count &&
+		       (pamhil_recording_columns[c].server_only ||
+			pamhil_recording_columns[c].offset != base + f->offset))
+			c++;
+		if (c == pamhil_recording_column_count)
+			fail_msg("PlantState.%s has no column in the recording", f->name);
+		assert_int_equal(pamhil_recording_columns[c].type, kind_of[f->kind]);
+	}
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -158,6 +188,7 @@ int main(void)
 		cmocka_unit_test(test_members_as_idlc_has_them),
 		cmocka_unit_test(test_enums_are_idlc_constants),
 		cmocka_unit_test(test_safety_numbers_are_the_idl_s),
+		cmocka_unit_test(test_recording_columns_are_the_fields),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
 }
