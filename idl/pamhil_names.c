@@ -46,7 +46,7 @@ const char *pamhil_enum_name(const struct pamhil_enum *e, int32_t v)
 int pamhil_enum_value(const struct pamhil_enum *e, const char *name, int32_t *v)
 {
 	for (unsigned i = 0; e != NULL && name != NULL && i < e->n_values; i++)
-		if (strcmp(e->values[i].name, name) == 0 || strcmp(e->values[i].idl_name, name) == 0) {
+		if (strcmp(e->values[i].name, name) == 0) {
 			*v = e->values[i].value;
 			return 0;
 		}

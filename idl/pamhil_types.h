@@ -97,7 +97,7 @@ const struct pamhil_enum *pamhil_enum_by_prefix(const char *prefix);
 
 /* the wire name of value v ("overspeed"), "unknown" when v is none of them */
 const char *pamhil_enum_name(const struct pamhil_enum *e, int32_t v);
-/* the value of a wire name or an IDL constant name: 0, or -1 if neither */
+/* the value of a wire name ("load_separation"): 0, or -1 if none */
 int pamhil_enum_value(const struct pamhil_enum *e, const char *name, int32_t *v);
 
 /* the names every program prints, "unknown" out of range */

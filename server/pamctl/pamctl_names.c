@@ -5,13 +5,10 @@
 #include "pamctl_names.h"
 #include "pamhil_types.h"
 
-/* a wire name only (not the IDL constant's): what pamctl has accepted */
 static int32_t wire_value(const struct pamhil_enum *e, const char *name)
 {
-	for (unsigned i = 0; i < e->n_values; i++)
-		if (strcmp(name, e->values[i].name) == 0)
-			return e->values[i].value;
-	return -1;
+	int32_t v;
+	return pamhil_enum_value(e, name, &v) == 0 ? v : -1;
 }
 
 int32_t pamctl_valve_from_name(const char *name)

@@ -1,6 +1,6 @@
 /* case_yaml_expect.c - a case file's `expect:` (docs/testing.md,
  * "expect"): each item one kind with its keys, bounds and defaults, the
- * signals pamhild's recording has, trip causes by libpamsafety's names,
+ * signals pamhild's recording has, trip causes by the IDL's names,
  * and every verdict's name once. */
 #include <math.h>
 #include <stdio.h>
@@ -10,6 +10,7 @@
 #include "case_yaml.h"
 #include "pam_safety.h"
 #include "pamhil_recording.h"
+#include "pamhil_types.h"
 
 _Static_assert(PAM_CAUSE_COUNT == pamhil_CAUSE_COUNT, "libpamsafety's causes are the IDL's");
 _Static_assert(PAM_CAUSE_WATCHDOG == pamhil_CAUSE_WATCHDOG, "libpamsafety's causes are the IDL's");
@@ -89,12 +90,12 @@ static int parse_trip(struct parse *p, const struct ynode *n, const char *where,
 	ykey(key, where, "cause");
 	if (cause == NULL)
 		return ycx_fail(&p->x, n, key, "required: a trip cause (overspeed, load_separation, watchdog, ...)");
-	const enum pam_trip_cause c =
-		cause->kind == YNODE_SCALAR ? pam_trip_cause_from_name(cause->text) : PAM_CAUSE_COUNT;
-	if (c == PAM_CAUSE_COUNT || c == PAM_CAUSE_NONE)
+	int32_t c = pamhil_CAUSE_NONE;
+	if (cause->kind != YNODE_SCALAR || pamhil_enum_value(&pamhil_enum_CAUSE, cause->text, &c) != 0 ||
+	    c == pamhil_CAUSE_NONE)
 		return ycx_fail(&p->x, cause, key, "a trip cause (overspeed, load_separation, watchdog, ...), got %s",
 				ycx_got(cause, got, sizeof got));
-	e->cause = (int32_t)c;
+	e->cause = c;
 	if (ynum_req(&p->x, n, where, "within_ms", &within, &e->within_ms) != 0)
 		return -1;
 	if (p->c->n_faults == 0)

@@ -107,8 +107,9 @@ static void test_enums_are_idlc_constants(void **state)
 	int32_t v = -1;
 	assert_int_equal(pamhil_enum_value(&pamhil_enum_CAUSE, "load_separation", &v), 0);
 	assert_int_equal(v, pamhil_CAUSE_LOAD_SEPARATION);
-	assert_int_equal(pamhil_enum_value(&pamhil_enum_CAUSE, "CAUSE_RESIDUAL", &v), 0);
+	assert_int_equal(pamhil_enum_value(&pamhil_enum_CAUSE, "residual", &v), 0);
 	assert_int_equal(v, pamhil_CAUSE_RESIDUAL);
+	assert_int_equal(pamhil_enum_value(&pamhil_enum_CAUSE, "CAUSE_RESIDUAL", &v), -1); /* wire names only */
 	assert_int_equal(pamhil_enum_value(&pamhil_enum_CAUSE, "nothing", &v), -1);
 	assert_int_equal(pamhil_enum_value(&pamhil_enum_VALVE, "proportional", &v), 0);
 	assert_int_equal(v, pamhil_VALVE_PROPORTIONAL);
