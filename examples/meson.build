@@ -8,10 +8,10 @@ example_laws_dep = declare_dependency(link_with : example_laws_lib,
   dependencies : pamhil_idl_dep)
 
 example_client_lib = static_library('example_client', 'pamhil_client.c', 'pamhil_reference.c', 'pamhil_steptime.c', 'pamhil_track.c',
-  dependencies : [pamhil_common_dep, pamhil_security_dep, m_dep])
+  dependencies : [pamhil_common_dep, pamsecurity_dep, m_dep])
 example_client_dep = declare_dependency(link_with : example_client_lib,
   include_directories : include_directories('.'),
-  dependencies : [pamhil_common_dep, pamhil_security_dep, m_dep])
+  dependencies : [pamhil_common_dep, pamsecurity_dep, m_dep])
 
 pamhil_bangbang_exe = executable('pamhil-bangbang', 'pamhil-bangbang.c',
   dependencies : [example_client_dep, example_laws_dep])

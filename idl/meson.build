@@ -32,12 +32,3 @@ pamhil_json_dep = declare_dependency(link_with : pamhil_json_lib,
   sources : pamhil_idl_gen[1],
   include_directories : include_directories('.'),
   dependencies : [cyclonedds_dep.partial_dependency(compile_args : true, includes : true), m_dep])
-
-# DDS Security from `--security DIR/NAME`: the files checked with OpenSSL, the
-# participant's dds.sec.* properties (docs/security.md)
-libcrypto_dep = dependency('libcrypto')
-pamhil_security_lib = static_library('pamhil_security', 'pamhil_security.c',
-  dependencies : [cyclonedds_dep, libcrypto_dep])
-pamhil_security_dep = declare_dependency(link_with : pamhil_security_lib,
-  include_directories : include_directories('.'),
-  dependencies : [cyclonedds_dep, libcrypto_dep])

@@ -1,7 +1,10 @@
-# server/: the period core, the CAN library and the programs, one folder each
+# server/: the DDS Security checks, the CAN library, the period core, the rig
+# backend and the programs, one folder each
 # (docs/architecture.md).
+subdir('security')
 subdir('can')
 subdir('core')
+subdir('rig')
 subdir('mcap')
 subdir('pamhild')
 subdir('pamsim')

@@ -19,6 +19,13 @@ subdir('soak')
 subdir('fuzz')
 subdir('bench')
 
+# the offline pamsim carries nothing of the rig's CAN side (server/rig/ and
+# libpamcan are pamhild's only)
+test('pamsim_no_can', find_program('sh'),
+  args : ['-c', 'n=$(nm "$1" | grep -c -e pam_can_ -e pam_rig_master -e hil_backend_rig); ' +
+          'echo "$n CAN / rig symbols in $1"; [ "$n" -eq 0 ]', 'sh', pamsim_exe],
+  suite : ['unit'])
+
 # the layers of docs/architecture.md: no include or link cycle between files
 # or modules, every include and every linked symbol allowed by its layer
 test('layers', find_program('python3'),

@@ -26,6 +26,7 @@ void hil_measure_model(const struct hil_core *c, struct hil_measurement *m)
 	m->v_m_s = o->v_m_s;
 	m->a_m_s2 = o->a_m_s2;
 	m->accel_valid = true;
+	m->measured = false;
 	m->p_Pa = o->p_Pa + fs->bias[HIL_SENSOR_PRESSURE];
 	/* noise on the readings x and p (x', x'' are the plant's, as a bias leaves them) */
 	if (fs->noise_sigma[HIL_SENSOR_POSITION] > 0.0)
@@ -71,12 +72,10 @@ static double command_age_plant_s(const struct hil_core *c, int64_t now_ns)
 	return (double)(c->period - c->last_command_period) * c->cfg.period_s;
 }
 
-static void no_read(struct hil_backend *b, int64_t now_ns, struct hil_rig_inputs *in,
-		    struct hil_backend_status *st)
+static void no_read(struct hil_backend *b, int64_t now_ns, struct hil_backend_status *st)
 {
 	(void)b;
 	(void)now_ns;
-	(void)in;
 	memset(st, 0, sizeof *st);
 }
 
@@ -128,9 +127,13 @@ static void lockstep_safety_inputs(const struct hil_core *c, const struct hil_pe
 
 const struct hil_backend_ops hil_backend_sim = {
 	.name = "sim",
+	.mode = HIL_MODE_SIM,
 	.steps_on_request = false,
 	.plant_resettable = true,
 	.faults_possible = ALL_FAULTS,
+	.needs_security = false,
+	.has_can_bus = false,
+	.measures_sensors = false,
 	.open_phase = NULL,
 	.open = NULL,
 	.close = no_close,
@@ -144,9 +147,13 @@ const struct hil_backend_ops hil_backend_sim = {
 
 const struct hil_backend_ops hil_backend_lockstep = {
 	.name = "lockstep",
+	.mode = HIL_MODE_LOCKSTEP,
 	.steps_on_request = true,
 	.plant_resettable = true,
 	.faults_possible = ALL_FAULTS,
+	.needs_security = false,
+	.has_can_bus = false,
+	.measures_sensors = false,
 	.open_phase = NULL,
 	.open = NULL,
 	.close = no_close,

@@ -75,11 +75,11 @@ int hil_core_init(struct hil_core *c, const struct hil_core_config *cfg,
 		  const struct pam_params *params, struct pam_error *err)
 {
 	memset(c, 0, sizeof *c);
-	c->backend.ops = hil_backend_for_mode(cfg->mode);
+	c->backend.ops = hil_backend_for_mode(cfg->mode, cfg->backends);
 	if (c->backend.ops == NULL) {
 		err->code = PAM_ERR_PARAM;
-		snprintf(err->msg, sizeof err->msg, "mode = %d: must be 0..2 (sim, lockstep, rig)",
-			 (int)cfg->mode);
+		snprintf(err->msg, sizeof err->msg, "mode = %d: no backend serves it (0 sim, 1 lockstep%s)",
+			 (int)cfg->mode, cfg->backends != NULL ? ", or a program's own" : "");
 		return PAM_ERR_PARAM;
 	}
 	c->cfg = *cfg;
@@ -230,7 +230,6 @@ static void plant_reset(struct hil_core *c, struct hil_period_out *out)
 	memset(&c->faults, 0, sizeof c->faults);
 	c->faults.last_fault_time_s = -1.0;
 	c->have_command = false;
-	c->meas_have_prev = false;
 	pam_safety_init(&c->safety, &c->cfg.safety);
 	memset(&c->safety_out, 0, sizeof c->safety_out);
 	if (was != PAM_SAFETY_NORMAL && out->n_events < 2) {
@@ -260,12 +259,8 @@ static void run_safety(struct hil_core *c, const struct hil_period_in *in,
 		.damper_force_N = c->plant_out.damper_force_N,
 		.operator_force_N = c->cmd.operator_force_N,
 		.command_age_s = c->backend.ops->command_age_s(c, in->now_ns),
-		.can_heartbeat_lost = in->rig.heartbeat_lost,
-		.can_bus_off = in->rig.bus_off,
-		.can_error_passive = in->rig.error_passive,
-		.can_pdo_stale = in->rig.pdo_stale,
 	};
-	/* the time base, the DDS deadline and the twin residual: the mode's */
+	/* the time base, the DDS deadline, the twin residual and the bus: the mode's */
 	c->backend.ops->safety_inputs(c, in, m, &si);
 	struct pam_safety_output so;
 	if (pam_safety_step(&c->safety, &c->cfg.safety, &si, &so) > 0 && out->n_events < 2) {
@@ -356,7 +351,7 @@ static void fill_sample(const struct hil_core *c, const struct hil_measurement *
 	s->last_valve_seq = c->last_valve_seq;
 	s->last_operator_seq = c->last_operator_seq;
 	s->faults = c->faults.active;
-	s->measured = c->meas_have_prev; /* only a rig's backend measures */
+	s->measured = m->measured; /* only a machine's backend measures */
 	s->residual_x_m = s->measured ? m->x_m - o->x_m : 0.0;
 	s->residual_p_Pa = s->measured ? m->p_Pa - o->p_Pa : 0.0;
 	s->has_reference = s->reference_has_velocity = false; /* a stimulus's, below */

@@ -69,17 +69,6 @@ struct hil_fault_state {
 	uint64_t dropped;       /* queue full */
 };
 
-/* Measured rig inputs (rig mode), filled by the CAN side before the period. */
-struct hil_rig_inputs {
-	bool valid;              /* a fresh TPDO arrived */
-	double x_m;              /* measured contraction */
-	double p_Pa;             /* measured absolute pressure */
-	bool v_valid;            /* the CAN side differentiated x itself (over SYNC times) */
-	double v_m_s;
-	double t_sample_s;       /* the sample's time on the base v was differentiated on */
-	bool heartbeat_lost, bus_off, error_passive, pdo_stale;
-};
-
 struct hil_core_config {
 	double period_s;
 	enum hil_mode mode;
@@ -97,6 +86,9 @@ struct hil_core_config {
 	 * operator's, its reference goes out with each sample; the table must
 	 * outlive the core */
 	const struct hil_stimulus *stimulus;
+	/* backends beside the core's own sim and lockstep (hil_backend.h),
+	 * NULL-terminated; NULL: none. The table must outlive the core. */
+	const struct hil_backend_ops *const *backends;
 };
 
 /* One period's record: what PlantState and the CSV recording carry. */
@@ -107,7 +99,7 @@ struct hil_sample {
 	/* measured (sensor) values: what a controller sees */
 	double x_m, v_m_s, a_m_s2, p_Pa, force_N;
 	double arm_position_m, arm_velocity_m_s, arm_accel_m_s2;
-	/* the plant's own state (sim) or the twin's (rig) */
+	/* the plant's own state (sim) or the twin's (a machine's backend) */
 	double true_x_m, true_p_Pa;
 	double load_kg, operator_force_N;
 	int valve_mode;
@@ -136,7 +128,6 @@ struct hil_period_in {
 	bool safety_reset;
 	bool plant_reset;
 	bool deadline_missed;                /* DDS DEADLINE on ValveCommand */
-	struct hil_rig_inputs rig;
 };
 
 struct hil_period_out {
@@ -168,9 +159,6 @@ struct hil_core {
 	int64_t last_command_ns;
 	int64_t stalled_since_command_ns;    /* the server's own stalls since that command */
 	uint64_t last_command_period;
-	double meas_x_prev_m, meas_v_prev_m_s; /* rig: differentiation */
-	bool meas_have_prev;
-	double meas_t_s;                     /* rig: the newest sample's t_sample_s */
 	double damper_force_prev_N;
 	struct hil_stimulus_cursor stimulus_cursor;
 	double stimulus_force_N;             /* this period's, added to the operator's */
@@ -195,7 +183,7 @@ int hil_core_init(struct hil_core *c, const struct hil_core_config *cfg,
 void hil_core_fini(struct hil_core *c);
 /* One period. RT-SAFE. */
 int hil_core_period(struct hil_core *c, const struct hil_period_in *in, struct hil_period_out *out);
-/* The valve / damper the actuators should get now (for rig mode output). */
+/* The valve / damper the actuators should get now (a backend's write). */
 const struct pam_inputs *hil_core_applied(const struct hil_core *c);
 /* Shutdown: from now on every period applies the shutdown valve mode,
  * whatever controller, safety layer or a stuck-valve fault say. */

@@ -12,10 +12,10 @@ pamctl_core_lib = static_library('pamctl_core',
   'pamctl_mcap.c',      # record FILE.mcap
   'pamctl_scenario.c',
   'pamctl_excite.c',
-  dependencies : [pamhil_common_dep, pamhil_security_dep, pammcap_dep, pamplant_dep, pamsafety_dep, m_dep])
+  dependencies : [pamhil_common_dep, pamsecurity_dep, pammcap_dep, pamplant_dep, pamsafety_dep, m_dep])
 pamctl_core_dep = declare_dependency(link_with : pamctl_core_lib,
   include_directories : include_directories('.'),
-  dependencies : [pamhil_common_dep, pamhil_security_dep, pammcap_dep, pamplant_dep, pamsafety_dep, m_dep])
+  dependencies : [pamhil_common_dep, pamsecurity_dep, pammcap_dep, pamplant_dep, pamsafety_dep, m_dep])
 
 pamctl_exe = executable('pamctl', 'pamctl.c',
   dependencies : pamctl_core_dep,

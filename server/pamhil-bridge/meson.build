@@ -22,10 +22,10 @@ bridge_parts_lib = static_library('bridge_parts',
   'bridge_server.c',    # the lws context, protocols, the console mount
   c_args : ['-DPAMHIL_BRIDGE_WEB_ROOT="' + bridge_web_root + '"',
             '-DPAMHIL_BRIDGE_WEB_ROOT_INSTALLED="' + bridge_web_root_installed + '"'],
-  dependencies : [pamhil_common_dep, pamhil_security_dep, lws_dep, bridge_jansson_dep, thread_dep, m_dep])
+  dependencies : [pamhil_common_dep, pamsecurity_dep, lws_dep, bridge_jansson_dep, thread_dep, m_dep])
 bridge_parts_dep = declare_dependency(link_with : bridge_parts_lib,
   include_directories : include_directories('.'),
-  dependencies : [pamhil_common_dep, pamhil_security_dep, lws_dep, bridge_jansson_dep, thread_dep, m_dep])
+  dependencies : [pamhil_common_dep, pamsecurity_dep, lws_dep, bridge_jansson_dep, thread_dep, m_dep])
 
 pamhil_bridge_exe = executable('pamhil-bridge', 'pamhil_bridge.c',
   dependencies : bridge_parts_dep,

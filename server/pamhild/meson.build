@@ -3,12 +3,13 @@
 pamhild_parts_lib = static_library('pamhild_parts',
   'runtime.c', 'spsc_ring.c', 'timing_hist.c', 'validate.c', 'config.c', 'plant_state.c', 'recorder.c',
   'rt_plan.c', 'rt_loop.c', 'comms.c', 'publisher.c', 'server.c', 'stimulus_file.c',
-  'rec_tap.c', 'blackbox.c', 'record_name.c',   # the MCAP recording's channels and the black box
+  'rec_tap.c', 'blackbox.c', 'record_name.c',
+  'backends.c',                                 # the modes' tables: the core's and the rig's   # the MCAP recording's channels and the black box
   c_args : ['-DPAMHIL_VERSION="' + meson.project_version() + '"'],
-  dependencies : [hil_core_dep, pamhil_common_dep, pamhil_security_dep, pammcap_dep, inih_dep, pamcan_dep, thread_dep, m_dep])
+  dependencies : [hil_core_dep, hil_rig_dep, pamhil_common_dep, pamsecurity_dep, pammcap_dep, inih_dep, pamcan_dep, thread_dep, m_dep])
 pamhild_parts_dep = declare_dependency(link_with : pamhild_parts_lib,
   include_directories : include_directories('.'),
-  dependencies : [hil_core_dep, pamhil_common_dep, pamhil_security_dep, pammcap_dep, inih_dep, pamcan_dep, thread_dep, m_dep])
+  dependencies : [hil_core_dep, hil_rig_dep, pamhil_common_dep, pamsecurity_dep, pammcap_dep, inih_dep, pamcan_dep, thread_dep, m_dep])
 
 pamhild = executable('pamhild',
   'pamhild.c', 'args.c', 'lifecycle.c',

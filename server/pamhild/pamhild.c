@@ -15,6 +15,7 @@
 #include <sys/mman.h>
 
 #include "args.h"
+#include "backends.h"
 #include "pamhil.h"
 #include "lifecycle.h"
 #include "pamhil_security.h"
@@ -52,11 +53,13 @@ static void print_summary(struct server *s)
 }
 
 /* --security: every file checked before anything starts (one line naming the
- * file and the reason); rig mode open by [dds] insecure = true says so loudly */
+ * file and the reason); a mode that needs it, open by [dds] insecure = true,
+ * says so loudly */
 static int check_security(const struct server *s)
 {
 	char msg[PAMHIL_SECURITY_MSG_MAX];
 	struct pamhil_security sec;
+	const struct hil_backend_ops *mode = pamhild_backend_for_mode(s->cfg.mode);
 	if (s->cfg.security[0] != '\0') {
 		if (s->cfg.domain > PAMHIL_SECURITY_DOMAIN_MAX) {
 			server_log(0, "security: [dds] domain = %u: the governance covers domains 0..%u only",
@@ -68,9 +71,10 @@ static int check_security(const struct server *s)
 			return -1;
 		}
 		server_log(1, "DDS Security: identity %s (CA %s)", sec.cert, sec.ca);
-	} else if (s->cfg.mode == HIL_MODE_RIG && s->cfg.insecure) {
-		server_log(0, "WARNING: rig mode WITHOUT DDS Security ([dds] insecure = true): any process "
-			   "that reaches DDS domain %u can move the rig", s->cfg.domain);
+	} else if (mode != NULL && mode->needs_security && s->cfg.insecure) {
+		server_log(0, "WARNING: %s mode WITHOUT DDS Security ([dds] insecure = true): any process "
+			   "that reaches DDS domain %u can move the %s", config_mode_name(s->cfg.mode),
+			   s->cfg.domain, config_mode_name(s->cfg.mode));
 	}
 	return 0;
 }
@@ -89,6 +93,7 @@ static int init_core(struct server *s)
 		.initial_x_m = s->cfg.initial_x_m,
 		.initial_p_gauge_Pa = s->cfg.initial_pressure_MPa_gauge * 1e6,
 		.stimulus = s->stimulus.table.n > 0 ? &s->stimulus.table : NULL,
+		.backends = pamhild_backends,
 	};
 	struct pam_error err;
 	if (hil_core_init(&s->core, &hc, &s->cfg.params, &err) != PAM_OK) {
@@ -125,7 +130,7 @@ static int load_stimulus(struct server *s)
 	return 0;
 }
 
-/* the backend's hardware (rig: the CANopen master on its interface) */
+/* the backend's hardware (rig: the CANopen master on its interface, [can]) */
 static int open_backend(struct server *s)
 {
 	char msg[256];

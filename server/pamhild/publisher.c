@@ -143,7 +143,7 @@ void publisher_fill_status(pamhil_ServerStatus *m, const struct server *s, uint6
 		memcpy(m->command_reason, answer->reason, sizeof m->command_reason);
 	}
 	m->secured = s->cfg.security[0] != '\0';
-	m->insecure = s->cfg.mode == HIL_MODE_RIG && !m->secured && s->cfg.insecure;
+	m->insecure = s->core.backend.ops->needs_security && !m->secured && s->cfg.insecure;
 	struct timing_summary rx, rp;
 	timing_hist_summarize(&st->residual_x, &rx);
 	timing_hist_summarize(&st->residual_p, &rp);

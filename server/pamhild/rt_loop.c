@@ -132,7 +132,7 @@ static unsigned take_inputs(struct server *s, int64_t now_ns, int64_t stall_ns,
 	in->deadline_missed = atomic_load_explicit(&s->deadline_missed, memory_order_relaxed);
 	struct hil_backend *b = &s->core.backend;
 	struct hil_backend_status bst;
-	b->ops->read(b, now_ns, &in->rig, &bst);
+	b->ops->read(b, now_ns, &bst);
 	/* malformed and unexpected frames: the RT thread is this counter's only writer */
 	atomic_store_explicit(&s->rejected[pamhil_REJECT_CAN_FRAME], bst.frames_rejected,
 			      memory_order_relaxed);

@@ -22,7 +22,7 @@ test('emu_faults',
 # with a plant), with the node's answers punctual, late and in bursts
 test('rig_core',
   executable('test_rig_core', 'test_rig_core.c',
-    dependencies : [pamcan_dep, hil_core_dep, cmocka_dep, m_dep]),
+    dependencies : [pamcan_dep, hil_rig_dep, cmocka_dep, m_dep]),
   suite : 'canframe', env : test_env)
 
 # the CAN-path latency probe of bench_can_latency.sh (runs in the guest)

@@ -22,6 +22,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "backend_rig.h"
 #include "can_config.h"
 #include "canopen401.h"
 #include "hil_core.h"
@@ -50,7 +51,7 @@ struct rig {
 	struct pam_can_config cfg;
 	struct pam_params params;
 	struct hil_core core;
-	struct pam_rig_master *m;
+	struct pam_rig_master *m;        /* the core's rig backend owns it */
 	struct pam_rig_node node;
 	struct pam_plant *plant; /* the node's */
 	double node_load_kg;
@@ -59,7 +60,7 @@ struct rig {
 	long bus_sync[BUS_MAX];          /* the SYNC (period) each frame answers */
 	long delivered_upto;             /* SCHED_JITTER: answers to SYNCs <= this are out */
 	unsigned rand_state;
-	uint64_t samples_seen, valve_seq;
+	uint64_t valve_seq;
 	/* what happened */
 	unsigned trips;
 	int first_cause;
@@ -83,9 +84,11 @@ static void rig_init(struct rig *r)
 	assert_int_equal(pam_can_config_validate(&r->cfg, msg, sizeof msg), 0);
 	pam_params_table5(&r->params);
 
+	static const struct hil_backend_ops *const rig_only[] = {&hil_backend_rig, NULL};
 	struct hil_core_config hc = {
 		.period_s = PERIOD_S,
 		.mode = HIL_MODE_RIG,
+		.backends = rig_only,
 		.safety_enabled = true,
 		.shutdown_valve_mode = PAM_VALVE_HOLD,
 	};
@@ -94,6 +97,7 @@ static void rig_init(struct rig *r)
 	assert_int_equal(hil_core_init(&r->core, &hc, &r->params, &err), PAM_OK);
 
 	assert_int_equal(pam_rig_master_create(&r->cfg, &r->m, msg, sizeof msg), 0);
+	assert_int_equal(hil_rig_backend_attach(&r->core.backend, r->m, msg, sizeof msg), 0);
 	pam_rig_master_start(r->m, 0);
 	struct pam_co_map map;
 	pam_can_config_to_map(&r->cfg, &map);
@@ -111,7 +115,7 @@ static void rig_init(struct rig *r)
 static void rig_fini(struct rig *r)
 {
 	pam_plant_destroy(r->plant);
-	pam_rig_master_destroy(r->m);
+	r->core.backend.ops->close(&r->core.backend);
 	hil_core_fini(&r->core);
 }
 
@@ -173,8 +177,8 @@ static void node_receive(struct rig *r, const struct canfd_frame *tx, int ntx)
 	}
 }
 
-/* One period as pamhild's RT loop runs it (rt_loop.c: rig_rx, the core,
- * the master's tx). valve < 0: no new command this period. */
+/* One period as pamhild's RT loop runs it (rt_loop.c: the backend's read,
+ * the core, the master's tx). valve < 0: no new command this period. */
 static void rig_period(struct rig *r, enum schedule sched, long k, int valve)
 {
 	int64_t t = (int64_t)k * MS;
@@ -198,24 +202,15 @@ static void rig_period(struct rig *r, enum schedule sched, long k, int valve)
 	r->nbus = kept;
 	pam_rig_master_update(r->m, t);
 
-	/* rt_loop.c's rig_rx */
+	/* rt_loop.c's take_inputs: the backend's read (the master has no
+	 * socket: its rx takes nothing, the frames above are its input) */
 	struct hil_period_in in;
 	struct hil_period_out out;
+	struct hil_backend_status bst;
 	memset(&in, 0, sizeof in);
 	in.now_ns = t;
+	r->core.backend.ops->read(&r->core.backend, t, &bst);
 	const struct pam_rig_measurement *ms = pam_rig_master_measurement(r->m);
-	const struct pam_rig_status *st = pam_rig_master_status(r->m);
-	in.rig.valid = ms->valid && ms->samples != r->samples_seen;
-	r->samples_seen = ms->samples;
-	in.rig.x_m = ms->x_m;
-	in.rig.p_Pa = ms->p_Pa;
-	in.rig.v_valid = ms->valid;
-	in.rig.v_m_s = ms->v_m_s;
-	in.rig.t_sample_s = ms->sample_t_s;
-	in.rig.heartbeat_lost = st->heartbeat_lost;
-	in.rig.bus_off = st->bus_off;
-	in.rig.error_passive = st->error_passive;
-	in.rig.pdo_stale = st->pdo_stale;
 	struct hil_valve_cmd vc = {.seq = ++r->valve_seq, .source_time_ns = t, .mode = valve};
 	if (valve >= 0)
 		in.valve = &vc;

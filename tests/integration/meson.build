@@ -1,7 +1,7 @@
 # integration tests: pamhild and clients over DDS on loopback. Each test has a
 # DDS domain of its own so that tests may run side by side.
 pamhil_testclient = executable('pamhil_testclient', 'pamhil_testclient.c',
-  dependencies : [pamhil_common_dep, pamhil_security_dep])
+  dependencies : [pamhil_common_dep, pamsecurity_dep])
 alloc_probe = shared_library('pamhil_alloc_probe', 'alloc_probe.c',
   c_args : ['-fno-builtin'])
 startup_hook = shared_library('pamhil_startup_hook', 'startup_hook.c')

@@ -8,7 +8,7 @@ soak_program_dep = declare_dependency(link_with : soak_program_lib,
   dependencies : [example_laws_dep, m_dep])
 
 pamhil_soak_controller = executable('pamhil-soak-controller', 'soak_controller.c',
-  dependencies : [soak_program_dep, pamhil_common_dep, pamhil_security_dep],
+  dependencies : [soak_program_dep, pamhil_common_dep, pamsecurity_dep],
   install : true)
 
 # a recording's safety states replayed through libpamsafety offline

@@ -19,6 +19,7 @@
 #include <unistd.h>
 #include <cmocka.h>
 
+#include "backends.h"
 #include "pamhil_recording.h"
 #include "publisher.h"
 
@@ -37,6 +38,7 @@ static void test_status(void **state)
 	s->cfg.rig_id = 3;
 	s->cfg.rate_hz = 1000.0;
 	s->cfg.mode = HIL_MODE_LOCKSTEP;
+	s->core.backend.ops = pamhild_backend_for_mode(s->cfg.mode);
 	s->start_mono_ns = INT64_C(2000000000);
 	timing_hist_init(&s->stats.wake);
 	timing_hist_init(&s->stats.compute);
@@ -89,10 +91,11 @@ static void test_status(void **state)
 	/* lockstep, no --security: neither secured nor open by insecure = true */
 	assert_false(m.secured);
 	assert_false(m.insecure);
-	s->cfg.insecure = true; /* insecure = true matters in rig mode only */
+	s->cfg.insecure = true; /* insecure = true matters only where the backend needs security */
 	publisher_fill_status(&m, s, 43, INT64_C(12000000000), true, NULL);
 	assert_false(m.insecure);
 	s->cfg.mode = HIL_MODE_RIG;
+	s->core.backend.ops = pamhild_backend_for_mode(s->cfg.mode);
 	publisher_fill_status(&m, s, 44, INT64_C(12000000000), true, NULL);
 	assert_true(m.insecure);
 	assert_false(m.secured);
@@ -101,6 +104,7 @@ static void test_status(void **state)
 	assert_true(m.secured);
 	assert_false(m.insecure);
 	s->cfg.mode = HIL_MODE_LOCKSTEP;
+	s->core.backend.ops = pamhild_backend_for_mode(s->cfg.mode);
 	s->cfg.insecure = false;
 	s->cfg.security[0] = '\0';
 	publisher_fill_status(&m, s, 42, INT64_C(12000000000), true, NULL);

@@ -13,6 +13,7 @@
 #include <cmocka.h>
 
 #include "pamhil_topics.h"
+#include "backend_rig.h"
 #include "hil_backend.h"
 #include "validate.h"
 

@@ -1,4 +1,4 @@
-/* test_security.c - the checks of `--security DIR/NAME` (idl/pamhil_security.c)
+/* test_security.c - the checks of `--security DIR/NAME` (server/security/pamhil_security.c)
  * on files that pamhil-keys makes at test time: a good identity passes, and
  * every missing, expired, not yet valid, corrupt, mismatched or wrongly signed
  * file is refused with one line naming the file and the reason.

@@ -1,10 +1,11 @@
-/* test_backends.c - every backend of server/core (hil_backend.h) through the
- * same test: the table is complete and is the one its mode chooses; its
+/* test_backends.c - every backend of pamhild (hil_backend.h: the core's sim
+ * and lockstep, server/rig/'s rig) through the same test: the table is complete and is the one its mode chooses; its
  * hardware I/O is harmless without hardware; a period through it gives a
  * finite sample that is the model's (sim, lockstep) or the rig's measurement
  * (rig); the watchdog reads its clock (wall for sim and rig, plant periods
  * for lockstep); a plant reset is honoured as the table says; the faults it
- * allows are the table's. No threads, no DDS, no socket. */
+ * allows are the table's; what the mode needs follows from what it is. No
+ * threads, no DDS, no socket. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -13,6 +14,8 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "backend_rig.h"
+#include "backends.h"
 #include "can_config.h"
 #include "hil_core.h"
 #include "rig_master.h"
@@ -36,7 +39,7 @@ static int setup(void **state, int mode)
 	f.mode = mode;
 	pam_params_table5(&p);
 	struct hil_core_config cc = {.period_s = PERIOD_S, .mode = mode, .safety_enabled = true,
-				     .shutdown_valve_mode = PAM_VALVE_HOLD};
+				     .shutdown_valve_mode = PAM_VALVE_HOLD, .backends = pamhild_backends};
 	hil_core_safety_defaults(&cc.safety, &p, cc.period_s);
 	if (hil_core_init(&f.core, &cc, &p, &err) != PAM_OK)
 		return -1;
@@ -44,9 +47,11 @@ static int setup(void **state, int mode)
 	pam_can_config_default(&f.can);
 	if (mode == HIL_MODE_RIG) {
 		char msg[200];
-		if (pam_rig_master_create(&f.can, &f.core.backend.rig, msg, sizeof msg) != 0)
+		struct pam_rig_master *m;
+		if (pam_rig_master_create(&f.can, &m, msg, sizeof msg) != 0 ||
+		    hil_rig_backend_attach(&f.core.backend, m, msg, sizeof msg) != 0)
 			return -1;
-		pam_rig_master_start(f.core.backend.rig, 0);
+		pam_rig_master_start(m, 0);
 	}
 	*state = &f;
 	return 0;
@@ -71,11 +76,10 @@ static void period(struct fixture *f, int64_t now_ns, const struct hil_valve_cmd
 	struct hil_backend *b = &f->core.backend;
 	struct hil_period_in in = {.now_ns = now_ns, .valve = v, .plant_reset = plant_reset};
 	struct hil_backend_status st = {.frames_rejected = 99};
-	b->ops->read(b, now_ns, &in.rig, &st);
-	assert_int_equal(st.frames_rejected, 0);
-	assert_false(in.rig.valid); /* no hardware, no sample */
+	b->ops->read(b, now_ns, &st);
+	assert_int_equal(st.frames_rejected, 0); /* no hardware, no frame */
 	if (measured != NULL)
-		in.rig = *measured;
+		hil_rig_backend_feed(b, measured);
 	assert_int_equal(hil_core_period(&f->core, &in, &f->out), PAM_OK);
 	b->ops->write(b, hil_core_applied(&f->core), now_ns);
 	const struct hil_sample *s = &f->out.sample;
@@ -93,7 +97,8 @@ static void test_table_is_complete_and_chosen_by_its_mode(void **state)
 {
 	struct fixture *f = *state;
 	const struct hil_backend_ops *ops = f->core.backend.ops;
-	assert_ptr_equal(ops, hil_backend_for_mode(f->mode));
+	assert_ptr_equal(ops, pamhild_backend_for_mode(f->mode));
+	assert_int_equal(ops->mode, f->mode);
 	assert_string_equal(ops->name, mode_name(f->mode));
 	assert_non_null(ops->close);
 	assert_non_null(ops->read);
@@ -104,8 +109,10 @@ static void test_table_is_complete_and_chosen_by_its_mode(void **state)
 	assert_non_null(ops->safety_inputs);
 	assert_int_equal(ops->open == NULL, ops->open_phase == NULL);
 	assert_int_equal(ops->steps_on_request, f->mode == HIL_MODE_LOCKSTEP);
-	assert_null(hil_backend_for_mode(3));
-	assert_null(hil_backend_for_mode(-1));
+	assert_null(pamhild_backend_for_mode(3));
+	assert_null(pamhild_backend_for_mode(-1));
+	/* the core alone knows the model's backends only */
+	assert_int_equal(hil_backend_for_mode(f->mode, NULL) != NULL, f->mode != HIL_MODE_RIG);
 }
 
 static void test_unknown_mode_is_refused(void **state)
@@ -136,6 +143,8 @@ static void test_open_names_what_fails(void **state)
 	assert_int_equal(ops->open(&b, &can, msg, sizeof msg), -1);
 	assert_non_null(strstr(msg, "nocan9"));
 	ops->close(&b);
+	assert_null(b.state);
+	ops->close(&b); /* as after no open at all (a stop during start-up) */
 }
 
 static void test_sample_is_the_backends_measurement(void **state)
@@ -148,7 +157,7 @@ static void test_sample_is_the_backends_measurement(void **state)
 	assert_int_equal(s->period, 200); /* a sample's period: periods done */
 	assert_true(s->true_p_Pa > 1.5e5); /* the model filled in every mode */
 	assert_false(s->measured);         /* nothing measured yet */
-	if (f->mode != HIL_MODE_RIG) {
+	if (!f->core.backend.ops->measures_sensors) {
 		assert_true(s->x_m == s->true_x_m && s->p_Pa == s->true_p_Pa);
 		return;
 	}
@@ -213,6 +222,19 @@ static void test_faults_the_table_allows(void **state)
 	assert_int_equal(f->core.backend.ops->plant_resettable, model);
 }
 
+/* a machine is measured, may be moved by whoever reaches DDS and (the rig)
+ * hangs on a CAN bus; the model is none of these */
+static void test_what_the_mode_needs(void **state)
+{
+	struct fixture *f = *state;
+	const struct hil_backend_ops *ops = f->core.backend.ops;
+	bool machine = f->mode == HIL_MODE_RIG;
+	assert_int_equal(ops->measures_sensors, machine);
+	assert_int_equal(ops->needs_security, machine);
+	assert_int_equal(ops->has_can_bus, machine);
+	assert_int_equal(ops->open != NULL, ops->has_can_bus);
+}
+
 #define FOR_EVERY_BACKEND(t)                                              \
 	cmocka_unit_test_setup_teardown(t, setup_sim, teardown),          \
 	cmocka_unit_test_setup_teardown(t, setup_lockstep, teardown),     \
@@ -227,6 +249,7 @@ int main(void)
 		FOR_EVERY_BACKEND(test_watchdog_reads_the_backends_clock),
 		FOR_EVERY_BACKEND(test_plant_reset_as_the_table_says),
 		FOR_EVERY_BACKEND(test_faults_the_table_allows),
+		FOR_EVERY_BACKEND(test_what_the_mode_needs),
 		cmocka_unit_test(test_unknown_mode_is_refused),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);
