@@ -8,6 +8,6 @@ pamsim_scenario_dep = declare_dependency(
   include_directories : include_directories('.'),
   dependencies : [pamplant_dep])
 pamsim_exe = executable('pamsim', 'pamsim.c', 'cli.c', 'dynamic.c', 'figures.c',
-  'cmd_scenario.c', 'cmd_statics.c', 'cmd_paper.c', 'csvin.c', 'recin.c', 'ident.c', 'cmd_identify.c', 'plot.c', 'safety_run.c',
+  'cmd_scenario.c', 'cmd_statics.c', 'cmd_paper.c', 'csvin.c', 'recin.c', 'ident.c', 'ident_replay.c', 'ident_lsq.c', 'ident_analysis.c', 'ident_stats.c', 'cmd_identify.c', 'plot.c', 'safety_run.c',
   dependencies : [pamsim_scenario_dep, hil_core_dep],
   install : true)
