@@ -7,8 +7,9 @@ naming the file and the include or symbol.
 
     python3 scripts/check-layers.py [--build DIR] [--dot FILE]
 
-A module is a source folder (plant, safety, idl, server/core, ...); the
-generated IDL header (pamhil.h) belongs to idl. System headers are ignored.
+A module is a source folder (plant, safety, idl, server/core, ...); every
+folder with C sources outside tests/ is one. The generated IDL header
+(pamhil.h) belongs to idl. System headers are ignored.
 The link graph comes from `nm` on the objects of the build's own libraries
 and programs (not the tests'): object A -> object B when A uses a symbol B
 defines.
@@ -25,17 +26,22 @@ ALLOWED = {
     "plant": set(),
     "safety": set(),
     "idl": set(),
+    "server/security": set(),
     "server/can": set(),
     "server/mcap": {"idl"},
-    "server/core": {"plant", "safety", "server/can"},
-    "server/pamhild": {"plant", "safety", "idl", "server/can", "server/core", "server/mcap"},
-    "server/pamctl": {"plant", "safety", "idl", "server/mcap"},
+    "server/core": {"plant", "safety"},
+    "server/rig": {"plant", "safety", "server/can", "server/core"},
+    "server/pamhild": {"plant", "safety", "idl", "server/security", "server/can", "server/core",
+                       "server/rig", "server/mcap"},
+    "server/pamctl": {"plant", "safety", "idl", "server/security", "server/mcap"},
     "server/pamsim": {"plant", "safety", "server/core"},
     "server/pamrig-emu": {"plant", "server/can"},
-    "server/pamhil-test": {"plant", "safety", "idl"},
-    "server/pamhil-bridge": {"idl"},
-    "examples": {"idl"},
+    "server/pamhil-test": {"plant", "safety", "idl", "server/security"},
+    "server/pamhil-bridge": {"idl", "server/security"},
+    "examples": {"idl", "server/security"},
 }
+# folders whose sources are not a module's (tests link what they test)
+NOT_MODULES = ("tests", "build", "subprojects")
 GENERATED = {"pamhil.h": "idl"}
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 
@@ -56,6 +62,19 @@ def sources():
         for name in sorted(os.listdir(d)):
             if name.endswith((".c", ".h")):
                 out[os.path.relpath(os.path.join(d, name), TOP)] = m
+    return out
+
+
+def unlisted_folders():
+    """source folders of the project that no row of ALLOWED names: a new
+    module must say what it may use"""
+    out = []
+    for root, dirs, names in os.walk(TOP):
+        rel = os.path.relpath(root, TOP)
+        dirs[:] = sorted(d for d in dirs if not d.startswith(".") and
+                         (rel != "." or d not in NOT_MODULES) and not d.startswith("build"))
+        if rel != "." and rel not in ALLOWED and any(n.endswith((".c", ".h")) for n in names):
+            out.append(rel)
     return out
 
 
@@ -175,6 +194,8 @@ def main():
                 if tm not in ALLOWED[m]:
                     bad.append("%s includes \"%s\" (%s): %s may include only %s" % (
                         f, inc, tm, m, ", ".join(sorted(ALLOWED[m])) or "itself"))
+    for d in unlisted_folders():
+        bad.append("%s has C sources but no row in ALLOWED (and docs/architecture.md)" % d)
     for comp in cycles(fgraph):
         bad.append("include cycle between files: " + " -> ".join(comp))
     for comp in cycles(mgraph):
