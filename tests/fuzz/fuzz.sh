@@ -30,9 +30,10 @@ plant_src=($(cd "$top" && echo plant/*.c))
 safety_src=($(cd "$top" && echo safety/*.c))
 can_src=($(cd "$top" && echo server/can/*.c))
 core_src=($(cd "$top" && echo server/core/*.c))
+rig_src=($(cd "$top" && echo server/rig/*.c))
 
-src_fuzz_config=(tests/fuzz/fuzz_config.c server/pamhild/config.c "${core_src[@]}"
-	"${plant_src[@]}" "${safety_src[@]}" "${can_src[@]}")
+src_fuzz_config=(tests/fuzz/fuzz_config.c server/pamhild/config.c server/pamhild/backends.c
+	"${core_src[@]}" "${rig_src[@]}" "${plant_src[@]}" "${safety_src[@]}" "${can_src[@]}")
 libs_fuzz_config="inih gsl"
 extra_fuzz_config="-lsundials_arkode -lsundials_cvode -lsundials_nvecserial -lsundials_sunmatrixdense -lsundials_sunlinsoldense"
 
@@ -55,7 +56,7 @@ src_fuzz_case=(tests/fuzz/fuzz_case.c "${case_src[@]}" idl/pamhil_recording.c "$
 libs_fuzz_case="libfyaml gsl CycloneDDS"
 extra_fuzz_case="$extra_fuzz_config"
 
-incs=(-I"$top/tests/fuzz" -I"$top/server/pamhild" -I"$top/server/core" -I"$top/idl" -I"$top/server/can" -I"$top/plant" -I"$top/safety" -I"$top/server/pamhil-test")
+incs=(-I"$top/tests/fuzz" -I"$top/server/pamhild" -I"$top/server/core" -I"$top/server/rig" -I"$top/idl" -I"$top/server/can" -I"$top/plant" -I"$top/safety" -I"$top/server/pamhil-test")
 
 # libFuzzer's defaults exit 77 (= skipped for meson) on a crash and 70 on a timeout
 fuzz_opts=(-error_exitcode=1 -timeout_exitcode=1 -timeout=10 -rss_limit_mb=2048

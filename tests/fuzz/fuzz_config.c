@@ -31,6 +31,7 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include "backends.h"
 #include "config.h"
 #include "fuzz_check.h"
 
@@ -232,7 +233,8 @@ static void check_setters(const struct config_builder *b)
 
 static void check_bounds(const struct server_config *c)
 {
-	FUZZ_CHECK(c->mode >= HIL_MODE_SIM && c->mode <= HIL_MODE_RIG, "mode %d", (int)c->mode);
+	const struct hil_backend_ops *mode = pamhild_backend_for_mode(c->mode);
+	FUZZ_CHECK(mode != NULL, "mode %d", (int)c->mode);
 	FUZZ_CHECK(c->rate_hz >= 100 && c->rate_hz <= 10000, "rate_hz %g", c->rate_hz);
 	FUZZ_CHECK(c->rig_id <= 65535, "rig_id %u", c->rig_id);
 	FUZZ_CHECK(c->duration_s >= 0 && c->duration_s <= 1e7, "duration_s %g", c->duration_s);
@@ -263,7 +265,7 @@ static void check_bounds(const struct server_config *c)
 		   c->safety.period_s, c->rate_hz);
 	FUZZ_CHECK(c->safety.model.K == c->params.manip.K, "safety K %g vs plant K %g",
 		   c->safety.model.K, c->params.manip.K);
-	if (c->mode == HIL_MODE_RIG)
+	if (mode != NULL && mode->has_can_bus)
 		FUZZ_CHECK(pam_can_config_validate(&c->can, msg, sizeof msg) == 0, "can: %s", msg);
 }
 
