@@ -31,12 +31,14 @@ ALLOWED = {
     "server/mcap": {"idl"},
     "server/core": {"plant", "safety"},
     "server/rig": {"plant", "safety", "server/can", "server/core"},
+    # the configuration schema: hil_core.h for enum hil_mode only (it links no server/core)
+    "server/config": {"plant", "safety", "idl", "server/can", "server/core"},
     "server/pamhild": {"plant", "safety", "idl", "server/security", "server/can", "server/core",
-                       "server/rig", "server/mcap"},
+                       "server/rig", "server/mcap", "server/config"},
     "server/pamctl": {"plant", "safety", "idl", "server/security", "server/mcap"},
     "server/pamsim": {"plant", "safety", "server/core"},
     "server/pamrig-emu": {"plant", "server/can"},
-    "server/pamhil-test": {"plant", "safety", "idl", "server/security"},
+    "server/pamhil-test": {"plant", "safety", "idl", "server/security", "server/config"},
     "server/pamhil-bridge": {"idl", "server/security"},
     "examples": {"idl", "server/security"},
 }

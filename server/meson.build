@@ -1,10 +1,11 @@
 # server/: the DDS Security checks, the CAN library, the period core, the rig
-# backend and the programs, one folder each
+# backend, the configuration schema and the programs, one folder each
 # (docs/architecture.md).
 subdir('security')
 subdir('can')
 subdir('core')
 subdir('rig')
+subdir('config')
 subdir('mcap')
 subdir('pamhild')
 subdir('pamsim')
