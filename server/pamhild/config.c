@@ -1,8 +1,8 @@
 /* config.c - pamhild's configuration (see config.h). libinih reads the file;
  * libpamconfig's schema checks and applies each value, so the file format,
  * the command-line flags, `pamhild --describe-config` and pamhil-test's case
- * check cannot drift apart. The checks that read the mode are in one place,
- * check_mode_needs().
+ * check cannot drift apart. What a mode needs (DDS Security, a CAN bus) is
+ * its backend's table's to say (check_mode_needs).
  */
 #include <errno.h>
 #include <ini.h>
@@ -10,16 +10,13 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "backends.h"
 #include "config.h"
 
 const char *config_mode_name(enum hil_mode m)
 {
-	switch (m) {
-	case HIL_MODE_SIM: return "sim";
-	case HIL_MODE_LOCKSTEP: return "lockstep";
-	case HIL_MODE_RIG: return "rig";
-	}
-	return "?";
+	const struct hil_backend_ops *b = pamhild_backend_for_mode(m);
+	return b ? b->name : "?";
 }
 
 void config_builder_init(struct config_builder *b)
@@ -166,16 +163,20 @@ static int apply_pass(const struct config_builder *b, struct server_config *c, c
  * or a [can] value uses it. */
 static int check_mode_needs(const struct server_config *c, bool can_given, char *msg, size_t len)
 {
-	const bool rig = c->mode == HIL_MODE_RIG;
-	if (rig && c->security[0] == '\0' && !c->insecure) {
-		snprintf(msg, len, "mode rig refuses to run without DDS Security: give --security DIR/NAME "
-			 "([dds] security, made by pamhil-keys) or set [dds] insecure = true");
+	const struct hil_backend_ops *b = pamhild_backend_for_mode(c->mode);
+	if (!b) {
+		snprintf(msg, len, "mode %d: no backend runs it", (int)c->mode);
 		return -1;
 	}
-	if ((rig || can_given) && pam_can_config_validate(&c->can, msg, len) != 0)
+	if (b->needs_security && c->security[0] == '\0' && !c->insecure) {
+		snprintf(msg, len, "mode %s refuses to run without DDS Security: give --security DIR/NAME "
+			 "([dds] security, made by pamhil-keys) or set [dds] insecure = true", b->name);
 		return -1;
-	if (rig && !can_given) {
-		snprintf(msg, len, "mode rig needs a CAN interface: --can IFACE or [can] iface");
+	}
+	if ((b->has_can_bus || can_given) && pam_can_config_validate(&c->can, msg, len) != 0)
+		return -1;
+	if (b->has_can_bus && !can_given) {
+		snprintf(msg, len, "mode %s needs a CAN interface: --can IFACE or [can] iface", b->name);
 		return -1;
 	}
 	return 0;
