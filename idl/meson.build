@@ -1,6 +1,7 @@
 # idl/: the wire contract every program links. idlc turns pamhil.idl into the
 # C types and their serialization descriptors; pamhil_topics.c adds what the
-# IDL cannot say (topic names, QoS, reject-cause names).
+# IDL cannot say (topic names, QoS); gen_types.py the one description of
+# the types and their names (pamhil_types.h).
 pamhil_idl_gen = custom_target('pamhil_idl',
   input : 'pamhil.idl',
   output : ['pamhil.c', 'pamhil.h'],
@@ -52,12 +53,3 @@ pamhil_json_dep = declare_dependency(link_with : pamhil_json_lib,
   sources : pamhil_idl_gen[1],
   include_directories : include_directories('.'),
   dependencies : [pamhil_contract_dep, m_dep])
-
-# DDS Security from `--security DIR/NAME`: the files checked with OpenSSL, the
-# participant's dds.sec.* properties (docs/security.md)
-libcrypto_dep = dependency('libcrypto')
-pamhil_security_lib = static_library('pamhil_security', 'pamhil_security.c',
-  dependencies : [cyclonedds_dep, libcrypto_dep])
-pamhil_security_dep = declare_dependency(link_with : pamhil_security_lib,
-  include_directories : include_directories('.'),
-  dependencies : [cyclonedds_dep, libcrypto_dep])

@@ -1,8 +1,10 @@
-# server/: the period core, the CAN library, the configuration schema and the
-# programs, one folder each
+# server/: the DDS Security checks, the CAN library, the period core, the rig
+# backend, the configuration schema and the programs, one folder each
 # (docs/architecture.md).
+subdir('security')
 subdir('can')
 subdir('core')
+subdir('rig')
 subdir('config')
 subdir('mcap')
 subdir('pamhild')
