@@ -119,14 +119,21 @@ static void put_value(struct out *o, const struct pamhil_field *f, const unsigne
 	put(o, "]", 1);
 }
 
+/* "name": of a field: IDL identifiers need no escaping */
+static void put_key(struct out *o, const char *name)
+{
+	put(o, "\"", 1);
+	puts_(o, name);
+	put(o, "\":", 2);
+}
+
 static void put_object(struct out *o, const struct pamhil_type *t, const unsigned char *p)
 {
 	put(o, "{", 1);
 	for (unsigned i = 0; i < t->n_fields; i++) {
 		if (i > 0)
 			put(o, ",", 1);
-		put_string(o, t->fields[i].name);
-		put(o, ":", 1);
+		put_key(o, t->fields[i].name);
 		put_value(o, &t->fields[i], p);
 	}
 	put(o, "}", 1);
