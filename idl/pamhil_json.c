@@ -168,6 +168,7 @@ static const struct pamhil_json_field status_fields[] = {
 	F(T, residual_x_p99_m, F64, "m, rig: p99 of |x measured - twin| since start"),
 	F(T, residual_pressure_p99_MPa, F64, "MPa, rig: p99 of |p measured - twin| since start"),
 	F(T, residual_samples, U64, "rig: measured periods in the residual p99s"),
+	F(T, last_disturbance_seq, U64, "the newest Disturbance seq received (accepted or a resend)"),
 };
 #undef T
 const struct pamhil_json_type pamhil_json_ServerStatus =

@@ -148,6 +148,7 @@ static const struct field status_fields[] = {
 	F(pamhil_ServerStatus, residual_x_p99_m, K_F64, 0, "rig: p99 of |x measured - twin| since start [m]"),
 	F(pamhil_ServerStatus, residual_pressure_p99_MPa, K_F64, 0, "rig: p99 of |p measured - twin| since start [MPa]"),
 	F(pamhil_ServerStatus, residual_samples, K_U64, 0, "rig: measured periods in the residual p99s"),
+	F(pamhil_ServerStatus, last_disturbance_seq, K_U64, 0, "the newest Disturbance seq received (accepted or a resend)"),
 };
 
 static const struct field step_request_fields[] = {

@@ -82,6 +82,8 @@ static void on_valve(struct server *s, const pamhil_ValveCommand *v, const dds_s
 		refuse_command(s, &c->gate.valve, v->seq, &r);
 		return;
 	}
+	if (r.resend) /* in its ring already (gate.valve.pushed): the step gate sees it here */
+		return;
 	/* gaps in a writer's seqs: commands superseded before this thread saw them (see server.h) */
 	if (r.gap > 0)
 		atomic_fetch_add(&s->commands_unseen, r.gap);
@@ -105,6 +107,8 @@ static void on_operator(struct server *s, const pamhil_OperatorInput *o, const d
 		refuse_command(s, &c->gate.op, o->seq, &r);
 		return;
 	}
+	if (r.resend)
+		return;
 	struct hil_operator_cmd cmd = {.seq = o->seq, .force_N = o->force_N};
 	if (!push_or_count(s, &s->op_ring, &cmd, "OperatorInput")) {
 		c->gate.op.refused = o->seq;
@@ -115,13 +119,19 @@ static void on_operator(struct server *s, const pamhil_OperatorInput *o, const d
 	log_input(s, PAMHIL_TOPIC_OPERATOR_INPUT, o);
 }
 
-static void on_disturbance(struct server *s, const pamhil_Disturbance *d)
+static void on_disturbance(struct server *s, const pamhil_Disturbance *d, const dds_sample_info_t *info)
 {
+	struct comms *c = s->comms;
 	struct validate_result r;
-	if (!validate_disturbance(d, &s->comms->limits, &r)) {
+	if (!validate_disturbance_sample(d, info->publication_handle, &c->limits, &c->disturbance_seqs, &r)) {
 		count_reject(s, &r);
 		return;
 	}
+	/* the echo a client waits for (ServerStatus.last_disturbance_seq), also
+	 * for a resend: the client may not have seen the first echo */
+	atomic_store(&s->last_disturbance_seq, d->seq);
+	if (r.resend)
+		return;
 	struct hil_fault f = {.seq = d->seq, .kind = d->kind, .at_time_s = d->at_time_s,
 			      .value = d->value, .channel = d->channel};
 	server_log(1, "fault injected: kind %d value %g channel %d at %s%g s", (int)d->kind, d->value,
@@ -145,9 +155,29 @@ static void answer_command(struct server *s, uint64_t seq, int cause, const char
 	to_publisher(s, &rq);
 }
 
-static void on_server_command(struct server *s, const pamhil_ServerCommand *cmd)
+/* A ServerCommand resend (its writer's last seq again) is not carried out
+ * again: the publisher answers it again with that command's answer. */
+static bool command_resend(struct server *s, const pamhil_ServerCommand *cmd, uint64_t writer)
+{
+	struct seq_tracker *t = &s->comms->command_seqs;
+	uint64_t last;
+	if (seq_tracker_last(t, writer, &last) && last == cmd->seq && cmd->rig_id == s->cfg.rig_id) {
+		struct rec_request rq = {.seq = cmd->seq, .kind = REC_REQ_REPEAT};
+		to_publisher(s, &rq);
+		return true;
+	}
+	if (!seq_tracker_accept(t, writer, cmd->seq)) { /* an older seq: carried out as before */
+		seq_tracker_forget(t, writer);
+		seq_tracker_accept(t, writer, cmd->seq);
+	}
+	return false;
+}
+
+static void on_server_command(struct server *s, const pamhil_ServerCommand *cmd, const dds_sample_info_t *info)
 {
 	struct validate_result r;
+	if (command_resend(s, cmd, info->publication_handle))
+		return;
 	if (!validate_server_command(cmd, &s->comms->limits, &r)) {
 		count_reject(s, &r);
 		if (r.cause != pamhil_REJECT_UNKNOWN_RIG) /* that rig's server's to answer */
@@ -194,6 +224,21 @@ static void reply_refused(struct server *s, const pamhil_StepRequest *q, int cau
 		.period = atomic_load(&s->stats.periods),
 		.t_sim_s = (double)atomic_load(&s->stats.t_sim_ns) * 1e-9,
 		.status = -cause - 1,
+	};
+	dds_write(s->comms->wr_step_reply, &m);
+}
+
+/* A probe (periods 0): answered at once with where the plant is, nothing
+ * stepped or counted. Its reply tells a client that its StepRequest writer
+ * and its StepReply reader are both matched (docs/topics.md). */
+static void reply_probe(struct server *s, const pamhil_StepRequest *q)
+{
+	pamhil_StepReply m = {
+		.rig_id = s->cfg.rig_id,
+		.seq = q->seq,
+		.period = atomic_load(&s->stats.periods),
+		.t_sim_s = (double)atomic_load(&s->stats.t_sim_ns) * 1e-9,
+		.status = 0,
 	};
 	dds_write(s->comms->wr_step_reply, &m);
 }
@@ -306,6 +351,10 @@ static void on_step(struct server *s, const pamhil_StepRequest *q)
 			refuse_step(s, q, r.cause, &r);
 		return;
 	}
+	if (q->periods == 0) {
+		reply_probe(s, q);
+		return;
+	}
 	if (!step_gate_hold(&c->gate, q, server_now_ns(), &r))
 		refuse_step(s, q, r.cause, &r);
 }
@@ -331,9 +380,9 @@ static void drain(struct server *s, dds_entity_t rd, sample_fn fn)
 
 static void fn_valve(struct server *s, const void *p, const dds_sample_info_t *i) { on_valve(s, p, i); }
 static void fn_operator(struct server *s, const void *p, const dds_sample_info_t *i) { on_operator(s, p, i); }
-static void fn_disturbance(struct server *s, const void *p, const dds_sample_info_t *i) { (void)i; on_disturbance(s, p); }
+static void fn_disturbance(struct server *s, const void *p, const dds_sample_info_t *i) { on_disturbance(s, p, i); }
 static void fn_step(struct server *s, const void *p, const dds_sample_info_t *i) { (void)i; on_step(s, p); }
-static void fn_server_cmd(struct server *s, const void *p, const dds_sample_info_t *i) { (void)i; on_server_command(s, p); }
+static void fn_server_cmd(struct server *s, const void *p, const dds_sample_info_t *i) { on_server_command(s, p, i); }
 
 static void check_valve_status(struct server *s)
 {
@@ -602,6 +651,8 @@ int comms_start(struct server *s)
 	c->limits.record_dir_set = s->cfg.record_dir[0] != '\0';
 	seq_tracker_init(&c->valve_seqs);
 	seq_tracker_init(&c->operator_seqs);
+	seq_tracker_init(&c->disturbance_seqs);
+	seq_tracker_init(&c->command_seqs);
 
 	static struct dds_log_catch caught;
 	dds_set_log_sink(catch_dds_log, &caught);

@@ -73,6 +73,8 @@ struct comms {
 	struct comms_rig_filter filters[COMMS_INPUT_TOPICS]; /* topic filters' args */
 	struct validate_limits limits;
 	struct seq_tracker valve_seqs, operator_seqs;
+	struct seq_tracker disturbance_seqs; /* resends are echoed, older seqs refused */
+	struct seq_tracker command_seqs;     /* ServerCommand: a resend is answered again */
 	struct step_gate gate;
 };
 

@@ -29,6 +29,7 @@ struct publisher {
 	uint64_t status_seq, event_seq; /* the last ServerStatus / SafetyEvent seq written */
 	struct command_answer answer;   /* the newest ServerCommand's */
 	bool answered;                  /* answer holds one */
+	struct command_answers past;    /* the answers a resend may ask for again */
 };
 
 static struct publisher pub = {.lock = PTHREAD_MUTEX_INITIALIZER}; /* one per process */
@@ -148,6 +149,7 @@ void publisher_fill_status(pamhil_ServerStatus *m, const struct server *s, uint6
 	timing_hist_summarize(&st->residual_x, &rx);
 	timing_hist_summarize(&st->residual_p, &rp);
 	m->residual_samples = rx.count;
+	m->last_disturbance_seq = atomic_load(&s->last_disturbance_seq);
 	/* the histograms' unit is 1 nm and 1 mPa: p99_us is in um and in Pa */
 	m->residual_x_p99_m = rx.count ? rx.p99_us * 1e-6 : 0.0;
 	m->residual_pressure_p99_MPa = rp.count ? rp.p99_us * 1e-6 : 0.0;
@@ -266,11 +268,39 @@ static void write_status(struct server *s, struct publisher *p)
 	dds_write(s->comms->wr_status, &m);
 }
 
+void command_answers_add(struct command_answers *a, const struct command_answer *x)
+{
+	a->item[a->next] = *x;
+	a->next = (a->next + 1) % PUBLISHER_ANSWERS_KEPT;
+	if (a->count < PUBLISHER_ANSWERS_KEPT)
+		a->count++;
+}
+
+const struct command_answer *command_answers_find(const struct command_answers *a, uint64_t seq)
+{
+	for (unsigned i = 0; i < a->count; i++) {
+		unsigned k = (a->next + PUBLISHER_ANSWERS_KEPT - 1 - i) % PUBLISHER_ANSWERS_KEPT;
+		if (a->item[k].seq == seq)
+			return &a->item[k];
+	}
+	return NULL;
+}
+
 static void handle_recording(struct server *s, struct publisher *p)
 {
 	struct rec_request rq;
 	while (spsc_ring_pop(&s->rec_ring, &rq)) {
+		if (rq.kind == REC_REQ_REPEAT) {
+			/* a resend: the answer of the command it repeats, again */
+			const struct command_answer *old = command_answers_find(&p->past, rq.seq);
+			if (old != NULL) {
+				p->answer = *old;
+				p->answered = true;
+			}
+			continue;
+		}
 		publisher_recording_request(s, &p->rec, &rq, &p->answer);
+		command_answers_add(&p->past, &p->answer);
 		p->answered = true;
 	}
 }

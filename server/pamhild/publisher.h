@@ -36,6 +36,17 @@ struct command_answer {
 	char reason[129]; /* ServerStatus.command_reason: string<128> */
 };
 
+/* The answers of the last PUBLISHER_ANSWERS_KEPT ServerCommands: a resend
+ * (REC_REQ_REPEAT) is answered again with its command's answer. */
+#define PUBLISHER_ANSWERS_KEPT 16
+struct command_answers {
+	struct command_answer item[PUBLISHER_ANSWERS_KEPT];
+	unsigned next, count;
+};
+void command_answers_add(struct command_answers *a, const struct command_answer *x);
+/* the newest answer of command seq, NULL if it is not kept */
+const struct command_answer *command_answers_find(const struct command_answers *a, uint64_t seq);
+
 /* ServerStatus from s's configuration and counters (relaxed reads: they
  * are statistics); seq: this status's number; recording: a recording is
  * open; answer: the newest ServerCommand's (NULL: none yet). */

@@ -87,6 +87,7 @@ enum {
 	REC_REQ_ANSWER, /* answered by the comms thread: status and reason */
 	REC_REQ_START,  /* RECORD_START name in [log] record_dir */
 	REC_REQ_STOP,   /* RECORD_STOP */
+	REC_REQ_REPEAT, /* a resend of command seq: its answer again, nothing carried out */
 };
 
 /* written by the RT thread, read by the others (relaxed: statistics) */
@@ -156,6 +157,9 @@ struct server {
 	 * the way). Exact for writers that number their commands 1, 2, 3, ...
 	 * The RT thread counts the ones superseded after it (rt_stats). */
 	_Atomic uint64_t commands_unseen;
+	/* the newest Disturbance seq received (accepted or a resend): the echo
+	 * of ServerStatus.last_disturbance_seq (comms -> publisher) */
+	_Atomic uint64_t last_disturbance_seq;
 
 	atomic_bool stop;             /* main or the signal thread -> all: shut down */
 	atomic_bool rt_done;          /* the RT thread has left its loop */

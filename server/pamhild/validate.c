@@ -47,6 +47,7 @@ static bool accept(struct validate_result *r)
 {
 	r->cause = -1;
 	r->gap = 0;
+	r->resend = false;
 	r->msg[0] = '\0';
 	return true;
 }
@@ -169,8 +170,9 @@ bool validate_step_request(const pamhil_StepRequest *s, const struct validate_li
 		return false;
 	if (!l->lockstep)
 		return reject(r, pamhil_REJECT_LOCKSTEP, "StepRequest: the server is not in lockstep mode");
-	if (s->periods < 1 || s->periods > l->step_periods_max)
-		return reject(r, pamhil_REJECT_LOCKSTEP, "StepRequest.periods = %u: must be in [1, %u]",
+	if (s->periods > l->step_periods_max)
+		return reject(r, pamhil_REJECT_LOCKSTEP,
+			      "StepRequest.periods = %u: must be in [0, %u] (0: a probe, answered at once)",
 			      s->periods, l->step_periods_max);
 	return accept(r);
 }
@@ -219,12 +221,18 @@ static bool check_age(int64_t source_time_ns, int64_t now_ns, const char *topic,
 }
 
 /* the last check of a command: it changes the tracker, so nothing may
- * refuse the command after it */
+ * refuse the command after it. The writer's last seq again is a resend of
+ * a sample the client could not see confirmed yet. */
 static bool check_seq(uint64_t seq, uint64_t writer, const char *topic, struct seq_tracker *t,
 		      struct validate_result *r)
 {
 	uint64_t last;
 	bool known = seq_tracker_last(t, writer, &last);
+	if (known && seq == last) {
+		accept(r);
+		r->resend = true;
+		return true;
+	}
 	if (!seq_tracker_accept(t, writer, seq))
 		return reject(r, pamhil_REJECT_OUT_OF_ORDER,
 			      "%s.seq = %llu: not newer than this writer's last (%llu)", topic,
@@ -250,6 +258,13 @@ bool validate_operator_sample(const pamhil_OperatorInput *s, uint64_t writer, in
 	return validate_operator_input(s, l, r) &&
 	       check_age(s->source_time_ns, now_ns, "OperatorInput", l, r) &&
 	       check_seq(s->seq, writer, "OperatorInput", seqs, r);
+}
+
+bool validate_disturbance_sample(const pamhil_Disturbance *s, uint64_t writer,
+				 const struct validate_limits *l, struct seq_tracker *seqs,
+				 struct validate_result *r)
+{
+	return validate_disturbance(s, l, r) && check_seq(s->seq, writer, "Disturbance", seqs, r);
 }
 
 void seq_tracker_init(struct seq_tracker *t)

@@ -8,8 +8,8 @@
  * The step of each topic, in the order its checks run:
  *   ValveCommand   validate_valve_sample: fields, age, the writer's seq
  *   OperatorInput  validate_operator_sample: fields, age, the writer's seq
- *   Disturbance    validate_disturbance: fields, what a real rig allows
- *   StepRequest    validate_step_request: fields, lockstep only
+ *   Disturbance    validate_disturbance_sample: fields, what a real rig allows, the writer's seq
+ *   StepRequest    validate_step_request: fields, lockstep only (periods 0: a probe)
  *   ServerCommand  validate_server_command: fields, what a real rig allows
  * validate_valve_command and validate_operator_input are the fields alone.
  */
@@ -47,6 +47,10 @@ struct validate_result {
 	/* accepted command: seqs of its writer skipped since the last accepted
 	 * one (superseded on the way); 0 for a writer's first */
 	uint64_t gap;
+	/* accepted command: a resend of its writer's last accepted seq (the
+	 * same sample again, docs/topics.md "Confirmed delivery"): not applied
+	 * again, not counted, not logged */
+	bool resend;
 	char msg[160];      /* "ValveCommand.u = 1.5: must be in [-1, 1]" */
 };
 
@@ -64,7 +68,8 @@ bool validate_server_command(const pamhil_ServerCommand *s, const struct validat
 			     struct validate_result *r);
 
 /* Per-writer sequence check: a command is applied only if its seq is newer
- * than the last accepted one of the same writer; a writer seen for the first
+ * than the last accepted one of the same writer (equal: a resend, see
+ * validate_result.resend; older: REJECT_OUT_OF_ORDER); a writer seen for the first
  * time (or again after it went away) starts a new baseline. Tracks up to
  * SEQ_TRACK_WRITERS writers at once; one more takes the slot assigned
  * longest ago. */
@@ -90,5 +95,8 @@ bool validate_valve_sample(const pamhil_ValveCommand *s, uint64_t writer, int64_
 bool validate_operator_sample(const pamhil_OperatorInput *s, uint64_t writer, int64_t now_ns,
 			      const struct validate_limits *l, struct seq_tracker *seqs,
 			      struct validate_result *r);
+bool validate_disturbance_sample(const pamhil_Disturbance *s, uint64_t writer,
+				 const struct validate_limits *l, struct seq_tracker *seqs,
+				 struct validate_result *r);
 
 #endif /* VALIDATE_H */

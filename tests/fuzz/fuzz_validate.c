@@ -32,9 +32,9 @@
  * name and one NUL-terminated line naming the topic's field; strings out of
  * the deserializer are terminated within their bound; a command's step
  * gives its fields' verdict, refuses one older than the age bound as STALE
- * and leaves the tracker then; it accepts every newer seq, refuses a repeat
- * at once (OUT_OF_ORDER), and while at most SEQ_TRACK_WRITERS writers are
- * live refuses every seq that is not newer.
+ * and leaves the tracker then; it accepts every newer seq, takes the last
+ * seq again as a resend (not applied), and while at most SEQ_TRACK_WRITERS
+ * writers are live refuses every older seq (OUT_OF_ORDER).
  */
 #include <math.h>
 #include <stdbool.h>
@@ -113,7 +113,7 @@ static uint64_t writer_handle(unsigned w)
 typedef bool (*step_fn)(const union sample *s, unsigned w, struct seq_tracker *t,
 			struct validate_result *r);
 
-static void model_accept(struct seq_model *m, unsigned w, uint64_t seq, bool got,
+static void model_accept(struct seq_model *m, unsigned w, uint64_t seq, bool got, bool resend,
 			 const union sample *s, step_fn again)
 {
 	if (trace)
@@ -122,8 +122,11 @@ static void model_accept(struct seq_model *m, unsigned w, uint64_t seq, bool got
 	if (m->known[w]) {
 		/* newer is always taken (tracked: newer; evicted: a new baseline) */
 		if (seq > m->last[w])
-			FUZZ_CHECK(got, "writer %u: seq %llu after %llu refused", w,
+			FUZZ_CHECK(got && !resend, "writer %u: seq %llu after %llu refused", w,
 				   (unsigned long long)seq, (unsigned long long)m->last[w]);
+		else if (seq == m->last[w] && m->exact)
+			FUZZ_CHECK(got && resend, "writer %u: seq %llu again not taken as a resend", w,
+				   (unsigned long long)seq);
 		else if (m->exact)
 			FUZZ_CHECK(!got, "writer %u: seq %llu after %llu accepted (%u live writers)",
 				   w, (unsigned long long)seq, (unsigned long long)m->last[w], m->live);
@@ -137,10 +140,10 @@ static void model_accept(struct seq_model *m, unsigned w, uint64_t seq, bool got
 	if (got) {
 		m->known[w] = true;
 		m->last[w] = seq;
-		/* the same sample again at once: always a repeat */
+		/* the same sample again at once: always a resend, never applied twice */
 		struct validate_result r;
-		FUZZ_CHECK(!again(s, w, &m->t, &r) && r.cause == pamhil_REJECT_OUT_OF_ORDER,
-			   "writer %u: seq %llu taken twice", w, (unsigned long long)seq);
+		FUZZ_CHECK(again(s, w, &m->t, &r) && r.resend, "writer %u: seq %llu taken twice", w,
+			   (unsigned long long)seq);
 	}
 }
 
@@ -297,7 +300,7 @@ static bool validate(enum topic t, const union sample *s, const struct validate_
 	case T_STEP:
 		FUZZ_CHECK(s->step.rig_id == l->rig_id, "StepRequest of rig %u accepted", s->step.rig_id);
 		FUZZ_CHECK(l->lockstep, "StepRequest accepted outside lockstep");
-		FUZZ_CHECK(s->step.periods >= 1 && s->step.periods <= l->step_periods_max,
+		FUZZ_CHECK(s->step.periods <= l->step_periods_max, /* 0: a probe */
 			   "StepRequest.periods %u accepted", s->step.periods);
 		break;
 	case T_SERVER_CMD:
@@ -475,7 +478,7 @@ static void take_command(enum topic t, const union sample *s, bool fields_ok,
 	}
 	FUZZ_CHECK(ok || r.cause == pamhil_REJECT_OUT_OF_ORDER, "%s: refused by the step as %s",
 		   topic_names[t], pamhil_reject_name(r.cause));
-	model_accept(m, w, seq, ok, s, step);
+	model_accept(m, w, seq, ok, ok && r.resend, s, step);
 }
 
 static void take(enum topic t, const union sample *s, const struct validate_limits *l,

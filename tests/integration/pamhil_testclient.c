@@ -467,36 +467,72 @@ static int cmd_hold_stream(double rate_hz, double duration_s, double watchdog_s,
 	return 0;
 }
 
+/* The first contact of a StepRequest writer (docs/topics.md, "Confirmed
+ * delivery"): a writer matches at once when it is created (this side knew
+ * the server's readers already), but the server learns of it only when its
+ * announcement arrives and drops what comes before. So probes (periods 0,
+ * a new seq each) until one is answered: then the server's reader has
+ * matched this writer, and the ValveCommand writer created before it (its
+ * announcement went out first, in the same reliable stream), and our
+ * StepReply reader is matched by the server's writer. A server not in
+ * lockstep refuses the probe (counted there: the JSON's
+ * "contact_refused"); a rig nobody hosts gives no answer within wait_s. */
+#define PROBE_SEQ0 (UINT64_C(1) << 40)
+
+static unsigned first_contact(dds_entity_t wr_step, dds_entity_t rd, double wait_s)
+{
+	int64_t t0 = pamhil_monotonic_ns(), last = 0;
+	uint64_t seq = PROBE_SEQ0;
+	while (pamhil_monotonic_ns() - t0 < (int64_t)(wait_s * 1e9)) {
+		if (pamhil_monotonic_ns() - last > 20000000) {
+			pamhil_StepRequest q = {.rig_id = rig_id, .seq = ++seq, .periods = 0};
+			if (dds_write(wr_step, &q) < 0)
+				die("write a probe", 0);
+			last = pamhil_monotonic_ns();
+		}
+		void *buf[8] = {NULL};
+		dds_sample_info_t info[8];
+		int n = dds_take(rd, buf, info, 8, 8);
+		unsigned refused = 0;
+		bool answered = false;
+		for (int i = 0; i < n; i++) {
+			const pamhil_StepReply *r = buf[i];
+			if (info[i].valid_data && r->rig_id == rig_id && r->seq > PROBE_SEQ0 && r->seq <= seq) {
+				answered = true;
+				refused += r->status < 0;
+			}
+		}
+		if (n > 0)
+			dds_return_loan(rd, buf, n);
+		if (answered) {
+			/* the replies of the probes still in flight: their refusals count too */
+			int64_t until = pamhil_monotonic_ns() + 200000000;
+			while (pamhil_monotonic_ns() < until) {
+				n = dds_take(rd, buf, info, 8, 8);
+				for (int i = 0; i < n; i++) {
+					const pamhil_StepReply *r = buf[i];
+					if (info[i].valid_data && r->rig_id == rig_id && r->seq > PROBE_SEQ0 &&
+					    r->seq <= seq)
+						refused += r->status < 0;
+				}
+				if (n > 0)
+					dds_return_loan(rd, buf, n);
+				sleep_ms(10);
+			}
+			return refused;
+		}
+		sleep_ms(1);
+	}
+	return 0;
+}
+
 static int cmd_step_probe(unsigned count, double interval_s, uint32_t periods, uint64_t valve_seq,
 			  double wait_s, const char *u)
 {
 	dds_entity_t rd = pamhil_create_reader(participant, &topics, PAMHIL_TOPIC_STEP_REPLY, DDS_INFINITY);
-	dds_entity_t wr_step = writer(PAMHIL_TOPIC_STEP_REQUEST);
 	dds_entity_t wr_valve = u != NULL ? writer(PAMHIL_TOPIC_VALVE_COMMAND) : 0;
-	/* A writer matches at once when it is created (this side knew the
-	 * server's readers already); the server learns of it only when its
-	 * announcement arrives, and drops what comes before. So, as a controller
-	 * does, wait for the server's ServerStatus on a reader created after the
-	 * writers: once the server has matched that reader, it has in all
-	 * likelihood seen the writers' announcements, which went out before (a
-	 * rig nobody hosts has no status: do not insist). */
-	dds_entity_t rd_status = pamhil_create_reader(participant, &topics, PAMHIL_TOPIC_SERVER_STATUS,
-						      DDS_INFINITY);
-	for (int t = 0; t < 3000; t += 10) {
-		void *buf[4] = {NULL};
-		dds_sample_info_t info[4];
-		bool mine = false;
-		int n = dds_take(rd_status, buf, info, 4, 4);
-		for (int i = 0; i < n; i++)
-			if (info[i].valid_data && ((const pamhil_ServerStatus *)buf[i])->rig_id == rig_id)
-				mine = true;
-		if (n > 0)
-			dds_return_loan(rd_status, buf, n);
-		dds_subscription_matched_status_t st;
-		if (mine && dds_get_subscription_matched_status(rd, &st) == 0 && st.current_count > 0)
-			break;
-		sleep_ms(10);
-	}
+	dds_entity_t wr_step = writer(PAMHIL_TOPIC_STEP_REQUEST);
+	unsigned contact_refused = first_contact(wr_step, rd, wait_s);
 	if (u != NULL) {
 		pamhil_ValveCommand v = {.rig_id = rig_id, .seq = valve_seq, .source_time_ns = pamhil_monotonic_ns(),
 					 .mode = pamhil_VALVE_PROPORTIONAL, .u = strtod(u, NULL)};
@@ -533,7 +569,7 @@ static int cmd_step_probe(unsigned count, double interval_s, uint32_t periods, u
 		if (k < count)
 			sleep_ms((int)(interval_s * 1000));
 	}
-	printf("], \"answered\": %u}\n", answered);
+	printf("], \"answered\": %u, \"contact_refused\": %u}\n", answered, contact_refused);
 	fflush(stdout);
 	return 0;
 }

@@ -49,9 +49,10 @@ expect = {k: 0 for k in REJECT}
 for args, cause in bad:
     client(domain, *args)
     expect[cause] += 1
-# one writer: 20, 21 are new, the repeat of 21 and the late 19 are not
+# one writer: 20, 21 are new, the repeat of 21 is a resend (ignored, not
+# counted: docs/topics.md "Confirmed delivery"), the late 19 is out of order
 client(domain, "raw-valve", 2, 0.0, 20, 21, 21, 19)
-expect["out_of_order"] += 2
+expect["out_of_order"] += 1
 # a sample for another rig
 client(domain, "--rig-id", 99, "raw-valve", 2, 0.0, 1)
 expect["unknown_rig"] += 1

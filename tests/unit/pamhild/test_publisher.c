@@ -54,6 +54,7 @@ static void test_status(void **state)
 	atomic_store(&s->stats.safety_trips, 1);
 	atomic_store(&s->stats.rt_granted, true);
 	atomic_store(&s->stats.states_dropped, 6);
+	atomic_store(&s->last_disturbance_seq, 123456789);
 	for (int i = 0; i < pamhil_REJECT_COUNT; i++)
 		atomic_store(&s->rejected[i], (uint64_t)(100 + i));
 
@@ -66,6 +67,7 @@ static void test_status(void **state)
 	assert_int_equal(m.command_seq, 77);
 	assert_int_equal(m.command_status, -pamhil_REJECT_SERVER_COMMAND - 1);
 	assert_string_equal(m.command_reason, "why");
+	assert_int_equal(m.last_disturbance_seq, 123456789);
 	assert_int_equal(m.rig_id, 3);
 	assert_int_equal(m.seq, 42);
 	assert_true(m.rate_hz == 1000.0);
@@ -436,6 +438,28 @@ static void test_reference(void **state)
 	assert_true(m.velocity_m_s == 0.0);
 }
 
+/* the answers kept for a ServerCommand's resend: the newest of a seq,
+ * up to PUBLISHER_ANSWERS_KEPT back */
+static void test_command_answers(void **state)
+{
+	(void)state;
+	struct command_answers a = {0};
+	assert_null(command_answers_find(&a, 1));
+	struct command_answer x = {.seq = 1, .status = 0};
+	command_answers_add(&a, &x);
+	x = (struct command_answer){.seq = 2, .status = -13, .reason = "refused"};
+	command_answers_add(&a, &x);
+	assert_int_equal(command_answers_find(&a, 1)->status, 0);
+	assert_string_equal(command_answers_find(&a, 2)->reason, "refused");
+	for (uint64_t q = 3; q < 3 + PUBLISHER_ANSWERS_KEPT - 1; q++) {
+		x = (struct command_answer){.seq = q};
+		command_answers_add(&a, &x);
+	}
+	assert_null(command_answers_find(&a, 1)); /* the oldest gone */
+	assert_non_null(command_answers_find(&a, 2));
+	assert_null(command_answers_find(&a, 999));
+}
+
 int main(void)
 {
 	const struct CMUnitTest tests[] = {
@@ -445,6 +469,7 @@ int main(void)
 		cmocka_unit_test(test_step_reply),
 		cmocka_unit_test(test_reference),
 		cmocka_unit_test(test_recording_requests),
+		cmocka_unit_test(test_command_answers),
 		cmocka_unit_test(test_recording_mcap),
 	};
 	return cmocka_run_group_tests(tests, NULL, NULL);

@@ -2,8 +2,8 @@
  * comms thread runs it (validate.h): every REJECT_* cause a sample can
  * earn there, with its message, and the accept path; the age bound against
  * a fake clock; the per-writer seq check across writers (first sight,
- * reordering, gaps, a writer that goes away, more writers than slots); a
- * refused sample leaves the seq tracker as it was. */
+ * reordering, gaps, a resend of the last seq, a writer that goes away, more
+ * writers than slots); a refused sample leaves the seq tracker as it was. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -44,11 +44,21 @@ static int setup(void **state)
 		assert_string_equal(res.msg, (text));                                      \
 	} while (0)
 
+/* the writer's last seq again: taken as a resend, not to be applied */
+#define RESENDS(call)                                                                      \
+	do {                                                                               \
+		assert_true(call);                                                         \
+		assert_int_equal(res.cause, -1);                                           \
+		assert_true(res.resend);                                                   \
+		assert_int_equal(res.gap, 0);                                              \
+	} while (0)
+
 #define ACCEPTS(call, want_gap)                                                            \
 	do {                                                                               \
 		assert_true(call);                                                         \
 		assert_int_equal(res.cause, -1);                                           \
 		assert_string_equal(res.msg, "");                                          \
+		assert_false(res.resend);                                                  \
 		assert_int_equal(res.gap, (want_gap));                                     \
 	} while (0)
 
@@ -96,8 +106,10 @@ static void test_valve_causes(void **state)
 	REJECTS(step_valve(&v, W1), pamhil_REJECT_STALE,
 		"ValveCommand.source_time_ns is 0.250 s old: must be <= 0.100 s");
 	v = valve(1, 0.5);
+	RESENDS(step_valve(&v, W1));
+	v = valve(0, 0.5);
 	REJECTS(step_valve(&v, W1), pamhil_REJECT_OUT_OF_ORDER,
-		"ValveCommand.seq = 1: not newer than this writer's last (1)");
+		"ValveCommand.seq = 0: not newer than this writer's last (1)");
 	/* a field check before the age: a stale sample with a bad u is u_range */
 	v = valve(2, 3.0);
 	v.source_time_ns = 0;
@@ -124,8 +136,10 @@ static void test_operator_causes(void **state)
 	REJECTS(step_op(&o, W1), pamhil_REJECT_STALE,
 		"OperatorInput.source_time_ns is 1.000 s old: must be <= 0.100 s");
 	o = op(1, 0.0);
+	RESENDS(step_op(&o, W1));
+	o = op(0, 0.0);
 	REJECTS(step_op(&o, W1), pamhil_REJECT_OUT_OF_ORDER,
-		"OperatorInput.seq = 1: not newer than this writer's last (1)");
+		"OperatorInput.seq = 0: not newer than this writer's last (1)");
 	o = op(5, 0.0);
 	ACCEPTS(step_op(&o, W1), 3); /* 2, 3, 4 superseded on the way */
 }
@@ -175,8 +189,9 @@ static void test_seq_writers(void **state)
 	REJECTS(step_valve(&v, W1), pamhil_REJECT_OUT_OF_ORDER,
 		"ValveCommand.seq = 11: not newer than this writer's last (12)");
 	v = valve(12, 0.0);
-	REJECTS(step_valve(&v, W1), pamhil_REJECT_OUT_OF_ORDER,
-		"ValveCommand.seq = 12: not newer than this writer's last (12)");
+	RESENDS(step_valve(&v, W1)); /* the last one again */
+	v = valve(13, 0.0);
+	ACCEPTS(step_valve(&v, W1), 0); /* after a resend: the next as ever */
 	v = valve(4, 0.0);
 	ACCEPTS(step_valve(&v, W2), 0);
 
@@ -204,6 +219,27 @@ static void test_seq_eviction(void **state)
 	ACCEPTS(step_valve(&v, 1), 0);                      /* writer 1: a new baseline */
 	REJECTS(step_valve(&v, 3), pamhil_REJECT_OUT_OF_ORDER,
 		"ValveCommand.seq = 50: not newer than this writer's last (100)");
+}
+
+/* Disturbance's step: its writer's seq as a command's (a resend echoed,
+ * older refused); a refused one leaves the tracker */
+static void test_disturbance_seq(void **state)
+{
+	(void)state;
+	pamhil_Disturbance d = {.rig_id = RIG, .seq = 40, .kind = pamhil_FAULT_LOAD_CHANGE,
+				.at_time_s = -1, .value = 5};
+	ACCEPTS(validate_disturbance_sample(&d, W1, &lim, &seqs, &res), 0);
+	RESENDS(validate_disturbance_sample(&d, W1, &lim, &seqs, &res));
+	d.seq = 39;
+	REJECTS(validate_disturbance_sample(&d, W1, &lim, &seqs, &res), pamhil_REJECT_OUT_OF_ORDER,
+		"Disturbance.seq = 39: not newer than this writer's last (40)");
+	ACCEPTS(validate_disturbance_sample(&d, W2, &lim, &seqs, &res), 0); /* another writer */
+	d.seq = 41;
+	d.value = -1;
+	assert_false(validate_disturbance_sample(&d, W1, &lim, &seqs, &res));
+	assert_int_equal(res.cause, pamhil_REJECT_FAULT_RANGE);
+	d.value = 2;
+	ACCEPTS(validate_disturbance_sample(&d, W1, &lim, &seqs, &res), 0);
 }
 
 /* Disturbance: the fields, then what a real rig allows */
@@ -255,9 +291,11 @@ static void test_step_request(void **state)
 		"StepRequest: the server is not in lockstep mode");
 	lim.lockstep = true;
 	assert_true(validate_step_request(&q, &lim, &res));
-	q.periods = 0;
+	q.periods = 0; /* a probe: answered at once by the comms thread */
+	assert_true(validate_step_request(&q, &lim, &res));
+	q.periods = lim.step_periods_max + 1;
 	REJECTS(validate_step_request(&q, &lim, &res), pamhil_REJECT_LOCKSTEP,
-		"StepRequest.periods = 0: must be in [1, 100000]");
+		"StepRequest.periods = 100001: must be in [0, 100000] (0: a probe, answered at once)");
 	q.periods = lim.step_periods_max;
 	assert_true(validate_step_request(&q, &lim, &res));
 	q.rig_id = 2;
@@ -341,6 +379,7 @@ int main(void)
 		cmocka_unit_test_setup(test_seq_writers, setup),
 		cmocka_unit_test_setup(test_seq_eviction, setup),
 		cmocka_unit_test_setup(test_disturbance, setup),
+		cmocka_unit_test_setup(test_disturbance_seq, setup),
 		cmocka_unit_test_setup(test_sensor_noise, setup),
 		cmocka_unit_test_setup(test_step_request, setup),
 		cmocka_unit_test_setup(test_server_command, setup),

@@ -101,8 +101,10 @@ static void test_step_and_server_command(void **state)
 	REJECTS(validate_step_request(&q, &lim, &res), pamhil_REJECT_LOCKSTEP, "not in lockstep");
 	lim.lockstep = true;
 	assert_true(validate_step_request(&q, &lim, &res));
-	q.periods = 0;
-	REJECTS(validate_step_request(&q, &lim, &res), pamhil_REJECT_LOCKSTEP, "[1, 100000]");
+	q.periods = 0; /* a probe */
+	assert_true(validate_step_request(&q, &lim, &res));
+	q.periods = 100001;
+	REJECTS(validate_step_request(&q, &lim, &res), pamhil_REJECT_LOCKSTEP, "[0, 100000]");
 	lim.lockstep = false;
 
 	pamhil_ServerCommand c = {.rig_id = 7, .kind = pamhil_SERVER_RECORD_START};
