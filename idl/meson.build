@@ -41,3 +41,15 @@ pamhil_security_lib = static_library('pamhil_security', 'pamhil_security.c',
 pamhil_security_dep = declare_dependency(link_with : pamhil_security_lib,
   include_directories : include_directories('.'),
   dependencies : [cyclonedds_dep, libcrypto_dep])
+
+# the same contract compiled position-independent, for libpamhil-client (a
+# shared library that carries it inside: server/client/)
+pamhil_contract_pic_lib = static_library('pamhil_contract_pic', pamhil_idl_gen,
+  'pamhil_topics.c', 'pamhil_security.c',
+  pic : true,
+  dependencies : [cyclonedds_dep, libcrypto_dep],
+  c_args : ['-Wno-unused-parameter', '-Wno-missing-field-initializers'])
+pamhil_contract_pic_dep = declare_dependency(link_with : pamhil_contract_pic_lib,
+  sources : pamhil_idl_gen[1],
+  include_directories : include_directories('.'),
+  dependencies : [cyclonedds_dep, libcrypto_dep])

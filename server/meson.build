@@ -3,6 +3,7 @@
 subdir('can')
 subdir('core')
 subdir('mcap')
+subdir('client')
 subdir('pamhild')
 subdir('pamsim')
 subdir('pamctl')
