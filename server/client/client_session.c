@@ -133,6 +133,7 @@ static void on_data(dds_entity_t rd, void *arg)
 	void *ptr[1] = {&u};
 	dds_sample_info_t info;
 	pthread_mutex_lock(&c->lock);
+	bool replied = c->step.replied;
 	enum pamhil_topic_id id = reader_topic(c, rd);
 	if (id != PAMHIL_TOPIC_COUNT)
 		while (dds_take(rd, ptr, &info, 1, 1) == 1)
@@ -142,8 +143,15 @@ static void on_data(dds_entity_t rd, void *arg)
 		client_step_judge(c);
 	if (c->run.on)
 		client_run_turn(c);
+	/* a caller waiting for a step is woken only by what ends it (or by its
+	 * reply: its state may then be lost); in run_lockstep only at the end:
+	 * a wake per step would take the other core from the server */
+	bool wake = c->run.on ? false
+		  : c->step.active ? c->step.outcome != STEP_PENDING || c->step.replied != replied
+				   : true;
 	pthread_mutex_unlock(&c->lock);
-	client_wake(c);
+	if (wake)
+		client_wake(c);
 }
 
 /* ---- the hand-off ---- */

@@ -34,3 +34,11 @@ run_target('bench-lockstep',
 run_target('bench-security',
   command : [find_program('python3'), files('bench_security.py'), '--build', meson.project_build_root()],
   depends : [pamhild, pamhil_pid_exe, pamctl_exe, pamhil_testclient])
+
+# meson compile -C build bench-client: the installed-style lockstep PID on
+# libpamhil-client (real-time factor, step round trip) against ddsperf's
+# round trip in the same run (docs/benchmarks.md, docs/client.md)
+run_target('bench-client',
+  command : [find_program('python3'), files('bench_client.py'), '--build', meson.project_build_root(),
+             '--meson', find_program('meson').full_path()],
+  depends : [pamhild, pamhil_client_lib])
