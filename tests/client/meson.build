@@ -7,3 +7,10 @@ test('client_installed', find_program('python3'),
   args : [files('test_client_installed.py'), '84', meson_prog.full_path()],
   env : test_env, depends : [pamhild, pamhil_client_lib],
   suite : ['integration', 'client'], timeout : 300, is_parallel : false)
+
+client_oneshot = executable('client_oneshot', 'client_oneshot.c', dependencies : pamhil_client_dep)
+# 100 fresh clients in a row, each one Disturbance or one StepRequest, with
+# stress-ng --cpu 1 beside them: every one confirmed and applied once
+test('oneshot', find_program('python3'), args : [files('test_oneshot.py'), '85'],
+  env : test_env, depends : [pamhild, client_oneshot],
+  suite : ['integration', 'client'], timeout : 900, is_parallel : false)
