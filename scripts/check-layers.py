@@ -33,6 +33,7 @@ ALLOWED = {
     "server/pamsim": {"plant", "safety", "server/core"},
     "server/pamrig-emu": {"plant", "server/can"},
     "server/pamhil-test": {"plant", "safety", "idl"},
+    "server/client": {"idl"},
     "server/pamhil-bridge": {"idl"},
     "examples": {"idl"},
 }

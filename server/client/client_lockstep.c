@@ -34,7 +34,8 @@ static bool reference_in(const struct pamhil_client *c, uint64_t seq)
 	return false;
 }
 
-void client_step_judge(struct pamhil_client *c)
+/* the step's judgement on the inbox (under lock) */
+static void client_step_judge(struct pamhil_client *c)
 {
 	struct client_step *p = &c->step;
 	if (!p->active || p->outcome != STEP_PENDING)
@@ -125,6 +126,8 @@ static int send_step_locked(struct pamhil_client *c, uint32_t periods)
 	return 0;
 }
 
+static void client_run_turn(struct pamhil_client *c);
+
 static int resend_probe(struct pamhil_client *c, void *arg)
 {
 	(void)arg;
@@ -144,6 +147,8 @@ static int first_contact(struct pamhil_client *c)
 		return client_fail(c, "cannot read StepReply: not in this identity's permissions");
 	uint64_t first = c->next_seq;
 	pthread_mutex_lock(&c->lock);
+	c->step_hooks.judge = client_step_judge;
+	c->step_hooks.turn = client_run_turn;
 	c->step = (struct client_step){.active = true, .probe = true, .probe_first = first, .seq = first - 1};
 	pthread_mutex_unlock(&c->lock);
 	int rc = resend_probe(c, NULL);
@@ -271,7 +276,8 @@ static void run_control(struct pamhil_client *c, uint32_t *periods)
 		run_finish(c, -1);
 }
 
-void client_run_turn(struct pamhil_client *c)
+/* the listener's turn after a batch (under lock): the run's next step */
+static void client_run_turn(struct pamhil_client *c)
 {
 	struct client_step *p = &c->step;
 	if (!c->run.on || !p->active || p->outcome == STEP_PENDING)

@@ -139,10 +139,10 @@ static void on_data(dds_entity_t rd, void *arg)
 		while (dds_take(rd, ptr, &info, 1, 1) == 1)
 			if (info.valid_data)
 				take_sample(c, id, &u);
-	if (c->step.active)
-		client_step_judge(c);
-	if (c->run.on)
-		client_run_turn(c);
+	if (c->step.active && c->step_hooks.judge != NULL)
+		c->step_hooks.judge(c);
+	if (c->run.on && c->step_hooks.turn != NULL)
+		c->step_hooks.turn(c);
 	/* a caller waiting for a step is woken only by what ends it (or by its
 	 * reply: its state may then be lost); in run_lockstep only at the end:
 	 * a wake per step would take the other core from the server */

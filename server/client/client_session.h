@@ -80,6 +80,12 @@ struct pamhil_client {
 	void *event_ctx;
 	struct client_step step;
 	struct client_run run;
+	/* set by client_lockstep.c before its first step (the session does
+	 * not link it): the judgement and the run's turn after every batch */
+	struct {
+		void (*judge)(struct pamhil_client *c);
+		void (*turn)(struct pamhil_client *c);
+	} step_hooks;
 
 	/* the caller's */
 	uint64_t next_seq, next_valve_seq;
@@ -122,9 +128,5 @@ int client_send_valve(struct pamhil_client *c, int32_t mode, double u);
 
 /* the server's mode from the newest status, -1 none (under lock) */
 int client_mode_locked(const struct pamhil_client *c);
-/* the step's judgement on the inbox (under lock); client_lockstep.c */
-void client_step_judge(struct pamhil_client *c);
-/* the listener's turn after a batch (under lock): the run's next step */
-void client_run_turn(struct pamhil_client *c);
 
 #endif /* CLIENT_SESSION_H */
