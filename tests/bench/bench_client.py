@@ -12,6 +12,8 @@ pamhild and the PID with each hand-off variant of libpamhil-client:
              listener (PAMHIL_CLIENT_SPIN_US=0)
   step-spin  the same, the caller spinning SPIN us before it sleeps
   listener   pamhil_client_run_lockstep: the loop on the receive thread
+  example    examples/pamhil-pid (its own DDS session, its loop in a listener):
+             the baseline of the same machine and minute
 Printed: the real-time factor and the step round trip p50 / p99, and the
 p50 over ddsperf's p50 (goal <= 1.5) and the real-time factor (goal >= 25).
 
@@ -88,7 +90,24 @@ def start_server():
     sys.exit("bench_client.py: pamhild did not start")
 
 
-VARIANTS = [("step", "step", "0"), ("step-spin", "step", f"{a.spin_us:g}"), ("listener", "listener", "0")]
+VARIANTS = [("step", "step", "0"), ("step-spin", "step", f"{a.spin_us:g}"), ("listener", "listener", "0"),
+            ("example", "example", "0")]
+pid_example = os.path.join(a.build, "examples", "pamhil-pid")
+
+
+def run_variant(exe, env, loop, spin):
+    if loop == "example":
+        r = subprocess.run([pid_example, "0.8", "--domain", str(a.domain), "--reset", "--duration",
+                            f"{a.periods / 1000:g}", "--json"], capture_output=True, text=True, timeout=600)
+        if r.returncode != 0:
+            return r, None
+        j = json.loads(r.stdout)
+        return r, {"rtf": j["real_time_factor"], "step_p50_us": j["step_rtt_p50_us"],
+                   "step_p99_us": j["step_rtt_p99_us"]}
+    e = dict(env, PAMHIL_CLIENT_SPIN_US=spin)
+    r = subprocess.run([exe, "--domain", str(a.domain), "--periods", str(a.periods), "--loop", loop],
+                       env=e, capture_output=True, text=True, timeout=600)
+    return r, json.loads(r.stdout) if r.returncode == 0 and r.stdout.strip() else None
 
 with tempfile.TemporaryDirectory(prefix="pamhil-bench-client-") as work:
     exe, env, _ = build_installed(a.build, work, os.path.join(top, "tests", "client", "client_pid.c"), a.meson)
@@ -103,16 +122,13 @@ with tempfile.TemporaryDirectory(prefix="pamhil-bench-client-") as work:
         for name, loop, spin in VARIANTS:
             srv = start_server()
             try:
-                e = dict(env, PAMHIL_CLIENT_SPIN_US=spin)
-                r = subprocess.run([exe, "--domain", str(a.domain), "--periods", str(a.periods), "--loop", loop],
-                                   env=e, capture_output=True, text=True, timeout=600)
+                r, res = run_variant(exe, env, loop, spin)
             finally:
                 srv.send_signal(signal.SIGTERM)
                 srv.wait(30)
-            if r.returncode != 0 or not r.stdout.strip():
+            if res is None:
                 sys.stderr.write(r.stderr)
                 sys.exit(f"bench_client.py: the PID ({name}) failed")
-            res = json.loads(r.stdout)
             res["ratio"] = res["step_p50_us"] / d["p50"]
             rows[name].append(res)
             line.append(f"{name}: {res['rtf']:.1f}x, p50 {res['step_p50_us']:.1f} us ({res['ratio']:.2f}x ddsperf) "

@@ -41,4 +41,4 @@ run_target('bench-security',
 run_target('bench-client',
   command : [find_program('python3'), files('bench_client.py'), '--build', meson.project_build_root(),
              '--meson', find_program('meson').full_path()],
-  depends : [pamhild, pamhil_client_lib])
+  depends : [pamhild, pamhil_client_lib, pamhil_pid_exe])
