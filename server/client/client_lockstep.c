@@ -201,9 +201,10 @@ static int step_reply(struct pamhil_client *c, uint32_t periods, struct pamhil_s
 	pthread_mutex_unlock(&c->lock);
 	if (rc != 0)
 		return -1;
-	bool confirmed = (c->valve_seq == 0 || c->valve_known) && (c->op_seq == 0 || c->op_known);
+	/* every CLIENT_RESEND_NS: the commands of a writer not confirmed yet
+	 * again, and the clock of a replied step whose state may be lost */
 	rc = client_wait(c, step_over, resend_commands, NULL, client_now_ns() + (int64_t)(c->opt.timeout_s * 1e9),
-			 confirmed ? 0 : CLIENT_RESEND_NS);
+			 CLIENT_RESEND_NS);
 	if (rc < 0) {
 		c->step.active = false;
 		return -1;
