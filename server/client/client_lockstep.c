@@ -24,12 +24,13 @@
 #include "client_session.h"
 #include "pamhil_limits.h"
 
+/* the Reference of the state of period seq is in (or a later one: they come in order) */
 static bool reference_in(const struct pamhil_client *c, uint64_t seq)
 {
 	if (!(c->have_status && c->status.reference_replayed))
 		return true;
 	for (unsigned i = 0; i < c->ref_count; i++)
-		if (c->refs[i].seq == seq)
+		if (c->refs[i].seq >= seq)
 			return true;
 	return false;
 }
@@ -235,13 +236,15 @@ int pamhil_client_step_with(struct pamhil_client *c, int32_t mode, double u, uin
 
 /* ---- the loop on the receive thread ---- */
 
-static const pamhil_Reference *reference_for(const struct pamhil_client *c, uint64_t seq)
+/* the Reference that holds for state st: the newest published with it or
+ * before, unless it is from before a plant reset (t_from_s ahead of st) */
+static const pamhil_Reference *reference_for(const struct pamhil_client *c, const pamhil_PlantState *st)
 {
 	const pamhil_Reference *best = NULL;
 	for (unsigned i = 0; i < c->ref_count; i++)
-		if (c->refs[i].seq <= seq && (best == NULL || c->refs[i].seq > best->seq))
+		if (c->refs[i].seq <= st->seq && (best == NULL || c->refs[i].seq > best->seq))
 			best = &c->refs[i];
-	return best;
+	return best != NULL && best->t_from_s <= st->t_sim_s ? best : NULL;
 }
 
 static void run_finish(struct pamhil_client *c, int rc)
@@ -257,7 +260,7 @@ static void run_control(struct pamhil_client *c, uint32_t *periods)
 	struct pamhil_state s;
 	struct pamhil_reference ref;
 	client_state_of(&s, &c->returned);
-	const pamhil_Reference *r = reference_for(c, c->returned.seq);
+	const pamhil_Reference *r = reference_for(c, &c->returned);
 	if (r != NULL)
 		client_reference_of(&ref, r);
 	int32_t mode = c->valve_mode;

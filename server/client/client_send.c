@@ -67,11 +67,17 @@ int client_resend_commands(struct pamhil_client *c)
 struct echo_arg {
 	bool operator;
 	uint64_t seq;
+	uint64_t blocked_before; /* ServerStatus.rejected[BLOCKED] as it was sent */
 };
 
+/* The state echoes the command; or, while the safety layer blocks commands
+ * (they still reach the server and keep its watchdog fed), the server
+ * counts it as blocked: delivered either way. */
 static bool echoed(struct pamhil_client *c, void *arg)
 {
 	const struct echo_arg *a = arg;
+	if (c->have_status && c->status.rejected[PAMHIL_REJECT_BLOCKED] > a->blocked_before)
+		return true;
 	if (!c->have_state)
 		return false;
 	return (a->operator ? c->state.last_operator_seq : c->state.last_valve_seq) >= a->seq;
@@ -83,11 +89,18 @@ static int resend_echo(struct pamhil_client *c, void *arg)
 	return a->operator ? write_operator(c) : write_valve(c);
 }
 
+static void note_blocked(struct pamhil_client *c)
+{
+	pthread_mutex_lock(&c->lock);
+	c->blocked_before = c->have_status ? c->status.rejected[PAMHIL_REJECT_BLOCKED] : 0;
+	pthread_mutex_unlock(&c->lock);
+}
+
 /* sim / rig: the writer's first sample until the state echoes it */
 static int confirm_first(struct pamhil_client *c, bool op)
 {
-	struct echo_arg a = {.operator = op, .seq = op ? c->op_seq : c->valve_seq};
-	int rc = client_wait(c, echoed, resend_echo, &a, deadline(c->opt.timeout_s), CLIENT_RESEND_NS);
+	struct echo_arg a = {.operator = op, .seq = op ? c->op_seq : c->valve_seq, .blocked_before = c->blocked_before};
+	int rc = client_wait(c, echoed, resend_echo, &a, deadline(c->opt.timeout_s), CLIENT_COMMAND_RESEND_NS);
 	if (rc < 0)
 		return -1;
 	if (rc > 0) {
@@ -115,6 +128,7 @@ int pamhil_client_valve(struct pamhil_client *c, int32_t mode, double u)
 	int server = server_mode(c);
 	if (server < 0)
 		return -1;
+	note_blocked(c);
 	if (client_send_valve(c, mode, u) != 0)
 		return -1;
 	if (server == PAMHIL_MODE_LOCKSTEP || c->valve_known)
@@ -132,6 +146,7 @@ int pamhil_client_operator_force(struct pamhil_client *c, double force_N)
 		return -1;
 	c->op_seq = c->next_seq++;
 	c->op_force_N = force_N;
+	note_blocked(c);
 	if (write_operator(c) != 0)
 		return -1;
 	if (server == PAMHIL_MODE_LOCKSTEP || c->op_known)

@@ -484,6 +484,8 @@ int pamhil_client_reference(struct pamhil_client *c, struct pamhil_reference *r)
 		if (x->seq <= c->returned_seq && (best == NULL || x->seq > best->seq))
 			best = x;
 	}
+	if (best != NULL && best->t_from_s > c->returned.t_sim_s) /* from before a plant reset */
+		best = NULL;
 	pamhil_Reference copy;
 	if (best != NULL)
 		copy = *best;

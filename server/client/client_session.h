@@ -24,6 +24,9 @@
 #define CLIENT_REFERENCES 8
 /* how long a one-shot sample waits for its echo before it is sent again */
 #define CLIENT_RESEND_NS (20 * 1000000LL)
+/* sim / rig: a ValveCommand or OperatorInput resend comes within the 10 ms
+ * deadline the ValveCommand writer offers (the server's watchdog) */
+#define CLIENT_COMMAND_RESEND_NS (5 * 1000000LL)
 /* ServerStatus comes about 10 Hz: a status-confirmed sample is resent slower */
 #define CLIENT_STATUS_RESEND_NS (150 * 1000000LL)
 /* a replied step's PlantState travels best effort beside its reply */
@@ -93,6 +96,7 @@ struct pamhil_client {
 	int32_t valve_mode;
 	double valve_u, op_force_N;
 	bool valve_known, op_known;   /* the server has taken one of this writer's samples */
+	uint64_t blocked_before;      /* ServerStatus.rejected[BLOCKED] before the first command */
 	bool step_known;              /* a probe was answered */
 	uint64_t period;              /* lockstep: the server's period after the last step */
 	uint64_t returned_seq;        /* the state last handed out */
