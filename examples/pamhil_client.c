@@ -1,48 +1,41 @@
-/* pamhil_client.c - the example controllers' DDS loop (pamhil_client.h).
- * Only the topics of idl/pamhil.idl and the QoS of pamhil_topics.h are used.
+/* pamhil_client.c - the example controllers' loop (pamhil_client.h) on
+ * libpamhil-client (server/client/pamhil/client.h, docs/client.md): the
+ * session, its confirmed commands and its lockstep loop on the DDS receive
+ * thread are the library's; this file is the examples' schedule (the HOLD
+ * before the run, the plant reset, the control instants, the statistics).
  */
 #include <errno.h>
 #include <math.h>
-#include <pthread.h>
 #include <sched.h>
-#include <semaphore.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
+#include <pamhil/client.h>
+
 #include "pamhil_client.h"
 #include "pamhil_limits.h"
-#include "pamhil_security.h"
+
+/* the library's structs are the wire types field for field (it asserts so) */
+_Static_assert(sizeof(struct pamhil_state) == sizeof(pamhil_PlantState), "pamhil_state is PlantState");
+_Static_assert(sizeof(struct pamhil_reference) == sizeof(pamhil_Reference), "pamhil_reference is Reference");
 
 struct client {
 	const struct pamhil_client_opts *opts;
-	dds_entity_t participant, waitset;
-	struct pamhil_topics topics;
-	dds_entity_t rd_state, rd_status, rd_reply;
-	dds_entity_t rd_reference;
-	struct pamhil_reference_book refs;
-	dds_entity_t wr_valve, wr_step, wr_server;
-	uint64_t next_seq;        /* StepRequest, ServerCommand */
-	uint64_t next_valve_seq;  /* ValveCommand: 1 apart, so that a gap is a superseded command */
-	pamhil_ServerStatus status;
-	bool have_status;
+	struct pamhil_client *s;
+	struct pamhil_status status;
 	bool have_state;
 	pamhil_PlantState state; /* the newest */
-	bool have_reply;
-	pamhil_StepReply reply;  /* the newest */
-	bool period_known;       /* lockstep: the server's period after our last step */
-	uint64_t period;
-	uint64_t first_valve_seq; /* the HOLD written before the loop */
-	int32_t last_mode;        /* the newest command written, */
-	double last_u;            /* re-sent while we wait */
+	int32_t last_mode;       /* the newest command written, */
+	double last_u;           /* re-sent while we wait */
 	int64_t last_write_ns;
-	uint64_t last_valve_seq;
-	uint64_t *sent_counter;   /* res->commands_sent */
+	uint64_t *sent_counter;  /* res->commands_sent */
+	struct pamhil_client_result *res;
 	struct pamhil_steptime *steptime; /* the control loop's steps, NULL: not timed */
 };
 
-#define RESEND_NS DDS_MSECS(5) /* within the 10 ms deadline we offer */
+#define RESEND_NS (5 * 1000000LL) /* within the 10 ms deadline we offer */
 
 void pamhil_client_opts_default(struct pamhil_client_opts *o)
 {
@@ -140,75 +133,14 @@ static int64_t timeout_ns(const struct client *c)
 	return (int64_t)(c->opts->timeout_s * 1e9);
 }
 
-static void take_all(struct client *c)
+static void to_wire_state(pamhil_PlantState *out, const struct pamhil_state *in)
 {
-	void *ptr[1];
-	dds_sample_info_t info;
-	pamhil_PlantState st;
-	pamhil_ServerStatus ss;
-	pamhil_StepReply sr;
-	ptr[0] = &st;
-	while (dds_take(c->rd_state, ptr, &info, 1, 1) == 1)
-		if (info.valid_data && st.rig_id == c->opts->rig_id &&
-		    (!c->have_state || st.seq > c->state.seq)) {
-			c->state = st;
-			c->have_state = true;
-		}
-	ptr[0] = &ss;
-	while (dds_take(c->rd_status, ptr, &info, 1, 1) == 1)
-		if (info.valid_data && ss.rig_id == c->opts->rig_id) {
-			c->status = ss;
-			c->have_status = true;
-		}
-	if (c->rd_reply > 0) {
-		ptr[0] = &sr;
-		while (dds_take(c->rd_reply, ptr, &info, 1, 1) == 1)
-			if (info.valid_data && sr.rig_id == c->opts->rig_id) {
-				c->reply = sr;
-				c->have_reply = true;
-			}
-	}
+	memcpy(out, in, sizeof *out);
 }
 
-/* the Reference samples of this rig into the book */
-static void take_references(struct client *c)
+static int fail(const struct client *c, const char *what)
 {
-	void *ptr[1];
-	dds_sample_info_t info;
-	pamhil_Reference r;
-	ptr[0] = &r;
-	while (c->rd_reference > 0 && dds_take(c->rd_reference, ptr, &info, 1, 1) == 1)
-		if (info.valid_data && r.rig_id == c->opts->rig_id)
-			pamhil_reference_book_add(&c->refs, &r);
-}
-
-static bool wait_data(struct client *c, int64_t until_ns)
-{
-	int64_t left = until_ns - now_ns();
-	if (left <= 0)
-		return false;
-	if (dds_waitset_wait(c->waitset, NULL, 0, left) < 0)
-		return false;
-	take_all(c);
-	take_references(c);
-	return true;
-}
-
-static dds_entity_t attach_reader(struct client *c, enum pamhil_topic_id id)
-{
-	dds_entity_t rd = pamhil_create_reader(c->participant, &c->topics, id, DDS_INFINITY);
-	if (rd < 0)
-		return rd;
-	dds_entity_t cond = dds_create_readcondition(rd, DDS_ANY_STATE);
-	if (cond < 0)
-		return cond;
-	dds_return_t rc = dds_waitset_attach(c->waitset, cond, rd);
-	return rc < 0 ? rc : rd;
-}
-
-static int fail(const char *what, dds_return_t rc)
-{
-	fprintf(stderr, "pamhil client: %s: %s\n", what, dds_strretcode(rc));
+	fprintf(stderr, "pamhil client: %s: %s\n", what, pamhil_client_error(c->s));
 	return PAMHIL_EXIT_NO_SERVER;
 }
 
@@ -233,248 +165,97 @@ static void set_priority(int priority)
 static int setup(struct client *c)
 {
 	set_priority(c->opts->priority);
-	char msg[PAMHIL_SECURITY_MSG_MAX];
-	c->participant = pamhil_participant_create((dds_domainid_t)c->opts->domain, c->opts->security, msg,
-						   sizeof msg);
-	if (c->participant < 0) {
-		fprintf(stderr, "pamhil client: %s\n", msg);
+	struct pamhil_client_options o = PAMHIL_CLIENT_OPTIONS_INIT;
+	o.domain = c->opts->domain;
+	o.rig_id = c->opts->rig_id;
+	o.security = c->opts->security;
+	o.timeout_s = c->opts->timeout_s;
+	char err[256];
+	c->s = pamhil_client_open(&o, err, sizeof err);
+	if (c->s == NULL) {
+		fprintf(stderr, "pamhil client: %s\n", err);
 		return PAMHIL_EXIT_NO_SERVER;
 	}
-	dds_return_t rc = pamhil_topics_create(c->participant, &c->topics);
-	if (rc < 0)
-		return fail("cannot create the topics", rc);
-	c->waitset = dds_create_waitset(c->participant);
-	if (c->waitset < 0)
-		return fail("cannot create a waitset", c->waitset);
-	c->rd_state = attach_reader(c, PAMHIL_TOPIC_PLANT_STATE);
-	c->rd_status = attach_reader(c, PAMHIL_TOPIC_SERVER_STATUS);
-	if ((c->rd_reference = attach_reader(c, PAMHIL_TOPIC_REFERENCE)) < 0)
-		return fail("cannot create the Reference reader", c->rd_reference);
-	if (c->rd_state < 0 || c->rd_status < 0)
-		return fail("cannot create the readers", c->rd_state < 0 ? c->rd_state : c->rd_status);
-	c->wr_valve = pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_VALVE_COMMAND,
-					   PAMHIL_CLIENT_DEADLINE);
-	/* only for --reset: a controller's DDS Security permissions do not allow it */
-	c->wr_server = !c->opts->reset_plant ? 0
-		: pamhil_create_writer(c->participant, &c->topics, PAMHIL_TOPIC_SERVER_COMMAND, DDS_INFINITY);
-	if (c->wr_valve < 0 || c->wr_server < 0)
-		return fail("cannot create the writers", c->wr_valve < 0 ? c->wr_valve : c->wr_server);
-	/* seqs must grow across runs too: start from the wall clock in ns */
-	struct timespec t;
-	clock_gettime(CLOCK_REALTIME, &t);
-	c->next_seq = (uint64_t)t.tv_sec * 1000000000u + (uint64_t)t.tv_nsec;
-	c->next_valve_seq = c->next_seq;
-
-	int64_t give_up = now_ns() + timeout_ns(c);
-	while (!c->have_status)
-		if (!wait_data(c, give_up))
-			return no_server(c, "no ServerStatus");
-	if (c->status.mode == pamhil_MODE_LOCKSTEP) {
-		c->rd_reply = attach_reader(c, PAMHIL_TOPIC_STEP_REPLY);
-		c->wr_step = pamhil_create_writer(c->participant, &c->topics,
-						  PAMHIL_TOPIC_STEP_REQUEST, DDS_INFINITY);
-		if (c->rd_reply < 0 || c->wr_step < 0)
-			return fail("cannot create the lockstep reader/writer",
-				    c->rd_reply < 0 ? c->rd_reply : c->wr_step);
-	}
-	/* the server's readers must match ours before the first command */
-	dds_entity_t writers[] = {c->wr_valve, c->wr_server, c->wr_step};
-	for (size_t i = 0; i < sizeof writers / sizeof writers[0]; i++) {
-		if (writers[i] <= 0)
-			continue;
-		for (;;) {
-			dds_publication_matched_status_t m;
-			if (dds_get_publication_matched_status(writers[i], &m) == 0 && m.current_count > 0)
-				break;
-			if (now_ns() >= give_up)
-				return no_server(c, "its readers did not match");
-			dds_sleepfor(DDS_MSECS(5));
-		}
-	}
+	if (pamhil_client_wait_server(c->s, c->opts->timeout_s, &c->status) != 0)
+		return no_server(c, "no ServerStatus");
 	return PAMHIL_EXIT_OK;
 }
 
-static int send_valve(struct client *c, int32_t mode, double u, uint64_t *seq_out)
+static bool lockstep_mode(const struct client *c)
 {
-	pamhil_ValveCommand cmd = {
-		.rig_id = c->opts->rig_id,
-		.seq = c->next_valve_seq++,
-		.source_time_ns = now_ns(),
-		.mode = mode,
-		.u = u,
-	};
-	dds_return_t rc = dds_write(c->wr_valve, &cmd);
-	if (rc < 0)
-		return fail("writing ValveCommand", rc);
-	*seq_out = cmd.seq;
+	return c->status.mode == PAMHIL_MODE_LOCKSTEP;
+}
+
+static int send_valve(struct client *c, int32_t mode, double u)
+{
+	if (pamhil_client_valve(c->s, mode, u) != 0)
+		return fail(c, "ValveCommand");
 	c->last_mode = mode;
 	c->last_u = u;
-	c->last_write_ns = cmd.source_time_ns;
-	c->last_valve_seq = cmd.seq;
+	c->last_write_ns = now_ns();
 	if (c->sent_counter != NULL)
 		(*c->sent_counter)++;
 	return PAMHIL_EXIT_OK;
 }
 
 /* Re-send the newest command if RESEND_NS passed: while a controller waits
- * (for an acknowledgement, a plant reset) the server's watchdog must still
- * see it alive. Never while a lockstep step is pending (see step()). */
+ * (for a state, a plant reset) the server's watchdog must still see it
+ * alive. Sim and rig only: lockstep has no wall-clock watchdog. */
 static int keep_alive(struct client *c)
 {
-	uint64_t seq;
-	if (now_ns() - c->last_write_ns < RESEND_NS)
+	if (lockstep_mode(c) || now_ns() - c->last_write_ns < RESEND_NS)
 		return PAMHIL_EXIT_OK;
-	return send_valve(c, c->last_mode, c->last_u, &seq);
+	return send_valve(c, c->last_mode, c->last_u);
 }
 
-/* Wait for the samples of a writer (not the ValveCommand writer: keeping
- * alive writes on it) to be acknowledged, keeping alive. Acknowledgements
- * come with the writer's heartbeats: up to ~200 ms here. */
-static int wait_acks(struct client *c, dds_entity_t wr, const char *what)
+/* sim / rig: a state newer than the one in hand (or the first), keeping
+ * alive; false at give_up */
+static bool next_state(struct client *c, int64_t give_up, int *rc)
 {
-	int64_t give_up = now_ns() + timeout_ns(c);
 	for (;;) {
-		dds_return_t rc = dds_wait_for_acks(wr, RESEND_NS);
-		if (rc == DDS_RETCODE_OK)
-			return PAMHIL_EXIT_OK;
-		if (rc != DDS_RETCODE_TIMEOUT || now_ns() >= give_up)
-			return no_server(c, what);
-		int k = keep_alive(c);
-		if (k != PAMHIL_EXIT_OK)
-			return k;
+		*rc = keep_alive(c);
+		if (*rc != PAMHIL_EXIT_OK)
+			return false;
+		int64_t now = now_ns();
+		if (now >= give_up)
+			return false;
+		int64_t wait = c->last_write_ns + RESEND_NS - now;
+		if (wait > give_up - now)
+			wait = give_up - now;
+		struct pamhil_state s;
+		if (pamhil_client_latest(c->s, wait > 0 ? (double)wait * 1e-9 : 0.0, &s) == 0) {
+			to_wire_state(&c->state, &s);
+			c->have_state = true;
+			return true;
+		}
 	}
-}
-
-/* wait_data, but never longer than the next keep-alive. */
-static bool wait_data_alive(struct client *c, int64_t until_ns, int *rc)
-{
-	int64_t next = c->last_write_ns + RESEND_NS;
-	bool got = wait_data(c, until_ns < next ? until_ns : next);
-	*rc = keep_alive(c);
-	return got;
 }
 
 /* Write HOLD every 5 ms for `span_ns` (once if 0). */
-static int hold_for(struct client *c, int64_t span_ns, uint64_t *seq_out,
-		    struct pamhil_client_result *res)
+static int hold_for(struct client *c, int64_t span_ns)
 {
 	int64_t end = now_ns() + span_ns;
 	for (;;) {
-		int rc = send_valve(c, pamhil_VALVE_HOLD, 0.0, seq_out);
+		int rc = send_valve(c, PAMHIL_VALVE_HOLD, 0.0);
 		if (rc != PAMHIL_EXIT_OK)
 			return rc;
-		(void)res;
 		if (now_ns() >= end)
 			return PAMHIL_EXIT_OK;
-		dds_sleepfor(DDS_MSECS(5));
+		nanosleep(&(struct timespec){.tv_nsec = RESEND_NS}, NULL);
 	}
 }
 
-/* A StepRequest in flight and what completes it. */
-struct pending_step {
-	pamhil_StepRequest req;
-	uint64_t expect;   /* the server's period once it is done */
-	int64_t sent_ns;
-	int64_t reply_ns;  /* its StepReply came before its PlantState: when (0: not so) */
-	bool timed;        /* its round trip counted (a step may be seen done twice) */
-};
-
-enum step_progress {
-	STEP_PENDING,      /* neither its reply nor its last state is here */
-	STEP_AWAIT_STATE,  /* replied, its last state (best effort) not yet here */
-	STEP_DONE,         /* its last state is here: c->state */
-	STEP_FAILED,       /* refused (one line printed) */
-};
-
-/* Write a StepRequest for `periods` periods once command valve_seq (0:
- * none) is in. No keep-alive copies while it is pending: the server's
- * ValveCommand reader keeps the newest sample only, so a copy (seq beyond
- * the one named) arriving before the named one is taken would replace it,
- * and the step would run with the previous command. */
-static int step_send(struct client *c, uint32_t periods, uint64_t valve_seq, struct pending_step *p,
-		     struct pamhil_client_result *res)
+/* Lockstep, on this thread: step `periods` periods with the newest command;
+ * the state after it lands in c->state. */
+static int step(struct client *c, uint32_t periods)
 {
-	p->req = (pamhil_StepRequest){
-		.rig_id = c->opts->rig_id,
-		.seq = c->next_seq++,
-		.periods = periods,
-		.valve_seq = valve_seq,
-	};
-	p->expect = c->period + periods;
-	p->reply_ns = 0;
-	p->timed = false;
-	c->have_reply = false;
-	p->sent_ns = now_ns();
-	dds_return_t rc = dds_write(c->wr_step, &p->req);
-	if (rc < 0)
-		return fail("writing StepRequest", rc);
-	res->steps++;
+	struct pamhil_state s;
+	c->res->steps++;
+	if (pamhil_client_step(c->s, periods, &s) != 0)
+		return fail(c, "StepRequest");
+	to_wire_state(&c->state, &s);
+	c->have_state = true;
 	return PAMHIL_EXIT_OK;
-}
-
-/* What the samples in hand say of the step. It is done with the PlantState
- * of its last period, which the server writes before the StepReply: with a
- * single controller (lockstep has one) a state that far on can only come
- * from this step, which was therefore not refused, so the reply need not be
- * waited for (it is taken later). Before the first reply the period the
- * server is at is not known: then the reply comes first. */
-static enum step_progress step_progress(struct client *c, struct pending_step *p)
-{
-	if (!(c->have_reply && c->reply.seq == p->req.seq)) {
-		if (!(c->period_known && c->have_state && c->state.seq >= p->expect))
-			return STEP_PENDING;
-		c->period = p->expect;
-	} else if (c->reply.status < 0) {
-		fprintf(stderr, "pamhil client: StepRequest refused by pamhild: %s (status %d)\n",
-			pamhil_reject_name(-c->reply.status - 1), (int)c->reply.status);
-		return STEP_FAILED;
-	} else {
-		c->period = c->reply.period;
-		c->period_known = true;
-		if (!(c->have_state && c->state.seq >= c->reply.period)) {
-			if (p->reply_ns == 0)
-				p->reply_ns = now_ns();
-			return STEP_AWAIT_STATE;
-		}
-	}
-	if (c->steptime != NULL && !p->timed)
-		pamhil_steptime_add(c->steptime, now_ns() - p->sent_ns);
-	p->timed = true;
-	return STEP_DONE;
-}
-
-/* the state of a replied step travels best effort beside the reply: it may
- * be lost, or late on a loaded machine */
-#define STATE_AFTER_REPLY_NS DDS_SECS(1)
-
-/* Lockstep, on this thread: step `periods` periods once command valve_seq
- * (0: none) is in; the state after it lands in c->state. */
-static int step(struct client *c, uint32_t periods, uint64_t valve_seq,
-		struct pamhil_client_result *res)
-{
-	struct pending_step p;
-	int rc = step_send(c, periods, valve_seq, &p, res);
-	if (rc != PAMHIL_EXIT_OK)
-		return rc;
-	int64_t give_up = now_ns() + timeout_ns(c);
-	for (;;) {
-		switch (step_progress(c, &p)) {
-		case STEP_DONE:
-			return PAMHIL_EXIT_OK;
-		case STEP_FAILED:
-			return PAMHIL_EXIT_NO_SERVER;
-		case STEP_AWAIT_STATE:
-			if (!wait_data(c, p.reply_ns + STATE_AFTER_REPLY_NS)) {
-				res->states_missing++;
-				return PAMHIL_EXIT_OK;
-			}
-			break;
-		case STEP_PENDING:
-			if (!wait_data(c, give_up))
-				return no_server(c, "no StepReply");
-			break;
-		}
-	}
 }
 
 /* The period index at which plant time last restarted: PlantState.seq
@@ -486,23 +267,15 @@ static int64_t reset_period(const struct client *c, const pamhil_PlantState *st)
 
 /* The newest state, one from before the reset is sent (lockstep: one HOLD
  * period). */
-static int state_before_reset(struct client *c, struct pamhil_client_result *res,
-			      uint64_t *seq_out)
+static int state_before_reset(struct client *c, uint64_t *seq_out)
 {
-	if (c->status.mode == pamhil_MODE_LOCKSTEP) {
-		int rc = step(c, 1, c->last_valve_seq, res);
-		if (rc != PAMHIL_EXIT_OK)
-			return rc;
-	}
-	int64_t give_up = now_ns() + timeout_ns(c);
 	int rc = PAMHIL_EXIT_OK;
-	while (!c->have_state) {
-		wait_data_alive(c, give_up, &rc);
-		if (rc != PAMHIL_EXIT_OK)
-			return rc;
-		if (!c->have_state && now_ns() >= give_up)
-			return no_server(c, "no PlantState");
-	}
+	if (lockstep_mode(c))
+		rc = step(c, 1);
+	else if (!c->have_state && !next_state(c, now_ns() + timeout_ns(c), &rc) && rc == PAMHIL_EXIT_OK)
+		return no_server(c, "no PlantState");
+	if (rc != PAMHIL_EXIT_OK)
+		return rc;
 	*seq_out = c->state.seq;
 	return PAMHIL_EXIT_OK;
 }
@@ -511,37 +284,22 @@ static int state_before_reset(struct client *c, struct pamhil_client_result *res
  * restarted at a period at or after `before` (an acknowledged reset may
  * still act a few periods later on a loaded machine). Lockstep: one HOLD
  * period per step, so the run starts from the same state every time. */
-static int await_reset(struct client *c, uint64_t before, struct pamhil_client_result *res)
+static int await_reset(struct client *c, uint64_t before)
 {
-	bool lockstep = c->status.mode == pamhil_MODE_LOCKSTEP;
+	bool lockstep = lockstep_mode(c);
 	int64_t give_up = now_ns() + timeout_ns(c);
 	int rc = PAMHIL_EXIT_OK;
 	for (int k = 0; !lockstep || k < 20; k++) {
-		if (lockstep && (rc = step(c, 1, c->last_valve_seq, res)) != PAMHIL_EXIT_OK)
-			return rc;
-		if (!lockstep)
-			wait_data_alive(c, give_up, &rc);
+		if (lockstep)
+			rc = step(c, 1);
+		else if (!next_state(c, give_up, &rc) && rc == PAMHIL_EXIT_OK)
+			break;
 		if (rc != PAMHIL_EXIT_OK)
 			return rc;
 		if (c->have_state && reset_period(c, &c->state) >= (int64_t)before)
 			return PAMHIL_EXIT_OK;
-		if (!lockstep && now_ns() >= give_up)
-			break;
 	}
 	return no_server(c, "PLANT_RESET never applied");
-}
-
-/* The Reference that holds for st (NULL: none). Lockstep with the server
- * replaying one for every state: first wait (up to --timeout) for the one
- * published with st, so that what the controller sees does not depend on
- * timing. */
-/* Lockstep with a replayed reference: the state's period has its Reference
- * in the book (it is published just before the state, by another writer, so
- * it may come after it). */
-static bool reference_ready(const struct client *c, const pamhil_PlantState *st)
-{
-	return !(c->status.mode == pamhil_MODE_LOCKSTEP && c->status.reference_replayed) ||
-	       pamhil_reference_book_has(&c->refs, st->seq);
 }
 
 static void observe(const struct pamhil_controller *ctl, const pamhil_PlantState *st,
@@ -552,7 +310,7 @@ static void observe(const struct pamhil_controller *ctl, const pamhil_PlantState
 	*last_seen = st->seq;
 	res->states++;
 	res->last = *st;
-	if (st->safety_state != pamhil_SAFETY_NORMAL) {
+	if (st->safety_state != PAMHIL_SAFETY_NORMAL) {
 		res->tripped_states++;
 		res->last_cause = st->safety_cause;
 	}
@@ -565,38 +323,42 @@ static void observe(const struct pamhil_controller *ctl, const pamhil_PlantState
 struct loop_state {
 	uint64_t per;   /* control every `per` plant periods */
 	uint64_t total; /* periods of the run */
-	uint64_t seq_start, last_act, last_seen, valve_seq;
+	uint64_t seq_start, last_act, last_seen;
 	bool started;
 	double t_last_control;
 };
 
-static int control_once(struct client *c, const struct pamhil_controller *ctl,
-			const pamhil_PlantState *st, const pamhil_Reference *ref,
-			struct loop_state *ls, struct pamhil_client_result *res)
+/* the law's command for st, and when it acted */
+static void control_once(const struct pamhil_controller *ctl, const pamhil_PlantState *st,
+			 const pamhil_Reference *ref, struct loop_state *ls, const struct pamhil_client_result *res,
+			 int32_t *mode, double *u)
 {
-	int32_t mode = pamhil_VALVE_HOLD;
-	double u = 0.0;
+	*mode = PAMHIL_VALVE_HOLD;
+	*u = 0.0;
 	double dt = res->commands_sent == 0 ? 0.0 : st->t_sim_s - ls->t_last_control;
-	ctl->control(ctl->ctx, st, ref, dt, &mode, &u);
+	ctl->control(ctl->ctx, st, ref, dt, mode, u);
 	ls->t_last_control = st->t_sim_s;
 	ls->last_act = st->seq;
-	return send_valve(c, mode, u, &ls->valve_seq);
 }
 
-/* the next state; the 200 ms bound keeps the loop live if the state stream
- * pauses, give_up ends it */
-static int await_next_state(struct client *c, int64_t give_up)
+/* One turn of the control loop on a state: observe it, end the run once it
+ * is long enough (returns false), else say whether to act on it (*act; in
+ * lockstep every turn: each step ends at a control instant). */
+static bool loop_turn(const struct pamhil_controller *ctl, struct loop_state *ls, struct pamhil_client_result *res,
+		      const pamhil_PlantState *st, const pamhil_Reference *ref, bool lockstep, bool *act)
 {
-	int rc;
-	uint64_t seen = c->state.seq;
-	while (c->state.seq == seen) {
-		wait_data_alive(c, give_up, &rc);
-		if (rc != PAMHIL_EXIT_OK)
-			return rc;
-		if (c->state.seq == seen && now_ns() >= give_up)
-			return no_server(c, "no PlantState");
+	if (st->seq != ls->last_seen)
+		observe(ctl, st, ref, res, &ls->last_seen);
+	if (!ls->started) {
+		ls->started = true;
+		ls->seq_start = st->seq;
+		ls->last_act = st->seq - ls->per; /* act on this first state */
+		ls->t_last_control = st->t_sim_s;
 	}
-	return PAMHIL_EXIT_OK;
+	if (st->seq - ls->seq_start >= ls->total)
+		return false;
+	*act = st->seq - ls->last_act >= ls->per || lockstep;
+	return true;
 }
 
 /* lockstep: the periods up to the next control, at most the run's end */
@@ -606,201 +368,85 @@ static uint32_t periods_to_next_control(const pamhil_PlantState *st, const struc
 	return (uint32_t)(left < ls->per ? left : ls->per);
 }
 
-/* One turn of the control loop on the newest state: observe it, end the run
- * once it is long enough (*end), else act on it if it is time (in lockstep
- * every turn: each step ends at a control instant). */
-static int loop_act(struct client *c, const struct pamhil_controller *ctl, struct loop_state *ls,
-		    struct pamhil_client_result *res, bool lockstep, bool *end)
-{
-	pamhil_PlantState st = c->state;
-	const pamhil_Reference *ref = pamhil_reference_book_for(&c->refs, &st);
-	if (st.seq != ls->last_seen)
-		observe(ctl, &st, ref, res, &ls->last_seen);
-	if (!ls->started) {
-		ls->started = true;
-		ls->seq_start = st.seq;
-		ls->last_act = st.seq - ls->per; /* act on this first state */
-		ls->t_last_control = st.t_sim_s;
-	}
-	*end = st.seq - ls->seq_start >= ls->total;
-	if (*end || !(st.seq - ls->last_act >= ls->per || lockstep))
-		return PAMHIL_EXIT_OK;
-	return control_once(c, ctl, &st, ref, ls, res);
-}
-
-/* Lockstep on Cyclone's receive thread: a listener on the PlantState and
- * StepReply readers takes the samples as they come in and, once a step is
- * done, runs the next turn of the loop and writes the next ValveCommand and
- * StepRequest right there. A waitset would wake this thread for every step
- * instead, which costs about as much as the rest of the step (docs/
- * benchmarks.md, "Lockstep round trip"). The control law and observe()
- * therefore run on that thread, one call at a time; this thread waits for
- * the end and keeps the time-outs. lock: the client's state, between the
- * two. */
+/* Lockstep: the loop on Cyclone's receive thread (pamhil_client_run_lockstep):
+ * once a step is done the library calls lockstep_turn with its state, and
+ * writes the command and the StepRequest it returns right there. A wake of
+ * this thread per step would cost about as much as the rest of the step
+ * (docs/benchmarks.md, "Lockstep round trip"). The control law and
+ * observe() therefore run on that thread, one call at a time. */
 struct lockstep_run {
 	struct client *c;
 	const struct pamhil_controller *ctl;
-	struct pamhil_client_result *res;
 	struct loop_state *ls;
-	struct pending_step p;
-	pthread_mutex_t lock;
-	sem_t ended;
-	bool finished;
-	int rc;
+	int64_t sent_ns; /* the pending step's StepRequest, about */
 };
 
-static void lockstep_finish(struct lockstep_run *lr, int rc)
-{
-	lr->finished = true;
-	lr->rc = rc;
-	sem_post(&lr->ended);
-}
-
-/* The step is done: the next turn, and its StepRequest. Under lr->lock. */
-static void lockstep_turn(struct lockstep_run *lr)
-{
-	bool end;
-	int rc = loop_act(lr->c, lr->ctl, lr->ls, lr->res, true, &end);
-	if (rc == PAMHIL_EXIT_OK && !end)
-		rc = step_send(lr->c, periods_to_next_control(&lr->c->state, lr->ls), lr->ls->valve_seq, &lr->p,
-			       lr->res);
-	if (rc != PAMHIL_EXIT_OK || end)
-		lockstep_finish(lr, rc);
-}
-
-static void lockstep_on_data(dds_entity_t rd, void *arg)
+static int lockstep_turn(void *arg, const struct pamhil_state *s, const struct pamhil_reference *r, int32_t *mode,
+			 double *u, uint32_t *periods)
 {
 	struct lockstep_run *lr = arg;
-	(void)rd;
-	pthread_mutex_lock(&lr->lock);
-	if (!lr->finished) {
-		take_all(lr->c);
-		take_references(lr->c);
-		bool replied = lr->p.reply_ns != 0;
-		enum step_progress g = step_progress(lr->c, &lr->p);
-		/* done, and the Reference of its state in: two runs see the same reference at the same period */
-		if (g == STEP_DONE && reference_ready(lr->c, &lr->c->state))
-			lockstep_turn(lr);
-		else if (g == STEP_FAILED)
-			lockstep_finish(lr, PAMHIL_EXIT_NO_SERVER);
-		else if (g == STEP_AWAIT_STATE && !replied)
-			sem_post(&lr->ended); /* the waiting thread's time-out is now the state's */
-	}
-	pthread_mutex_unlock(&lr->lock);
+	struct client *c = lr->c;
+	if (lr->sent_ns != 0 && c->steptime != NULL)
+		pamhil_steptime_add(c->steptime, now_ns() - lr->sent_ns);
+	pamhil_Reference ref;
+	if (r != NULL)
+		memcpy(&ref, r, sizeof ref);
+	to_wire_state(&c->state, s);
+	bool act;
+	if (!loop_turn(lr->ctl, lr->ls, c->res, &c->state, r != NULL ? &ref : NULL, true, &act))
+		return 1;
+	control_once(lr->ctl, &c->state, r != NULL ? &ref : NULL, lr->ls, c->res, mode, u);
+	c->last_mode = *mode;
+	c->last_u = *u;
+	c->res->commands_sent++; /* the library writes it */
+	c->res->steps++;
+	*periods = periods_to_next_control(&c->state, lr->ls);
+	lr->sent_ns = now_ns();
+	return 0;
 }
 
-static dds_return_t lockstep_listen(struct client *c, struct lockstep_run *lr)
-{
-	dds_listener_t *l = NULL;
-	if (lr != NULL && (l = dds_create_listener(lr)) == NULL)
-		return DDS_RETCODE_OUT_OF_RESOURCES;
-	if (l != NULL)
-		dds_lset_data_available(l, lockstep_on_data);
-	/* NULL: off; Cyclone waits for a call under way */
-	dds_return_t rc = dds_set_listener(c->rd_state, l);
-	if (rc >= 0)
-		rc = dds_set_listener(c->rd_reply, l);
-	if (rc >= 0 && c->rd_reference > 0)
-		rc = dds_set_listener(c->rd_reference, l);
-	dds_delete_listener(l);
-	return rc;
-}
-
-/* The pending step's time-out: its reply within opts->timeout_s of the
- * request, then its state within STATE_AFTER_REPLY_NS of the reply. */
-static int64_t lockstep_deadline(const struct lockstep_run *lr)
-{
-	return lr->p.reply_ns != 0 ? lr->p.reply_ns + STATE_AFTER_REPLY_NS : lr->p.sent_ns + timeout_ns(lr->c);
-}
-
-/* This thread while the listener runs the loop: the end, or the pending
- * step's time-out (each step has its own: the loop may run for hours). */
-static void lockstep_wait(struct lockstep_run *lr)
-{
-	pthread_mutex_lock(&lr->lock);
-	while (!lr->finished) {
-		int64_t until = lockstep_deadline(lr);
-		if (now_ns() < until) {
-			pthread_mutex_unlock(&lr->lock);
-			struct timespec t = {.tv_sec = until / 1000000000, .tv_nsec = until % 1000000000};
-			while (sem_clockwait(&lr->ended, CLOCK_MONOTONIC, &t) != 0 && errno == EINTR)
-				;
-			pthread_mutex_lock(&lr->lock);
-		} else if (lr->p.reply_ns == 0) {
-			lockstep_finish(lr, no_server(lr->c, "no StepReply"));
-		} else { /* as step() does: on with the state in hand */
-			lr->res->states_missing++;
-			lockstep_turn(lr);
-		}
-	}
-	pthread_mutex_unlock(&lr->lock);
-}
-
-static int lockstep_loop(struct client *c, const struct pamhil_controller *ctl, struct loop_state *ls,
-			 struct pamhil_client_result *res)
-{
-	if (!c->have_state) /* the first step's state lost, and none before: nothing to act on */
-		return no_server(c, "no PlantState");
-	int64_t give_up = now_ns() + timeout_ns(c);
-	while (!reference_ready(c, &c->state)) /* the first state's Reference, on this thread */
-		if (!wait_data(c, give_up))
-			return no_server(c, "no Reference for the state");
-	/* the listener's argument: off again before this returns */
-	struct lockstep_run lr = {.c = c, .ctl = ctl, .res = res, .ls = ls};
-	if (pthread_mutex_init(&lr.lock, NULL) != 0 || sem_init(&lr.ended, 0, 0) != 0)
-		return fail("lockstep loop", DDS_RETCODE_OUT_OF_RESOURCES);
-	pthread_mutex_lock(&lr.lock);
-	dds_return_t rc = lockstep_listen(c, &lr);
-	if (rc >= 0)
-		lockstep_turn(&lr); /* the first state is in: the first turn from here */
-	pthread_mutex_unlock(&lr.lock);
-	if (rc >= 0)
-		lockstep_wait(&lr);
-	lockstep_listen(c, NULL);
-	pthread_mutex_destroy(&lr.lock);
-	sem_destroy(&lr.ended);
-	return rc < 0 ? fail("setting the lockstep listener", rc) : lr.rc;
-}
-
-static int run_loop(struct client *c, const struct pamhil_controller *ctl,
-		    struct pamhil_client_result *res)
+static int run_loop(struct client *c, const struct pamhil_controller *ctl, struct pamhil_client_result *res)
 {
 	double rate = c->status.rate_hz;
-	bool lockstep = c->status.mode == pamhil_MODE_LOCKSTEP;
 	struct loop_state ls = {0};
 	/* the controller's rate in plant time */
 	ls.per = (uint64_t)llround(rate / c->opts->rate_hz);
 	if (ls.per < 1)
 		ls.per = 1;
 	ls.total = (uint64_t)llround(c->opts->duration_s * rate);
-	int rc;
+	int rc = PAMHIL_EXIT_OK;
 
-	if (lockstep) { /* one period under the first HOLD: the state to start from */
-		if ((rc = step(c, 1, c->first_valve_seq, res)) != PAMHIL_EXIT_OK)
-			return rc;
-		rc = lockstep_loop(c, ctl, &ls, res);
+	if (lockstep_mode(c)) { /* one period under HOLD first: the state to start from */
+		struct lockstep_run lr = {.c = c, .ctl = ctl, .ls = &ls};
+		res->steps++;
+		if (pamhil_client_run_lockstep(c->s, 1, lockstep_turn, &lr) != 0)
+			rc = fail(c, "lockstep");
 		res->loop_plant_s = (double)(ls.last_seen - ls.seq_start) / rate;
 		return rc;
 	}
 	int64_t give_up = now_ns() + timeout_ns(c);
 	for (;;) {
-		if (!c->have_state) {
-			wait_data_alive(c, give_up, &rc);
-			if (rc != PAMHIL_EXIT_OK)
-				return rc;
-			if (!c->have_state && now_ns() >= give_up)
-				return no_server(c, "no PlantState");
-			continue;
-		}
-		if (c->state.seq != ls.last_seen)
-			give_up = now_ns() + timeout_ns(c);
-		bool end;
-		if ((rc = loop_act(c, ctl, &ls, res, false, &end)) != PAMHIL_EXIT_OK)
-			return rc;
-		if (end)
+		if (!c->have_state && !next_state(c, give_up, &rc))
+			return rc != PAMHIL_EXIT_OK ? rc : no_server(c, "no PlantState");
+		give_up = now_ns() + timeout_ns(c);
+		pamhil_PlantState st = c->state;
+		struct pamhil_reference r;
+		pamhil_Reference ref;
+		bool has_ref = pamhil_client_reference(c->s, &r) == 0;
+		if (has_ref)
+			memcpy(&ref, &r, sizeof ref);
+		bool act;
+		if (!loop_turn(ctl, &ls, res, &st, has_ref ? &ref : NULL, false, &act))
 			break;
-		if ((rc = await_next_state(c, give_up)) != PAMHIL_EXIT_OK)
-			return rc;
+		if (act) {
+			int32_t mode;
+			double u;
+			control_once(ctl, &st, has_ref ? &ref : NULL, &ls, res, &mode, &u);
+			if ((rc = send_valve(c, mode, u)) != PAMHIL_EXIT_OK)
+				return rc;
+		}
+		if (!next_state(c, give_up, &rc))
+			return rc != PAMHIL_EXIT_OK ? rc : no_server(c, "no PlantState");
 	}
 	res->loop_plant_s = (double)(ls.last_seen - ls.seq_start) / rate;
 	return PAMHIL_EXIT_OK;
@@ -828,52 +474,41 @@ int pamhil_client_run(const struct pamhil_client_opts *opts, const struct pamhil
 	memset(&c, 0, sizeof c);
 	memset(res, 0, sizeof *res);
 	c.opts = opts;
-	pamhil_reference_book_init(&c.refs);
+	c.res = res;
 	int rc = setup(&c);
 	if (rc != PAMHIL_EXIT_OK)
-		goto out_delete;
+		goto out_close;
 	res->server_mode = c.status.mode;
 	res->server_rate_hz = c.status.rate_hz;
 	if (!(c.status.rate_hz > 0.0)) {
 		fprintf(stderr, "pamhil client: server rate %g Hz: must be > 0\n", c.status.rate_hz);
 		rc = PAMHIL_EXIT_NO_SERVER;
-		goto out_delete;
+		goto out_close;
 	}
 	/* HOLD for a few comms periods of the server first: that also clears a
 	 * DDS deadline a previous controller left missed (it would trip the
 	 * watchdog as soon as the plant reset re-arms it) */
-	uint64_t hold_seq = 0;
 	c.sent_counter = &res->commands_sent;
-	if ((rc = hold_for(&c, DDS_MSECS(30), &hold_seq, res)) != PAMHIL_EXIT_OK)
-		goto out_delete;
+	if ((rc = hold_for(&c, 30 * 1000000LL)) != PAMHIL_EXIT_OK)
+		goto out_close;
 	if (opts->reset_plant) {
 		uint64_t before;
-		if ((rc = state_before_reset(&c, res, &before)) != PAMHIL_EXIT_OK)
-			goto out_delete;
-		pamhil_ServerCommand cmd = {.rig_id = opts->rig_id,
-					    .seq = c.next_seq++,
-					    .kind = pamhil_SERVER_PLANT_RESET};
-		dds_return_t w = dds_write(c.wr_server, &cmd);
-		if (w < 0) {
-			rc = fail("writing ServerCommand", w);
-			goto out_delete;
+		if ((rc = state_before_reset(&c, &before)) != PAMHIL_EXIT_OK)
+			goto out_close;
+		if (pamhil_client_reset_plant(c.s) != 0) {
+			rc = fail(&c, "PLANT_RESET");
+			goto out_close;
 		}
-		if ((rc = wait_acks(&c, c.wr_server, "PLANT_RESET not acknowledged")) != PAMHIL_EXIT_OK)
-			goto out_delete;
-		if ((rc = await_reset(&c, before, res)) != PAMHIL_EXIT_OK)
-			goto out_delete;
+		if ((rc = await_reset(&c, before)) != PAMHIL_EXIT_OK)
+			goto out_close;
 	}
-	c.first_valve_seq = c.last_valve_seq;
 	rc = timed_run_loop(&c, ctl, res);
-	/* leave the valve closed rather than in the last command */
-	if (rc == PAMHIL_EXIT_OK) {
-		uint64_t seq;
-		c.sent_counter = NULL; /* not part of the run's count */
-		if (send_valve(&c, pamhil_VALVE_HOLD, 0.0, &seq) == PAMHIL_EXIT_OK)
-			dds_wait_for_acks(c.wr_valve, DDS_MSECS(500));
-	}
-out_delete:
-	if (c.participant > 0)
-		dds_delete(c.participant);
+	/* leave the valve closed rather than in the last command (the session's
+	 * close waits for the server to acknowledge it) */
+	c.sent_counter = NULL; /* not part of the run's count */
+	if (rc == PAMHIL_EXIT_OK)
+		(void)pamhil_client_valve(c.s, PAMHIL_VALVE_HOLD, 0.0);
+out_close:
+	pamhil_client_close(c.s);
 	return rc;
 }

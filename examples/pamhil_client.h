@@ -1,6 +1,6 @@
-/* pamhil_client.h - the loop every example controller shares, written only
- * against the pamhil DDS topics (idl/pamhil.idl, QoS from pamhil_topics.h),
- * as a controller outside this repository would be:
+/* pamhil_client.h - the loop every example controller shares, on
+ * libpamhil-client (<pamhil/client.h>, docs/client.md) with the types of
+ * idl/pamhil.idl, as a controller outside this repository would be:
  *  - sim mode (pamhild free-running in real time): wait for each PlantState,
  *    run the control law at the controller's rate on the newest state and
  *    write a ValveCommand;
@@ -8,9 +8,9 @@
  *    StepRequest for the periods until the next control instant (naming the
  *    command's seq, so the server applies it first), wait for the PlantState
  *    it produced (or its StepReply). The run is then reproducible. The loop
- *    runs on Cyclone's receive thread (a listener), so `control` and
- *    `observe` are called there, one call at a time: no thread is woken
- *    between a step's PlantState and the next StepRequest.
+ *    runs on Cyclone's receive thread (pamhil_client_run_lockstep), so
+ *    `control` and `observe` are called there, one call at a time: no
+ *    thread is woken between a step's PlantState and the next StepRequest.
  * The server's mode and rate come from its ServerStatus. A Reference the
  * server publishes (pamhild --stimulus) is handed to the control law with
  * the state it holds for; in lockstep, when ServerStatus.reference_replayed,

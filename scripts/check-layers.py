@@ -35,7 +35,7 @@ ALLOWED = {
     "server/pamhil-test": {"plant", "safety", "idl"},
     "server/client": {"idl"},
     "server/pamhil-bridge": {"idl"},
-    "examples": {"idl"},
+    "examples": {"idl", "server/client"},
 }
 GENERATED = {"pamhil.h": "idl"}
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
