@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include <pamhil/client.h>
 
@@ -63,6 +64,14 @@ int main(int argc, char **argv)
 			return fail(c, "step");
 		printf("{\"confirmed\": true, \"period\": %" PRIu64 "}\n", s.seq);
 	} else if (!strcmp(argv[i], "status")) {
+		/* a status published after this session started: the one in
+		 * hand may be from before the last client's sample */
+		uint64_t first = st.seq;
+		for (int k = 0; k < 500 && st.seq <= first + 1; k++) {
+			nanosleep(&(struct timespec){.tv_nsec = 10000000}, NULL);
+			if (pamhil_client_status(c, o.timeout_s, &st) != 0)
+				return fail(c, "status");
+		}
 		uint64_t rejected = 0;
 		for (int k = 0; k < PAMHIL_REJECT_COUNT; k++)
 			rejected += st.rejected[k];
