@@ -12,7 +12,7 @@
 
 #include <pamhil/client.h>
 
-#define DOMAIN 87
+#define DOMAIN 89
 
 static struct pamhil_client *c;
 
@@ -108,7 +108,7 @@ static void test_no_server(void **state)
 	assert_int_equal(pamhil_client_mode(c), -1);
 	assert_int_equal(pamhil_client_wait_server(c, 0.1, &st), -1);
 	assert_string_equal(pamhil_client_error(c),
-			    "no ServerStatus of rig 1 on DDS domain 87 within 0.1 s (is pamhild running?)");
+			    "no ServerStatus of rig 1 on DDS domain 89 within 0.1 s (is pamhild running?)");
 	assert_int_equal(pamhil_client_latest(c, 0.05, &s), -1);
 	assert_string_equal(pamhil_client_error(c), "no PlantState of rig 1 within 0.050 s");
 	assert_int_equal(pamhil_client_last_event(c, &ev), -1);
