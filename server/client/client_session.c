@@ -436,9 +436,11 @@ int pamhil_client_wait_server(struct pamhil_client *c, double timeout_s, struct 
 {
 	if (pamhil_client_status(c, timeout_s, st) != 0)
 		return -1;
-	/* lockstep: the step's endpoints now, so that their discovery overlaps the caller's set-up */
+	/* lockstep: the step's writer now, so that its discovery overlaps the
+	 * caller's set-up; an identity that may not step (an observer) is told
+	 * so by its first step, not here */
 	if (pamhil_client_mode(c) == PAMHIL_MODE_LOCKSTEP && client_writer(c, PAMHIL_TOPIC_STEP_REQUEST) < 0)
-		return -1;
+		c->err[0] = '\0';
 	return 0;
 }
 
