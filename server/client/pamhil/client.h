@@ -239,8 +239,9 @@ int pamhil_client_mode(const struct pamhil_client *c);
 
 /* The valve command (PAMHIL_VALVE_*, u for PROPORTIONAL). Sim / rig: sent at
  * once; the writer's first command is confirmed (PlantState.last_valve_seq)
- * before the call returns. Lockstep: held for the next step, which names it
- * (confirmed there). */
+ * before the call returns; a controller then writes at least every 10 ms
+ * (the deadline its writer offers: pamhild's watchdog). Lockstep: held for
+ * the next step, which names it (confirmed there). */
 int pamhil_client_valve(struct pamhil_client *c, int32_t mode, double u);
 /* The operator's hand force at the load [N], as pamhil_client_valve. */
 int pamhil_client_operator_force(struct pamhil_client *c, double force_N);
