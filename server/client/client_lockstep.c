@@ -105,6 +105,7 @@ static int step_end(struct pamhil_client *c, struct pamhil_step_reply *reply)
 				   "within %.1f s (best effort: lost)", (unsigned long long)p->seq,
 				   (unsigned long long)p->reply.period, CLIENT_STATE_AFTER_REPLY_NS * 1e-9);
 	case STEP_PENDING:
+		c->step_known = false; /* the server's period is not known now: probe again first */
 		break;
 	}
 	return client_fail(c, "no StepReply to StepRequest %llu from rig %u within %.1f s", (unsigned long long)p->seq,
