@@ -141,6 +141,12 @@ static int resend_probe(struct pamhil_client *c, void *arg)
 	return rc < 0 ? client_fail(c, "writing a StepRequest probe: %s", dds_strretcode(rc)) : 0;
 }
 
+static int resend_probe_counted(struct pamhil_client *c, void *arg)
+{
+	c->resends++;
+	return resend_probe(c, arg);
+}
+
 static int first_contact(struct pamhil_client *c)
 {
 	if (client_writer(c, PAMHIL_TOPIC_STEP_REQUEST) < 0)
@@ -155,7 +161,7 @@ static int first_contact(struct pamhil_client *c)
 	pthread_mutex_unlock(&c->lock);
 	int rc = resend_probe(c, NULL);
 	if (rc == 0)
-		rc = client_wait(c, step_over, resend_probe, NULL, client_now_ns() + (int64_t)(c->opt.timeout_s * 1e9),
+		rc = client_wait(c, step_over, resend_probe_counted, NULL, client_now_ns() + (int64_t)(c->opt.timeout_s * 1e9),
 				 CLIENT_RESEND_NS);
 	pthread_mutex_lock(&c->lock);
 	struct client_step p = c->step;

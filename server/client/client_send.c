@@ -57,10 +57,16 @@ int client_send_valve(struct pamhil_client *c, int32_t mode, double u)
 
 int client_resend_commands(struct pamhil_client *c)
 {
-	if (!c->valve_known && c->valve_seq != 0 && write_valve(c) != 0)
-		return -1;
-	if (!c->op_known && c->op_seq != 0 && write_operator(c) != 0)
-		return -1;
+	if (!c->valve_known && c->valve_seq != 0) {
+		c->resends++;
+		if (write_valve(c) != 0)
+			return -1;
+	}
+	if (!c->op_known && c->op_seq != 0) {
+		c->resends++;
+		if (write_operator(c) != 0)
+			return -1;
+	}
 	return 0;
 }
 
@@ -86,6 +92,7 @@ static bool echoed(struct pamhil_client *c, void *arg)
 static int resend_echo(struct pamhil_client *c, void *arg)
 {
 	const struct echo_arg *a = arg;
+	c->resends++;
 	return a->operator ? write_operator(c) : write_valve(c);
 }
 
@@ -185,6 +192,7 @@ static bool status_answered(struct pamhil_client *c, void *arg)
 static int resend_status_wait(struct pamhil_client *c, void *arg)
 {
 	struct status_wait *w = arg;
+	c->resends++;
 	return client_write(c, w->id, &w->u);
 }
 

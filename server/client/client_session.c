@@ -500,6 +500,11 @@ int pamhil_client_reference(struct pamhil_client *c, struct pamhil_reference *r)
 	return 0;
 }
 
+uint64_t pamhil_client_resends(const struct pamhil_client *c)
+{
+	return c->resends;
+}
+
 int pamhil_client_last_event(struct pamhil_client *c, struct pamhil_safety_event *ev)
 {
 	pthread_mutex_lock(&c->lock);

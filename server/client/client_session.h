@@ -98,6 +98,7 @@ struct pamhil_client {
 	bool valve_known, op_known;   /* the server has taken one of this writer's samples */
 	uint64_t blocked_before;      /* ServerStatus.rejected[BLOCKED] before the first command */
 	bool step_known;              /* a probe was answered */
+	uint64_t resends;             /* pamhil_client_resends */
 	uint64_t period;              /* lockstep: the server's period after the last step */
 	uint64_t returned_seq;        /* the state last handed out */
 	bool returned_any;

@@ -58,11 +58,13 @@ int main(int argc, char **argv)
 			if (pamhil_client_latest(c, o.timeout_s, &s) != 0)
 				return fail(c, "latest");
 		} while (s.load_kg != kg);
-		printf("{\"confirmed\": true, \"load_kg\": %.17g, \"period\": %" PRIu64 "}\n", s.load_kg, s.seq);
+		printf("{\"confirmed\": true, \"load_kg\": %.17g, \"period\": %" PRIu64 ", \"resends\": %" PRIu64 "}\n",
+		       s.load_kg, s.seq, pamhil_client_resends(c));
 	} else if (!strcmp(argv[i], "step")) {
 		if (pamhil_client_step(c, 1, &s) != 0)
 			return fail(c, "step");
-		printf("{\"confirmed\": true, \"period\": %" PRIu64 "}\n", s.seq);
+		printf("{\"confirmed\": true, \"period\": %" PRIu64 ", \"resends\": %" PRIu64 "}\n", s.seq,
+		       pamhil_client_resends(c));
 	} else if (!strcmp(argv[i], "status")) {
 		/* a status published after this session started: the one in
 		 * hand may be from before the last client's sample */

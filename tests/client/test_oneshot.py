@@ -49,7 +49,7 @@ try:
     sim = Server(["--rig-id", "1"], domain)
     lock = Server(["--mode", "lockstep", "--rig-id", "1"], domain + 1)
     check(sim.wait_ready(60) and lock.wait_ready(60), "pamhild sim and lockstep started")
-    masses, confirmed, steps = [], 0, 0
+    masses, confirmed, steps, resent = [], 0, 0, 0
     for k in range(N):
         if k % 2 == 0:
             kg = round(1.0 + 0.01 * k, 2)
@@ -61,9 +61,11 @@ try:
             ok = rc == 0 and res.get("confirmed")
             steps += ok
         confirmed += bool(ok)
+        resent += res.get("resends", 0) > 0
         if not ok:
             check(False, f"client {k + 1}: exit {rc}, {res}")
     check(confirmed == N, f"{confirmed} of {N} fresh clients confirmed")
+    print(f"# {resent} of {N} clients sent their sample (or a probe) again before the echo came", flush=True)
     rc, st_lock = client(domain + 1, "status")
     rc2, st_sim = client(domain, "status")
     check(st_lock.get("periods") == steps, f"the lockstep server stepped {st_lock.get('periods')} periods "

@@ -286,6 +286,10 @@ int pamhil_client_reset_plant(struct pamhil_client *c);
 /* ServerCommand SAFETY_RESET */
 int pamhil_client_safety_reset(struct pamhil_client *c);
 
+/* Diagnostics: the one-shot samples this session sent again (same seq, or a
+ * further probe) before the server's echo came. */
+uint64_t pamhil_client_resends(const struct pamhil_client *c);
+
 /* The newest SafetyEvent received (TRANSIENT_LOCAL: also one from before
  * the session); -1 when none came. */
 int pamhil_client_last_event(struct pamhil_client *c, struct pamhil_safety_event *ev);
