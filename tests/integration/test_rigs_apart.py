@@ -165,8 +165,10 @@ for rig in RIGS:
     check(pr["answered"] == pr["sent"] and statuses == {-(LOCKSTEP + 1)},
           f"rig {rig}: every refused StepRequest answered ({pr['answered']} of {pr['sent']}, status {statuses}: "
           f"-{LOCKSTEP + 1} = lockstep)")
-    check(rej["lockstep"] == pr["sent"], f"rig {rig}: each refused StepRequest counted once "
-          f"(lockstep {rej['lockstep']})")
+    # the test client's first contact sends probes until one is answered (docs/topics.md,
+    # "Confirmed delivery"): a sim server refuses and counts those too
+    check(rej["lockstep"] == pr["sent"] + pr["contact_refused"], f"rig {rig}: each refused StepRequest "
+          f"counted once (lockstep {rej['lockstep']} = {pr['sent']} + {pr['contact_refused']} first-contact probes)")
     check(fin["safety_trips"] == st["safety_trips"] + 1, f"rig {rig}: once its controller stopped, its own "
           f"watchdog tripped ({fin['safety_trips']} trips)")
 if nobody_res is not None:
