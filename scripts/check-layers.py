@@ -39,8 +39,9 @@ ALLOWED = {
     "server/pamsim": {"plant", "safety", "server/core"},
     "server/pamrig-emu": {"plant", "server/can"},
     "server/pamhil-test": {"plant", "safety", "idl", "server/security", "server/config"},
+    "server/client": {"idl", "server/security"},
     "server/pamhil-bridge": {"idl", "server/security"},
-    "examples": {"idl", "server/security"},
+    "examples": {"idl", "server/client"},
 }
 # folders whose sources are not a module's (tests link what they test)
 NOT_MODULES = ("tests", "build", "subprojects")
