@@ -53,3 +53,16 @@ pamhil_json_dep = declare_dependency(link_with : pamhil_json_lib,
   sources : pamhil_idl_gen[1],
   include_directories : include_directories('.'),
   dependencies : [pamhil_contract_dep, m_dep])
+
+# the same contract compiled position-independent, for libpamhil-client (a
+# shared library that carries it inside: server/client/)
+pamhil_contract_pic_lib = static_library('pamhil_contract_pic', pamhil_idl_gen,
+  'pamhil_topics.c', pamhil_types_gen, 'pamhil_names.c', 'pamhil_text.c',
+  'pamhil_recording.c', 'pamhil_recording_read.c',
+  pic : true,
+  dependencies : cyclonedds_dep,
+  c_args : ['-Wno-unused-parameter', '-Wno-missing-field-initializers'])
+pamhil_contract_pic_dep = declare_dependency(link_with : pamhil_contract_pic_lib,
+  sources : pamhil_idl_gen[1],
+  include_directories : include_directories('.'),
+  dependencies : cyclonedds_dep)
