@@ -69,14 +69,15 @@ def sources():
 
 
 def unlisted_folders():
-    """source folders of the project that no row of ALLOWED names: a new
-    module must say what it may use"""
+    """source folders of the project outside every row of ALLOWED (a row's
+    sub-folders are its own, e.g. a public header's): a new module must say
+    what it may use"""
     out = []
     for root, dirs, names in os.walk(TOP):
         rel = os.path.relpath(root, TOP)
         dirs[:] = sorted(d for d in dirs if not d.startswith(".") and
                          (rel != "." or d not in NOT_MODULES) and not d.startswith("build"))
-        if rel != "." and rel not in ALLOWED and any(n.endswith((".c", ".h")) for n in names):
+        if rel != "." and module_of(rel) is None and any(n.endswith((".c", ".h")) for n in names):
             out.append(rel)
     return out
 
