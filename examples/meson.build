@@ -17,3 +17,5 @@ pamhil_bangbang_exe = executable('pamhil-bangbang', 'pamhil-bangbang.c',
   dependencies : [example_client_dep, example_laws_dep])
 pamhil_pid_exe = executable('pamhil-pid', 'pamhil-pid.c',
   dependencies : [example_client_dep, example_laws_dep])
+
+subdir('python')

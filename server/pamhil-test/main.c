@@ -416,6 +416,36 @@ static const char *find_examples(void)
 	return buf;
 }
 
+/* A Python controller's pamhil package and libpamhil-client from the build
+ * tree beside this binary (its python/ copy of the package, server/client/),
+ * for the controllers the runner starts: PYTHONPATH gets the package first,
+ * PAMHIL_CLIENT_LIBRARY the library unless already set. Installed, neither
+ * exists and nothing is set: both are found where they were installed. */
+static void export_python_env(void)
+{
+	char self[PATH_MAX - 64], path[PATH_MAX], *real;
+	self_dir(self, sizeof self);
+	if (!self[0])
+		return;
+	const char *lib = getenv("PAMHIL_CLIENT_LIBRARY");
+	snprintf(path, sizeof path, "%s/../../server/client/libpamhil-client.so", self);
+	if ((lib == NULL || !*lib) && (real = realpath(path, NULL)) != NULL) {
+		setenv("PAMHIL_CLIENT_LIBRARY", real, 1);
+		free(real);
+	}
+	snprintf(path, sizeof path, "%s/../../python", self);
+	if ((real = realpath(path, NULL)) == NULL)
+		return;
+	snprintf(path, sizeof path, "%s/pamhil/__init__.py", real);
+	const char *old = getenv("PYTHONPATH");
+	char *both = NULL;
+	if (access(path, R_OK) == 0 &&
+	    asprintf(&both, "%s%s%s", real, old && *old ? ":" : "", old ? old : "") >= 0)
+		setenv("PYTHONPATH", both, 1);
+	free(both);
+	free(real);
+}
+
 int main(int argc, char **argv)
 {
 	struct cli c;
@@ -443,6 +473,7 @@ int main(int argc, char **argv)
 	} else {
 		c.run.pamhild = c.run.pamhild ? c.run.pamhild : find_pamhild(&c);
 		c.run.examples_dir = find_examples();
+		export_python_env();
 		if (c.run.pamhild == NULL) {
 			fprintf(stderr, "pamhil-test: pamhild not found: give --pamhild PATH or set PAMHIL_PAMHILD\n");
 			rc = EXIT_ERROR;
