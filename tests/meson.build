@@ -18,6 +18,7 @@ subdir('can')
 subdir('soak')
 subdir('fuzz')
 subdir('bench')
+subdir('python')
 
 # the layers of docs/architecture.md: no include or link cycle between files
 # or modules, every include and every linked symbol allowed by its layer

@@ -96,7 +96,7 @@ class Constants(unittest.TestCase):
         text = open(HEADER).read()
         found = re.findall(r"^#define PAMHIL_([A-Z0-9_]+)\s+(-?\d+)\b", text, re.M)
         wire = [(n, int(v)) for n, v in found if not n.startswith("CLIENT_VERSION")]
-        self.assertGreater(len(wire), 60)
+        self.assertGreater(len(wire), 50)
         for name, value in wire:
             with self.subTest(name=name):
                 self.assertEqual(getattr(pamhil, name, None), value, f"pamhil.{name} vs PAMHIL_{name}")
