@@ -78,7 +78,8 @@ def load():
             continue
         missing = [f for f in _PROTOTYPES if not hasattr(lib, f)]
         if missing:
-            errors.append(f"{name}: not libpamhil-client (no {', '.join(missing)})")
+            more = f" and {len(missing) - 3} more" if len(missing) > 3 else ""
+            errors.append(f"{name}: not libpamhil-client (no {', '.join(missing[:3])}{more})")
             continue
         for fname, (res, args) in _PROTOTYPES.items():
             fn = getattr(lib, fname)

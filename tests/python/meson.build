@@ -1,4 +1,3 @@
-if is_variable('pamhil_client_lib')
 # tests/python: the pamhil package (python/pamhil, docs/python.md), suite
 # "python": the package alone (layout against <pamhil/client.h>, constants,
 # options, no server), against pamhild (lockstep and sim), and the Python
@@ -31,4 +30,3 @@ test('python_pid_same', python3_debian,
 run_target('bench-python',
   command : [python3_debian, files('bench_python.py'), '--build', meson.project_build_root()],
   depends : python_test_deps)
-endif

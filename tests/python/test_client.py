@@ -49,10 +49,11 @@ def lockstep(domain):
                   f"step(5): seq {s0.seq} -> {s1.seq}, t_sim_s {s0.t_sim_s:.4f} -> {s1.t_sim_s:.4f}")
             check(abs(s1.t_sim_s - s0.t_sim_s - 0.005) < 1e-9, "step(5): 5 ms of plant time")
 
-            s2 = c.step_with(pamhil.VALVE_FILL, 0.0, 200)
+            # (within the watchdog's time-out: in lockstep it counts plant periods)
+            s2 = c.step_with(pamhil.VALVE_FILL, 0.0, 50)
             r = c.last_reply
             check(r.status == 0 and r.period == s2.seq and r.t_sim_s == s2.t_sim_s,
-                  f"step_with(FILL, 200): reply status {r.status}, period {r.period} = state seq {s2.seq}")
+                  f"step_with(FILL, 50): reply status {r.status}, period {r.period} = state seq {s2.seq}")
             check(s2.valve_mode == pamhil.VALVE_FILL and s2.pressure_MPa_gauge > s1.pressure_MPa_gauge,
                   f"FILL applied: valve_mode {s2.valve_mode}, p {s1.pressure_MPa_gauge:.4f} -> "
                   f"{s2.pressure_MPa_gauge:.4f} MPa")
@@ -117,14 +118,15 @@ def lockstep(domain):
                 events.append(ev)
                 got.set()
             c.on_safety_event(on_event)
-            c.step_with(pamhil.VALVE_FILL, 0.0, 300)
+            for _ in range(300):
+                c.step_with(pamhil.VALVE_FILL, 0.0, 1)
             c.disturb(pamhil.FAULT_LOAD_SEPARATION)
             s9 = None
-            for _ in range(200):
-                s9 = c.step(5)
+            for _ in range(1000):
+                s9 = c.step_with(pamhil.VALVE_HOLD, 0.0, 1)
                 if s9.safety_state == pamhil.SAFETY_TRIPPED:
                     break
-            check(s9.safety_state == pamhil.SAFETY_TRIPPED,
+            check(s9.safety_state == pamhil.SAFETY_TRIPPED and s9.safety_cause == pamhil.CAUSE_LOAD_SEPARATION,
                   f"separation trips the safety layer: cause {pamhil.constant_name('CAUSE', s9.safety_cause)}")
             got.wait(20)
             trips = [e for e in events if e.to_state == pamhil.SAFETY_TRIPPED]
@@ -134,13 +136,14 @@ def lockstep(domain):
             check(ev is not None and ev.to_state == pamhil.SAFETY_TRIPPED,
                   f"last_event: {ev and pamhil.constant_name('CAUSE', ev.cause)}")
             c.on_safety_event(None)
-            c.safety_reset()
+            c.safety_reset()  # answered; the RT thread refuses it while the arm moves (docs/safety.md)
+            c.reset_plant()   # at rest, and the safety layer reset
             s10 = None
             for _ in range(20):
-                s10 = c.step(1)
+                s10 = c.step_with(pamhil.VALVE_HOLD, 0.0, 1)
                 if s10.safety_state == pamhil.SAFETY_NORMAL:
                     break
-            check(s10.safety_state == pamhil.SAFETY_NORMAL, "safety_reset: NORMAL again")
+            check(s10.safety_state == pamhil.SAFETY_NORMAL, "safety_reset, reset_plant: NORMAL again")
     finally:
         check(srv.stop() == 0, "pamhild stopped cleanly")
 

@@ -38,6 +38,11 @@ STRUCTS = [
 ]
 
 
+def header_text():
+    with open(HEADER) as f:
+        return f.read()
+
+
 def c_layout():
     """{(struct, field): (offset, size)} and {(struct, None): (sizeof, alignof)} from the C compiler"""
     lines = ["#include <stdio.h>", "#include <stddef.h>", "#include <stdalign.h>", "#include <pamhil/client.h>",
@@ -82,7 +87,7 @@ class Layout(unittest.TestCase):
 
     def test_every_c_field(self):
         """the header's field names in each struct, in order, are the Structure's"""
-        text = open(HEADER).read()
+        text = header_text()
         for cls, cname in STRUCTS:
             body = re.search(r"struct %s \{(.*?)\n\};" % cname, text, re.S).group(1)
             body = re.sub(r"/\*.*?\*/", "", body, flags=re.S)
@@ -93,7 +98,7 @@ class Layout(unittest.TestCase):
 
 class Constants(unittest.TestCase):
     def test_every_header_constant(self):
-        text = open(HEADER).read()
+        text = header_text()
         found = re.findall(r"^#define PAMHIL_([A-Z0-9_]+)\s+(-?\d+)\b", text, re.M)
         wire = [(n, int(v)) for n, v in found if not n.startswith("CLIENT_VERSION")]
         self.assertGreater(len(wire), 50)
@@ -110,7 +115,7 @@ class Constants(unittest.TestCase):
 
     def test_version(self):
         v = pamhil.version()
-        text = open(HEADER).read()
+        text = header_text()
         parts = [re.search(r"#define PAMHIL_CLIENT_VERSION_%s (\d+)" % p, text).group(1)
                  for p in ("MAJOR", "MINOR", "PATCH")]
         self.assertEqual(v, ".".join(parts))
@@ -138,7 +143,7 @@ class Options(unittest.TestCase):
 
     def test_library_bounds(self):
         """out of the library's bounds: its one line, naming the field"""
-        for kw, word in (({"domain": 100000}, "domain"), ({"rig_id": 70000}, "rig_id")):
+        for kw, word in (({"domain": 100000}, "domain"), ({"domain": DOMAIN, "rig_id": 70000}, "rig")):
             with self.subTest(**kw):
                 try:
                     with pamhil.Client(timeout_s=0.5, **kw) as c:
@@ -147,7 +152,7 @@ class Options(unittest.TestCase):
                 except pamhil.Error as e:
                     msg = str(e)
                     print(f"  {kw}: {msg}")
-                    self.assertIn(word.split("_")[0], msg.replace("-", "_"))
+                    self.assertIn(word, msg)
                     self.assertNotIn("\n", msg)
 
     def test_security_missing(self):
