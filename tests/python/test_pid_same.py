@@ -70,8 +70,10 @@ def main():
     out, js = os.path.join(tmp, "out"), os.path.join(tmp, "report.json")
     cmd = [PAMHIL_TEST, "run", "-j", "2", "--domain-base", str(BASE), "--out", out, "--json", js] + files + \
         [EXAMPLE_CASE]
-    print("+ " + " ".join(cmd), flush=True)
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=1800)
+    # pamhil-test itself gives its controllers the build tree's package and library
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PAMHIL_CLIENT_LIBRARY", "LD_LIBRARY_PATH")}
+    print("+ " + " ".join(cmd) + "   (no PYTHONPATH, PAMHIL_CLIENT_LIBRARY, LD_LIBRARY_PATH)", flush=True)
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=1800, env=env)
     print(p.stdout, flush=True)
     check(p.returncode == 0, f"pamhil-test: every case passes (exit {p.returncode})")
     if not os.path.exists(js):
