@@ -24,6 +24,10 @@ test('python_pid_same', python3_debian,
   args : [files('test_pid_same.py'), '112'],
   env : python_test_env, depends : python_test_deps,
   suite : ['python', 'integration'], timeout : 900, is_parallel : false)
+test('python_installed', python3_debian,
+  args : [files('test_installed.py'), '111'],
+  env : python_test_env, depends : python_test_deps,
+  suite : ['python', 'integration'], timeout : 600, is_parallel : false)
 
 # meson compile -C build bench-python: the Python PID in lockstep at 1 kHz,
 # one command a period, beside the C PID in the same run (docs/benchmarks.md)
