@@ -6,22 +6,30 @@ one command a period, beside the C PID (examples/pamhil-pid) in the same run
 docs/benchmarks.md, "Python client", records them).
 
 Each round starts pamhild --mode lockstep --rate 1000 and runs on it, one
-after the other (set point 0.8 m, --reset, --duration plant seconds,
---rate 1000: one period per StepRequest, --json):
-  C          examples/pamhil-pid (its loop inside a Cyclone listener);
-  py-step    pid.py, Client.step_with per period (the caller's thread);
-  py-listen  pid.py --listener, Client.run_lockstep (the loop, Python
+after the other (set point 0.8 m, --duration plant seconds, one period per
+StepRequest):
+  C          examples/pamhil-pid --reset (its own DDS loop, inside a Cyclone
+             listener);
+  lib-step   tests/client/client_pid.c (libpamhil-client's C user, built
+             here against the build's header and library): the same law with
+             pamhil_client_step_with per period;
+  lib-listen the same with pamhil_client_run_lockstep;
+  py-step    pid.py --reset, Client.step_with per period (the caller's thread);
+  py-listen  pid.py --reset --listener, Client.run_lockstep (the loop, Python
              included, on Cyclone's receive thread).
-Each reports its control loop's wall time (the real-time factor: plant time
-over wall time) and its step round trip p50 / p99 (StepRequest written -> its
-state in hand; for pid.py measured around the call in Python, so it includes
-the ctypes call and the hand-off).
+lib-step against py-step is what Python and ctypes add to the same library
+call. Each reports its control loop's real-time factor (plant time over wall
+time; client_pid: over the sum of its steps) and its step round trip p50 /
+p99 (StepRequest written -> its state in hand; for pid.py measured around the
+call in Python: the ctypes call and the hand-off included). --fifo PRIO (root):
+pamhild and every controller under chrt -f PRIO, so that the other processes
+of a busy machine do not preempt the loop.
 
 Printed per round and as the median over the rounds; the goal (issue 19): the
 Python PID >= 10x real time.
 
 usage: /usr/bin/python3 tests/python/bench_python.py [--build DIR] [--rounds N]
-       [--duration S] [--domain N] [--pin]     (meson compile -C build bench-python)
+       [--duration S] [--domain N] [--pin] [--fifo PRIO]     (meson compile -C build bench-python)
 """
 import argparse
 import json
@@ -39,19 +47,39 @@ ap.add_argument("--rounds", type=int, default=3)
 ap.add_argument("--duration", type=float, default=10.0, help="plant seconds per controller run")
 ap.add_argument("--domain", type=int, default=118)
 ap.add_argument("--pin", action="store_true", help="the controllers on pamhild's comms core (taskset -c 0)")
+ap.add_argument("--fifo", type=int, default=0, help="SCHED_FIFO priority of pamhild and the controllers (root)")
 a = ap.parse_args()
+if a.fifo and os.geteuid() != 0:
+    sys.exit("bench_python.py: --fifo needs root")
 if a.rounds < 1:
     sys.exit("bench_python.py: --rounds must be >= 1")
 os.environ.setdefault("CYCLONEDDS_URI", "file://" + os.path.join(top, "tests", "cyclonedds-loopback.xml"))
 os.environ["PYTHONPATH"] = os.path.join(a.build, "python")
 os.environ.setdefault("PAMHIL_CLIENT_LIBRARY", os.path.join(a.build, "server", "client", "libpamhil-client.so"))
 pamhild = os.path.join(a.build, "server", "pamhild", "pamhild")
+fifo = ["chrt", "-f", str(a.fifo)] if a.fifo else []
 pin = ["taskset", "-c", "0"] if a.pin else []
 common = ["0.8", "--domain", str(a.domain), "--reset", "--duration", f"{a.duration:g}", "--rate", "1000", "--json"]
+lib_common = ["--domain", str(a.domain), "--periods", str(int(a.duration * 1000)), "--setpoint", "0.8"]
+PID_PY = os.path.join(top, "examples", "python", "pid.py")
+
+
+def build_client_pid():
+    """tests/client/client_pid.c against the build's header and library"""
+    exe = os.path.join(a.build, "tests", "python", "bench_client_pid")
+    lib = os.path.join(a.build, "server", "client")
+    subprocess.run(["cc", "-O2", "-I", os.path.join(top, "server", "client"), os.path.join(top, "tests", "client",
+                    "client_pid.c"), "-o", exe, "-L", lib, "-Wl,-rpath," + lib, "-lpamhil-client", "-lm"], check=True)
+    return exe
+
+
+client_pid = build_client_pid()
 CONTROLLERS = {
-    "C": [os.path.join(a.build, "examples", "pamhil-pid")],
-    "py-step": [sys.executable, os.path.join(top, "examples", "python", "pid.py")],
-    "py-listen": [sys.executable, os.path.join(top, "examples", "python", "pid.py"), "--listener"],
+    "C": [os.path.join(a.build, "examples", "pamhil-pid")] + common,
+    "lib-step": [client_pid, "--loop", "step"] + lib_common,
+    "lib-listen": [client_pid, "--loop", "listener"] + lib_common,
+    "py-step": [sys.executable, PID_PY] + common,
+    "py-listen": [sys.executable, PID_PY, "--listener"] + common,
 }
 
 
@@ -63,7 +91,7 @@ def median(v):
 
 
 def start_server():
-    srv = subprocess.Popen([pamhild, "--mode", "lockstep", "--rate", "1000", "--domain", str(a.domain)],
+    srv = subprocess.Popen(fifo + [pamhild, "--mode", "lockstep", "--rate", "1000", "--domain", str(a.domain)],
                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     t0, err = time.monotonic(), []
     while time.monotonic() - t0 < 20:
@@ -78,11 +106,14 @@ def start_server():
 
 
 def run(name):
-    out = subprocess.run(pin + CONTROLLERS[name][:1] + CONTROLLERS[name][1:] + common, capture_output=True,
-                         text=True, timeout=900)
-    if out.returncode != 0:
+    out = subprocess.run(pin + fifo + CONTROLLERS[name], capture_output=True, text=True, timeout=900)
+    if out.returncode != 0 and not name.startswith("lib"):  # client_pid: 1 when the arm did not settle
         sys.exit(f"bench_python.py: {name} failed ({out.returncode}): {out.stderr}")
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    r = json.loads(out.stdout.strip().splitlines()[-1])
+    if name.startswith("lib"):  # client_pid's keys as pid.py's
+        r = {"real_time_factor": r["rtf"], "step_rtt_p50_us": r["step_p50_us"], "step_rtt_p99_us": r["step_p99_us"],
+             "final_position_m": r["final_arm_position_m"], "tripped_states": int(r["tripped"])}
+    return r
 
 
 def cpu_model():
@@ -96,8 +127,9 @@ def cpu_model():
 
 
 print(f"{a.rounds} rounds: pamhild --mode lockstep --rate 1000, then the C PID, pid.py (step_with) and "
-      f"pid.py --listener (run_lockstep), each for {a.duration:g} s of plant time at one command a period"
-      f"{', pinned to core 0' if a.pin else ''}; domain {a.domain}", flush=True)
+      f"pid.py --listener (run_lockstep), with client_pid (libpamhil-client in C) in both loops, each for "
+      f"{a.duration:g} s of plant time at one command a period{', pinned to core 0' if a.pin else ''}"
+      f"{f', SCHED_FIFO {a.fifo}' if a.fifo else ''}; domain {a.domain}", flush=True)
 print(f"{'round':>5} {'controller':>10} | {'x real time':>11} | {'step p50':>8} {'p99':>6} us | "
       f"{'final X_M':>9} | {'rtf / C':>7}", flush=True)
 rows = {n: [] for n in CONTROLLERS}
@@ -128,4 +160,6 @@ for n, rs in rows.items():
     ratio = median([r["real_time_factor"] / c["real_time_factor"] for r, c in zip(rs, rows["C"])])
     print(f"{n:>10} | {rtf:>17.1f}x {1e3 / rtf:>7.1f} us | {median([r['step_rtt_p50_us'] for r in rs]):>9.0f} us "
           f"{median([r['step_rtt_p99_us'] for r in rs]):>5.0f} | {ratio:>7.2f}")
+py = median([r["real_time_factor"] / c["real_time_factor"] for r, c in zip(rows["py-step"], rows["lib-step"])])
+print(f"py-step / lib-step (what Python adds to the same library call): {py:.2f} of the real-time factor")
 print("goal (issue 19): the Python PID >= 10x real time at 1 kHz with one command a period")
