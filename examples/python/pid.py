@@ -394,8 +394,12 @@ def main(argv):
                 raise pamhil.Error(f"server rate {status.rate_hz:g} Hz: must be > 0")
             lockstep = status.mode == pamhil.MODE_LOCKSTEP
             run = Run(a, status)
+            # sim: a tripped safety layer blocks the first command, which the
+            # library confirms; the reset comes first there
+            if a.reset and not lockstep:
+                reset_plant(c, run, lockstep)
             hold(c, lockstep)
-            if a.reset:
+            if a.reset and lockstep:
                 reset_plant(c, run, lockstep)
             loop = (listener_loop if a.listener else lockstep_loop) if lockstep else sim_loop
             wall_s = loop(c, run)

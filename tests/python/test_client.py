@@ -7,7 +7,9 @@ lockstep). Behaviour only: no time is asserted.
 
 usage: /usr/bin/python3 tests/python/test_client.py DOMAIN   (meson test python_client)
 """
+import json
 import os
+import subprocess
 import sys
 import threading
 
@@ -18,6 +20,7 @@ from harness import check, finish  # noqa: E402
 import pamhil  # noqa: E402
 
 DOMAIN = int(sys.argv[1]) if len(sys.argv) > 1 else 114
+PID = os.path.join(harness.SOURCE, "examples", "python", "pid.py")
 
 
 def expect_error(what, call):
@@ -144,6 +147,14 @@ def lockstep(domain):
                 if s10.safety_state == pamhil.SAFETY_NORMAL:
                     break
             check(s10.safety_state == pamhil.SAFETY_NORMAL, "safety_reset, reset_plant: NORMAL again")
+        # the example at 100 Hz on the 1 kHz server: 10 periods a step
+        r = subprocess.run([sys.executable, PID, "0.7", "--domain", str(domain), "--duration", "2", "--rate", "100",
+                            "--reset", "--json", "--timeout", "20"], capture_output=True, text=True, timeout=300)
+        check(r.returncode == 0, f"pid.py --rate 100 --reset in lockstep: exit {r.returncode} {r.stderr.strip()}")
+        if r.returncode == 0:
+            res = json.loads(r.stdout)
+            check(res["steps"] == 200 and res["commands_sent"] == 200 and res["tripped_states"] == 0,
+                  f"pid.py --rate 100: {res['steps']} steps of 10 periods, final X_M {res['final_position_m']:.4f} m")
     finally:
         check(srv.stop() == 0, "pamhild stopped cleanly")
 
@@ -167,6 +178,16 @@ def sim(domain):
                   f"HOLD applied, safety {b.safety_state}")
             expect_error("step() in sim mode", lambda: c.step(1))
             check(c.reference() is None, "no Reference without a stimulus")
+        # the example in sim mode: a command every control period on the newest state (--reset: the
+        # session above left the watchdog tripped)
+        r = subprocess.run([sys.executable, PID, "0.6", "--domain", str(domain), "--duration", "2", "--rate", "250",
+                            "--reset", "--json", "--timeout", "20"], capture_output=True, text=True, timeout=300)
+        check(r.returncode == 0, f"pid.py in sim mode: exit {r.returncode} {r.stderr.strip()}")
+        if r.returncode == 0:
+            res = json.loads(r.stdout)
+            check(res["mode"] == "sim" and res["steps"] == 0 and 400 <= res["commands_sent"] <= 510,
+                  f"pid.py in sim: {res['commands_sent']} commands at 250 Hz over 2 s, final X_M "
+                  f"{res['final_position_m']:.4f} m")
     finally:
         check(srv.stop() == 0, "pamhild stopped cleanly")
 

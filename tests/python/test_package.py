@@ -217,6 +217,32 @@ class NoServer(unittest.TestCase):
                 call()
 
 
+class Example(unittest.TestCase):
+    """examples/python/pid.py's command line: exit 2 and one line naming the
+    option and its bound; no server: exit 1 and one line"""
+
+    PID = os.path.join(SOURCE, "examples", "python", "pid.py")
+
+    def run_pid(self, *args):
+        return subprocess.run([sys.executable, self.PID] + list(args), capture_output=True, text=True, timeout=60)
+
+    def test_usage(self):
+        for args, word in ((["2.5"], "SETPOINT_M"), (["0.5", "--rate", "50"], "--rate"), ([], "SETPOINT_M"),
+                           (["0.5", "--kp", "x"], "--kp"), (["0.5", "--domain", "1.5"], "--domain"),
+                           (["0.5", "--bogus"], "--bogus"), (["0.5", "--security", ""], "--security")):
+            with self.subTest(args=args):
+                p = self.run_pid(*args)
+                self.assertEqual(p.returncode, 2, p.stderr)
+                self.assertIn(word, p.stderr)
+
+    def test_no_server(self):
+        p = self.run_pid("0.5", "--domain", str(DOMAIN), "--timeout", "0.5")
+        print(f"  pid.py: {p.stderr.strip()}")
+        self.assertEqual(p.returncode, 1)
+        self.assertEqual(len(p.stderr.strip().splitlines()), 1)
+        self.assertTrue(p.stderr.startswith("pid.py: "))
+
+
 class Library(unittest.TestCase):
     def _import_with(self, env):
         e = dict(os.environ)
