@@ -2,6 +2,7 @@
 import ctypes
 import math
 import numbers
+import threading
 
 from . import _lib
 from . import _types as t
@@ -36,6 +37,25 @@ def _text(name, v):
     if b"\0" in b:
         raise ValueError(f"{name} = {v!r}: must not contain a NUL character")
     return b
+
+
+_kept = set()
+
+
+def _keep_thread_state():
+    """On a thread Python did not start (Cyclone's receive threads), ctypes
+    makes a Python thread state for every callback and drops it after, with
+    its frame stack (an mmap and a page fault each time): some 60 us a call
+    here. One extra PyGILState_Ensure per thread, never released, keeps the
+    thread's state for the life of the process (a few kB per DDS thread),
+    and a callback then costs what it does on a Python thread."""
+    tid = threading.get_ident()
+    if tid not in _kept:
+        _kept.add(tid)
+        try:
+            ctypes.pythonapi.PyGILState_Ensure()
+        except AttributeError:  # not CPython: no such cost to save
+            pass
 
 
 def _copy(cls, p):
@@ -202,6 +222,7 @@ class Client:
         raised = []
 
         def call(ctx, sp, rp, mode_p, u_p, periods_p):
+            _keep_thread_state()
             try:
                 cmd = fn(_copy(t.State, sp), _copy(t.Reference, rp))
                 if cmd is None:
@@ -284,6 +305,7 @@ class Client:
             cfn = ctypes.cast(None, _lib.SAFETY_EVENT_FN)
         else:
             def call(ctx, ep):
+                _keep_thread_state()
                 fn(_copy(t.SafetyEvent, ep))
             cfn = _lib.SAFETY_EVENT_FN(call)
         self._check(self._lib.pamhil_client_on_safety_event(self._handle(), cfn, None))
