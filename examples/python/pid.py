@@ -10,14 +10,15 @@ give the same trajectory. Works against pamhild in lockstep and sim mode.
 
     pid.py SETPOINT_M [--kp K] [--ki K] [--kd K] [--json]
            [--rig-id N] [--domain N] [--rate HZ] [--duration S] [--timeout S]
-           [--priority N] [--security DIR/NAME] [--reset] [--listener]
+           [--priority N] [--security DIR/NAME] [--reset] [--loop listener|step]
 
-Lockstep: one StepRequest per control step (rate_hz / --rate periods),
-each with its command (Client.step_with), or with --listener the whole loop
-on the DDS receive thread (Client.run_lockstep). Sim: on every new
-PlantState, a command each control period. Prints a summary at the end
+Lockstep: one StepRequest per control step (rate_hz / --rate periods) with
+its command, the loop on the DDS receive thread (Client.run_lockstep: no
+thread woken per step, the faster one), or with --loop step on this thread
+(Client.step_with per step). Sim: on every new PlantState, a command each
+control period. Prints a summary at the end
 (--json: one JSON object, the C example's keys). Exit 0, 1 no server (one
-line on stderr), 2 bad usage.
+line on stderr), 2 bad usage, 130 interrupted (SIGINT).
 """
 import argparse
 import collections
@@ -35,7 +36,7 @@ except ImportError as e:
 
 SETPOINT_MAX_M = 2.0
 REACHED_TOL_M = 0.01
-EXIT_OK, EXIT_NO_SERVER, EXIT_USAGE = 0, 1, 2
+EXIT_OK, EXIT_NO_SERVER, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 
 class Pid:
@@ -372,7 +373,9 @@ def parse_args(argv):
                     help="SCHED_FIFO priority of the controller")
     ap.add_argument("--security", metavar="DIR/NAME", help="DDS Security identity (pamhil-keys)")
     ap.add_argument("--reset", action="store_true", help="start with a plant reset")
-    ap.add_argument("--listener", action="store_true", help="lockstep: run the loop on the DDS receive thread")
+    ap.add_argument("--loop", choices=("listener", "step"), default="listener",
+                    help="lockstep: the loop on the DDS receive thread (run_lockstep, default) or on this one "
+                         "(step_with per step)")
     a = ap.parse_args(argv)
     if a.security == "":
         ap.error("--security needs DIR/NAME (made by pamhil-keys add)")
@@ -401,13 +404,16 @@ def main(argv):
             hold(c, lockstep)
             if a.reset and lockstep:
                 reset_plant(c, run, lockstep)
-            loop = (listener_loop if a.listener else lockstep_loop) if lockstep else sim_loop
+            loop = (listener_loop if a.loop == "listener" else lockstep_loop) if lockstep else sim_loop
             wall_s = loop(c, run)
             if not lockstep:
                 c.valve(pamhil.VALVE_HOLD)  # leave the valve closed rather than in the last command
     except pamhil.Error as e:
         print(f"pid.py: {e}", file=sys.stderr)
         return EXIT_NO_SERVER
+    except KeyboardInterrupt:
+        print("pid.py: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     report(run, wall_s, a.json)
     return EXIT_OK
 

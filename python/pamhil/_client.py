@@ -2,6 +2,8 @@
 import ctypes
 import math
 import numbers
+import os
+import signal
 import threading
 
 from . import _lib
@@ -56,6 +58,48 @@ def _keep_thread_state():
             ctypes.pythonapi.PyGILState_Ensure()
         except AttributeError:  # not CPython: no such cost to save
             pass
+
+
+class _Interrupts:
+    """SIGINT while the main thread waits inside run_lockstep: Python runs
+    its handler only once the C call returns, so the loop itself looks,
+    every 64 calls, at a wake-up pipe the C-level handler writes to
+    (signal.set_wakeup_fd). Not on other threads, nor when the program has
+    a wake-up fd of its own."""
+
+    def __init__(self):
+        self.r = self.w = None
+        if threading.current_thread() is not threading.main_thread():
+            return
+        r, w = os.pipe()
+        os.set_blocking(r, False)
+        os.set_blocking(w, False)
+        try:
+            old = signal.set_wakeup_fd(w, warn_on_full_buffer=False)
+        except ValueError:
+            old = None
+        if old != -1:
+            if old is not None:
+                signal.set_wakeup_fd(old)
+            os.close(r)
+            os.close(w)
+            return
+        self.r, self.w = r, w
+
+    def pending(self):
+        if self.r is None:
+            return False
+        try:
+            return signal.SIGINT in os.read(self.r, 64)
+        except BlockingIOError:
+            return False
+
+    def close(self):
+        if self.r is not None:
+            signal.set_wakeup_fd(-1)
+            os.close(self.r)
+            os.close(self.w)
+            self.r = None
 
 
 def _copy(cls, p):
@@ -217,12 +261,19 @@ class Client:
         pamhil.Reference, or None) and returns the next command as
         (mode, u) or (mode, u, periods), or None to stop. fn must not call
         other methods of this session. An exception in fn stops the loop
-        and is raised here."""
+        and is raised here; so does Ctrl-C (KeyboardInterrupt) on the main
+        thread."""
         first_periods = _integer("first_periods", first_periods, 1, _UINT32_MAX)
         raised = []
+        calls = [0]
+        interrupts = _Interrupts()
 
         def call(ctx, sp, rp, mode_p, u_p, periods_p):
             _keep_thread_state()
+            calls[0] += 1
+            if calls[0] & 63 == 0 and interrupts.pending():
+                raised.append(KeyboardInterrupt())
+                return 1
             try:
                 cmd = fn(_copy(t.State, sp), _copy(t.Reference, rp))
                 if cmd is None:
@@ -236,7 +287,10 @@ class Client:
                 return 1
 
         cfn = _lib.LOCKSTEP_FN(call)
-        rc = self._lib.pamhil_client_run_lockstep(self._handle(), first_periods, cfn, None)
+        try:
+            rc = self._lib.pamhil_client_run_lockstep(self._handle(), first_periods, cfn, None)
+        finally:
+            interrupts.close()
         if raised:
             raise raised[0]
         self._check(rc)

@@ -14,11 +14,12 @@ StepRequest):
              here against the build's header and library): the same law with
              pamhil_client_step_with per period;
   lib-listen the same with pamhil_client_run_lockstep;
-  py-step    pid.py --reset, Client.step_with per period (the caller's thread);
-  py-listen  pid.py --reset --listener, Client.run_lockstep (the loop, Python
-             included, on Cyclone's receive thread).
-lib-step against py-step is what Python and ctypes add to the same library
-call. Each reports its control loop's real-time factor (plant time over wall
+  py-listen  pid.py --reset (its default loop: Client.run_lockstep, the loop,
+             Python included, on Cyclone's receive thread);
+  py-step    pid.py --reset --loop step, Client.step_with per period (the
+             caller's thread).
+py-step against lib-step, py-listen against lib-listen, is what Python and
+ctypes add to the same library call. Each reports its control loop's real-time factor (plant time over wall
 time; client_pid: over the sum of its steps) and its step round trip p50 /
 p99 (StepRequest written -> its state in hand; for pid.py measured around the
 call in Python: the ctypes call and the hand-off included). --fifo PRIO (root):
@@ -78,8 +79,8 @@ CONTROLLERS = {
     "C": [os.path.join(a.build, "examples", "pamhil-pid")] + common,
     "lib-step": [client_pid, "--loop", "step"] + lib_common,
     "lib-listen": [client_pid, "--loop", "listener"] + lib_common,
-    "py-step": [sys.executable, PID_PY] + common,
-    "py-listen": [sys.executable, PID_PY, "--listener"] + common,
+    "py-listen": [sys.executable, PID_PY] + common,
+    "py-step": [sys.executable, PID_PY, "--loop", "step"] + common,
 }
 
 
@@ -126,8 +127,8 @@ def cpu_model():
     return "unknown"
 
 
-print(f"{a.rounds} rounds: pamhild --mode lockstep --rate 1000, then the C PID, pid.py (step_with) and "
-      f"pid.py --listener (run_lockstep), with client_pid (libpamhil-client in C) in both loops, each for "
+print(f"{a.rounds} rounds: pamhild --mode lockstep --rate 1000, then the C PID, pid.py (run_lockstep) and "
+      f"pid.py --loop step (step_with), with client_pid (libpamhil-client in C) in both loops, each for "
       f"{a.duration:g} s of plant time at one command a period{', pinned to core 0' if a.pin else ''}"
       f"{f', SCHED_FIFO {a.fifo}' if a.fifo else ''}; domain {a.domain}", flush=True)
 print(f"{'round':>5} {'controller':>10} | {'x real time':>11} | {'step p50':>8} {'p99':>6} us | "
@@ -160,6 +161,7 @@ for n, rs in rows.items():
     ratio = median([r["real_time_factor"] / c["real_time_factor"] for r, c in zip(rs, rows["C"])])
     print(f"{n:>10} | {rtf:>17.1f}x {1e3 / rtf:>7.1f} us | {median([r['step_rtt_p50_us'] for r in rs]):>9.0f} us "
           f"{median([r['step_rtt_p99_us'] for r in rs]):>5.0f} | {ratio:>7.2f}")
-py = median([r["real_time_factor"] / c["real_time_factor"] for r, c in zip(rows["py-step"], rows["lib-step"])])
-print(f"py-step / lib-step (what Python adds to the same library call): {py:.2f} of the real-time factor")
-print("goal (issue 19): the Python PID >= 10x real time at 1 kHz with one command a period")
+for py, lib in (("py-listen", "lib-listen"), ("py-step", "lib-step")):
+    q = median([r["real_time_factor"] / c["real_time_factor"] for r, c in zip(rows[py], rows[lib])])
+    print(f"{py} / {lib} (what Python adds to the same library call): {q:.2f} of the real-time factor")
+print("goal (issue 19): the Python PID (py-listen, pid.py as it comes) >= 10x real time at 1 kHz with one command a period")

@@ -9,6 +9,7 @@ usage: /usr/bin/python3 tests/python/test_client.py DOMAIN   (meson test python_
 """
 import json
 import os
+import signal
 import subprocess
 import sys
 import threading
@@ -155,6 +156,32 @@ def lockstep(domain):
             res = json.loads(r.stdout)
             check(res["steps"] == 200 and res["commands_sent"] == 200 and res["tripped_states"] == 0,
                   f"pid.py --rate 100: {res['steps']} steps of 10 periods, final X_M {res['final_position_m']:.4f} m")
+        # Ctrl-C reaches the listener loop (the main thread waits inside the library meanwhile)
+        watcher = pamhil.Client(domain=domain, timeout_s=20.0)  # reads ServerStatus only
+        watcher.wait_server()
+        for loop in ("listener", "step"):
+            t_before = watcher.status().periods
+            p = subprocess.Popen([sys.executable, PID, "0.5", "--domain", str(domain), "--duration", "3600",
+                                  "--loop", loop, "--timeout", "20"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                 text=True)
+            stepping = False
+            for _ in range(600):  # until the server's status shows it stepping (or it ended)
+                if p.poll() is not None:
+                    break
+                stepping = watcher.status(5.0).periods > t_before + 2000
+                if stepping:
+                    break
+                threading.Event().wait(0.05)
+            check(stepping, f"pid.py --loop {loop} --duration 3600 steps the plant")
+            p.send_signal(signal.SIGINT)
+            try:
+                out, err = p.communicate(timeout=60)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                out, err = p.communicate()
+            check(p.returncode == 130 and "interrupted" in err,
+                  f"pid.py --loop {loop}: SIGINT ends it (exit {p.returncode}, {err.strip()[-80:]!r})")
+        watcher.close()
     finally:
         check(srv.stop() == 0, "pamhild stopped cleanly")
 

@@ -5,8 +5,8 @@ pamhild of its own): the recordings agree row for row, arm_position_m to
 1e-9 m (they are expected equal to the bit). The case is written here: a
 reference that holds, ramps and oscillates with its velocity feed-forward,
 an operator force and a load change, so that every branch of the law and
-of the reference handling is driven. The Python PID runs twice, with
-Client.step_with and with --listener (Client.run_lockstep). The example
+of the reference handling is driven. The Python PID runs twice, in its
+default loop (Client.run_lockstep) and with --loop step (Client.step_with). The example
 case examples/cases/python-pid-step.yaml runs beside them and must pass.
 
 usage: /usr/bin/python3 tests/python/test_pid_same.py DOMAIN_BASE   (meson test python_pid_same;
@@ -50,7 +50,7 @@ expect:
 CONTROLLERS = {
     "c": ("{examples}/pamhil-pid", ""),
     "python": ("/usr/bin/python3 {examples}/python/pid.py", ""),
-    "python-listener": ("/usr/bin/python3 {examples}/python/pid.py", " --listener"),
+    "python-step": ("/usr/bin/python3 {examples}/python/pid.py", " --loop step"),
 }
 
 
@@ -92,7 +92,7 @@ def main():
     rec = {n: rows(cases[n]["artifacts"]["recording"]) for n in CONTROLLERS}
     ref = rec["c"]
     check(len(ref) >= 5000, f"the C PID's recording: {len(ref)} rows")
-    for name in ("python", "python-listener"):
+    for name in ("python", "python-step"):
         mine = rec[name]
         check(len(mine) == len(ref), f"{name}: {len(mine)} rows, the C PID's {len(ref)}")
         n = min(len(mine), len(ref))
