@@ -256,9 +256,11 @@ def listener_loop(c, run):
     PROP = pamhil.VALVE_PROPORTIONAL
     clock = time.perf_counter_ns
     t_send = [0]
+    t0 = [None]
 
     def turn(s, ref):
-        if run.seq_start is None:
+        if run.seq_start is None:  # the state after the first HOLD period: the loop starts here
+            t0[0] = time.monotonic()
             run.start(s)
         else:
             run.steptimes.add(clock() - t_send[0])
@@ -271,9 +273,8 @@ def listener_loop(c, run):
         t_send[0] = clock()
         return (PROP, u, run.per if left > run.per else left)
 
-    t0 = time.monotonic()
     c.run_lockstep(turn, 1)
-    return time.monotonic() - t0
+    return time.monotonic() - t0[0] if t0[0] is not None else 0.0
 
 
 def sim_loop(c, run):
