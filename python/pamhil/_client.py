@@ -354,7 +354,9 @@ class Client:
 
     def on_safety_event(self, fn):
         """fn(event) for every SafetyEvent of the rig, on a DDS thread
-        (None: no more calls). fn must not call methods of this session."""
+        (None: no more calls). fn must not call methods of this session;
+        it runs under the GIL on the thread that also brings the states,
+        so keep it short (e.g. put the event on a queue.Queue)."""
         if fn is None:
             cfn = ctypes.cast(None, _lib.SAFETY_EVENT_FN)
         else:
