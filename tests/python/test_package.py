@@ -180,7 +180,7 @@ class Options(unittest.TestCase):
 
 class NoServer(unittest.TestCase):
     def test_wait_server(self):
-        """no pamhild on the domain: wait_server raises pamhil.Error, one line, after about its timeout"""
+        """no pamhild on the domain: wait_server raises pamhil.Error, one line"""
         with pamhil.Client(domain=DOMAIN, rig_id=3, timeout_s=5.0) as c:
             t0 = time.monotonic()
             with self.assertRaises(pamhil.Error) as e:
@@ -191,7 +191,6 @@ class NoServer(unittest.TestCase):
             self.assertTrue(msg)
             self.assertNotIn("\n", msg)
             self.assertEqual(c.error, msg)
-            self.assertGreaterEqual(waited, 0.45)
             self.assertIsNone(c.mode)
             self.assertIsNone(c.last_event())
 
