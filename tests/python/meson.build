@@ -25,7 +25,7 @@ test('python_pid_same', python3_debian,
   env : python_test_env, depends : python_test_deps,
   suite : ['python', 'integration'], timeout : 900, is_parallel : false)
 test('python_installed', python3_debian,
-  args : [files('test_installed.py'), '111'],
+  args : [files('test_installed.py'), '111', find_program('meson').full_path()],
   env : python_test_env, depends : python_test_deps,
   suite : ['python', 'integration'], timeout : 600, is_parallel : false)
 

@@ -4,7 +4,7 @@ dist-packages with the library found by its soname (LD_LIBRARY_PATH into D,
 no PAMHIL_CLIENT_LIBRARY, no build tree on the path), and the Python PID
 (examples/python/pid.py) runs on it against a lockstep pamhild.
 
-usage: /usr/bin/python3 tests/python/test_installed.py DOMAIN   (meson test python_installed)
+usage: /usr/bin/python3 tests/python/test_installed.py DOMAIN [MESON]   (meson test python_installed)
 """
 import glob
 import json
@@ -19,6 +19,7 @@ import harness  # noqa: E402
 from harness import check, finish  # noqa: E402
 
 DOMAIN = int(sys.argv[1]) if len(sys.argv) > 1 else 111
+MESON = sys.argv[2] if len(sys.argv) > 2 else "meson"
 PID = os.path.join(harness.SOURCE, "examples", "python", "pid.py")
 
 
@@ -31,7 +32,7 @@ def main():
 
 
 def installed(dest):
-    r = subprocess.run(["meson", "install", "-C", harness.BUILD, "--destdir", dest, "--no-rebuild", "--quiet"],
+    r = subprocess.run([MESON, "install", "-C", harness.BUILD, "--destdir", dest, "--no-rebuild", "--quiet"],
                        capture_output=True, text=True, timeout=600)
     if not check(r.returncode == 0, f"meson install --destdir {dest} (exit {r.returncode})"):
         print(r.stdout + r.stderr)
