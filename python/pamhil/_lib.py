@@ -1,7 +1,8 @@
 """Finding and loading libpamhil-client, and the C prototypes.
 
 The library is the file $PAMHIL_CLIENT_LIBRARY names (a build tree's
-server/client/libpamhil-client.so), else the installed one by its soname.
+server/client/libpamhil-client.so), else the installed one by its soname,
+else the one in the libdir `meson install` put it in (_install.py).
 """
 import ctypes
 import ctypes.util
@@ -24,6 +25,11 @@ def _candidates():
     names = [SONAME]
     if found and found != SONAME:
         names.append(found)
+    try:  # the install's own libdir (absent in the source tree)
+        from ._install import LIBDIR
+        names.append(os.path.join(LIBDIR, SONAME))
+    except ImportError:
+        pass
     return names, False
 
 

@@ -43,7 +43,8 @@ def installed(dest):
         return
     purelib = os.path.dirname(os.path.dirname(inits[0]))
     rel = "/" + os.path.relpath(purelib, dest)
-    sources = sorted(os.path.basename(f) for f in glob.glob(os.path.join(harness.SOURCE, "python", "pamhil", "*.py")))
+    sources = sorted([os.path.basename(f) for f in glob.glob(os.path.join(harness.SOURCE, "python", "pamhil", "*.py"))]
+                     + ["_install.py"])
     check(sorted(os.path.basename(f) for f in glob.glob(os.path.join(purelib, "pamhil", "*.py"))) == sources,
           f"every module of python/pamhil installed ({len(sources)})")
     site = subprocess.run(["/usr/bin/python3", "-c", "import sys; print('\\n'.join(sys.path))"],
@@ -58,6 +59,20 @@ def installed(dest):
     out = r.stdout.split()
     check(r.returncode == 0 and len(out) == 2 and out[0].startswith(purelib) and out[1] == "0.1.0",
           f"import pamhil from the install: {r.stdout.strip()!r} {r.stderr.strip()}")
+
+    # no LD_LIBRARY_PATH, no ldconfig: the package's own record of the libdir (_install.py; here
+    # pointed into D, as it points into the prefix after a plain `meson install`)
+    with open(os.path.join(purelib, "pamhil", "_install.py")) as f:
+        recorded = f.read()
+    check(f'LIBDIR = "{"/" + os.path.relpath(os.path.dirname(libs[0]), dest)}"' in recorded,
+          "_install.py records the install's libdir")
+    with open(os.path.join(purelib, "pamhil", "_install.py"), "w") as f:
+        f.write(f'LIBDIR = "{os.path.dirname(libs[0])}"\n')
+    bare = {k: v for k, v in env.items() if k != "LD_LIBRARY_PATH"}
+    r = subprocess.run(["/usr/bin/python3", "-c", "import pamhil; print(pamhil.version())"],
+                       capture_output=True, text=True, env=bare, cwd=dest, timeout=60)
+    check(r.returncode == 0 and r.stdout.strip() == "0.1.0",
+          f"the library found from _install.py's LIBDIR alone: {r.stdout.strip()!r} {r.stderr.strip()[-200:]}")
 
     srv = harness.Server(["--mode", "lockstep", "--rate", "1000"], DOMAIN)
     if not check(srv.wait_ready(), "pamhild --mode lockstep is up"):
