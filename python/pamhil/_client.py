@@ -344,6 +344,14 @@ class Client:
         """ServerCommand SAFETY_RESET."""
         self._check(self._lib.pamhil_client_safety_reset(self._handle()))
 
+    @property
+    def resends(self):
+        """Diagnostics: the one-shot samples this session sent again (same
+        seq, or a further probe) before the server's echo came (None: the
+        library has no such count)."""
+        fn = getattr(self._lib, "pamhil_client_resends", None)
+        return None if fn is None else fn(self._handle())
+
     # -- safety events -----------------------------------------------------
 
     def last_event(self):

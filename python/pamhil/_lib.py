@@ -63,9 +63,14 @@ _PROTOTYPES = {
                                                     P(t.Status)]),
     "pamhil_client_reset_plant": (ctypes.c_int, [c_client_p]),
     "pamhil_client_safety_reset": (ctypes.c_int, [c_client_p]),
+    "pamhil_client_resends": (ctypes.c_uint64, [c_client_p]),
     "pamhil_client_last_event": (ctypes.c_int, [c_client_p, P(t.SafetyEvent)]),
     "pamhil_client_on_safety_event": (ctypes.c_int, [c_client_p, SAFETY_EVENT_FN, ctypes.c_void_p]),
 }
+
+
+# added to the 0.1 API later: a library without them is still libpamhil-client
+_LATER = {"pamhil_client_resends"}
 
 
 def load():
@@ -82,12 +87,14 @@ def load():
         except OSError as e:
             errors.append(str(e))
             continue
-        missing = [f for f in _PROTOTYPES if not hasattr(lib, f)]
+        missing = [f for f in _PROTOTYPES if f not in _LATER and not hasattr(lib, f)]
         if missing:
             more = f" and {len(missing) - 3} more" if len(missing) > 3 else ""
             errors.append(f"{name}: not libpamhil-client (no {', '.join(missing[:3])}{more})")
             continue
         for fname, (res, args) in _PROTOTYPES.items():
+            if not hasattr(lib, fname):
+                continue
             fn = getattr(lib, fname)
             fn.restype = res
             fn.argtypes = args

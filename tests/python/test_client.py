@@ -73,6 +73,7 @@ def lockstep(domain):
             check(s4.load_kg == 42.0, f"disturb(LOAD_CHANGE 42 kg): load_kg {s4.load_kg}")
             st = c.status()
             check(st.last_disturbance_seq > 0, f"status: last_disturbance_seq {st.last_disturbance_seq}")
+            check(isinstance(c.resends, int), f"resends: {c.resends}")
 
             c.operator_force(15.0)
             s5 = c.step(1)

@@ -108,6 +108,13 @@ class Constants(unittest.TestCase):
         mine = {n for n in pamhil.__all__ if n.isupper()}
         self.assertEqual(mine, {n for n, _ in wire}, "pamhil's constants are exactly the header's")
 
+    def test_every_function(self):
+        """every function of the header has its prototype in the package (and no other)"""
+        from pamhil import _lib
+        declared = set(re.findall(r"\b(pamhil_client_\w+)\s*\(", re.sub(r"/\*.*?\*/", "", header_text(), flags=re.S)))
+        declared -= {"pamhil_client_options"}
+        self.assertEqual(declared, set(_lib._PROTOTYPES))
+
     def test_names(self):
         self.assertEqual(pamhil.constant_name("CAUSE", pamhil.CAUSE_WATCHDOG), "CAUSE_WATCHDOG")
         self.assertEqual(pamhil.constant_name("VALVE", 3), "VALVE_PROPORTIONAL")
