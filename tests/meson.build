@@ -22,6 +22,7 @@ subdir('can')
 subdir('soak')
 subdir('fuzz')
 subdir('bench')
+subdir('python')
 
 # the offline pamsim carries nothing of the rig's CAN side (server/rig/ and
 # libpamcan are pamhild's only)
