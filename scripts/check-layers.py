@@ -29,7 +29,7 @@ ALLOWED = {
     "server/mcap": {"idl"},
     "server/core": {"plant", "safety", "server/can"},
     "server/pamhild": {"plant", "safety", "idl", "server/can", "server/core", "server/mcap"},
-    "server/pamctl": {"plant", "safety", "idl", "server/mcap"},
+    "server/pamctl": {"plant", "safety", "idl", "server/mcap", "server/client"},
     "server/pamsim": {"plant", "safety", "server/core"},
     "server/pamrig-emu": {"plant", "server/can"},
     "server/pamhil-test": {"plant", "safety", "idl"},

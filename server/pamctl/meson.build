@@ -5,6 +5,7 @@ pamctl_core_lib = static_library('pamctl_core',
   'pamctl_names.c',
   'pamctl_json.c',
   'pamctl_session.c',
+  'pamctl_client.c',    # the one-shot verbs' session: libpamhil-client
   'pamctl_drive.c',
   'pamctl_verbs.c',     # the one-shot commands
   'pamctl_disturb.c',   # disturb: its kinds table, parser and help
@@ -12,10 +13,10 @@ pamctl_core_lib = static_library('pamctl_core',
   'pamctl_mcap.c',      # record FILE.mcap
   'pamctl_scenario.c',
   'pamctl_excite.c',
-  dependencies : [pamhil_common_dep, pamhil_security_dep, pammcap_dep, pamplant_dep, pamsafety_dep, m_dep])
+  dependencies : [pamhil_client_dep, pamhil_common_dep, pamhil_security_dep, pammcap_dep, pamplant_dep, pamsafety_dep, m_dep])
 pamctl_core_dep = declare_dependency(link_with : pamctl_core_lib,
   include_directories : include_directories('.'),
-  dependencies : [pamhil_common_dep, pamhil_security_dep, pammcap_dep, pamplant_dep, pamsafety_dep, m_dep])
+  dependencies : [pamhil_client_dep, pamhil_common_dep, pamhil_security_dep, pammcap_dep, pamplant_dep, pamsafety_dep, m_dep])
 
 pamctl_exe = executable('pamctl', 'pamctl.c',
   dependencies : pamctl_core_dep,

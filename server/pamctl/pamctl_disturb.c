@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "pamctl_client.h"
 #include "pamctl_names.h"
 #include "pamhil_limits.h"
 #include "pamhil_topics.h"
@@ -212,15 +213,16 @@ int pamctl_verb_disturb(const struct pamctl_opts *opt, int argc, char **argv)
 	if (flags[0].present && pamctl_parse_double(flags[0].value, "disturb --at T [s of plant time]",
 						    0.0, PAMHIL_FAULT_TIME_MAX_S, &d.at_time_s, &err) < 0)
 		return pamctl_usage_error(err.msg);
-	struct pamctl_session s;
-	rc = pamctl_session_open(&s, opt);
-	if (rc != PAMCTL_EXIT_OK)
-		return rc;
-	d.seq = pamctl_session_next_seq(&s);
-	d.source_time_ns = pamhil_monotonic_ns();
-	rc = pamctl_session_send_once(&s, PAMHIL_TOPIC_DISTURBANCE, &d);
+	struct pamhil_client *c = pamctl_client_open(opt);
+	if (c == NULL)
+		return PAMCTL_EXIT_NO_SERVER;
+	rc = pamctl_client_wait_server(c, opt, NULL);
+	if (rc == PAMCTL_EXIT_OK && pamhil_client_disturb(c, d.kind, d.at_time_s, d.value, d.channel) != 0) {
+		pamctl_client_fail(c, "disturb");
+		rc = PAMCTL_EXIT_NO_SERVER;
+	}
 	if (rc == PAMCTL_EXIT_OK)
 		print_ack(k, &d, opt->rig_id);
-	pamctl_session_close(&s);
+	pamhil_client_close(c);
 	return rc;
 }

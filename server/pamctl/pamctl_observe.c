@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "pamctl_json.h"
+#include "pamctl_client.h"
 #include "pamctl_names.h"
 #include "pamhil_mcap.h"
 #include "pamhil_recording.h"
@@ -32,18 +33,18 @@ int pamctl_verb_status(const struct pamctl_opts *opt, int argc, char **argv)
 		snprintf(msg, sizeof msg, "status: unexpected argument '%s'", pos[0]);
 		return pamctl_usage_error(msg);
 	}
-	struct pamctl_session s;
-	int rc = pamctl_session_open(&s, opt);
-	if (rc != PAMCTL_EXIT_OK)
-		return rc;
-	rc = pamctl_session_wait_server(&s);
+	struct pamhil_client *c = pamctl_client_open(opt);
+	if (c == NULL)
+		return PAMCTL_EXIT_NO_SERVER;
+	pamhil_ServerStatus st;
+	int rc = pamctl_client_wait_server(c, opt, &st);
 	if (rc == PAMCTL_EXIT_OK) {
 		if (flags[0].present)
-			pamctl_status_json(stdout, &s.status);
+			pamctl_status_json(stdout, &st);
 		else
-			pamctl_status_text(stdout, &s.status);
+			pamctl_status_text(stdout, &st);
 	}
-	pamctl_session_close(&s);
+	pamhil_client_close(c);
 	return rc;
 }
 

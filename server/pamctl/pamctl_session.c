@@ -12,6 +12,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "pamctl_client.h"
 #include "pamctl_session.h"
 #include "pamhil_security.h"
 
@@ -261,10 +262,7 @@ int pamctl_session_poll(struct pamctl_session *s, int64_t timeout_ns)
 
 static void print_no_server(const struct pamctl_session *s, const char *what)
 {
-	fprintf(stderr,
-		"pamctl: no pamhild for rig %u on DDS domain %u within %.1f s (%s); "
-		"is it running with --domain %u --rig-id %u?\n",
-		s->opt.rig_id, s->opt.domain, s->opt.timeout_s, what, s->opt.domain, s->opt.rig_id);
+	pamctl_print_no_server(&s->opt, what);
 }
 
 int pamctl_session_wait_server(struct pamctl_session *s)
@@ -308,16 +306,7 @@ int pamctl_session_wait_history(struct pamctl_session *s, enum pamhil_topic_id i
 
 bool pamctl_session_events_complete(const struct pamctl_session *s)
 {
-	if (!s->have_status)
-		return true;
-	const pamhil_SafetyEvent *ev = pamctl_session_last_event(s);
-	if (s->status.safety_trips == 0)
-		return ev == NULL;
-	if (ev == NULL)
-		return false;
-	bool tripped = s->status.safety_state != pamhil_SAFETY_NORMAL;
-	uint64_t last_seq = 2 * s->status.safety_trips - (tripped ? 1 : 0);
-	return ev->seq == last_seq && ev->to_state == s->status.safety_state;
+	return pamctl_events_agree(s->have_status ? &s->status : NULL, pamctl_session_last_event(s));
 }
 
 int pamctl_session_wait_matched(struct pamctl_session *s, enum pamhil_topic_id id)

@@ -99,14 +99,7 @@ int pamctl_session_wait_server(struct pamctl_session *s);
  * condition of their own (pamctl_session_events_complete). PAMCTL_EXIT_OK,
  * or PAMCTL_EXIT_NO_SERVER (one line printed). */
 int pamctl_session_wait_history(struct pamctl_session *s, enum pamhil_topic_id id);
-/* Whether the newest ServerStatus and the newest SafetyEvent received agree,
- * so that the event is the server's last one: every trip and every way out
- * of TRIPPED (safety reset, plant reset) is one event, numbered from 1, so
- * the last one's seq is 2 trips - 1 while tripped, 2 trips when normal, and
- * it leads to the status's state. An event still missing (history not yet
- * in) or newer than the status (the status of the period before it) is a
- * disagreement: wait for more. No event and no trip agree; no status yet
- * is nothing to judge by (true). */
+/* pamctl_events_agree() on the newest ServerStatus and SafetyEvent received. */
 bool pamctl_session_events_complete(const struct pamctl_session *s);
 /* Wait (until the discovery deadline) until the writer of id matches a
  * reader. PAMCTL_EXIT_OK or PAMCTL_EXIT_NO_SERVER (one line printed). */

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "pamctl_json.h"
+#include "pamctl_client.h"
 #include "pamctl_names.h"
 #include "pamhil_limits.h"
 #include "pamhil_topics.h"
@@ -184,54 +185,24 @@ int pamctl_verb_valve(const struct pamctl_opts *opt, int argc, char **argv)
 
 /* ---- operator ---- */
 
-/* An acknowledged sample is not yet a received one: the server's reader may
- * not have discovered this writer when the sample went out, and Cyclone then
- * drops it although the writer saw the reader and the acknowledgement comes.
- * Outside lockstep (where nothing moves unless stepped) the PlantStates show
- * the seq the server applied; a force is a level, so sending it again with a
- * new seq is harmless. */
-#define OPERATOR_SENDS 3
-
-static bool operator_applied(struct pamctl_session *s, uint64_t seq, int64_t limit_ns)
+/* Lockstep: the input written and acknowledged; it is applied with the next
+ * step, whoever asks for it (the client holds a lockstep input for its own
+ * next step, so this one is written here). */
+static int operator_lockstep(const struct pamctl_opts *opt, double q)
 {
-	int64_t give_up = pamhil_monotonic_ns() + limit_ns;
-	pamhil_PlantState st;
-	for (;;) {
-		while (pamctl_session_pop_state(s, &st))
-			if (st.last_operator_seq >= seq)
-				return true;
-		int64_t now = pamhil_monotonic_ns();
-		if (now >= give_up || pamctl_session_poll(s, give_up - now) < 0)
-			return false;
-	}
-}
-
-static int send_operator(struct pamctl_session *s, pamhil_OperatorInput *in)
-{
-	if (pamctl_session_reader(s, PAMHIL_TOPIC_PLANT_STATE) < 0)
-		return PAMCTL_EXIT_NO_SERVER;
-	int rc = pamctl_session_send_once(s, PAMHIL_TOPIC_OPERATOR_INPUT, in);
-	if (rc != PAMCTL_EXIT_OK || s->status.mode == pamhil_MODE_LOCKSTEP)
+	struct pamctl_session s;
+	int rc = pamctl_session_open(&s, opt);
+	if (rc != PAMCTL_EXIT_OK)
 		return rc;
-	int64_t per_send_ns = pamctl_session_timeout_ns(s) / OPERATOR_SENDS;
-	if (per_send_ns < DDS_SECS(1))
-		per_send_ns = DDS_SECS(1);
-	for (int sent = 1;; sent++) {
-		if (operator_applied(s, in->seq, per_send_ns))
-			return PAMCTL_EXIT_OK;
-		if (sent == OPERATOR_SENDS)
-			break;
-		fprintf(stderr, "pamctl: operator: OperatorInput seq %" PRIu64 " acknowledged but not applied "
-			"within %.1f s: sent again\n", in->seq, (double)per_send_ns * 1e-9);
-		in->seq = pamctl_session_next_seq(s);
-		in->source_time_ns = pamhil_monotonic_ns();
-		rc = pamctl_session_send_once(s, PAMHIL_TOPIC_OPERATOR_INPUT, in);
-		if (rc != PAMCTL_EXIT_OK)
-			return rc;
-	}
-	fprintf(stderr, "pamctl: operator: no PlantState shows the OperatorInput applied after %d sends\n",
-		OPERATOR_SENDS);
-	return PAMCTL_EXIT_NO_SERVER;
+	pamhil_OperatorInput in = {
+		.rig_id = opt->rig_id,
+		.seq = pamctl_session_next_seq(&s),
+		.source_time_ns = pamhil_monotonic_ns(),
+		.force_N = q,
+	};
+	rc = pamctl_session_send_once(&s, PAMHIL_TOPIC_OPERATOR_INPUT, &in);
+	pamctl_session_close(&s);
+	return rc;
 }
 
 int pamctl_verb_operator(const struct pamctl_opts *opt, int argc, char **argv)
@@ -244,79 +215,62 @@ int pamctl_verb_operator(const struct pamctl_opts *opt, int argc, char **argv)
 	if (pamctl_parse_double(npos ? pos[0] : NULL, "operator Q [N, up positive]",
 				-PAMHIL_OPERATOR_FORCE_MAX_N, PAMHIL_OPERATOR_FORCE_MAX_N, &q, &err) < 0)
 		return pamctl_usage_error(err.msg);
-	struct pamctl_session s;
-	int rc = pamctl_session_open(&s, opt);
-	if (rc != PAMCTL_EXIT_OK)
-		return rc;
-	pamhil_OperatorInput in = {
-		.rig_id = opt->rig_id,
-		.seq = pamctl_session_next_seq(&s),
-		.source_time_ns = pamhil_monotonic_ns(),
-		.force_N = q,
-	};
-	rc = send_operator(&s, &in);
+	struct pamhil_client *c = pamctl_client_open(opt);
+	if (c == NULL)
+		return PAMCTL_EXIT_NO_SERVER;
+	pamhil_ServerStatus st;
+	int rc = pamctl_client_wait_server(c, opt, &st);
+	bool lockstep = rc == PAMCTL_EXIT_OK && st.mode == pamhil_MODE_LOCKSTEP;
+	if (lockstep) {
+		pamhil_client_close(c);
+		c = NULL;
+		rc = operator_lockstep(opt, q);
+	} else if (rc == PAMCTL_EXIT_OK && pamhil_client_operator_force(c, q) != 0) {
+		/* confirmed: a PlantState's last_operator_seq shows it applied */
+		pamctl_client_fail(c, "operator");
+		rc = PAMCTL_EXIT_NO_SERVER;
+	}
 	if (rc == PAMCTL_EXIT_OK)
 		printf("operator force %g N: %s by pamhild rig %u\n", q,
-		       s.status.mode == pamhil_MODE_LOCKSTEP ? "acknowledged" : "acknowledged and applied", opt->rig_id);
-	pamctl_session_close(&s);
+		       lockstep ? "acknowledged" : "acknowledged and applied", opt->rig_id);
+	pamhil_client_close(c);
 	return rc;
 }
 
 /* ---- safety ---- */
 
-/* Wait until the server publishes a ServerStatus that satisfies done(), or
- * `limit_ns` passes. The status at 10 Hz makes this take ~100-200 ms. */
-static bool wait_status(struct pamctl_session *s, uint64_t newer_than, int64_t limit_ns,
-			bool (*done)(const pamhil_ServerStatus *, const void *), const void *arg)
+/* A reset is answered once it is handed to the RT thread; the statuses of
+ * the next periods show whether it took. */
+#define RESET_WINDOW_NS 2000000000LL
+
+static int safety_reset(struct pamhil_client *c, const struct pamctl_opts *opt)
 {
-	int64_t give_up = pamhil_monotonic_ns() + limit_ns;
-	for (;;) {
-		if (s->have_status && s->status.seq > newer_than && done(&s->status, arg))
-			return true;
-		int64_t now = pamhil_monotonic_ns();
-		if (now >= give_up)
-			return false;
-		if (pamctl_session_poll(s, give_up - now) < 0)
-			return false;
+	pamhil_ServerStatus st;
+	int rc = pamctl_client_wait_server(c, opt, &st);
+	if (rc != PAMCTL_EXIT_OK)
+		return rc;
+	struct pamhil_status answer;
+	if (pamhil_client_server_command(c, pamhil_SERVER_SAFETY_RESET, NULL, opt->timeout_s, &answer) != 0) {
+		pamctl_client_fail(c, "safety reset");
+		return PAMCTL_EXIT_NO_SERVER;
 	}
-}
-
-static bool is_normal(const pamhil_ServerStatus *st, const void *arg)
-{
-	(void)arg;
-	return st->safety_state == pamhil_SAFETY_NORMAL;
-}
-
-static int safety_reset(struct pamctl_session *s)
-{
-	int rc = pamctl_session_wait_server(s);
-	if (rc != PAMCTL_EXIT_OK)
-		return rc;
-	pamhil_ServerCommand cmd = {
-		.rig_id = s->opt.rig_id,
-		.seq = pamctl_session_next_seq(s),
-		.kind = pamhil_SERVER_SAFETY_RESET,
-	};
-	rc = pamctl_session_send_once(s, PAMHIL_TOPIC_SERVER_COMMAND, &cmd);
-	if (rc != PAMCTL_EXIT_OK)
-		return rc;
-	if (s->status.mode == pamhil_MODE_LOCKSTEP) {
+	if (st.mode == pamhil_MODE_LOCKSTEP) {
 		printf("safety reset sent; lockstep: it takes effect with the next step\n");
 		return PAMCTL_EXIT_OK;
 	}
-	/* two status periods after the ack: the RT thread has seen it by then */
-	uint64_t seq = s->status.seq;
-	int64_t window = pamctl_session_timeout_ns(s) < DDS_SECS(2) ? pamctl_session_timeout_ns(s)
-								     : DDS_SECS(2);
-	bool first = wait_status(s, seq, window, is_normal, NULL);
-	if (!first)
-		wait_status(s, seq + 1, window / 2, is_normal, NULL);
-	if (s->have_status && s->status.seq > seq && s->status.safety_state == pamhil_SAFETY_NORMAL) {
-		printf("safety normal (%" PRIu64 " trips so far)\n", s->status.safety_trips);
+	pamctl_status_from_client(&answer, &st);
+	int64_t window = (int64_t)(opt->timeout_s * 1e9) < RESET_WINDOW_NS ? (int64_t)(opt->timeout_s * 1e9)
+									     : RESET_WINDOW_NS;
+	int64_t give_up = pamhil_monotonic_ns() + window + window / 2;
+	while (st.safety_state != pamhil_SAFETY_NORMAL &&
+	       pamctl_client_status_after(c, st.seq, give_up, &st))
+		;
+	if (st.safety_state == pamhil_SAFETY_NORMAL) {
+		printf("safety normal (%" PRIu64 " trips so far)\n", st.safety_trips);
 		return PAMCTL_EXIT_OK;
 	}
 	fprintf(stderr, "pamctl: safety reset refused: still tripped (cause %s is still present)\n",
-		pamctl_cause_name(s->status.safety_cause));
+		pamctl_cause_name(st.safety_cause));
 	return PAMCTL_EXIT_NO_SERVER;
 }
 
@@ -324,43 +278,39 @@ static int safety_reset(struct pamctl_session *s)
  * the reader matched the server's writer, and that may be long after the
  * first ServerStatus (a slow machine: seconds). Wait until the newest event
  * received is the one the status says must exist, or the --timeout. */
-static int safety_status(struct pamctl_session *s, bool json)
+static int safety_status(struct pamhil_client *c, const struct pamctl_opts *opt, bool json)
 {
-	/* the SafetyEvent history is TRANSIENT_LOCAL: subscribe before waiting */
-	if (pamctl_session_reader(s, PAMHIL_TOPIC_SAFETY_EVENT) < 0)
-		return PAMCTL_EXIT_NO_SERVER;
-	int rc = pamctl_session_wait_server(s);
+	int64_t give_up = pamhil_monotonic_ns() + (int64_t)(opt->timeout_s * 1e9);
+	pamhil_ServerStatus st;
+	int rc = pamctl_client_wait_server(c, opt, &st);
 	if (rc != PAMCTL_EXIT_OK)
 		return rc;
-	rc = pamctl_session_wait_history(s, PAMHIL_TOPIC_SAFETY_EVENT);
-	if (rc != PAMCTL_EXIT_OK)
-		return rc;
-	while (!pamctl_session_events_complete(s)) {
-		int64_t left = s->discovery_deadline_ns - pamhil_monotonic_ns();
-		if (left <= 0) {
-			const pamhil_SafetyEvent *ev = pamctl_session_last_event(s);
+	pamhil_SafetyEvent ev;
+	struct pamhil_safety_event got;
+	bool have_event = false;
+	for (;;) {
+		have_event = pamhil_client_last_event(c, &got) == 0;
+		if (have_event)
+			pamctl_event_from_client(&got, &ev);
+		if (pamctl_events_agree(&st, have_event ? &ev : NULL))
+			break;
+		if (!pamctl_client_status_after(c, st.seq, give_up, &st)) {
 			char newest[32] = "none";
-			if (ev != NULL)
-				snprintf(newest, sizeof newest, "seq %" PRIu64, ev->seq);
+			if (have_event)
+				snprintf(newest, sizeof newest, "seq %" PRIu64, ev.seq);
 			fprintf(stderr,
 				"pamctl: the last SafetyEvent of rig %u (%" PRIu64 " trips, %s) did not "
 				"arrive within %.1f s; newest received: %s\n",
-				s->opt.rig_id, s->status.safety_trips,
-				pamctl_safety_state_name(s->status.safety_state), s->opt.timeout_s,
-				newest);
-			rc = PAMCTL_EXIT_NO_SERVER;
-			break;
-		}
-		if (pamctl_session_poll(s, left) < 0) {
+				opt->rig_id, st.safety_trips, pamctl_safety_state_name(st.safety_state),
+				opt->timeout_s, newest);
 			rc = PAMCTL_EXIT_NO_SERVER;
 			break;
 		}
 	}
-	const pamhil_SafetyEvent *ev = pamctl_session_last_event(s);
 	if (json)
-		pamctl_safety_json(stdout, &s->status, ev);
+		pamctl_safety_json(stdout, &st, have_event ? &ev : NULL);
 	else
-		pamctl_safety_text(stdout, &s->status, ev);
+		pamctl_safety_text(stdout, &st, have_event ? &ev : NULL);
 	return rc;
 }
 
@@ -385,47 +335,35 @@ int pamctl_verb_safety(const struct pamctl_opts *opt, int argc, char **argv)
 	}
 	if (reset && flags[0].present)
 		return pamctl_usage_error("safety reset: --json is for safety status");
-	struct pamctl_session s;
-	int rc = pamctl_session_open(&s, opt);
-	if (rc != PAMCTL_EXIT_OK)
-		return rc;
-	rc = reset ? safety_reset(&s) : safety_status(&s, flags[0].present);
-	pamctl_session_close(&s);
+	struct pamhil_client *c = pamctl_client_open(opt);
+	if (c == NULL)
+		return PAMCTL_EXIT_NO_SERVER;
+	int rc = reset ? safety_reset(c, opt) : safety_status(c, opt, flags[0].present);
+	pamhil_client_close(c);
 	return rc;
 }
 
 /* ---- record-server, reset-plant ---- */
 
-static int server_command(const struct pamctl_opts *opt, int32_t kind, const char *arg,
-			  struct pamctl_session *s)
+/* A ServerCommand and pamhild's answer to it (ServerStatus.command_seq),
+ * into *answer. PAMCTL_EXIT_OK when done; a refusal is one line on stderr
+ * with the server's reason, a missing answer the client's line: exit 1. */
+static int server_command(struct pamhil_client *c, const struct pamctl_opts *opt, int32_t kind,
+			  const char *arg, const char *what, pamhil_ServerStatus *st)
 {
-	int rc = pamctl_session_open(s, opt);
+	int rc = pamctl_client_wait_server(c, opt, st);
 	if (rc != PAMCTL_EXIT_OK)
 		return rc;
-	pamhil_ServerCommand cmd = {
-		.rig_id = opt->rig_id,
-		.seq = pamctl_session_next_seq(s),
-		.kind = kind,
-	};
-	if (arg != NULL)
-		snprintf(cmd.arg, sizeof cmd.arg, "%s", arg);
-	return pamctl_session_send_once(s, PAMHIL_TOPIC_SERVER_COMMAND, &cmd);
-}
-
-static bool is_answer(const pamhil_ServerStatus *st, const void *arg)
-{
-	return st->command_seq == *(const uint64_t *)arg;
-}
-
-/* The ServerStatus that answers ServerCommand seq: PAMCTL_EXIT_OK with
- * s->status holding it, or PAMCTL_EXIT_NO_SERVER after one line. */
-static int await_answer(struct pamctl_session *s, uint64_t newer_than, uint64_t seq, const char *what)
-{
-	if (wait_status(s, newer_than, pamctl_session_timeout_ns(s), is_answer, &seq))
+	struct pamhil_status answer = {0};
+	if (pamhil_client_server_command(c, kind, arg, opt->timeout_s, &answer) == 0) {
+		pamctl_status_from_client(&answer, st);
 		return PAMCTL_EXIT_OK;
-	fprintf(stderr, "pamctl: %s: pamhild rig %u did not answer ServerCommand %" PRIu64 " within %.1f s "
-			"(ServerStatus.command_seq %" PRIu64 ")\n",
-		what, s->opt.rig_id, seq, s->opt.timeout_s, s->status.command_seq);
+	}
+	if (answer.command_seq != 0 && answer.command_status < 0)
+		fprintf(stderr, "pamctl: %s: pamhild rig %u refused (%s): %s\n", what, opt->rig_id,
+			pamhil_reject_name(-answer.command_status - 1), answer.command_reason);
+	else
+		pamctl_client_fail(c, what);
 	return PAMCTL_EXIT_NO_SERVER;
 }
 
@@ -433,36 +371,17 @@ static int await_answer(struct pamctl_session *s, uint64_t newer_than, uint64_t 
  * refusal is one line on stderr with the server's reason, exit 1. */
 static int record_command(const struct pamctl_opts *opt, bool start, const char *name)
 {
-	struct pamctl_session s;
-	int rc = pamctl_session_open(&s, opt);
-	if (rc != PAMCTL_EXIT_OK)
-		return rc;
-	if ((rc = pamctl_session_wait_server(&s)) != PAMCTL_EXIT_OK)
-		goto out;
-	pamhil_ServerCommand cmd = {
-		.rig_id = opt->rig_id,
-		.seq = pamctl_session_next_seq(&s),
-		.kind = start ? pamhil_SERVER_RECORD_START : pamhil_SERVER_RECORD_STOP,
-	};
-	if (start)
-		snprintf(cmd.arg, sizeof cmd.arg, "%s", name);
-	uint64_t before = s.status.seq;
-	if ((rc = pamctl_session_send_once(&s, PAMHIL_TOPIC_SERVER_COMMAND, &cmd)) != PAMCTL_EXIT_OK)
-		goto out;
-	const char *what = start ? "record-server start" : "record-server stop";
-	if ((rc = await_answer(&s, before, cmd.seq, what)) != PAMCTL_EXIT_OK)
-		goto out;
-	if (s.status.command_status < 0) {
-		fprintf(stderr, "pamctl: %s: pamhild rig %u refused (%s): %s\n", what, opt->rig_id,
-			pamhil_reject_name(-s.status.command_status - 1), s.status.command_reason);
-		rc = PAMCTL_EXIT_NO_SERVER;
-	} else if (start) {
+	struct pamhil_client *c = pamctl_client_open(opt);
+	if (c == NULL)
+		return PAMCTL_EXIT_NO_SERVER;
+	pamhil_ServerStatus st;
+	int rc = server_command(c, opt, start ? pamhil_SERVER_RECORD_START : pamhil_SERVER_RECORD_STOP, name,
+				start ? "record-server start" : "record-server stop", &st);
+	if (rc == PAMCTL_EXIT_OK && start)
 		printf("pamhild rig %u records into %s in its [log] record_dir\n", opt->rig_id, name);
-	} else {
+	else if (rc == PAMCTL_EXIT_OK)
 		printf("pamhild rig %u stopped recording\n", opt->rig_id);
-	}
-out:
-	pamctl_session_close(&s);
+	pamhil_client_close(c);
 	return rc;
 }
 
@@ -507,32 +426,19 @@ int pamctl_verb_reset_plant(const struct pamctl_opts *opt, int argc, char **argv
 		snprintf(msg, sizeof msg, "reset-plant: unexpected argument '%s'", pos[0]);
 		return pamctl_usage_error(msg);
 	}
-	struct pamctl_session s;
-	int rc = server_command(opt, pamhil_SERVER_PLANT_RESET, NULL, &s);
+	struct pamhil_client *c = pamctl_client_open(opt);
+	if (c == NULL)
+		return PAMCTL_EXIT_NO_SERVER;
+	pamhil_ServerStatus st;
+	int rc = server_command(c, opt, pamhil_SERVER_PLANT_RESET, NULL, "reset-plant", &st);
 	if (rc == PAMCTL_EXIT_OK)
 		printf("plant reset: acknowledged by pamhild rig %u%s\n", opt->rig_id,
-		       s.status.mode == pamhil_MODE_LOCKSTEP ? " (lockstep: applied at the next step)"
-							     : "");
-	pamctl_session_close(&s);
+		       st.mode == pamhil_MODE_LOCKSTEP ? " (lockstep: applied at the next step)" : "");
+	pamhil_client_close(c);
 	return rc;
 }
 
 /* ---- step ---- */
-
-/* The StepReply to request seq, within the --timeout. */
-static int await_step_reply(struct pamctl_session *s, uint64_t seq, pamhil_StepReply *reply)
-{
-	int64_t give_up = pamhil_monotonic_ns() + pamctl_session_timeout_ns(s);
-	while (!pamctl_session_take_reply(s, seq, reply)) {
-		int64_t now = pamhil_monotonic_ns();
-		if (now >= give_up || pamctl_session_poll(s, give_up - now) < 0) {
-			fprintf(stderr, "pamctl: step: no StepReply from pamhild rig %u within %.1f s\n",
-				s->opt.rig_id, s->opt.timeout_s);
-			return PAMCTL_EXIT_NO_SERVER;
-		}
-	}
-	return PAMCTL_EXIT_OK;
-}
 
 int pamctl_verb_step(const struct pamctl_opts *opt, int argc, char **argv)
 {
@@ -548,45 +454,25 @@ int pamctl_verb_step(const struct pamctl_opts *opt, int argc, char **argv)
 		snprintf(err.msg, sizeof err.msg, "step: unexpected argument '%s'", pos[1]);
 		return pamctl_usage_error(err.msg);
 	}
-	struct pamctl_session s;
-	int rc = pamctl_session_open(&s, opt);
-	if (rc != PAMCTL_EXIT_OK)
-		return rc;
-	if (pamctl_session_reader(&s, PAMHIL_TOPIC_STEP_REPLY) < 0) {
-		rc = PAMCTL_EXIT_NO_SERVER;
-		goto out_close;
-	}
-	rc = pamctl_session_wait_server(&s);
-	if (rc != PAMCTL_EXIT_OK)
-		goto out_close;
-	if (s.status.mode != pamhil_MODE_LOCKSTEP) {
+	struct pamhil_client *c = pamctl_client_open(opt);
+	if (c == NULL)
+		return PAMCTL_EXIT_NO_SERVER;
+	pamhil_ServerStatus st;
+	int rc = pamctl_client_wait_server(c, opt, &st);
+	if (rc == PAMCTL_EXIT_OK && st.mode != pamhil_MODE_LOCKSTEP) {
 		fprintf(stderr, "pamctl: step: pamhild rig %u runs in %s mode; step needs a server "
 				"started with --mode lockstep\n",
-			opt->rig_id, pamctl_mode_name(s.status.mode));
+			opt->rig_id, pamctl_mode_name(st.mode));
 		rc = PAMCTL_EXIT_NO_SERVER;
-		goto out_close;
 	}
-	pamhil_StepRequest req = {
-		.rig_id = opt->rig_id,
-		.seq = pamctl_session_next_seq(&s),
-		.periods = (uint32_t)periods,
-	};
-	rc = pamctl_session_send_once(&s, PAMHIL_TOPIC_STEP_REQUEST, &req);
-	if (rc != PAMCTL_EXIT_OK)
-		goto out_close;
-	pamhil_StepReply reply;
-	rc = await_step_reply(&s, req.seq, &reply);
-	if (rc != PAMCTL_EXIT_OK)
-		goto out_close;
-	if (reply.status < 0) {
-		fprintf(stderr, "pamctl: step: pamhild rejected the request (%s)\n",
-			pamhil_reject_name(-reply.status - 1));
+	struct pamhil_state after;
+	if (rc == PAMCTL_EXIT_OK && pamhil_client_step(c, (uint32_t)periods, &after) != 0) {
+		pamctl_client_fail(c, "step");
 		rc = PAMCTL_EXIT_NO_SERVER;
-		goto out_close;
 	}
-	printf("stepped %" PRIu64 " period%s: period %" PRIu64 ", plant time %.6f s\n", periods,
-	       periods == 1 ? "" : "s", reply.period, reply.t_sim_s);
-out_close:
-	pamctl_session_close(&s);
+	if (rc == PAMCTL_EXIT_OK)
+		printf("stepped %" PRIu64 " period%s: period %" PRIu64 ", plant time %.6f s\n", periods,
+		       periods == 1 ? "" : "s", after.seq, after.t_sim_s);
+	pamhil_client_close(c);
 	return rc;
 }
