@@ -32,7 +32,7 @@ ALLOWED = {
     "server/pamctl": {"plant", "safety", "idl", "server/mcap", "server/client"},
     "server/pamsim": {"plant", "safety", "server/core"},
     "server/pamrig-emu": {"plant", "server/can"},
-    "server/pamhil-test": {"plant", "safety", "idl"},
+    "server/pamhil-test": {"plant", "safety", "idl", "server/client"},
     "server/pamhil-bridge": {"idl"},
     "examples": {"idl"},
 }

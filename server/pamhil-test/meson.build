@@ -36,5 +36,5 @@ pamhiljudge_dep = pamhiltest_dep
 
 # the runner: workers, pamhild per case, the controller, DDS
 pamhil_test_exe = executable('pamhil-test', 'main.c', 'run_case.c',
-  dependencies : [pamhiltest_dep, pamhil_common_dep, pamhil_security_dep],
+  dependencies : [pamhiltest_dep, pamhil_client_dep, pamhil_common_dep, pamhil_security_dep],
   install : true)
