@@ -2,7 +2,13 @@
  * pamhild starts and announces itself (ServerStatus) before the faults are
  * published (each confirmed by the server, so they are scheduled before the
  * first step), and both happen before the controller starts, so in
- * lockstep nothing depends on wall-clock timing. */
+ * lockstep nothing depends on wall-clock timing.
+ *
+ * The faults go through a libpamhil-client session, open only until they
+ * are confirmed: the session reads PlantState, and a second PlantState
+ * reader beside the controller's halves a lockstep case's speed. The
+ * supervision below (ServerStatus, and PlantState only for stop_at) keeps
+ * readers of its own. */
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
@@ -21,6 +27,8 @@
 
 #include "case_ini.h"
 #include "expect.h"
+#include "pamhil_security.h"
+#include "pamhil_topics.h"
 #include "rec_table.h"
 #include "report.h"
 #include "run_case.h"
@@ -45,8 +53,10 @@ struct run {
 	int server_status, controller_status; /* waitpid status once exited */
 	bool server_exited, controller_exited;
 	bool final_seen;     /* a ServerStatus sent after the controller's end is in */
-	struct pamhil_client *client;
-	struct pamhil_status status;
+	dds_entity_t participant, waitset, rd_state, rd_status;
+	struct pamhil_client *faults; /* until the fault schedule is confirmed */
+	struct pamhil_topics topics;
+	pamhil_ServerStatus status;
 	bool have_status;
 	double t_plant_s;
 	double stopped_s;    /* plant time the controller was killed, NAN */
@@ -228,52 +238,72 @@ static int expand_command(const struct run *x, char *out, size_t len)
 
 static int dds_open(struct run *x)
 {
-	struct pamhil_client_options o = PAMHIL_CLIENT_OPTIONS_INIT;
-	o.domain = x->domain;
-	o.rig_id = RIG_ID;
-	o.security = x->o->security;
-	o.timeout_s = FAULT_CONFIRM_TIMEOUT_S;
-	char msg[256];
-	x->client = pamhil_client_open(&o, msg, sizeof msg);
-	if (x->client == NULL) {
+	char msg[PAMHIL_SECURITY_MSG_MAX];
+	x->participant = pamhil_participant_create((dds_domainid_t)x->domain, x->o->security, msg, sizeof msg);
+	if (x->participant < 0) {
 		fail(x, "%s", msg);
 		return -1;
+	}
+	if (pamhil_topics_create(x->participant, &x->topics) < 0)
+		return -1;
+	/* every PlantState only where the plant time must be known within a
+	 * period (stop_at); otherwise ServerStatus's, and the server publishes
+	 * its states to the controller alone */
+	x->rd_state = isnan(x->c->controller.stop_at_s)
+			      ? 0
+			      : pamhil_create_reader(x->participant, &x->topics, PAMHIL_TOPIC_PLANT_STATE,
+						     DDS_INFINITY);
+	x->rd_status = pamhil_create_reader(x->participant, &x->topics, PAMHIL_TOPIC_SERVER_STATUS, DDS_INFINITY);
+	x->waitset = dds_create_waitset(x->participant);
+	if (x->rd_state < 0 || x->rd_status < 0 || x->waitset < 0)
+		return -1;
+	if (x->c->n_faults > 0) { /* opened now: its discovery overlaps the server's start */
+		struct pamhil_client_options o = PAMHIL_CLIENT_OPTIONS_INIT;
+		o.domain = x->domain;
+		o.rig_id = RIG_ID;
+		o.security = x->o->security;
+		o.timeout_s = FAULT_CONFIRM_TIMEOUT_S;
+		x->faults = pamhil_client_open(&o, msg, sizeof msg);
+		if (x->faults == NULL) {
+			fail(x, "%s", msg);
+			return -1;
+		}
+	}
+	dds_entity_t rc2 = dds_create_readcondition(x->rd_status, DDS_ANY_STATE);
+	if (rc2 < 0 || dds_waitset_attach(x->waitset, rc2, 0) < 0)
+		return -1;
+	if (x->rd_state != 0) {
+		dds_entity_t rc1 = dds_create_readcondition(x->rd_state, DDS_ANY_STATE);
+		if (rc1 < 0 || dds_waitset_attach(x->waitset, rc1, 0) < 0)
+			return -1;
 	}
 	return 0;
 }
 
-/* The newest plant time from a PlantState (waiting up to timeout_s for
- * one); false if none came. */
-static bool newest_state(struct run *x, double timeout_s)
-{
-	struct pamhil_state st;
-	if (pamhil_client_latest(x->client, timeout_s, &st) != 0)
-		return false;
-	if (st.t_sim_s > x->t_plant_s)
-		x->t_plant_s = st.t_sim_s;
-	return true;
-}
-
-/* Wait up to POLL_MS for news; the newest status and plant time. Every
- * PlantState's plant time only where it must be known within a period
- * (stop_at); otherwise ServerStatus's. */
+/* Wait up to POLL_MS for samples; take them; the newest plant time. */
 static void poll_dds(struct run *x)
 {
-	bool every_state = !isnan(x->c->controller.stop_at_s);
-	bool news = every_state && newest_state(x, 0.0);
-	struct pamhil_status ss;
-	if (pamhil_client_status(x->client, 0.0, &ss) == 0 && (!x->have_status || ss.seq != x->status.seq)) {
-		x->status = ss;
-		x->have_status = true;
-		if (ss.t_sim_s > x->t_plant_s)
-			x->t_plant_s = ss.t_sim_s;
-		news = true;
-	}
-	struct timespec ts = {0, POLL_MS * 1000000L};
-	if (!news && every_state)
-		newest_state(x, POLL_MS * 1e-3);
-	else if (!news)
-		nanosleep(&ts, NULL); /* ServerStatus comes at ~10 Hz */
+	dds_waitset_wait(x->waitset, NULL, 0, DDS_MSECS(POLL_MS));
+	void *buf[16];
+	dds_sample_info_t info[16];
+	pamhil_PlantState st[16];
+	for (int i = 0; i < 16; i++)
+		buf[i] = &st[i];
+	int n;
+	while (x->rd_state != 0 && (n = dds_take(x->rd_state, buf, info, 16, 16)) > 0)
+		for (int i = 0; i < n; i++)
+			if (info[i].valid_data && st[i].rig_id == RIG_ID && st[i].t_sim_s > x->t_plant_s)
+				x->t_plant_s = st[i].t_sim_s;
+	pamhil_ServerStatus ss[4];
+	void *sb[4] = {&ss[0], &ss[1], &ss[2], &ss[3]};
+	while ((n = dds_take(x->rd_status, sb, info, 4, 4)) > 0)
+		for (int i = 0; i < n; i++)
+			if (info[i].valid_data && ss[i].rig_id == RIG_ID) {
+				x->status = ss[i];
+				x->have_status = true;
+				if (ss[i].t_sim_s > x->t_plant_s)
+					x->t_plant_s = ss[i].t_sim_s;
+			}
 	reap(x);
 }
 
@@ -336,17 +366,21 @@ static int start_server(struct run *x)
 }
 
 /* Every fault as a Disturbance at its plant time, each confirmed by the
- * server (ServerStatus.last_disturbance_seq) before the controller starts. */
+ * server (ServerStatus.last_disturbance_seq) before the controller starts;
+ * then the session is closed. */
 static int publish_faults(struct run *x)
 {
-	for (size_t i = 0; i < x->c->n_faults; i++) {
+	int rc = 0;
+	for (size_t i = 0; i < x->c->n_faults && rc == 0; i++) {
 		const struct case_fault *f = &x->c->faults[i];
-		if (pamhil_client_disturb(x->client, f->kind, f->at_s, f->value, f->channel) != 0) {
-			fail(x, "Disturbance %zu of the fault schedule: %s", i + 1, pamhil_client_error(x->client));
-			return -1;
+		if (pamhil_client_disturb(x->faults, f->kind, f->at_s, f->value, f->channel) != 0) {
+			fail(x, "Disturbance %zu of the fault schedule: %s", i + 1, pamhil_client_error(x->faults));
+			rc = -1;
 		}
 	}
-	return 0;
+	pamhil_client_close(x->faults);
+	x->faults = NULL;
+	return rc;
 }
 
 static int start_controller(struct run *x)
@@ -452,8 +486,8 @@ static void judge(struct run *x)
 		return;
 	}
 	uint64_t rejected = 0;
-	for (int i = 0; i < PAMHIL_REJECT_COUNT; i++)
-		if (i != PAMHIL_REJECT_UNKNOWN_RIG)
+	for (int i = 0; i < pamhil_REJECT_COUNT; i++)
+		if (i != pamhil_REJECT_UNKNOWN_RIG)
 			rejected += x->status.rejected[i];
 	struct run_facts f = {.rec = &t, .have_status = x->have_status, .rejected = rejected,
 			      .controller_stopped_s = x->stopped_s,
@@ -510,7 +544,9 @@ void run_case(const struct test_case *c, const struct runner_opts *o, unsigned s
 	}
 	stop_all(&x);
 	phase(&x, "stopped");
-	pamhil_client_close(x.client);
+	pamhil_client_close(x.faults);
+	if (x.participant > 0)
+		dds_delete(x.participant);
 	if (r->status != VERDICT_ERROR)
 		judge(&x);
 	r->wall_s = wall_now_s() - x.wall0_s;
