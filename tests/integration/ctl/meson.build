@@ -31,6 +31,8 @@ foreach t : [
     ['ctl_examples_lockstep', 'test_ctl_examples.py', 27, 'lockstep'],
     ['ctl_safety_history', 'test_ctl_safety_history.py', 37, 'sim'],
     ['golden_lockstep', 'test_golden_lockstep.py', 28, 'lockstep'],
+    ['ctl_oneshot_sim', 'test_ctl_oneshot.py', 38, 'sim'],
+    ['ctl_oneshot_lockstep', 'test_ctl_oneshot.py', 39, 'lockstep'],
   ]
   test(t[0], ctl_python,
     args : [files(t[1]), '--domain', t[2].to_string(), '--mode', t[3]] + ctl_exes,
