@@ -45,8 +45,11 @@ controller:
   command: "{examples}/pamhil-pid 0.8 --rig-id {rig_id} --domain {domain} --rate {rate} --duration {duration} {security}"
 reference:
   - {at: 0, hold: 0.8}
+faults:
+  - {at: 2.5, kind: load, value: 31}
 expect:
   - settle: {value: 0.8, tolerance: 0.01, by: 1.5}
+  - {name: load-applied, value: {signal: load_kg, at: 2.6, min: 30.99, max: 31.01}}
   - no_trip: {}
   - no_rejected: {}
 """
@@ -288,7 +291,8 @@ def test_bad_files(dom):
 
 
 def test_bench(dom):
-    """pamhil-test: its own participant (operator), the case's pamhild (server), {security} (controller)"""
+    """pamhil-test: its own participants (operator; the fault schedule confirmed through the client),
+    the case's pamhild (server), {security} (controller)"""
     case = os.path.join(tmp, "case.yaml")
     open(case, "w").write(CASE)
     out = os.path.join(tmp, "bench")
