@@ -47,13 +47,13 @@ int pamctl_usage_error(const char *msg)
 	return PAMCTL_EXIT_USAGE;
 }
 
-static void note_if_tripped(const struct pamctl_session *s)
+static void note_if_tripped(const pamhil_ServerStatus *st)
 {
-	if (s->have_status && s->status.safety_state != pamhil_SAFETY_NORMAL)
+	if (st->safety_state != pamhil_SAFETY_NORMAL)
 		fprintf(stderr,
 			"pamctl: note: safety is tripped (cause %s): controller commands are not "
 			"applied until `pamctl safety reset`\n",
-			pamctl_cause_name(s->status.safety_cause));
+			pamctl_cause_name(st->safety_cause));
 }
 
 /* ---- valve ---- */
@@ -120,18 +120,39 @@ static void sleep_until_ns(int64_t t_ns)
 			return;
 }
 
-/* Write the command once, or at repeat_hz for for_s or until interrupted;
- * each with a fresh seq. PAMCTL_EXIT_OK, or NO_SERVER when a write fails. */
-static int stream_valve(struct pamctl_session *s, const struct valve_plan *p, uint64_t *sent)
+/* One ValveCommand with a fresh seq, 1 after the last: 0, or -1 (one line printed). */
+typedef int (*valve_send_fn)(void *arg, int32_t mode, double u);
+
+/* Lockstep: on pamctl's own writer (the client holds a lockstep command
+ * for its own next step), acknowledged at the end. */
+static int send_on_session(void *arg, int32_t mode, double u)
 {
-	pamhil_ValveCommand cmd = {.rig_id = s->opt.rig_id, .mode = p->mode, .u = p->u};
+	struct pamctl_session *s = arg;
+	pamhil_ValveCommand cmd = {.rig_id = s->opt.rig_id, .seq = pamctl_session_next_valve_seq(s),
+				   .source_time_ns = pamhil_monotonic_ns(), .mode = mode, .u = u};
+	return pamctl_session_write(s, PAMHIL_TOPIC_VALVE_COMMAND, &cmd) < 0 ? -1 : 0;
+}
+
+/* Sim / rig: the client confirms the first command by its echo
+ * (PlantState.last_valve_seq, or counted blocked while tripped). */
+static int send_on_client(void *arg, int32_t mode, double u)
+{
+	struct pamhil_client *c = arg;
+	if (pamhil_client_valve(c, mode, u) == 0)
+		return 0;
+	pamctl_client_fail(c, "valve");
+	return -1;
+}
+
+/* Send the command once, or at repeat_hz for for_s or until interrupted;
+ * each with a fresh seq. PAMCTL_EXIT_OK, or NO_SERVER when a send fails. */
+static int stream_valve(valve_send_fn send, void *arg, const struct valve_plan *p, uint64_t *sent)
+{
 	pamctl_catch_signals();
 	int64_t start = pamhil_monotonic_ns();
 	int64_t period_ns = p->repeat_hz > 0.0 ? (int64_t)(1e9 / p->repeat_hz) : 0;
 	for (int64_t next = start;; next += period_ns) {
-		cmd.seq = pamctl_session_next_valve_seq(s);
-		cmd.source_time_ns = pamhil_monotonic_ns();
-		if (pamctl_session_write(s, PAMHIL_TOPIC_VALVE_COMMAND, &cmd) < 0)
+		if (send(arg, p->mode, p->u) != 0)
 			return PAMCTL_EXIT_NO_SERVER;
 		(*sent)++;
 		if (period_ns == 0 || pamctl_interrupted)
@@ -143,6 +164,26 @@ static int stream_valve(struct pamctl_session *s, const struct valve_plan *p, ui
 			break;
 	}
 	return PAMCTL_EXIT_OK;
+}
+
+static int valve_lockstep(const struct pamctl_opts *opt, const struct valve_plan *p, uint64_t *sent,
+			  pamhil_ServerStatus *st)
+{
+	struct pamctl_session s;
+	int rc = pamctl_session_open(&s, opt);
+	if (rc != PAMCTL_EXIT_OK)
+		return rc;
+	rc = pamctl_session_wait_server(&s);
+	if (rc == PAMCTL_EXIT_OK)
+		rc = pamctl_session_wait_matched(&s, PAMHIL_TOPIC_VALVE_COMMAND);
+	if (rc == PAMCTL_EXIT_OK)
+		rc = stream_valve(send_on_session, &s, p, sent);
+	if (rc == PAMCTL_EXIT_OK)
+		rc = pamctl_session_wait_acks(&s, PAMHIL_TOPIC_VALVE_COMMAND);
+	if (s.have_status)
+		*st = s.status;
+	pamctl_session_close(&s);
+	return rc;
 }
 
 int pamctl_verb_valve(const struct pamctl_opts *opt, int argc, char **argv)
@@ -158,18 +199,22 @@ int pamctl_verb_valve(const struct pamctl_opts *opt, int argc, char **argv)
 		rc = parse_valve_timing(flags, N_OF(flags), &p);
 	if (rc != 0)
 		return rc;
-	struct pamctl_session s;
-	rc = pamctl_session_open(&s, opt);
-	if (rc != PAMCTL_EXIT_OK)
-		return rc;
-	rc = pamctl_session_wait_server(&s);
-	if (rc == PAMCTL_EXIT_OK)
-		rc = pamctl_session_wait_matched(&s, PAMHIL_TOPIC_VALVE_COMMAND);
+	struct pamhil_client *c = pamctl_client_open(opt);
+	if (c == NULL)
+		return PAMCTL_EXIT_NO_SERVER;
+	pamhil_ServerStatus st;
+	rc = pamctl_client_wait_server(c, opt, &st);
 	uint64_t sent = 0;
-	if (rc == PAMCTL_EXIT_OK)
-		rc = stream_valve(&s, &p, &sent);
-	if (rc == PAMCTL_EXIT_OK)
-		rc = pamctl_session_wait_acks(&s, PAMHIL_TOPIC_VALVE_COMMAND);
+	if (rc == PAMCTL_EXIT_OK && st.mode == pamhil_MODE_LOCKSTEP) {
+		pamhil_client_close(c);
+		c = NULL;
+		rc = valve_lockstep(opt, &p, &sent, &st);
+	} else if (rc == PAMCTL_EXIT_OK) {
+		rc = stream_valve(send_on_client, c, &p, &sent);
+		struct pamhil_status newest;
+		if (pamhil_client_status(c, 0.0, &newest) == 0)
+			pamctl_status_from_client(&newest, &st);
+	}
 	if (rc == PAMCTL_EXIT_OK) {
 		if (p.mode == pamhil_VALVE_PROPORTIONAL)
 			printf("valve proportional u %g: %" PRIu64 " command%s acknowledged by pamhild rig %u\n",
@@ -177,9 +222,9 @@ int pamctl_verb_valve(const struct pamctl_opts *opt, int argc, char **argv)
 		else
 			printf("valve %s: %" PRIu64 " command%s acknowledged by pamhild rig %u\n",
 			       pamctl_valve_name(p.mode), sent, sent == 1 ? "" : "s", opt->rig_id);
-		note_if_tripped(&s);
+		note_if_tripped(&st);
 	}
-	pamctl_session_close(&s);
+	pamhil_client_close(c); /* its writer lingers until the last command is acknowledged */
 	return rc;
 }
 
