@@ -3,23 +3,40 @@
  * every PlantState (duplicates and older periods dropped, as the CSV
  * recording does), the SafetyEvents (the server's history of up to 64 comes
  * first), every ServerStatus, and the ValveCommands, OperatorInputs and
- * Disturbances any client sends on the wire (pamhild's own recording has
+ * Disturbances any client sends on the wire, a resend (the same seq again,
+ * docs/topics.md "Confirmed delivery") once (pamhild's own recording has
  * the commands it applied and the inputs it accepted instead). Log time:
  * pamctl's CLOCK_MONOTONIC as it took the sample; publish time: the
  * sample's own stamp (t_mono_ns, source_time_ns), else the log time.
  */
 #include <inttypes.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "pamctl_verbs.h"
 #include "pamhil_mcap.h"
 
+#define RECENT_SEQS 8 /* per input channel: a resend follows its first send closely */
+
 struct mcap_record {
 	struct pamhil_mcap *m;
 	bool failed;
 	uint64_t rows, first, last; /* PlantStates: the periods they cover */
+	uint64_t recent[PAMHIL_MCAP_CHANNELS][RECENT_SEQS]; /* inputs: the seqs written last */
+	unsigned recent_next[PAMHIL_MCAP_CHANNELS];
 };
+
+/* A client's input with a seq recorded just before: its resend. */
+static bool resent(struct mcap_record *r, enum pamhil_mcap_channel ch, uint64_t seq)
+{
+	for (unsigned i = 0; i < RECENT_SEQS; i++)
+		if (r->recent[ch][i] == seq && seq != 0)
+			return true;
+	r->recent[ch][r->recent_next[ch]] = seq;
+	r->recent_next[ch] = (r->recent_next[ch] + 1) % RECENT_SEQS;
+	return false;
+}
 
 static enum pamhil_mcap_channel channel_of(enum pamhil_topic_id id)
 {
@@ -61,6 +78,16 @@ static void on_sample(void *arg, enum pamhil_topic_id id, const void *sample)
 			r->first = seq;
 		r->last = seq;
 		r->rows++;
+	} else if (id == PAMHIL_TOPIC_VALVE_COMMAND || id == PAMHIL_TOPIC_OPERATOR_INPUT ||
+		   id == PAMHIL_TOPIC_DISTURBANCE) {
+		uint64_t seq;
+		/* every input type starts rig_id, seq */
+		memcpy(&seq, (const char *)sample + offsetof(pamhil_ValveCommand, seq), sizeof seq);
+		_Static_assert(offsetof(pamhil_ValveCommand, seq) == offsetof(pamhil_OperatorInput, seq) &&
+				       offsetof(pamhil_ValveCommand, seq) == offsetof(pamhil_Disturbance, seq),
+			       "inputs start rig_id, seq");
+		if (resent(r, ch, seq))
+			return;
 	}
 	int64_t log = pamhil_monotonic_ns(), own = own_stamp(id, sample);
 	if (pamhil_mcap_write(r->m, ch, sample, log, own > 0 ? own : log) != 0) {
