@@ -1,8 +1,14 @@
 /* run_case.c - one case end to end (run_case.h). The order matters:
  * pamhild starts and announces itself (ServerStatus) before the faults are
- * published (acknowledged by its reader, so they are scheduled before the
+ * published (each confirmed by the server, so they are scheduled before the
  * first step), and both happen before the controller starts, so in
- * lockstep nothing depends on wall-clock timing. */
+ * lockstep nothing depends on wall-clock timing.
+ *
+ * The faults go through a libpamhil-client session, open only until they
+ * are confirmed: the session reads PlantState, and a second PlantState
+ * reader beside the controller's halves a lockstep case's speed. The
+ * supervision below (ServerStatus, and PlantState only for stop_at) keeps
+ * readers of its own. */
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
@@ -16,6 +22,8 @@
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
+
+#include <pamhil/client.h>
 
 #include "case_ini.h"
 #include "expect.h"
@@ -33,6 +41,7 @@ extern char **environ;
 #define STOP_GRACE_S 2.0
 #define SERVER_STOP_TIMEOUT_S 10.0
 #define POLL_MS 20
+#define FAULT_CONFIRM_TIMEOUT_S 10.0
 
 struct run {
 	const struct test_case *c;
@@ -44,7 +53,8 @@ struct run {
 	int server_status, controller_status; /* waitpid status once exited */
 	bool server_exited, controller_exited;
 	bool final_seen;     /* a ServerStatus sent after the controller's end is in */
-	dds_entity_t participant, waitset, rd_state, rd_status, wr_fault;
+	dds_entity_t participant, waitset, rd_state, rd_status;
+	struct pamhil_client *faults; /* until the fault schedule is confirmed */
 	struct pamhil_topics topics;
 	pamhil_ServerStatus status;
 	bool have_status;
@@ -244,10 +254,21 @@ static int dds_open(struct run *x)
 			      : pamhil_create_reader(x->participant, &x->topics, PAMHIL_TOPIC_PLANT_STATE,
 						     DDS_INFINITY);
 	x->rd_status = pamhil_create_reader(x->participant, &x->topics, PAMHIL_TOPIC_SERVER_STATUS, DDS_INFINITY);
-	x->wr_fault = pamhil_create_writer(x->participant, &x->topics, PAMHIL_TOPIC_DISTURBANCE, DDS_INFINITY);
 	x->waitset = dds_create_waitset(x->participant);
-	if (x->rd_state < 0 || x->rd_status < 0 || x->wr_fault < 0 || x->waitset < 0)
+	if (x->rd_state < 0 || x->rd_status < 0 || x->waitset < 0)
 		return -1;
+	if (x->c->n_faults > 0) { /* opened now: its discovery overlaps the server's start */
+		struct pamhil_client_options o = PAMHIL_CLIENT_OPTIONS_INIT;
+		o.domain = x->domain;
+		o.rig_id = RIG_ID;
+		o.security = x->o->security;
+		o.timeout_s = FAULT_CONFIRM_TIMEOUT_S;
+		x->faults = pamhil_client_open(&o, msg, sizeof msg);
+		if (x->faults == NULL) {
+			fail(x, "%s", msg);
+			return -1;
+		}
+	}
 	dds_entity_t rc2 = dds_create_readcondition(x->rd_status, DDS_ANY_STATE);
 	if (rc2 < 0 || dds_waitset_attach(x->waitset, rc2, 0) < 0)
 		return -1;
@@ -344,36 +365,22 @@ static int start_server(struct run *x)
 	return 0;
 }
 
-/* Every fault as a Disturbance at its plant time, acknowledged by the
- * server's reader before the controller starts. */
+/* Every fault as a Disturbance at its plant time, each confirmed by the
+ * server (ServerStatus.last_disturbance_seq) before the controller starts;
+ * then the session is closed. */
 static int publish_faults(struct run *x)
 {
-	if (x->c->n_faults == 0)
-		return 0;
-	double until = wall_now_s() + SERVER_START_TIMEOUT_S;
-	dds_publication_matched_status_t m = {0};
-	while (dds_get_publication_matched_status(x->wr_fault, &m) >= 0 && m.current_count == 0) {
-		if (wall_now_s() > until) {
-			fail(x, "pamhild's Disturbance reader did not match within %g s", SERVER_START_TIMEOUT_S);
-			return -1;
-		}
-		poll_dds(x);
-	}
-	for (size_t i = 0; i < x->c->n_faults; i++) {
+	int rc = 0;
+	for (size_t i = 0; i < x->c->n_faults && rc == 0; i++) {
 		const struct case_fault *f = &x->c->faults[i];
-		pamhil_Disturbance d = {.rig_id = RIG_ID, .seq = i + 1,
-					.source_time_ns = pamhil_monotonic_ns(), .kind = f->kind,
-					.at_time_s = f->at_s, .value = f->value, .channel = f->channel};
-		if (dds_write(x->wr_fault, &d) < 0) {
-			fail(x, "writing Disturbance %zu failed", i + 1);
-			return -1;
+		if (pamhil_client_disturb(x->faults, f->kind, f->at_s, f->value, f->channel) != 0) {
+			fail(x, "Disturbance %zu of the fault schedule: %s", i + 1, pamhil_client_error(x->faults));
+			rc = -1;
 		}
 	}
-	if (dds_wait_for_acks(x->wr_fault, DDS_SECS(10)) < 0) {
-		fail(x, "pamhild did not acknowledge the fault schedule within 10 s");
-		return -1;
-	}
-	return 0;
+	pamhil_client_close(x->faults);
+	x->faults = NULL;
+	return rc;
 }
 
 static int start_controller(struct run *x)
@@ -537,6 +544,7 @@ void run_case(const struct test_case *c, const struct runner_opts *o, unsigned s
 	}
 	stop_all(&x);
 	phase(&x, "stopped");
+	pamhil_client_close(x.faults);
 	if (x.participant > 0)
 		dds_delete(x.participant);
 	if (r->status != VERDICT_ERROR)
