@@ -36,7 +36,7 @@ ALLOWED = {
     "server/pamhild": {"plant", "safety", "idl", "server/security", "server/can", "server/core",
                        "server/rig", "server/mcap", "server/config"},
     "server/pamctl": {"plant", "safety", "idl", "server/security", "server/mcap", "server/client"},
-    "server/pamsim": {"plant", "safety", "server/core"},
+    "server/pamsim": {"plant", "safety", "idl", "server/core"},
     "server/pamrig-emu": {"plant", "server/can"},
     "server/pamhil-test": {"plant", "safety", "idl", "server/security", "server/config", "server/client"},
     "server/client": {"idl", "server/security"},

@@ -4,9 +4,10 @@
  */
 #include <inttypes.h>
 #include <math.h>
+#include <string.h>
 
 #include "pamctl_json.h"
-#include "pamctl_names.h"
+#include "pamhil_text.h"
 #include "pamhil_topics.h"
 
 static void json_key(struct pamctl_json *j, const char *key)
@@ -83,72 +84,109 @@ void pamctl_json_null(struct pamctl_json *j, const char *key)
 	fputs("null", j->f);
 }
 
+static void put_file(void *f, const char *p, size_t n)
+{
+	fwrite(p, 1, n, f);
+}
+
 void pamctl_json_string(struct pamctl_json *j, const char *key, const char *s)
 {
 	json_key(j, key);
-	fputc('"', j->f);
-	for (const unsigned char *p = (const unsigned char *)s; *p != '\0'; p++) {
-		if (*p == '"' || *p == '\\')
-			fprintf(j->f, "\\%c", *p);
-		else if (*p < 0x20)
-			fprintf(j->f, "\\u%04x", *p);
-		else
-			fputc(*p, j->f);
-	}
-	fputc('"', j->f);
+	pamhil_json_write_string(s, strlen(s), put_file, j->f);
 }
 
-static void timing_json(struct pamctl_json *j, const char *key, const pamhil_TimingStats *t)
+/* A nested type whose fields share a unit suffix ("_us" of TimingStats):
+ * the suffix, which moves to the object's key ("wake_latency_us": {"min"}). */
+static const char *shared_suffix(const struct pamhil_type *t)
 {
-	pamctl_json_object(j, key);
-	pamctl_json_double(j, "min", t->min_us);
-	pamctl_json_double(j, "mean", t->mean_us);
-	pamctl_json_double(j, "p50", t->p50_us);
-	pamctl_json_double(j, "p99", t->p99_us);
-	pamctl_json_double(j, "max", t->max_us);
-	pamctl_json_close(j);
+	const char *u = strrchr(t->fields[0].name, '_');
+	for (unsigned i = 0; u != NULL && i < t->n_fields; i++) {
+		size_t n = strlen(t->fields[i].name), k = strlen(u);
+		if (n <= k || strcmp(t->fields[i].name + n - k, u) != 0)
+			return NULL;
+	}
+	return u;
+}
+
+static void field_json(struct pamctl_json *j, const char *key, const struct pamhil_field *f,
+		       const unsigned char *base)
+{
+	const unsigned char *m = base + f->offset;
+	uint64_t u64;
+	uint32_t u32;
+	int64_t i64;
+	int32_t i32;
+	double d;
+	bool b;
+	if (f->kind == PAMHIL_KIND_U64 && f->enum_use == PAMHIL_ENUM_INDEX) {
+		/* counts by cause: an object by name, then their total */
+		uint64_t total = 0;
+		pamctl_json_object(j, key);
+		for (unsigned i = 0; i < f->count; i++) {
+			memcpy(&u64, m + 8 * i, 8);
+			pamctl_json_u64(j, pamhil_enum_name(f->enumeration, (int32_t)i), u64);
+			total += u64;
+		}
+		pamctl_json_close(j);
+		char k[64];
+		snprintf(k, sizeof k, "%s_total", key);
+		pamctl_json_u64(j, k, total);
+		return;
+	}
+	switch (f->kind) {
+	case PAMHIL_KIND_U32: memcpy(&u32, m, 4); pamctl_json_u64(j, key, u32); break;
+	case PAMHIL_KIND_U64: memcpy(&u64, m, 8); pamctl_json_u64(j, key, u64); break;
+	case PAMHIL_KIND_I64: memcpy(&i64, m, 8); pamctl_json_i64(j, key, i64); break;
+	case PAMHIL_KIND_I32:
+		memcpy(&i32, m, 4);
+		if (f->enum_use == PAMHIL_ENUM_VALUE)
+			pamctl_json_string(j, key, pamhil_enum_name(f->enumeration, i32));
+		else
+			pamctl_json_i64(j, key, i32);
+		break;
+	case PAMHIL_KIND_F64: memcpy(&d, m, 8); pamctl_json_double(j, key, d); break;
+	case PAMHIL_KIND_BOOL: memcpy(&b, m, sizeof b); pamctl_json_bool(j, key, b); break;
+	case PAMHIL_KIND_STRING: pamctl_json_string(j, key, (const char *)m); break;
+	case PAMHIL_KIND_STRUCT: {
+		const char *suffix = shared_suffix(f->type);
+		char k[64], inner[64];
+		snprintf(k, sizeof k, "%s%s", key, suffix != NULL ? suffix : "");
+		pamctl_json_object(j, k);
+		for (unsigned i = 0; i < f->type->n_fields; i++) {
+			const struct pamhil_field *g = &f->type->fields[i];
+			snprintf(inner, sizeof inner, "%.*s", (int)(strlen(g->name) - (suffix ? strlen(suffix) : 0)),
+				 g->name);
+			field_json(j, inner, g, m);
+		}
+		pamctl_json_close(j);
+		break;
+	}
+	}
+}
+
+/* the fields scripts have read first, in this order; the rest follow in
+ * IDL order, so a field added to ServerStatus is printed without a change
+ * here */
+static const char *const status_lead[] = {"rig_id", "seq", "mode"};
+
+static bool is_lead(const char *name)
+{
+	for (size_t i = 0; i < sizeof status_lead / sizeof status_lead[0]; i++)
+		if (strcmp(name, status_lead[i]) == 0)
+			return true;
+	return false;
 }
 
 void pamctl_status_json(FILE *f, const pamhil_ServerStatus *st)
 {
+	const struct pamhil_type *t = &pamhil_type_ServerStatus;
 	struct pamctl_json j;
 	pamctl_json_begin(&j, f);
-	pamctl_json_u64(&j, "rig_id", st->rig_id);
-	pamctl_json_u64(&j, "seq", st->seq);
-	pamctl_json_string(&j, "mode", pamctl_mode_name(st->mode));
-	pamctl_json_double(&j, "rate_hz", st->rate_hz);
-	pamctl_json_double(&j, "uptime_s", st->uptime_s);
-	pamctl_json_double(&j, "t_sim_s", st->t_sim_s);
-	pamctl_json_u64(&j, "periods", st->periods);
-	pamctl_json_u64(&j, "overruns", st->overruns);
-	pamctl_json_u64(&j, "missed_periods", st->missed_periods);
-	timing_json(&j, "wake_latency_us", &st->wake_latency);
-	timing_json(&j, "compute_us", &st->compute);
-	pamctl_json_u64(&j, "commands_applied", st->commands_applied);
-	pamctl_json_u64(&j, "commands_superseded", st->commands_superseded);
-	uint64_t total = 0;
-	pamctl_json_object(&j, "rejected");
-	for (int32_t i = 0; i < pamhil_REJECT_COUNT; i++) {
-		pamctl_json_u64(&j, pamhil_reject_name(i), st->rejected[i]);
-		total += st->rejected[i];
-	}
-	pamctl_json_close(&j);
-	pamctl_json_u64(&j, "rejected_total", total);
-	pamctl_json_string(&j, "safety_state", pamctl_safety_state_name(st->safety_state));
-	pamctl_json_string(&j, "safety_cause", pamctl_cause_name(st->safety_cause));
-	pamctl_json_u64(&j, "safety_trips", st->safety_trips);
-	pamctl_json_bool(&j, "rt_scheduling", st->rt_scheduling);
-	pamctl_json_bool(&j, "recording", st->recording);
-	pamctl_json_u64(&j, "states_dropped", st->states_dropped);
-	pamctl_json_bool(&j, "reference_replayed", st->reference_replayed);
-	pamctl_json_u64(&j, "command_seq", st->command_seq);
-	pamctl_json_i64(&j, "command_status", st->command_status);
-	pamctl_json_string(&j, "command_reason", st->command_reason);
-	pamctl_json_bool(&j, "secured", st->secured);
-	pamctl_json_bool(&j, "insecure", st->insecure);
-	pamctl_json_double(&j, "residual_x_p99_m", st->residual_x_p99_m);
-	pamctl_json_double(&j, "residual_pressure_p99_MPa", st->residual_pressure_p99_MPa);
-	pamctl_json_u64(&j, "residual_samples", st->residual_samples);
+	for (size_t i = 0; i < sizeof status_lead / sizeof status_lead[0]; i++)
+		field_json(&j, status_lead[i], pamhil_type_field(t, status_lead[i]), (const void *)st);
+	for (unsigned i = 0; i < t->n_fields; i++)
+		if (!is_lead(t->fields[i].name))
+			field_json(&j, t->fields[i].name, &t->fields[i], (const void *)st);
 	pamctl_json_end(&j);
 }
 
@@ -162,7 +200,7 @@ void pamctl_status_text(FILE *f, const pamhil_ServerStatus *st)
 {
 	fprintf(f, "rig %" PRIu32 ": mode %s, %.0f Hz, up %.1f s, plant time %.3f s, %" PRIu64
 		   " periods\n",
-		st->rig_id, pamctl_mode_name(st->mode), st->rate_hz, st->uptime_s, st->t_sim_s,
+		st->rig_id, pamhil_mode_name(st->mode), st->rate_hz, st->uptime_s, st->t_sim_s,
 		st->periods);
 	fprintf(f, "scheduling    %s; overruns %" PRIu64 ", missed periods %" PRIu64
 		   ", states dropped %" PRIu64 "%s\n",
@@ -186,9 +224,9 @@ void pamctl_status_text(FILE *f, const pamhil_ServerStatus *st)
 			fprintf(f, " %s %" PRIu64, pamhil_reject_name(i), st->rejected[i]);
 	}
 	fprintf(f, "%s\n", total == 0 ? " none" : "");
-	fprintf(f, "safety        %s", pamctl_safety_state_name(st->safety_state));
+	fprintf(f, "safety        %s", pamhil_safety_state_name(st->safety_state));
 	if (st->safety_state != pamhil_SAFETY_NORMAL)
-		fprintf(f, " (%s)", pamctl_cause_name(st->safety_cause));
+		fprintf(f, " (%s)", pamhil_cause_name(st->safety_cause));
 	fprintf(f, ", %" PRIu64 " trips\n", st->safety_trips);
 	if (st->command_seq != 0 && st->command_status >= 0)
 		fprintf(f, "last command  %" PRIu64 ": done\n", st->command_seq);
@@ -201,8 +239,8 @@ void pamctl_safety_json(FILE *f, const pamhil_ServerStatus *st, const pamhil_Saf
 {
 	struct pamctl_json j;
 	pamctl_json_begin(&j, f);
-	pamctl_json_string(&j, "state", pamctl_safety_state_name(st->safety_state));
-	pamctl_json_string(&j, "cause", pamctl_cause_name(st->safety_cause));
+	pamctl_json_string(&j, "state", pamhil_safety_state_name(st->safety_state));
+	pamctl_json_string(&j, "cause", pamhil_cause_name(st->safety_cause));
 	pamctl_json_u64(&j, "trips", st->safety_trips);
 	if (ev == NULL) {
 		pamctl_json_null(&j, "last_event");
@@ -210,9 +248,9 @@ void pamctl_safety_json(FILE *f, const pamhil_ServerStatus *st, const pamhil_Saf
 		pamctl_json_object(&j, "last_event");
 		pamctl_json_u64(&j, "period", ev->period);
 		pamctl_json_double(&j, "t_sim_s", ev->t_sim_s);
-		pamctl_json_string(&j, "from", pamctl_safety_state_name(ev->from_state));
-		pamctl_json_string(&j, "to", pamctl_safety_state_name(ev->to_state));
-		pamctl_json_string(&j, "cause", pamctl_cause_name(ev->cause));
+		pamctl_json_string(&j, "from", pamhil_safety_state_name(ev->from_state));
+		pamctl_json_string(&j, "to", pamhil_safety_state_name(ev->to_state));
+		pamctl_json_string(&j, "cause", pamhil_cause_name(ev->cause));
 		pamctl_json_bool(&j, "damper", (ev->actions & pamhil_ACTION_DAMPER) != 0);
 		pamctl_json_bool(&j, "valve_hold", (ev->actions & pamhil_ACTION_VALVE_HOLD) != 0);
 		pamctl_json_bool(&j, "valve_safe", (ev->actions & pamhil_ACTION_VALVE_SAFE) != 0);
@@ -237,15 +275,15 @@ void pamctl_safety_json(FILE *f, const pamhil_ServerStatus *st, const pamhil_Saf
 
 void pamctl_safety_text(FILE *f, const pamhil_ServerStatus *st, const pamhil_SafetyEvent *ev)
 {
-	fprintf(f, "safety %s", pamctl_safety_state_name(st->safety_state));
+	fprintf(f, "safety %s", pamhil_safety_state_name(st->safety_state));
 	if (st->safety_state != pamhil_SAFETY_NORMAL)
-		fprintf(f, " (cause %s)", pamctl_cause_name(st->safety_cause));
+		fprintf(f, " (cause %s)", pamhil_cause_name(st->safety_cause));
 	fprintf(f, ", %" PRIu64 " trips\n", st->safety_trips);
 	if (ev != NULL)
 		fprintf(f, "last event: period %" PRIu64 ", t %.4f s, %s -> %s, cause %s, "
 			   "value %.4g (bound %.4g), X_M %.4f m, X_M' %.4f m/s%s\n",
-			ev->period, ev->t_sim_s, pamctl_safety_state_name(ev->from_state),
-			pamctl_safety_state_name(ev->to_state), pamctl_cause_name(ev->cause),
+			ev->period, ev->t_sim_s, pamhil_safety_state_name(ev->from_state),
+			pamhil_safety_state_name(ev->to_state), pamhil_cause_name(ev->cause),
 			ev->detail, ev->bound, ev->arm_position_m, ev->arm_velocity_m_s,
 			(ev->actions & pamhil_ACTION_DAMPER) ? ", damper engaged" : "");
 }

@@ -53,7 +53,7 @@ static void note_if_tripped(const pamhil_ServerStatus *st)
 		fprintf(stderr,
 			"pamctl: note: safety is tripped (cause %s): controller commands are not "
 			"applied until `pamctl safety reset`\n",
-			pamctl_cause_name(st->safety_cause));
+			pamhil_cause_name(st->safety_cause));
 }
 
 /* ---- valve ---- */
@@ -221,7 +221,7 @@ int pamctl_verb_valve(const struct pamctl_opts *opt, int argc, char **argv)
 			       p.u, sent, sent == 1 ? "" : "s", opt->rig_id);
 		else
 			printf("valve %s: %" PRIu64 " command%s acknowledged by pamhild rig %u\n",
-			       pamctl_valve_name(p.mode), sent, sent == 1 ? "" : "s", opt->rig_id);
+			       pamhil_valve_name(p.mode), sent, sent == 1 ? "" : "s", opt->rig_id);
 		note_if_tripped(&st);
 	}
 	pamhil_client_close(c); /* its writer lingers until the last command is acknowledged */
@@ -315,7 +315,7 @@ static int safety_reset(struct pamhil_client *c, const struct pamctl_opts *opt)
 		return PAMCTL_EXIT_OK;
 	}
 	fprintf(stderr, "pamctl: safety reset refused: still tripped (cause %s is still present)\n",
-		pamctl_cause_name(st.safety_cause));
+		pamhil_cause_name(st.safety_cause));
 	return PAMCTL_EXIT_NO_SERVER;
 }
 
@@ -346,7 +346,7 @@ static int safety_status(struct pamhil_client *c, const struct pamctl_opts *opt,
 			fprintf(stderr,
 				"pamctl: the last SafetyEvent of rig %u (%" PRIu64 " trips, %s) did not "
 				"arrive within %.1f s; newest received: %s\n",
-				opt->rig_id, st.safety_trips, pamctl_safety_state_name(st.safety_state),
+				opt->rig_id, st.safety_trips, pamhil_safety_state_name(st.safety_state),
 				opt->timeout_s, newest);
 			rc = PAMCTL_EXIT_NO_SERVER;
 			break;
@@ -507,7 +507,7 @@ int pamctl_verb_step(const struct pamctl_opts *opt, int argc, char **argv)
 	if (rc == PAMCTL_EXIT_OK && st.mode != pamhil_MODE_LOCKSTEP) {
 		fprintf(stderr, "pamctl: step: pamhild rig %u runs in %s mode; step needs a server "
 				"started with --mode lockstep\n",
-			opt->rig_id, pamctl_mode_name(st.mode));
+			opt->rig_id, pamhil_mode_name(st.mode));
 		rc = PAMCTL_EXIT_NO_SERVER;
 	}
 	struct pamhil_state after;
