@@ -3,6 +3,7 @@ start pamhild (pinned to loopback by CYCLONEDDS_URI, a DDS domain of the
 test's own), run clients, stop with a signal and check how it went.
 Timings are never asserted as deadlines here: the machine stalls now and
 then, and the tests check behaviour, not speed."""
+import atexit
 import os
 import signal
 import subprocess
@@ -39,9 +40,28 @@ def finish():
     sys.exit(0)
 
 
+_RUNNING = []
+
+
+@atexit.register
+def _stop_leftovers():
+    """A test that ends early (a failed command raises SystemExit) must not
+    leave its servers on their fixed domain: the next test there would talk
+    to them."""
+    for b in _RUNNING:
+        if b.proc.poll() is None:
+            try:
+                os.kill(b.target_pid(), signal.SIGKILL)  # a prefix's (strace's) child too
+            except OSError:
+                pass
+            b.proc.kill()
+            b.proc.wait()
+
+
 class Background:
     """A program in the background; its stdout and stderr go to a log file.
-    ready_word: the log line that says it is up (wait_ready)."""
+    ready_word: the log line that says it is up (wait_ready). Killed at the
+    test's exit if still running."""
 
     name = "program"
     ready_word = None
@@ -54,6 +74,7 @@ class Background:
         print("+ " + " ".join(cmd), flush=True)
         self.proc = subprocess.Popen(cmd, stdout=self.log, stderr=subprocess.STDOUT, env=e)
         self.returncode = None
+        _RUNNING.append(self)
 
     def text(self):
         with open(self.log.name, errors="replace") as f:
