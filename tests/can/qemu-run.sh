@@ -80,6 +80,14 @@ add_binary() { # host path, guest path; a dynamic binary brings its libraries an
   if ldd "$src" >/dev/null 2>&1; then
     ldd "$src" | grep -oE '/[^ ]+' | while read -r lib; do
       [ -e "$R$lib" ] || { mkdir -p "$R$(dirname "$lib")"; cp -L "$lib" "$R$lib"; }
+      # a library of the build tree (libpamhil-client) is found through the
+      # binary's $ORIGIN-relative RUNPATH, which does not hold at its guest
+      # path: put it on the guest loader's default path as well
+      case $lib in
+      /lib/* | /lib64/* | /usr/lib/* | /usr/lib64/*) ;;
+      *) mkdir -p "$R/lib/x86_64-linux-gnu"
+         [ -e "$R/lib/x86_64-linux-gnu/${lib##*/}" ] || cp -L "$lib" "$R/lib/x86_64-linux-gnu/${lib##*/}" ;;
+      esac
     done
   fi
 }

@@ -32,6 +32,10 @@ can_src=($(cd "$top" && echo server/can/*.c))
 core_src=($(cd "$top" && echo server/core/*.c))
 rig_src=($(cd "$top" && echo server/rig/*.c))
 config_src=($(cd "$top" && echo server/config/*.c))
+# the contract library: its sources and the tables idl/gen_types.py makes (as meson does)
+contract_src=(idl/pamhil_names.c idl/pamhil_text.c idl/pamhil_recording.c idl/pamhil_recording_read.c
+	@IDL@/pamhil_types.c)
+safety_src+=(@IDL@/safety_names_gen.c)
 
 src_fuzz_config=(tests/fuzz/fuzz_config.c server/pamhild/config.c server/pamhild/backends.c
 	"${config_src[@]}" "${core_src[@]}" "${rig_src[@]}" "${plant_src[@]}" "${safety_src[@]}"
@@ -39,7 +43,8 @@ src_fuzz_config=(tests/fuzz/fuzz_config.c server/pamhild/config.c server/pamhild
 libs_fuzz_config="inih gsl"
 extra_fuzz_config="-lsundials_arkode -lsundials_cvode -lsundials_nvecserial -lsundials_sunmatrixdense -lsundials_sunlinsoldense"
 
-src_fuzz_validate=(tests/fuzz/fuzz_validate.c server/pamhild/validate.c server/pamhild/record_name.c idl/pamhil_topics.c @IDL@/pamhil.c)
+src_fuzz_validate=(tests/fuzz/fuzz_validate.c server/pamhild/validate.c server/pamhild/record_name.c idl/pamhil_topics.c @IDL@/pamhil.c
+	"${contract_src[@]}")
 libs_fuzz_validate="CycloneDDS"
 extra_fuzz_validate=""
 
@@ -53,7 +58,7 @@ case_src=(server/pamhil-test/case.c server/pamhil-test/yaml_tree.c server/pamhil
 	server/pamhil-test/case_yaml.c server/pamhil-test/case_yaml_timeline.c
 	server/pamhil-test/case_yaml_sweep.c server/pamhil-test/case_yaml_expect.c
 	server/pamhil-test/case_sweep.c)
-src_fuzz_case=(tests/fuzz/fuzz_case.c "${case_src[@]}" idl/pamhil_recording.c "${config_src[@]}"
+src_fuzz_case=(tests/fuzz/fuzz_case.c "${case_src[@]}" "${contract_src[@]}" "${config_src[@]}"
 	"${plant_src[@]}" "${safety_src[@]}" "${can_src[@]}")
 libs_fuzz_case="libfyaml gsl CycloneDDS"
 extra_fuzz_case="$extra_fuzz_config"
@@ -108,6 +113,14 @@ gen_idl() {
 		mkdir -p "$d" && idlc -Wno-implicit-extensibility -o "$d" "$top/idl/pamhil.idl" ||
 			die "idlc failed"
 	fi
+	local g
+	for g in types:pamhil_types.c safety:safety_names_gen.c; do
+		if [ ! -f "$d/${g#*:}" ] || [ "$top/idl/pamhil.idl" -nt "$d/${g#*:}" ] ||
+			[ "$top/idl/gen_types.py" -nt "$d/${g#*:}" ]; then
+			/usr/bin/python3 "$top/idl/gen_types.py" "${g%%:*}" "$top/idl/pamhil.idl" "$d/${g#*:}" ||
+				die "idl/gen_types.py ${g%%:*} failed"
+		fi
+	done
 }
 
 is_target() {

@@ -161,6 +161,10 @@ def lockstep(domain):
         watcher = pamhil.Client(domain=domain, timeout_s=20.0)  # reads ServerStatus only
         watcher.wait_server()
         for loop in ("listener", "step"):
+            # a status sent after the last run ended (the newest held may be older)
+            s0 = watcher.status()
+            while watcher.status(5.0).seq < s0.seq + 2:
+                threading.Event().wait(0.02)
             t_before = watcher.status().periods
             p = subprocess.Popen([sys.executable, PID, "0.5", "--domain", str(domain), "--duration", "3600",
                                   "--loop", loop, "--timeout", "20"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
