@@ -201,6 +201,20 @@ class Client:
         self._check(self._lib.pamhil_client_status(self._handle(), self._timeout(timeout_s), ctypes.byref(st)))
         return st
 
+    def status_after(self, seq, timeout_s=None):
+        """The first ServerStatus with a seq above `seq` (a pamhil.Status),
+        waiting up to timeout_s for it."""
+        seq = _integer("seq", seq, 0, 2**64 - 1)
+        st = t.Status()
+        self._check(self._lib.pamhil_client_status_after(self._handle(), seq, self._timeout(timeout_s),
+                                                         ctypes.byref(st)))
+        return st
+
+    def flush(self, timeout_s=None):
+        """Wait up to timeout_s until every sample this session wrote is
+        acknowledged by the readers matched."""
+        self._check(self._lib.pamhil_client_flush(self._handle(), self._timeout(timeout_s)))
+
     @property
     def mode(self):
         """The server's mode (MODE_SIM, MODE_LOCKSTEP, MODE_RIG) from its

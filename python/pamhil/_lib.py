@@ -40,6 +40,8 @@ c_client_p = ctypes.c_void_p
 LOCKSTEP_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, P(t.State), P(t.Reference),
                                P(ctypes.c_int32), P(ctypes.c_double), P(ctypes.c_uint32))
 SAFETY_EVENT_FN = ctypes.CFUNCTYPE(None, ctypes.c_void_p, P(t.SafetyEvent))
+# ctx, topic (PAMHIL_CLIENT_TOPIC_*), the topic's public struct
+SAMPLE_FN = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_void_p)
 
 _PROTOTYPES = {
     "pamhil_client_version": (ctypes.c_char_p, []),
@@ -48,10 +50,12 @@ _PROTOTYPES = {
     "pamhil_client_error": (ctypes.c_char_p, [c_client_p]),
     "pamhil_client_wait_server": (ctypes.c_int, [c_client_p, ctypes.c_double, P(t.Status)]),
     "pamhil_client_status": (ctypes.c_int, [c_client_p, ctypes.c_double, P(t.Status)]),
+    "pamhil_client_status_after": (ctypes.c_int, [c_client_p, ctypes.c_uint64, ctypes.c_double, P(t.Status)]),
     "pamhil_client_mode": (ctypes.c_int, [c_client_p]),
     "pamhil_client_valve": (ctypes.c_int, [c_client_p, ctypes.c_int32, ctypes.c_double]),
     "pamhil_client_operator_force": (ctypes.c_int, [c_client_p, ctypes.c_double]),
     "pamhil_client_step": (ctypes.c_int, [c_client_p, ctypes.c_uint32, P(t.State)]),
+    "pamhil_client_step_reply": (ctypes.c_int, [c_client_p, ctypes.c_uint32, P(t.State), P(t.StepReply)]),
     "pamhil_client_step_with": (ctypes.c_int, [c_client_p, ctypes.c_int32, ctypes.c_double, ctypes.c_uint32,
                                                P(t.State), P(t.StepReply)]),
     "pamhil_client_run_lockstep": (ctypes.c_int, [c_client_p, ctypes.c_uint32, LOCKSTEP_FN, ctypes.c_void_p]),
@@ -63,6 +67,8 @@ _PROTOTYPES = {
                                                     P(t.Status)]),
     "pamhil_client_reset_plant": (ctypes.c_int, [c_client_p]),
     "pamhil_client_safety_reset": (ctypes.c_int, [c_client_p]),
+    "pamhil_client_flush": (ctypes.c_int, [c_client_p, ctypes.c_double]),
+    "pamhil_client_subscribe": (ctypes.c_int, [c_client_p, ctypes.c_int, SAMPLE_FN, ctypes.c_void_p]),
     "pamhil_client_resends": (ctypes.c_uint64, [c_client_p]),
     "pamhil_client_last_event": (ctypes.c_int, [c_client_p, P(t.SafetyEvent)]),
     "pamhil_client_on_safety_event": (ctypes.c_int, [c_client_p, SAFETY_EVENT_FN, ctypes.c_void_p]),
@@ -70,7 +76,8 @@ _PROTOTYPES = {
 
 
 # added to the 0.1 API later: a library without them is still libpamhil-client
-_LATER = {"pamhil_client_resends"}
+_LATER = {"pamhil_client_resends", "pamhil_client_status_after", "pamhil_client_step_reply",
+          "pamhil_client_flush", "pamhil_client_subscribe"}
 
 
 def load():

@@ -50,6 +50,7 @@ class Options(ctypes.Structure):
         ("rig_id", ctypes.c_uint32),
         ("security", ctypes.c_char_p),
         ("timeout_s", ctypes.c_double),
+        ("readers", ctypes.c_uint32),  # 0: the library's default readers
     ]
 
 

@@ -55,6 +55,11 @@ CONSTANTS(SAME_CONSTANT)
 	X(load_estimate_kg) X(detail) X(bound) X(faults) X(fault_time_s)
 #define REFERENCE_FIELDS(X) X(rig_id) X(seq) X(t_from_s) X(position_m) X(velocity_m_s) X(has_velocity)
 #define REPLY_FIELDS(X) X(rig_id) X(seq) X(period) X(t_sim_s) X(status)
+#define VALVE_FIELDS(X) X(rig_id) X(seq) X(source_time_ns) X(mode) X(u)
+#define OPERATOR_FIELDS(X) X(rig_id) X(seq) X(source_time_ns) X(force_N)
+#define DISTURBANCE_FIELDS(X) X(rig_id) X(seq) X(source_time_ns) X(kind) X(at_time_s) X(value) X(channel)
+#define REQUEST_FIELDS(X) X(rig_id) X(seq) X(periods) X(valve_seq) X(operator_seq)
+#define COMMAND_SCALARS(X) X(rig_id) X(seq) X(kind)
 
 #define STATE_SAME(f) SAME_FIELD(struct pamhil_state, pamhil_PlantState, f)
 #define TIMING_SAME(f) SAME_FIELD(struct pamhil_timing, pamhil_TimingStats, f)
@@ -62,6 +67,22 @@ CONSTANTS(SAME_CONSTANT)
 #define EVENT_SAME(f) SAME_FIELD(struct pamhil_safety_event, pamhil_SafetyEvent, f)
 #define REFERENCE_SAME(f) SAME_FIELD(struct pamhil_reference, pamhil_Reference, f)
 #define REPLY_SAME(f) SAME_FIELD(struct pamhil_step_reply, pamhil_StepReply, f)
+#define VALVE_SAME(f) SAME_FIELD(struct pamhil_valve_command, pamhil_ValveCommand, f)
+#define OPERATOR_SAME(f) SAME_FIELD(struct pamhil_operator_input, pamhil_OperatorInput, f)
+#define DISTURBANCE_SAME(f) SAME_FIELD(struct pamhil_disturbance, pamhil_Disturbance, f)
+#define REQUEST_SAME(f) SAME_FIELD(struct pamhil_step_request, pamhil_StepRequest, f)
+#define COMMAND_SAME(f) SAME_FIELD(struct pamhil_server_command, pamhil_ServerCommand, f)
+VALVE_FIELDS(VALVE_SAME)
+OPERATOR_FIELDS(OPERATOR_SAME)
+DISTURBANCE_FIELDS(DISTURBANCE_SAME)
+REQUEST_FIELDS(REQUEST_SAME)
+COMMAND_SCALARS(COMMAND_SAME)
+COMMAND_SAME(arg)
+_Static_assert(sizeof(struct pamhil_valve_command) == sizeof(pamhil_ValveCommand), "pamhil_valve_command");
+_Static_assert(sizeof(struct pamhil_operator_input) == sizeof(pamhil_OperatorInput), "pamhil_operator_input");
+_Static_assert(sizeof(struct pamhil_disturbance) == sizeof(pamhil_Disturbance), "pamhil_disturbance");
+_Static_assert(sizeof(struct pamhil_step_request) == sizeof(pamhil_StepRequest), "pamhil_step_request");
+_Static_assert(sizeof(struct pamhil_server_command) == sizeof(pamhil_ServerCommand), "pamhil_server_command");
 STATE_FIELDS(STATE_SAME)
 TIMING_FIELDS(TIMING_SAME)
 STATUS_SCALARS(STATUS_SAME)
@@ -111,4 +132,31 @@ void client_reference_of(struct pamhil_reference *out, const pamhil_Reference *i
 void client_reply_of(struct pamhil_step_reply *out, const pamhil_StepReply *in)
 {
 	REPLY_FIELDS(COPY)
+}
+
+void client_valve_of(struct pamhil_valve_command *out, const pamhil_ValveCommand *in)
+{
+	VALVE_FIELDS(COPY)
+}
+
+void client_operator_of(struct pamhil_operator_input *out, const pamhil_OperatorInput *in)
+{
+	OPERATOR_FIELDS(COPY)
+}
+
+void client_disturbance_of(struct pamhil_disturbance *out, const pamhil_Disturbance *in)
+{
+	DISTURBANCE_FIELDS(COPY)
+}
+
+void client_request_of(struct pamhil_step_request *out, const pamhil_StepRequest *in)
+{
+	REQUEST_FIELDS(COPY)
+}
+
+void client_command_of(struct pamhil_server_command *out, const pamhil_ServerCommand *in)
+{
+	COMMAND_SCALARS(COPY)
+	memcpy(out->arg, in->arg, sizeof out->arg);
+	out->arg[sizeof out->arg - 1] = '\0';
 }

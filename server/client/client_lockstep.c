@@ -190,6 +190,9 @@ static int check_lockstep(struct pamhil_client *c, uint32_t periods)
 {
 	if (periods < 1 || periods > PAMHIL_STEP_PERIODS_MAX)
 		return client_fail(c, "step periods = %u: must be in [1, %u]", periods, PAMHIL_STEP_PERIODS_MAX);
+	if (c->rd[PAMHIL_TOPIC_PLANT_STATE] == 0 || c->rd[PAMHIL_TOPIC_STEP_REPLY] == 0)
+		return client_fail(c, "this session reads no %s (pamhil_client_options.readers): no steps",
+				   c->rd[PAMHIL_TOPIC_PLANT_STATE] == 0 ? "PlantState" : "StepReply");
 	int mode = pamhil_client_mode(c);
 	if (mode < 0) {
 		if (pamhil_client_status(c, c->opt.timeout_s, NULL) != 0)
@@ -231,6 +234,14 @@ int pamhil_client_step(struct pamhil_client *c, uint32_t periods, struct pamhil_
 	if (check_lockstep(c, periods) != 0)
 		return -1;
 	return step_reply(c, periods, s, NULL);
+}
+
+int pamhil_client_step_reply(struct pamhil_client *c, uint32_t periods, struct pamhil_state *s,
+			     struct pamhil_step_reply *reply)
+{
+	if (check_lockstep(c, periods) != 0)
+		return -1;
+	return step_reply(c, periods, s, reply);
 }
 
 int pamhil_client_step_with(struct pamhil_client *c, int32_t mode, double u, uint32_t periods,

@@ -59,16 +59,76 @@ static const char *topic_label(enum pamhil_topic_id id)
 
 /* ---- the inbox, filled on Cyclone's receive thread ---- */
 
+#define SAME_TOPIC(name)                                                                                   \
+	_Static_assert((int)PAMHIL_CLIENT_TOPIC_##name == (int)PAMHIL_TOPIC_##name, "PAMHIL_CLIENT_TOPIC_" #name);
+SAME_TOPIC(VALVE_COMMAND)
+SAME_TOPIC(OPERATOR_INPUT)
+SAME_TOPIC(DISTURBANCE)
+SAME_TOPIC(PLANT_STATE)
+SAME_TOPIC(SAFETY_EVENT)
+SAME_TOPIC(SERVER_STATUS)
+SAME_TOPIC(STEP_REQUEST)
+SAME_TOPIC(STEP_REPLY)
+SAME_TOPIC(SERVER_COMMAND)
+SAME_TOPIC(REFERENCE)
+SAME_TOPIC(COUNT)
+
 union client_sample {
 	pamhil_PlantState state;
 	pamhil_ServerStatus status;
 	pamhil_SafetyEvent event;
 	pamhil_StepReply reply;
 	pamhil_Reference ref;
+	pamhil_ValveCommand valve;
+	pamhil_OperatorInput op;
+	pamhil_Disturbance dist;
+	pamhil_StepRequest req;
+	pamhil_ServerCommand cmd;
 };
+
+union client_public {
+	struct pamhil_state state;
+	struct pamhil_status status;
+	struct pamhil_safety_event event;
+	struct pamhil_step_reply reply;
+	struct pamhil_reference ref;
+	struct pamhil_valve_command valve;
+	struct pamhil_operator_input op;
+	struct pamhil_disturbance dist;
+	struct pamhil_step_request req;
+	struct pamhil_server_command cmd;
+};
+
+/* the rig a sample is of: every topic's first field */
+static uint32_t sample_rig(const union client_sample *u)
+{
+	return u->state.rig_id;
+}
+
+static void to_public(union client_public *out, enum pamhil_topic_id id, const union client_sample *u)
+{
+	switch (id) {
+	case PAMHIL_TOPIC_PLANT_STATE: client_state_of(&out->state, &u->state); break;
+	case PAMHIL_TOPIC_SERVER_STATUS: client_status_of(&out->status, &u->status); break;
+	case PAMHIL_TOPIC_SAFETY_EVENT: client_event_of(&out->event, &u->event); break;
+	case PAMHIL_TOPIC_STEP_REPLY: client_reply_of(&out->reply, &u->reply); break;
+	case PAMHIL_TOPIC_REFERENCE: client_reference_of(&out->ref, &u->ref); break;
+	case PAMHIL_TOPIC_VALVE_COMMAND: client_valve_of(&out->valve, &u->valve); break;
+	case PAMHIL_TOPIC_OPERATOR_INPUT: client_operator_of(&out->op, &u->op); break;
+	case PAMHIL_TOPIC_DISTURBANCE: client_disturbance_of(&out->dist, &u->dist); break;
+	case PAMHIL_TOPIC_STEP_REQUEST: client_request_of(&out->req, &u->req); break;
+	case PAMHIL_TOPIC_SERVER_COMMAND: client_command_of(&out->cmd, &u->cmd); break;
+	default: break;
+	}
+}
 
 static void take_sample(struct pamhil_client *c, enum pamhil_topic_id id, const union client_sample *u)
 {
+	if (c->sub[id].fn != NULL && sample_rig(u) == c->opt.rig_id) {
+		union client_public p;
+		to_public(&p, id, u);
+		c->sub[id].fn(c->sub[id].ctx, (enum pamhil_client_topic)id, &p);
+	}
 	switch (id) {
 	case PAMHIL_TOPIC_PLANT_STATE:
 		if (u->state.rig_id == c->opt.rig_id && (!c->have_state || u->state.seq > c->state.seq)) {
@@ -260,40 +320,79 @@ int client_write(struct pamhil_client *c, enum pamhil_topic_id id, const void *s
 	return 0;
 }
 
-static const enum pamhil_topic_id client_readers[] = {
-	PAMHIL_TOPIC_SERVER_STATUS, PAMHIL_TOPIC_PLANT_STATE, PAMHIL_TOPIC_SAFETY_EVENT,
-	PAMHIL_TOPIC_REFERENCE, PAMHIL_TOPIC_STEP_REPLY,
-};
-#define CLIENT_READERS (sizeof client_readers / sizeof client_readers[0])
-
-/* The readers, then their listener: on_data knows a reader by its handle.
- * A reader DDS Security does not allow this identity stays unused (< 0). */
-static int create_readers(struct pamhil_client *c)
+/* A reader of the topic. Its history is deeper than the topic's KEEP_LAST
+ * (the server's best-effort PlantState at 10 kHz): on_data takes every
+ * sample, and a subscription sees every one of a burst. */
+static dds_entity_t create_reader(struct pamhil_client *c, enum pamhil_topic_id id)
 {
-	for (size_t i = 0; i < CLIENT_READERS; i++) {
-		enum pamhil_topic_id id = client_readers[i];
-		c->rd[id] = pamhil_create_reader(c->participant, &c->topics, id, DDS_INFINITY);
-		if (c->rd[id] < 0 && c->rd[id] != DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
-			return client_fail(c, "cannot create the %s reader: %s", topic_label(id),
-					   dds_strretcode(c->rd[id]));
-	}
-	if (c->rd[PAMHIL_TOPIC_SERVER_STATUS] < 0)
-		return client_fail(c, "cannot read ServerStatus: not in this identity's permissions");
+	if (c->topics.topic[id] < 0)
+		return c->topics.topic[id];
+	dds_qos_t *qos = pamhil_topic_qos(id, DDS_INFINITY);
+	if (qos == NULL)
+		return DDS_RETCODE_BAD_PARAMETER;
+	dds_history_kind_t kind;
+	int32_t depth;
+	if (dds_qget_history(qos, &kind, &depth) && kind == DDS_HISTORY_KEEP_LAST)
+		dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, CLIENT_SUBSCRIPTION_DEPTH);
+	dds_entity_t rd = dds_create_reader(c->participant, c->topics.topic[id], qos, NULL);
+	dds_delete_qos(qos);
+	return rd;
+}
+
+/* The reader of one topic with the session's listener, then what came
+ * before the listener. A reader DDS Security does not allow this identity
+ * stays unused (< 0); other failures are -1 with the error set. */
+static int add_reader(struct pamhil_client *c, enum pamhil_topic_id id)
+{
+	dds_entity_t rd = create_reader(c, id);
+	if (rd < 0 && rd != DDS_RETCODE_NOT_ALLOWED_BY_SECURITY)
+		return client_fail(c, "cannot create the %s reader: %s", topic_label(id), dds_strretcode(rd));
+	pthread_mutex_lock(&c->lock);
+	c->rd[id] = rd; /* on_data knows a reader by its handle */
+	pthread_mutex_unlock(&c->lock);
+	if (rd < 0)
+		return 0;
 	dds_listener_t *l = dds_create_listener(c);
 	if (l == NULL)
 		return client_fail(c, "cannot create a DDS listener");
 	dds_lset_data_available(l, on_data);
-	dds_return_t rc = DDS_RETCODE_OK;
-	for (size_t i = 0; i < CLIENT_READERS && rc >= 0; i++)
-		if (c->rd[client_readers[i]] > 0)
-			rc = dds_set_listener(c->rd[client_readers[i]], l);
+	dds_return_t rc = dds_set_listener(rd, l);
 	dds_delete_listener(l);
 	if (rc < 0)
-		return client_fail(c, "cannot set the readers' listener: %s", dds_strretcode(rc));
-	/* what came before the listener */
-	for (size_t i = 0; i < CLIENT_READERS; i++)
-		if (c->rd[client_readers[i]] > 0)
-			on_data(c->rd[client_readers[i]], c);
+		return client_fail(c, "cannot set the %s reader's listener: %s", topic_label(id), dds_strretcode(rc));
+	on_data(rd, c);
+	return 0;
+}
+
+static int create_readers(struct pamhil_client *c)
+{
+	uint32_t want = c->opt.readers != 0 ? c->opt.readers : PAMHIL_CLIENT_READERS_DEFAULT;
+	want |= PAMHIL_CLIENT_READ(PAMHIL_CLIENT_TOPIC_SERVER_STATUS);
+	for (int id = 0; id < PAMHIL_TOPIC_COUNT; id++)
+		if ((want & PAMHIL_CLIENT_READ(id)) && add_reader(c, (enum pamhil_topic_id)id) != 0)
+			return -1;
+	if (c->rd[PAMHIL_TOPIC_SERVER_STATUS] < 0)
+		return client_fail(c, "cannot read ServerStatus: not in this identity's permissions");
+	return 0;
+}
+
+int pamhil_client_subscribe(struct pamhil_client *c, enum pamhil_client_topic topic, pamhil_sample_fn fn,
+			    void *ctx)
+{
+	if (!((int)topic >= 0 && (int)topic < PAMHIL_CLIENT_TOPIC_COUNT))
+		return client_fail(c, "pamhil_client_subscribe: topic = %d: must be in [0, %d)", (int)topic,
+				   PAMHIL_CLIENT_TOPIC_COUNT);
+	enum pamhil_topic_id id = (enum pamhil_topic_id)topic;
+	pthread_mutex_lock(&c->lock);
+	c->sub[id].fn = fn;
+	c->sub[id].ctx = ctx;
+	bool have = c->rd[id] != 0;
+	pthread_mutex_unlock(&c->lock);
+	if (!have && fn != NULL && add_reader(c, id) != 0)
+		return -1;
+	if (c->rd[id] < 0)
+		return client_fail(c, "cannot read %s: not in this identity's permissions (DDS Security)",
+				   topic_label(id));
 	return 0;
 }
 
@@ -324,6 +423,11 @@ static int check_options(const struct pamhil_client_options *o, char *msg, size_
 	}
 	if (o->domain > 232) {
 		snprintf(msg, len, "pamhil_client_options.domain = %u: must be in [0, 232]", o->domain);
+		return -1;
+	}
+	if (o->readers >= PAMHIL_CLIENT_READ(PAMHIL_CLIENT_TOPIC_COUNT)) {
+		snprintf(msg, len, "pamhil_client_options.readers = 0x%x: only PAMHIL_CLIENT_READ() bits below 0x%x",
+			 o->readers, PAMHIL_CLIENT_READ(PAMHIL_CLIENT_TOPIC_COUNT));
 		return -1;
 	}
 	if (o->security != NULL && strlen(o->security) >= 4096) {
@@ -428,6 +532,52 @@ int pamhil_client_status(struct pamhil_client *c, double timeout_s, struct pamhi
 		pthread_mutex_lock(&c->lock);
 		client_status_of(st, &c->status);
 		pthread_mutex_unlock(&c->lock);
+	}
+	return 0;
+}
+
+struct after_arg {
+	uint64_t seq;
+};
+
+static bool status_after(struct pamhil_client *c, void *arg)
+{
+	const struct after_arg *a = arg;
+	return c->have_status && c->status.seq > a->seq;
+}
+
+int pamhil_client_status_after(struct pamhil_client *c, uint64_t seq, double timeout_s, struct pamhil_status *st)
+{
+	if (!(timeout_s >= 0.0))
+		return client_fail(c, "pamhil_client_status_after: timeout_s = %g: must be >= 0", timeout_s);
+	struct after_arg a = {.seq = seq};
+	if (client_wait(c, status_after, no_resend, &a, client_now_ns() + timeout_ns(timeout_s), 0) != 0)
+		return client_fail(c, "no ServerStatus of rig %u after seq %llu on DDS domain %u within %.1f s",
+				   c->opt.rig_id, (unsigned long long)seq, c->opt.domain, timeout_s);
+	if (st != NULL) {
+		pthread_mutex_lock(&c->lock);
+		client_status_of(st, &c->status);
+		pthread_mutex_unlock(&c->lock);
+	}
+	return 0;
+}
+
+int pamhil_client_flush(struct pamhil_client *c, double timeout_s)
+{
+	if (!(timeout_s >= 0.0 && timeout_s <= 3600.0))
+		return client_fail(c, "pamhil_client_flush: timeout_s = %g: must be in [0, 3600] s", timeout_s);
+	int64_t until = client_now_ns() + timeout_ns(timeout_s);
+	for (int id = 0; id < PAMHIL_TOPIC_COUNT; id++) {
+		if (c->wr[id] <= 0)
+			continue;
+		int64_t left = until - client_now_ns();
+		dds_return_t rc = dds_wait_for_acks(c->wr[id], left > 0 ? left : 0);
+		if (rc == DDS_RETCODE_TIMEOUT)
+			return client_fail(c, "%s: not every sample acknowledged within %.3f s", topic_label(id),
+					   timeout_s);
+		if (rc < 0)
+			return client_fail(c, "%s: waiting for acknowledgements: %s", topic_label(id),
+					   dds_strretcode(rc));
 	}
 	return 0;
 }

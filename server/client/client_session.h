@@ -29,6 +29,8 @@
 #define CLIENT_COMMAND_RESEND_NS (5 * 1000000LL)
 /* ServerStatus comes about 10 Hz: a status-confirmed sample is resent slower */
 #define CLIENT_STATUS_RESEND_NS (150 * 1000000LL)
+/* a subscribed reader's history: 1 s at 10 kHz not yet taken */
+#define CLIENT_SUBSCRIPTION_DEPTH 10000
 /* a replied step's PlantState travels best effort beside its reply */
 #define CLIENT_STATE_AFTER_REPLY_NS (1000 * 1000000LL)
 
@@ -81,6 +83,10 @@ struct pamhil_client {
 	pamhil_SafetyEvent event;
 	pamhil_safety_event_fn event_fn;
 	void *event_ctx;
+	struct {
+		pamhil_sample_fn fn;
+		void *ctx;
+	} sub[PAMHIL_TOPIC_COUNT];     /* pamhil_client_subscribe */
 	struct client_step step;
 	struct client_run run;
 	/* set by client_lockstep.c before its first step (the session does

@@ -14,3 +14,10 @@ client_oneshot = executable('client_oneshot', 'client_oneshot.c', dependencies :
 test('oneshot', find_program('python3'), args : [files('test_oneshot.py'), '85'],
   env : test_env, depends : [pamhild, client_oneshot],
   suite : ['integration', 'client'], timeout : 900, is_parallel : false)
+
+client_stream = executable('client_stream', 'client_stream.c', dependencies : [pamhil_client_dep, cyclonedds_dep])
+# the sample subscription (every PlantState of a 1 kHz sim run, every state
+# and StepReply of a lockstep run), the reader option, status_after, flush
+test('client_stream', find_program('python3'), args : [files('test_stream.py'), '86'],
+  env : test_env, depends : [pamhild, client_stream],
+  suite : ['integration', 'client'], timeout : 300, is_parallel : false)

@@ -95,13 +95,43 @@ extern "C" {
 #define PAMHIL_REJECT_SERVER_COMMAND 12
 #define PAMHIL_REJECT_COUNT 13
 
+/* The topics (idl/pamhil.idl), for pamhil_client_subscribe and the
+ * options' readers. Named PAMHIL_CLIENT_TOPIC_*: the library's inside has
+ * its own PAMHIL_TOPIC_* (same values; the library asserts so). */
+enum pamhil_client_topic {
+	PAMHIL_CLIENT_TOPIC_VALVE_COMMAND = 0, /* struct pamhil_valve_command */
+	PAMHIL_CLIENT_TOPIC_OPERATOR_INPUT,    /* struct pamhil_operator_input */
+	PAMHIL_CLIENT_TOPIC_DISTURBANCE,       /* struct pamhil_disturbance */
+	PAMHIL_CLIENT_TOPIC_PLANT_STATE,       /* struct pamhil_state */
+	PAMHIL_CLIENT_TOPIC_SAFETY_EVENT,      /* struct pamhil_safety_event */
+	PAMHIL_CLIENT_TOPIC_SERVER_STATUS,     /* struct pamhil_status */
+	PAMHIL_CLIENT_TOPIC_STEP_REQUEST,      /* struct pamhil_step_request */
+	PAMHIL_CLIENT_TOPIC_STEP_REPLY,        /* struct pamhil_step_reply */
+	PAMHIL_CLIENT_TOPIC_SERVER_COMMAND,    /* struct pamhil_server_command */
+	PAMHIL_CLIENT_TOPIC_REFERENCE,         /* struct pamhil_reference */
+	PAMHIL_CLIENT_TOPIC_COUNT
+};
+/* the bit of a topic in pamhil_client_options.readers */
+#define PAMHIL_CLIENT_READ(topic) (1u << (topic))
+/* the readers of a session whose options say 0: what every call needs */
+#define PAMHIL_CLIENT_READERS_DEFAULT                                                                      \
+	(PAMHIL_CLIENT_READ(PAMHIL_CLIENT_TOPIC_SERVER_STATUS) | PAMHIL_CLIENT_READ(PAMHIL_CLIENT_TOPIC_PLANT_STATE) | \
+	 PAMHIL_CLIENT_READ(PAMHIL_CLIENT_TOPIC_SAFETY_EVENT) | PAMHIL_CLIENT_READ(PAMHIL_CLIENT_TOPIC_REFERENCE) |   \
+	 PAMHIL_CLIENT_READ(PAMHIL_CLIENT_TOPIC_STEP_REPLY))
+
 struct pamhil_client_options {
 	uint32_t domain;      /* DDS domain id */
 	uint32_t rig_id;      /* pamhild's default is 1 */
 	const char *security; /* "DIR/NAME" from pamhil-keys, NULL or "": no DDS Security */
 	double timeout_s;     /* discovery, and every confirmed send, unless a call takes its own */
+	/* the readers the session creates: PAMHIL_CLIENT_READ() bits; 0:
+	 * PAMHIL_CLIENT_READERS_DEFAULT. ServerStatus is always read. A session
+	 * without PlantState (a reader beside a lockstep controller costs it
+	 * time) gets no state (pamhil_client_latest, a step); one without
+	 * StepReply cannot step. pamhil_client_subscribe adds a reader. */
+	uint32_t readers;
 };
-#define PAMHIL_CLIENT_OPTIONS_INIT {.domain = 0, .rig_id = 1, .security = NULL, .timeout_s = 5.0}
+#define PAMHIL_CLIENT_OPTIONS_INIT {.domain = 0, .rig_id = 1, .security = NULL, .timeout_s = 5.0, .readers = 0}
 
 /* PlantState, field for field */
 struct pamhil_state {
@@ -215,6 +245,51 @@ struct pamhil_step_reply {
 	int32_t status;               /* 0 ok, < 0 refused (REJECT_* negated - 1) */
 };
 
+/* ValveCommand, field for field */
+struct pamhil_valve_command {
+	uint32_t rig_id;
+	uint64_t seq;
+	int64_t source_time_ns;       /* the writer's CLOCK_MONOTONIC */
+	int32_t mode;                 /* PAMHIL_VALVE_* */
+	double u;
+};
+
+/* OperatorInput, field for field */
+struct pamhil_operator_input {
+	uint32_t rig_id;
+	uint64_t seq;
+	int64_t source_time_ns;
+	double force_N;
+};
+
+/* Disturbance, field for field */
+struct pamhil_disturbance {
+	uint32_t rig_id;
+	uint64_t seq;
+	int64_t source_time_ns;
+	int32_t kind;                 /* PAMHIL_FAULT_* */
+	double at_time_s;
+	double value;
+	int32_t channel;              /* PAMHIL_SENSOR_* */
+};
+
+/* StepRequest, field for field */
+struct pamhil_step_request {
+	uint32_t rig_id;
+	uint64_t seq;
+	uint32_t periods;
+	uint64_t valve_seq;
+	uint64_t operator_seq;
+};
+
+/* ServerCommand, field for field */
+struct pamhil_server_command {
+	uint32_t rig_id;
+	uint64_t seq;
+	int32_t kind;                 /* PAMHIL_SERVER_* */
+	char arg[257];
+};
+
 struct pamhil_client;
 
 /* "0.1.0" */
@@ -234,6 +309,9 @@ const char *pamhil_client_error(const struct pamhil_client *c);
 int pamhil_client_wait_server(struct pamhil_client *c, double timeout_s, struct pamhil_status *st);
 /* The newest ServerStatus, waiting up to timeout_s for one if none came yet. */
 int pamhil_client_status(struct pamhil_client *c, double timeout_s, struct pamhil_status *st);
+/* The first ServerStatus with a seq above `seq`, waiting up to timeout_s
+ * for it (seq 0 after none: any; the status's seq is its own counter). */
+int pamhil_client_status_after(struct pamhil_client *c, uint64_t seq, double timeout_s, struct pamhil_status *st);
 /* The server's mode (PAMHIL_MODE_*) from its newest status, -1 before one. */
 int pamhil_client_mode(const struct pamhil_client *c);
 
@@ -249,6 +327,10 @@ int pamhil_client_operator_force(struct pamhil_client *c, double force_N);
 /* Lockstep: advance `periods` periods with the commands given so far; the
  * state after them in *s (may be NULL). */
 int pamhil_client_step(struct pamhil_client *c, uint32_t periods, struct pamhil_state *s);
+/* Lockstep: pamhil_client_step with the StepReply in *reply (may be NULL).
+ * A refused step is -1 (reply->status < 0). */
+int pamhil_client_step_reply(struct pamhil_client *c, uint32_t periods, struct pamhil_state *s,
+			     struct pamhil_step_reply *reply);
 /* Lockstep: pamhil_client_valve(mode, u) then step `periods` periods; the
  * StepReply in *reply (may be NULL). A refused step is -1 (reply->status < 0). */
 int pamhil_client_step_with(struct pamhil_client *c, int32_t mode, double u, uint32_t periods,
@@ -285,6 +367,22 @@ int pamhil_client_server_command(struct pamhil_client *c, int32_t kind, const ch
 int pamhil_client_reset_plant(struct pamhil_client *c);
 /* ServerCommand SAFETY_RESET */
 int pamhil_client_safety_reset(struct pamhil_client *c);
+
+/* Wait up to timeout_s until every sample this session wrote is
+ * acknowledged by every reader matched (the reliable topics; a best-effort
+ * one has nothing to wait for). Before a close that must not lose the last
+ * commands. */
+int pamhil_client_flush(struct pamhil_client *c, double timeout_s);
+
+/* Every sample of the topic of this session's rig, in the order they come,
+ * on the session's listener thread: fn gets the public struct of the topic
+ * (enum pamhil_client_topic names it). The reader keeps 10000 samples
+ * (1 s at 10 kHz) not yet taken, so a slow fn loses none of a burst. It is
+ * created here if the session's options left it out. One fn per topic (a
+ * later call replaces it; fn NULL ends it). fn must not call functions on c. */
+typedef void (*pamhil_sample_fn)(void *ctx, enum pamhil_client_topic topic, const void *sample);
+int pamhil_client_subscribe(struct pamhil_client *c, enum pamhil_client_topic topic, pamhil_sample_fn fn,
+			    void *ctx);
 
 /* Diagnostics: the one-shot samples this session sent again (same seq, or a
  * further probe) before the server's echo came. */
