@@ -4,15 +4,16 @@
  * first step), and both happen before the controller starts, so in
  * lockstep nothing depends on wall-clock timing.
  *
- * The faults go through a libpamhil-client session, open only until they
- * are confirmed: the session reads PlantState, and a second PlantState
- * reader beside the controller's halves a lockstep case's speed. The
- * supervision below (ServerStatus, and PlantState only for stop_at) keeps
- * readers of its own. */
+ * The supervision is a libpamhil-client session that reads ServerStatus
+ * only (a second PlantState reader beside the controller's halves a
+ * lockstep case's speed), and PlantState only for stop_at, by
+ * subscription: the controller is stopped from the session's listener at
+ * the first state at or past stop_at. */
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <spawn.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -27,8 +28,6 @@
 
 #include "case_ini.h"
 #include "expect.h"
-#include "pamhil_security.h"
-#include "pamhil_topics.h"
 #include "rec_table.h"
 #include "report.h"
 #include "run_case.h"
@@ -53,14 +52,16 @@ struct run {
 	int server_status, controller_status; /* waitpid status once exited */
 	bool server_exited, controller_exited;
 	bool final_seen;     /* a ServerStatus sent after the controller's end is in */
-	dds_entity_t participant, waitset, rd_state, rd_status;
-	struct pamhil_client *faults; /* until the fault schedule is confirmed */
-	struct pamhil_topics topics;
-	pamhil_ServerStatus status;
+	struct pamhil_client *session;
+	struct pamhil_status status;
 	bool have_status;
 	double t_plant_s;
 	double stopped_s;    /* plant time the controller was killed, NAN */
 	double wall0_s;
+	/* stop_at, from the session's listener (on_state) */
+	_Atomic pid_t stop_pid;        /* the controller to stop, 0: none (yet) */
+	_Atomic double state_t_s;      /* the newest PlantState's plant time */
+	_Atomic double state_stopped_s; /* its plant time when on_state stopped it, NAN */
 };
 
 static double wall_now_s(void)
@@ -236,74 +237,76 @@ static int expand_command(const struct run *x, char *out, size_t len)
 	return 0;
 }
 
-static int dds_open(struct run *x)
+/* stop_at: every PlantState, on the session's listener thread. The
+ * controller is stopped at the first state at or past stop_at (killpg is
+ * async-signal-safe; the main thread reaps it). */
+static void on_state(void *ctx, enum pamhil_client_topic topic, const void *sample)
 {
-	char msg[PAMHIL_SECURITY_MSG_MAX];
-	x->participant = pamhil_participant_create((dds_domainid_t)x->domain, x->o->security, msg, sizeof msg);
-	if (x->participant < 0) {
+	struct run *x = ctx;
+	const struct pamhil_state *st = sample;
+	(void)topic;
+	if (st->t_sim_s > atomic_load(&x->state_t_s))
+		atomic_store(&x->state_t_s, st->t_sim_s);
+	pid_t pid = atomic_load(&x->stop_pid);
+	if (pid > 0 && st->t_sim_s >= x->c->controller.stop_at_s &&
+	    atomic_compare_exchange_strong(&x->stop_pid, &pid, (pid_t)-1)) {
+		killpg(pid, SIGKILL);
+		atomic_store(&x->state_stopped_s, st->t_sim_s);
+	}
+}
+
+/* The session, opened at once: its discovery overlaps the server's start. */
+static int session_open(struct run *x)
+{
+	char msg[512];
+	struct pamhil_client_options o = PAMHIL_CLIENT_OPTIONS_INIT;
+	o.domain = x->domain;
+	o.rig_id = RIG_ID;
+	o.security = x->o->security;
+	o.timeout_s = FAULT_CONFIRM_TIMEOUT_S;
+	o.readers = PAMHIL_CLIENT_READ(PAMHIL_CLIENT_TOPIC_SERVER_STATUS);
+	atomic_init(&x->stop_pid, 0);
+	atomic_init(&x->state_t_s, 0.0);
+	atomic_init(&x->state_stopped_s, NAN);
+	x->session = pamhil_client_open(&o, msg, sizeof msg);
+	if (x->session == NULL) {
 		fail(x, "%s", msg);
 		return -1;
 	}
-	if (pamhil_topics_create(x->participant, &x->topics) < 0)
-		return -1;
 	/* every PlantState only where the plant time must be known within a
 	 * period (stop_at); otherwise ServerStatus's, and the server publishes
 	 * its states to the controller alone */
-	x->rd_state = isnan(x->c->controller.stop_at_s)
-			      ? 0
-			      : pamhil_create_reader(x->participant, &x->topics, PAMHIL_TOPIC_PLANT_STATE,
-						     DDS_INFINITY);
-	x->rd_status = pamhil_create_reader(x->participant, &x->topics, PAMHIL_TOPIC_SERVER_STATUS, DDS_INFINITY);
-	x->waitset = dds_create_waitset(x->participant);
-	if (x->rd_state < 0 || x->rd_status < 0 || x->waitset < 0)
+	if (!isnan(x->c->controller.stop_at_s) &&
+	    pamhil_client_subscribe(x->session, PAMHIL_CLIENT_TOPIC_PLANT_STATE, on_state, x) != 0) {
+		fail(x, "%s", pamhil_client_error(x->session));
 		return -1;
-	if (x->c->n_faults > 0) { /* opened now: its discovery overlaps the server's start */
-		struct pamhil_client_options o = PAMHIL_CLIENT_OPTIONS_INIT;
-		o.domain = x->domain;
-		o.rig_id = RIG_ID;
-		o.security = x->o->security;
-		o.timeout_s = FAULT_CONFIRM_TIMEOUT_S;
-		x->faults = pamhil_client_open(&o, msg, sizeof msg);
-		if (x->faults == NULL) {
-			fail(x, "%s", msg);
-			return -1;
-		}
-	}
-	dds_entity_t rc2 = dds_create_readcondition(x->rd_status, DDS_ANY_STATE);
-	if (rc2 < 0 || dds_waitset_attach(x->waitset, rc2, 0) < 0)
-		return -1;
-	if (x->rd_state != 0) {
-		dds_entity_t rc1 = dds_create_readcondition(x->rd_state, DDS_ANY_STATE);
-		if (rc1 < 0 || dds_waitset_attach(x->waitset, rc1, 0) < 0)
-			return -1;
 	}
 	return 0;
 }
 
-/* Wait up to POLL_MS for samples; take them; the newest plant time. */
-static void poll_dds(struct run *x)
+/* Wait up to POLL_MS for a ServerStatus newer than the last; the newest
+ * plant time. */
+static void poll_server(struct run *x)
 {
-	dds_waitset_wait(x->waitset, NULL, 0, DDS_MSECS(POLL_MS));
-	void *buf[16];
-	dds_sample_info_t info[16];
-	pamhil_PlantState st[16];
-	for (int i = 0; i < 16; i++)
-		buf[i] = &st[i];
-	int n;
-	while (x->rd_state != 0 && (n = dds_take(x->rd_state, buf, info, 16, 16)) > 0)
-		for (int i = 0; i < n; i++)
-			if (info[i].valid_data && st[i].rig_id == RIG_ID && st[i].t_sim_s > x->t_plant_s)
-				x->t_plant_s = st[i].t_sim_s;
-	pamhil_ServerStatus ss[4];
-	void *sb[4] = {&ss[0], &ss[1], &ss[2], &ss[3]};
-	while ((n = dds_take(x->rd_status, sb, info, 4, 4)) > 0)
-		for (int i = 0; i < n; i++)
-			if (info[i].valid_data && ss[i].rig_id == RIG_ID) {
-				x->status = ss[i];
-				x->have_status = true;
-				if (ss[i].t_sim_s > x->t_plant_s)
-					x->t_plant_s = ss[i].t_sim_s;
-			}
+	if (x->session == NULL) { /* it could not open: nothing to wait for */
+		reap(x);
+		return;
+	}
+	struct pamhil_status st;
+	int rc = x->have_status ? pamhil_client_status_after(x->session, x->status.seq, POLL_MS * 1e-3, &st)
+				: pamhil_client_status(x->session, POLL_MS * 1e-3, &st);
+	if (rc == 0) {
+		x->status = st;
+		x->have_status = true;
+		if (st.t_sim_s > x->t_plant_s)
+			x->t_plant_s = st.t_sim_s;
+	}
+	double t = atomic_load(&x->state_t_s);
+	if (t > x->t_plant_s)
+		x->t_plant_s = t;
+	double stopped = atomic_load(&x->state_stopped_s);
+	if (!isnan(stopped) && isnan(x->stopped_s))
+		x->stopped_s = stopped;
 	reap(x);
 }
 
@@ -350,7 +353,7 @@ static int start_server(struct run *x)
 	}
 	double until = wall_now_s() + SERVER_START_TIMEOUT_S;
 	while (!x->have_status) {
-		poll_dds(x);
+		poll_server(x);
 		if (x->server_exited) {
 			char line[512];
 			last_log_line(log, line, sizeof line);
@@ -366,20 +369,17 @@ static int start_server(struct run *x)
 }
 
 /* Every fault as a Disturbance at its plant time, each confirmed by the
- * server (ServerStatus.last_disturbance_seq) before the controller starts;
- * then the session is closed. */
+ * server (ServerStatus.last_disturbance_seq) before the controller starts. */
 static int publish_faults(struct run *x)
 {
 	int rc = 0;
 	for (size_t i = 0; i < x->c->n_faults && rc == 0; i++) {
 		const struct case_fault *f = &x->c->faults[i];
-		if (pamhil_client_disturb(x->faults, f->kind, f->at_s, f->value, f->channel) != 0) {
-			fail(x, "Disturbance %zu of the fault schedule: %s", i + 1, pamhil_client_error(x->faults));
+		if (pamhil_client_disturb(x->session, f->kind, f->at_s, f->value, f->channel) != 0) {
+			fail(x, "Disturbance %zu of the fault schedule: %s", i + 1, pamhil_client_error(x->session));
 			rc = -1;
 		}
 	}
-	pamhil_client_close(x->faults);
-	x->faults = NULL;
 	return rc;
 }
 
@@ -401,6 +401,8 @@ static int start_controller(struct run *x)
 		fail(x, "cannot start the controller: %s", strerror(errno));
 		return -1;
 	}
+	if (!isnan(x->c->controller.stop_at_s))
+		atomic_store(&x->stop_pid, x->controller);
 	return 0;
 }
 
@@ -413,8 +415,9 @@ static void final_status(struct run *x)
 	bool after_controller = x->controller <= 0 || x->controller_exited;
 	uint64_t seq = x->have_status ? x->status.seq : 0;
 	double until = wall_now_s() + 3.0;
-	while (wall_now_s() < until && !x->server_exited && (!x->have_status || x->status.seq < seq + 2))
-		poll_dds(x);
+	while (x->session != NULL && wall_now_s() < until && !x->server_exited &&
+	       (!x->have_status || x->status.seq < seq + 2))
+		poll_server(x);
 	x->final_seen = after_controller && x->have_status && x->status.seq >= seq + 2;
 }
 
@@ -427,10 +430,11 @@ static void supervise(struct run *x)
 	double end_s = c->duration_s - 0.5 / c->rate_hz;
 	double deadline = x->wall0_s + c->timeout_s;
 	for (;;) {
-		poll_dds(x);
+		poll_server(x);
+		pid_t armed = x->controller;
 		if (!isnan(c->controller.stop_at_s) && isnan(x->stopped_s) && x->t_plant_s >= c->controller.stop_at_s &&
-		    x->controller > 0) {
-			killpg(x->controller, SIGKILL);
+		    x->controller > 0 && atomic_compare_exchange_strong(&x->stop_pid, &armed, (pid_t)-1)) {
+			killpg(x->controller, SIGKILL); /* by a status: on_state did not yet */
 			x->stopped_s = x->t_plant_s;
 		}
 		if (x->t_plant_s >= end_s)
@@ -468,7 +472,7 @@ static void stop_all(struct run *x)
 	double until = wall_now_s() + STOP_GRACE_S;
 	while (x->c->mode == CASE_MODE_LOCKSTEP && x->controller > 0 && !x->controller_exited &&
 	       x->r->status != VERDICT_ERROR && wall_now_s() < until)
-		poll_dds(x);
+		poll_server(x);
 	stop_group(x->controller, &x->controller_exited, &x->controller_status, SIGTERM, STOP_GRACE_S);
 	final_status(x);
 	stop_group(x->server, &x->server_exited, &x->server_status, SIGTERM, SERVER_STOP_TIMEOUT_S);
@@ -486,8 +490,8 @@ static void judge(struct run *x)
 		return;
 	}
 	uint64_t rejected = 0;
-	for (int i = 0; i < pamhil_REJECT_COUNT; i++)
-		if (i != pamhil_REJECT_UNKNOWN_RIG)
+	for (int i = 0; i < PAMHIL_REJECT_COUNT; i++)
+		if (i != PAMHIL_REJECT_UNKNOWN_RIG)
 			rejected += x->status.rejected[i];
 	struct run_facts f = {.rec = &t, .have_status = x->have_status, .rejected = rejected,
 			      .controller_stopped_s = x->stopped_s,
@@ -534,7 +538,7 @@ void run_case(const struct test_case *c, const struct runner_opts *o, unsigned s
 	run_case_dir(c, o, x.dir, sizeof x.dir);
 	if (mkdir_p(x.dir) < 0) {
 		fail(&x, "cannot create %s: %s", x.dir, strerror(errno));
-	} else if (dds_open(&x) < 0) {
+	} else if (session_open(&x) < 0) {
 		fail(&x, "DDS: cannot join domain %u", x.domain);
 	} else if (start_server(&x) == 0 && (phase(&x, "server ready"), publish_faults(&x) == 0) &&
 		   (phase(&x, "faults scheduled"), start_controller(&x) == 0)) {
@@ -544,9 +548,9 @@ void run_case(const struct test_case *c, const struct runner_opts *o, unsigned s
 	}
 	stop_all(&x);
 	phase(&x, "stopped");
-	pamhil_client_close(x.faults);
-	if (x.participant > 0)
-		dds_delete(x.participant);
+	pamhil_client_close(x.session); /* on_state has run its last */
+	if (isnan(x.stopped_s) && x.session != NULL)
+		x.stopped_s = atomic_load(&x.state_stopped_s);
 	if (r->status != VERDICT_ERROR)
 		judge(&x);
 	r->wall_s = wall_now_s() - x.wall0_s;
