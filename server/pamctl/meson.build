@@ -6,6 +6,7 @@ pamctl_core_lib = static_library('pamctl_core',
   'pamctl_json.c',
   'pamctl_session.c',
   'pamctl_client.c',    # the one-shot verbs' session: libpamhil-client
+  'pamctl_stream.c',    # every PlantState by subscription (watch, record FILE.csv)
   'pamctl_drive.c',
   'pamctl_verbs.c',     # the one-shot commands
   'pamctl_disturb.c',   # disturb: its kinds table, parser and help

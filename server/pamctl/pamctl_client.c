@@ -20,7 +20,6 @@ SAME_FIELD(struct pamhil_safety_event, pamhil_SafetyEvent, actions);
 SAME_FIELD(struct pamhil_safety_event, pamhil_SafetyEvent, bound);
 SAME_FIELD(struct pamhil_safety_event, pamhil_SafetyEvent, fault_time_s);
 
-#define STATUS_POLL_NS 5000000 /* ServerStatus comes at ~10 Hz */
 
 void pamctl_status_from_client(const struct pamhil_status *in, pamhil_ServerStatus *out)
 {
@@ -69,17 +68,12 @@ int pamctl_client_wait_server(struct pamhil_client *c, const struct pamctl_opts 
 bool pamctl_client_status_after(struct pamhil_client *c, uint64_t newer_than, int64_t until_ns,
 				pamhil_ServerStatus *st)
 {
-	for (;;) {
-		struct pamhil_status got;
-		if (pamhil_client_status(c, 0.0, &got) == 0 && got.seq > newer_than) {
-			pamctl_status_from_client(&got, st);
-			return true;
-		}
-		if (pamhil_monotonic_ns() >= until_ns)
-			return false;
-		struct timespec ts = {0, STATUS_POLL_NS};
-		nanosleep(&ts, NULL);
-	}
+	int64_t left_ns = until_ns - pamhil_monotonic_ns();
+	struct pamhil_status got;
+	if (pamhil_client_status_after(c, newer_than, left_ns > 0 ? (double)left_ns * 1e-9 : 0.0, &got) != 0)
+		return false;
+	pamctl_status_from_client(&got, st);
+	return true;
 }
 
 void pamctl_client_fail(const struct pamhil_client *c, const char *what)

@@ -13,6 +13,7 @@
 #include "pamctl_json.h"
 #include "pamctl_client.h"
 #include "pamctl_names.h"
+#include "pamctl_stream.h"
 #include "pamhil_mcap.h"
 #include "pamhil_recording.h"
 #include "pamhil_topics.h"
@@ -76,9 +77,8 @@ static void watch_line(const pamhil_PlantState *st)
 
 /* Lines until --for is over, an interrupt, or the server falls silent for
  * the --timeout. Without --all, the newest state at most every 100 ms. */
-static int watch_loop(struct pamctl_session *s, bool all, double for_s)
+static int watch_loop(struct pamctl_stream *s, const struct pamctl_opts *opt, bool all, double for_s)
 {
-	const struct pamctl_opts *opt = &s->opt;
 	int64_t start = pamhil_monotonic_ns(), last_state = start, last_line = 0;
 	bool pending = false;
 	pamhil_PlantState newest, st;
@@ -86,15 +86,14 @@ static int watch_loop(struct pamctl_session *s, bool all, double for_s)
 		int64_t now = pamhil_monotonic_ns();
 		if (for_s >= 0.0 && (double)(now - start) * 1e-9 >= for_s)
 			break;
-		if (now - last_state > pamctl_session_timeout_ns(s)) {
+		if (now - last_state > (int64_t)(opt->timeout_s * 1e9)) {
 			fprintf(stderr, "pamctl: pamhild (rig %u, domain %u) published no PlantState "
 					"for %.1f s\n",
 				opt->rig_id, opt->domain, opt->timeout_s);
 			return PAMCTL_EXIT_NO_SERVER;
 		}
-		if (pamctl_session_poll(s, all ? DDS_MSECS(50) : DDS_MSECS(20)) < 0)
-			return PAMCTL_EXIT_NO_SERVER;
-		while (pamctl_session_pop_state(s, &st)) {
+		pamctl_stream_wait(s, all ? DDS_MSECS(50) : DDS_MSECS(20));
+		while (pamctl_stream_pop(s, &st)) {
 			last_state = pamhil_monotonic_ns();
 			if (all) {
 				watch_line(&st);
@@ -129,20 +128,14 @@ int pamctl_verb_watch(const struct pamctl_opts *opt, int argc, char **argv)
 	if (flags[1].present &&
 	    pamctl_parse_duration(flags[1].value, "watch --for", 1e-3, FOR_MAX_S, &for_s, &err) < 0)
 		return pamctl_usage_error(err.msg);
-	struct pamctl_session s;
-	int rc = pamctl_session_open(&s, opt);
+	struct pamctl_stream s;
+	int rc = pamctl_stream_open(&s, opt);
 	if (rc != PAMCTL_EXIT_OK)
 		return rc;
-	if (pamctl_session_reader(&s, PAMHIL_TOPIC_PLANT_STATE) < 0)
-		rc = PAMCTL_EXIT_NO_SERVER;
-	else
-		rc = pamctl_session_wait_server(&s);
-	if (rc == PAMCTL_EXIT_OK) {
-		pamctl_catch_signals();
-		watch_header();
-		rc = watch_loop(&s, flags[0].present, for_s);
-	}
-	pamctl_session_close(&s);
+	pamctl_catch_signals();
+	watch_header();
+	rc = watch_loop(&s, opt, flags[0].present, for_s);
+	pamctl_stream_close(&s);
 	return rc;
 }
 
@@ -162,16 +155,15 @@ struct record_span {
 };
 
 /* Every new PlantState into csv until end (monotonic ns) or an interrupt. */
-static int record_loop(struct pamctl_session *s, FILE *csv, int64_t end, struct record_span *sp)
+static int record_loop(struct pamctl_stream *s, FILE *csv, int64_t end, struct record_span *sp)
 {
 	pamhil_PlantState st;
 	while (!pamctl_interrupted) {
 		int64_t now = pamhil_monotonic_ns();
 		if (now >= end)
 			break;
-		if (pamctl_session_poll(s, end - now < DDS_MSECS(50) ? end - now : DDS_MSECS(50)) < 0)
-			return PAMCTL_EXIT_NO_SERVER;
-		while (pamctl_session_pop_state(s, &st)) {
+		pamctl_stream_wait(s, end - now < DDS_MSECS(50) ? end - now : DDS_MSECS(50));
+		while (pamctl_stream_pop(s, &st)) {
 			if (sp->rows > 0 && st.seq <= sp->last)
 				continue; /* a duplicate or an older period */
 			if (sp->rows == 0)
@@ -187,17 +179,11 @@ static int record_loop(struct pamctl_session *s, FILE *csv, int64_t end, struct 
 /* Open the session and record; the report line or the reason for none. */
 static int record_session(const struct pamctl_opts *opt, FILE *csv, const char *path, double for_s)
 {
-	struct pamctl_session s;
+	struct pamctl_stream s;
 	struct record_span sp = {0};
-	int rc = pamctl_session_open(&s, opt);
+	int rc = pamctl_stream_open(&s, opt);
 	if (rc != PAMCTL_EXIT_OK)
 		return rc;
-	if (pamctl_session_reader(&s, PAMHIL_TOPIC_PLANT_STATE) < 0)
-		rc = PAMCTL_EXIT_NO_SERVER;
-	else
-		rc = pamctl_session_wait_server(&s);
-	if (rc != PAMCTL_EXIT_OK)
-		goto out_close;
 	pamctl_catch_signals();
 	int64_t start = pamhil_monotonic_ns();
 	rc = record_loop(&s, csv, start + (int64_t)(for_s * 1e9), &sp);
@@ -213,8 +199,7 @@ static int record_session(const struct pamctl_opts *opt, FILE *csv, const char *
 		       sp.rows, path, sp.first, sp.last, covered, covered - sp.rows,
 		       100.0 * (double)(covered - sp.rows) / (double)covered);
 	}
-out_close:
-	pamctl_session_close(&s);
+	pamctl_stream_close(&s);
 	return rc;
 }
 
