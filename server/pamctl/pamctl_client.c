@@ -33,7 +33,13 @@ void pamctl_event_from_client(const struct pamhil_safety_event *in, pamhil_Safet
 
 struct pamhil_client *pamctl_client_open(const struct pamctl_opts *opt)
 {
+	return pamctl_client_open_readers(opt, 0);
+}
+
+struct pamhil_client *pamctl_client_open_readers(const struct pamctl_opts *opt, uint32_t readers)
+{
 	struct pamhil_client_options o = PAMHIL_CLIENT_OPTIONS_INIT;
+	o.readers = readers;
 	o.domain = opt->domain;
 	o.rig_id = opt->rig_id;
 	o.security = opt->security;

@@ -14,6 +14,8 @@
 /* A session for opt (its timeout is every confirmed send's); NULL after one
  * line on stderr. */
 struct pamhil_client *pamctl_client_open(const struct pamctl_opts *opt);
+/* The same with the readers of pamhil_client_options.readers (0: the default). */
+struct pamhil_client *pamctl_client_open_readers(const struct pamctl_opts *opt, uint32_t readers);
 /* Wait up to --timeout for the rig's ServerStatus into *st (may be NULL).
  * PAMCTL_EXIT_OK, or PAMCTL_EXIT_NO_SERVER after pamctl's one line. */
 int pamctl_client_wait_server(struct pamhil_client *c, const struct pamctl_opts *opt, pamhil_ServerStatus *st);

@@ -10,18 +10,38 @@
  * sample's own stamp (t_mono_ns, source_time_ns), else the log time.
  */
 #include <inttypes.h>
+#include <pthread.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 
+#include <pamhil/client.h>
+
+#include "pamctl_client.h"
 #include "pamctl_verbs.h"
 #include "pamhil_mcap.h"
+
+/* the client's structs are the wire types field for field (the library
+ * asserts each against the IDL): a subscription's sample is written as is */
+_Static_assert(sizeof(struct pamhil_state) == sizeof(pamhil_PlantState), "PlantState");
+_Static_assert(sizeof(struct pamhil_status) == sizeof(pamhil_ServerStatus), "ServerStatus");
+_Static_assert(sizeof(struct pamhil_safety_event) == sizeof(pamhil_SafetyEvent), "SafetyEvent");
+_Static_assert(sizeof(struct pamhil_valve_command) == sizeof(pamhil_ValveCommand), "ValveCommand");
+_Static_assert(sizeof(struct pamhil_operator_input) == sizeof(pamhil_OperatorInput), "OperatorInput");
+_Static_assert(sizeof(struct pamhil_disturbance) == sizeof(pamhil_Disturbance), "Disturbance");
+_Static_assert((int)PAMHIL_CLIENT_TOPIC_PLANT_STATE == (int)PAMHIL_TOPIC_PLANT_STATE &&
+		       (int)PAMHIL_CLIENT_TOPIC_DISTURBANCE == (int)PAMHIL_TOPIC_DISTURBANCE &&
+		       (int)PAMHIL_CLIENT_TOPIC_SERVER_STATUS == (int)PAMHIL_TOPIC_SERVER_STATUS,
+	       "the client's topics are pamhil_topics.h's");
 
 #define RECENT_SEQS 8 /* per input channel: a resend follows its first send closely */
 
 struct mcap_record {
+	pthread_mutex_t lock; /* the session's listener writes, the verb ticks */
 	struct pamhil_mcap *m;
 	bool failed;
+	bool done; /* --for is over: what comes later is not recorded */
 	uint64_t rows, first, last; /* PlantStates: the periods they cover */
 	uint64_t recent[PAMHIL_MCAP_CHANNELS][RECENT_SEQS]; /* inputs: the seqs written last */
 	unsigned recent_next[PAMHIL_MCAP_CHANNELS];
@@ -64,11 +84,10 @@ static int64_t own_stamp(enum pamhil_topic_id id, const void *sample)
 	}
 }
 
-static void on_sample(void *arg, enum pamhil_topic_id id, const void *sample)
+static void on_sample_locked(struct mcap_record *r, enum pamhil_topic_id id, const void *sample)
 {
-	struct mcap_record *r = arg;
 	enum pamhil_mcap_channel ch = channel_of(id);
-	if (r->failed || ch == PAMHIL_MCAP_CHANNELS)
+	if (r->failed || r->done || ch == PAMHIL_MCAP_CHANNELS)
 		return;
 	if (id == PAMHIL_TOPIC_PLANT_STATE) {
 		uint64_t seq = ((const pamhil_PlantState *)sample)->seq;
@@ -96,35 +115,52 @@ static void on_sample(void *arg, enum pamhil_topic_id id, const void *sample)
 	}
 }
 
-static int open_readers(struct pamctl_session *s)
+/* every sample of the rig, on the session's listener thread */
+static void on_sample(void *arg, enum pamhil_client_topic topic, const void *sample)
 {
-	static const enum pamhil_topic_id ids[] = {
-		PAMHIL_TOPIC_PLANT_STATE, PAMHIL_TOPIC_SAFETY_EVENT, PAMHIL_TOPIC_VALVE_COMMAND,
-		PAMHIL_TOPIC_OPERATOR_INPUT, PAMHIL_TOPIC_DISTURBANCE,
-	};
-	for (size_t i = 0; i < sizeof ids / sizeof ids[0]; i++)
-		if (pamctl_session_reader(s, ids[i]) < 0)
-			return PAMCTL_EXIT_NO_SERVER;
-	return pamctl_session_wait_server(s);
+	struct mcap_record *r = arg;
+	pthread_mutex_lock(&r->lock);
+	on_sample_locked(r, (enum pamhil_topic_id)topic, sample);
+	pthread_mutex_unlock(&r->lock);
 }
 
-static int record_loop(struct pamctl_session *s, struct mcap_record *r, int64_t end)
+/* ServerStatus first: its reader is the session's own (read since the
+ * open, before discovery can bring a sample) */
+static int subscribe_all(struct pamhil_client *c, struct mcap_record *r)
 {
-	pamhil_PlantState st;
+	static const enum pamhil_client_topic topics[] = {
+		PAMHIL_CLIENT_TOPIC_SERVER_STATUS,  PAMHIL_CLIENT_TOPIC_PLANT_STATE,
+		PAMHIL_CLIENT_TOPIC_SAFETY_EVENT,   PAMHIL_CLIENT_TOPIC_VALVE_COMMAND,
+		PAMHIL_CLIENT_TOPIC_OPERATOR_INPUT, PAMHIL_CLIENT_TOPIC_DISTURBANCE,
+	};
+	for (size_t i = 0; i < sizeof topics / sizeof topics[0]; i++)
+		if (pamhil_client_subscribe(c, topics[i], on_sample, r) != 0) {
+			pamctl_client_fail(c, "record");
+			return PAMCTL_EXIT_NO_SERVER;
+		}
+	return PAMCTL_EXIT_OK;
+}
+
+static int record_loop(struct mcap_record *r, int64_t end)
+{
+	pthread_mutex_lock(&r->lock);
 	while (!pamctl_interrupted && !r->failed) {
 		int64_t now = pamhil_monotonic_ns();
 		if (now >= end)
 			break;
-		if (pamctl_session_poll(s, end - now < DDS_MSECS(50) ? end - now : DDS_MSECS(50)) < 0)
-			return PAMCTL_EXIT_NO_SERVER;
-		while (pamctl_session_pop_state(s, &st))
-			; /* the tap has written them */
+		pthread_mutex_unlock(&r->lock);
+		struct timespec ts = {0, (long)(end - now < DDS_MSECS(50) ? end - now : DDS_MSECS(50))};
+		nanosleep(&ts, NULL); /* the listener writes the samples */
+		pthread_mutex_lock(&r->lock);
 		if (pamhil_mcap_tick(r->m, pamhil_monotonic_ns()) != 0) {
 			fprintf(stderr, "pamctl: record: %s\n", pamhil_mcap_error(r->m));
 			r->failed = true;
 		}
 	}
-	return r->failed ? PAMCTL_EXIT_USAGE : PAMCTL_EXIT_OK;
+	bool failed = r->failed;
+	r->done = true;
+	pthread_mutex_unlock(&r->lock);
+	return failed ? PAMCTL_EXIT_USAGE : PAMCTL_EXIT_OK;
 }
 
 static void report(const struct mcap_record *r, const char *path)
@@ -168,16 +204,16 @@ int pamctl_record_mcap(const struct pamctl_opts *opt, const char *path, double f
 		snprintf(line, sizeof line, "record: cannot write %s", msg);
 		return pamctl_usage_error(line);
 	}
-	struct pamctl_session s;
-	int rc = pamctl_session_open(&s, opt);
-	if (rc == PAMCTL_EXIT_OK) {
-		s.on_sample = on_sample;
-		s.on_sample_arg = &r;
-		rc = open_readers(&s);
+	pthread_mutex_init(&r.lock, NULL);
+	struct pamhil_client *c = pamctl_client_open_readers(opt, PAMHIL_CLIENT_READ(PAMHIL_CLIENT_TOPIC_SERVER_STATUS));
+	int rc = c == NULL ? PAMCTL_EXIT_NO_SERVER : subscribe_all(c, &r);
+	if (rc == PAMCTL_EXIT_OK)
+		rc = pamctl_client_wait_server(c, opt, NULL);
+	if (c != NULL) {
 		if (rc == PAMCTL_EXIT_OK) {
 			pamctl_catch_signals();
 			int64_t start = pamhil_monotonic_ns();
-			rc = record_loop(&s, &r, start + (int64_t)(for_s * 1e9));
+			rc = record_loop(&r, start + (int64_t)(for_s * 1e9));
 			if (r.rows == 0 && rc == PAMCTL_EXIT_OK) {
 				fprintf(stderr, "pamctl: record: no PlantState received from pamhild rig %u in %.1f s\n",
 					opt->rig_id, (double)(pamhil_monotonic_ns() - start) * 1e-9);
@@ -186,8 +222,9 @@ int pamctl_record_mcap(const struct pamctl_opts *opt, const char *path, double f
 				report(&r, path);
 			}
 		}
-		pamctl_session_close(&s);
+		pamhil_client_close(c); /* its listener has written its last */
 	}
+	pthread_mutex_destroy(&r.lock);
 	if (pamhil_mcap_close(r.m, msg, sizeof msg) != 0) {
 		fprintf(stderr, "pamctl: record: writing '%s' failed: %s\n", path, msg);
 		if (rc == PAMCTL_EXIT_OK)
