@@ -74,6 +74,10 @@ def lockstep(domain):
             st = c.status()
             check(st.last_disturbance_seq > 0, f"status: last_disturbance_seq {st.last_disturbance_seq}")
             check(isinstance(c.resends, int), f"resends: {c.resends}")
+            st2 = c.status_after(st.seq)
+            check(st2.seq > st.seq, f"status_after({st.seq}): seq {st2.seq}")
+            c.flush(5.0)
+            check(True, "flush: every sample written acknowledged")
 
             c.operator_force(15.0)
             s5 = c.step(1)
