@@ -611,6 +611,9 @@ int pamhil_client_latest(struct pamhil_client *c, double timeout_s, struct pamhi
 {
 	if (!(timeout_s >= 0.0))
 		return client_fail(c, "pamhil_client_latest: timeout_s = %g: must be >= 0", timeout_s);
+	if (c->rd[PAMHIL_TOPIC_PLANT_STATE] == 0)
+		return client_fail(c, "this session reads no PlantState (pamhil_client_options.readers, "
+				      "pamhil_client_subscribe)");
 	struct newer_arg a = {.after = c->returned_seq, .any = c->returned_any};
 	if (client_wait(c, newer_state, no_resend, &a, client_now_ns() + timeout_ns(timeout_s), 0) != 0)
 		return client_fail(c, "no PlantState of rig %u %swithin %.3f s", c->opt.rig_id,

@@ -163,7 +163,8 @@ static int run_readers(uint32_t domain)
 		return 1;
 	}
 	int status_only[2] = {readers_of(pp, "pamhil_ServerStatus"), readers_of(pp, "pamhil_PlantState")};
-	int step_refused = pamhil_client_step(only, 1, NULL) != 0 && strstr(pamhil_client_error(only), "readers");
+	int step_refused = pamhil_client_step(only, 1, NULL) != 0 && strstr(pamhil_client_error(only), "readers") &&
+			   pamhil_client_latest(only, 0.0, NULL) != 0 && strstr(pamhil_client_error(only), "readers");
 	/* a subscription adds its reader */
 	struct seen s = {0};
 	int sub_rc = pamhil_client_subscribe(only, PAMHIL_CLIENT_TOPIC_PLANT_STATE, on_state, &s);
