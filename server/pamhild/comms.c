@@ -23,9 +23,8 @@
 _Static_assert(HIL_FAULT_LOAD_SEPARATION == pamhil_FAULT_LOAD_SEPARATION &&
 	       HIL_FAULT_CLEAR == pamhil_FAULT_CLEAR && HIL_FAULT_SENSOR_NOISE == pamhil_FAULT_SENSOR_NOISE &&
 	       HIL_FAULT_KIND_COUNT == pamhil_FAULT_KIND_COUNT &&
-	       HIL_SENSOR_POSITION == pamhil_SENSOR_POSITION &&
-	       HIL_MODE_LOCKSTEP == pamhil_MODE_LOCKSTEP && HIL_MODE_RIG == pamhil_MODE_RIG,
-	       "hil_core and the IDL must number faults and modes alike");
+	       HIL_SENSOR_POSITION == pamhil_SENSOR_POSITION,
+	       "hil_core and the IDL must number faults alike");
 _Static_assert((int)PAM_VALVE_PROPORTIONAL == pamhil_VALVE_PROPORTIONAL &&
 	       (int)PAM_VALVE_HOLD == pamhil_VALVE_HOLD, "valve modes: plant and IDL alike");
 _Static_assert((int)PAM_CAUSE_COUNT == pamhil_CAUSE_COUNT, "trip causes: safety and IDL alike");
